@@ -1,0 +1,126 @@
+//! The crate's one error type.
+//!
+//! Callers match on [`ErrorKind`], a flat, stable list of what went wrong; the details (which
+//! file, which field, which value) live in a private representation and reach the user through
+//! `Display`. Keeping the detailed variants private lets them grow without breaking callers,
+//! the same way `std::io::Error` does.
+
+use std::fmt;
+
+/// What went wrong, without the details. Stable: match on this.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// A configuration value (grid, prior, parameter) is out of its allowed range.
+    InvalidConfig,
+    /// An observation (or a likelihood value computed from one) is NaN or infinite.
+    NonFiniteObservation,
+    /// The observation has probability zero under every state the belief gives mass to.
+    ImpossibleObservation,
+    /// A belief, likelihood or table does not match the grid it is used with.
+    ShapeMismatch,
+    /// A file could not be read or written.
+    Io,
+    /// A file was read but its contents could not be parsed.
+    Parse,
+}
+
+/// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+pub struct Error(Box<Repr>);
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum Repr {
+    #[error("invalid configuration: {field}: {reason}")]
+    InvalidConfig { field: String, reason: String },
+    #[error("non-finite observation: {what} is {value}")]
+    NonFiniteObservation { what: String, value: f64 },
+    #[error(
+        "impossible observation: the likelihood is zero on every cell with mass \
+         ({support} cells); the belief was left unchanged"
+    )]
+    ImpossibleObservation { support: usize },
+    #[error("shape mismatch: {what}: expected {expected}, got {got}")]
+    ShapeMismatch {
+        what: String,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {reason}")]
+    Parse { path: String, reason: String },
+}
+
+impl Error {
+    /// What went wrong, for matching.
+    pub fn kind(&self) -> ErrorKind {
+        match *self.0 {
+            Repr::InvalidConfig { .. } => ErrorKind::InvalidConfig,
+            Repr::NonFiniteObservation { .. } => ErrorKind::NonFiniteObservation,
+            Repr::ImpossibleObservation { .. } => ErrorKind::ImpossibleObservation,
+            Repr::ShapeMismatch { .. } => ErrorKind::ShapeMismatch,
+            Repr::Io { .. } => ErrorKind::Io,
+            Repr::Parse { .. } => ErrorKind::Parse,
+        }
+    }
+
+    pub(crate) fn invalid_config(field: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::InvalidConfig {
+            field: field.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn non_finite(what: impl Into<String>, value: f64) -> Self {
+        Repr::NonFiniteObservation {
+            what: what.into(),
+            value,
+        }
+        .into()
+    }
+
+    pub(crate) fn impossible_observation(support: usize) -> Self {
+        Repr::ImpossibleObservation { support }.into()
+    }
+
+    pub(crate) fn shape_mismatch(what: impl Into<String>, expected: usize, got: usize) -> Self {
+        Repr::ShapeMismatch {
+            what: what.into(),
+            expected,
+            got,
+        }
+        .into()
+    }
+
+    pub(crate) fn io(path: impl fmt::Display, source: std::io::Error) -> Self {
+        Repr::Io {
+            path: path.to_string(),
+            source,
+        }
+        .into()
+    }
+
+    pub(crate) fn parse(path: impl fmt::Display, reason: impl fmt::Display) -> Self {
+        Repr::Parse {
+            path: path.to_string(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+}
+
+impl From<Repr> for Error {
+    fn from(repr: Repr) -> Self {
+        Error(Box::new(repr))
+    }
+}
