@@ -1,0 +1,401 @@
+//! Observations and the observation model P(o | w, tau(e)).
+//!
+//! The method models the reading of a guarded move, `o = <phi, c>`, as a Gaussian around the
+//! nominal observation `Omega_tau(w, e)` that an off-line simulation predicts for the true state `w`
+//! (Section 3.3): `P(o | w, tau(e)) = N(o; Omega_tau(w, e), Sigma)`. Here an observation has a
+//! continuous part (where the motion stopped, in a frame in which it is invariant) and a discrete
+//! part (which sensors felt a contact); the discrete part matches each sensor's nominal reading
+//! with probability `1 - error_rate`.
+
+use super::CellIndex;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// The most sensors an observation can report (the touched flags are a `u32` bit set).
+pub const MAX_SENSORS: u32 = 32;
+
+/// One observation: which sensors were touched, and the continuous readings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    touched: u32,
+    values: Box<[f64]>,
+}
+
+impl Observation {
+    /// An observation with sensor bit set `touched` and continuous readings `values`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::NonFiniteObservation`](crate::ErrorKind::NonFiniteObservation) naming the
+    /// first value that is NaN or infinite.
+    pub fn new(touched: u32, values: impl Into<Box<[f64]>>) -> Result<Self> {
+        let values = values.into();
+        if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::non_finite(format!("observation value {i}"), *v));
+        }
+        Ok(Observation { touched, values })
+    }
+
+    /// The touched flags, bit `i` for sensor `i`.
+    pub fn touched(&self) -> u32 {
+        self.touched
+    }
+
+    /// The continuous readings.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+}
+
+/// The sensor noise model: how likely an observation is, given the nominal one.
+///
+/// The continuous part is an axis-aligned Gaussian with standard deviations `sigma`, cut off at
+/// `cutoff` standard deviations (Mahalanobis distance): beyond it the likelihood is zero, so that a
+/// reading far from every prediction is reported as impossible instead of silently dominating
+/// the belief through floating-point tails. Each of `sensors` touched flags is read correctly with
+/// probability `1 - error_rate`.
+///
+/// Likelihoods are unnormalised: the Gaussian's peak is 1. Constant factors cancel in the belief
+/// update and in the information gain, and [`SensorModel::failed_likelihood`] is on the same scale.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorModel {
+    /// Standard deviation of each continuous reading, same units as the reading.
+    pub sigma: Vec<f64>,
+    /// Number of touched flags in an observation.
+    pub sensors: u32,
+    /// Probability that one touched flag reads wrong, in [0, 0.5).
+    pub error_rate: f64,
+    /// Mahalanobis distance beyond which the continuous likelihood is zero (may be infinite).
+    pub cutoff: f64,
+    /// Likelihood of any observation in the `failed` state (object knocked): whatever the sensors
+    /// read then, the model cannot predict it. In [0, 1], on the scale of the Gaussian's peak.
+    pub failed_likelihood: f64,
+}
+
+impl SensorModel {
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) naming the parameter.
+    pub fn validate(&self) -> Result<()> {
+        if let Some((i, s)) = self
+            .sigma
+            .iter()
+            .enumerate()
+            .find(|(_, s)| !(s.is_finite() && **s > 0.0))
+        {
+            return Err(Error::invalid_config(
+                format!("sensor.sigma[{i}]"),
+                format!("must be positive and finite, got {s}"),
+            ));
+        }
+        if self.sensors > MAX_SENSORS {
+            return Err(Error::invalid_config(
+                "sensor.sensors",
+                format!("at most {MAX_SENSORS}, got {}", self.sensors),
+            ));
+        }
+        if !(0.0..0.5).contains(&self.error_rate) {
+            return Err(Error::invalid_config(
+                "sensor.error_rate",
+                format!("must be in [0, 0.5), got {}", self.error_rate),
+            ));
+        }
+        if self.cutoff.is_nan() || self.cutoff <= 0.0 {
+            return Err(Error::invalid_config(
+                "sensor.cutoff",
+                format!("must be positive, got {}", self.cutoff),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.failed_likelihood) {
+            return Err(Error::invalid_config(
+                "sensor.failed_likelihood",
+                format!("must be in [0, 1], got {}", self.failed_likelihood),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that an observation has the shape this model reads.
+    ///
+    /// # Errors
+    /// [`ErrorKind::ShapeMismatch`](crate::ErrorKind::ShapeMismatch) when the number of values
+    /// differs from `sigma`, or a touched flag names a sensor beyond `sensors`.
+    pub fn check(&self, o: &Observation) -> Result<()> {
+        if o.values.len() != self.sigma.len() {
+            return Err(Error::shape_mismatch(
+                "observation values",
+                self.sigma.len(),
+                o.values.len(),
+            ));
+        }
+        if self.sensors < MAX_SENSORS && o.touched >> self.sensors != 0 {
+            return Err(Error::shape_mismatch(
+                "observation touched flags (highest sensor index + 1)",
+                self.sensors as usize,
+                (MAX_SENSORS - o.touched.leading_zeros()) as usize,
+            ));
+        }
+        Ok(())
+    }
+
+    /// `ln P(o | nominal)`, `-inf` where the likelihood is zero.
+    ///
+    /// Both observations must have passed [`SensorModel::check`].
+    pub fn log_likelihood(&self, o: &Observation, nominal: &Observation) -> f64 {
+        let mut d2 = 0.0;
+        for ((a, b), s) in o.values.iter().zip(nominal.values.iter()).zip(&self.sigma) {
+            let z = (a - b) / s;
+            d2 += z * z;
+        }
+        if d2 > self.cutoff * self.cutoff {
+            return f64::NEG_INFINITY;
+        }
+        let mismatched = (o.touched ^ nominal.touched).count_ones();
+        let matched = self.sensors - mismatched;
+        let mut ll = -0.5 * d2;
+        if mismatched > 0 {
+            ll += mismatched as f64 * self.error_rate.ln();
+        }
+        if matched > 0 && self.error_rate > 0.0 {
+            ll += matched as f64 * (-self.error_rate).ln_1p();
+        }
+        ll
+    }
+
+    /// `P(o | nominal)` on the unnormalised scale.
+    pub fn likelihood(&self, o: &Observation, nominal: &Observation) -> f64 {
+        self.log_likelihood(o, nominal).exp()
+    }
+}
+
+/// The likelihood `P(o | s', a)` of one fixed observation `o` after one action `a`, as a function
+/// of the state. This is what the belief update consumes; the off-line tables implement it.
+pub trait Likelihood {
+    /// `P(o | s', a)` for the pose cell `cell`. Must be finite and non-negative.
+    fn likelihood(&self, cell: CellIndex) -> f64;
+
+    /// `P(o | failed, a)`.
+    fn failed_likelihood(&self) -> f64;
+}
+
+/// The observation function `Omega_tau(., e)` of one trajectory placed at one estimate `e`: the
+/// nominal observation for each true state.
+///
+/// The nominal observations are given as indices into a list of distinct observations, so that
+/// states sharing a nominal observation (every state the trajectory misses, say) are recognised as
+/// such; the fast information gain relies on it.
+pub trait ObservationFn {
+    /// The distinct nominal observations.
+    fn observations(&self) -> &[Observation];
+
+    /// The index in [`ObservationFn::observations`] of the nominal observation of true state `cell`.
+    fn nominal_index(&self, cell: CellIndex) -> usize;
+
+    /// The nominal observation of true state `cell`.
+    fn nominal(&self, cell: CellIndex) -> &Observation {
+        &self.observations()[self.nominal_index(cell)]
+    }
+}
+
+/// The paper's observation likelihood: `P(o | w, tau(e)) = N(o; Omega_tau(w, e), Sigma)` times the
+/// sensor-pattern match, for one observed `o`.
+#[derive(Debug)]
+pub struct GaussianLikelihood<'a, F: ObservationFn + ?Sized> {
+    omega: &'a F,
+    sensor: &'a SensorModel,
+    observed: &'a Observation,
+    // ln P(o | Omega) per distinct nominal observation, computed once: many cells share one.
+    per_nominal: Vec<f64>,
+}
+
+impl<'a, F: ObservationFn + ?Sized> GaussianLikelihood<'a, F> {
+    /// The likelihood of `observed` under the observation function `omega`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::ShapeMismatch`](crate::ErrorKind::ShapeMismatch) when `observed` or a
+    /// nominal observation does not have the sensor model's shape.
+    pub fn new(omega: &'a F, sensor: &'a SensorModel, observed: &'a Observation) -> Result<Self> {
+        sensor.check(observed)?;
+        let per_nominal = omega
+            .observations()
+            .iter()
+            .map(|n| {
+                sensor.check(n)?;
+                Ok(sensor.likelihood(observed, n))
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        Ok(GaussianLikelihood {
+            omega,
+            sensor,
+            observed,
+            per_nominal,
+        })
+    }
+
+    /// The observation this likelihood is for.
+    pub fn observed(&self) -> &Observation {
+        self.observed
+    }
+}
+
+impl<F: ObservationFn + ?Sized> Likelihood for GaussianLikelihood<'_, F> {
+    fn likelihood(&self, cell: CellIndex) -> f64 {
+        self.per_nominal[self.omega.nominal_index(cell)]
+    }
+
+    fn failed_likelihood(&self) -> f64 {
+        self.sensor.failed_likelihood
+    }
+}
+
+/// An observation function given as a table over the whole grid: one nominal index per cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TabulatedObservationFn {
+    observations: Vec<Observation>,
+    index: Vec<u32>,
+}
+
+impl TabulatedObservationFn {
+    /// A table from the distinct observations and one index into them per grid cell.
+    ///
+    /// # Errors
+    /// [`ErrorKind::ShapeMismatch`](crate::ErrorKind::ShapeMismatch) when an index points past
+    /// the observations.
+    pub fn new(observations: Vec<Observation>, index: Vec<u32>) -> Result<Self> {
+        if let Some(&bad) = index.iter().find(|&&i| i as usize >= observations.len()) {
+            return Err(Error::shape_mismatch(
+                "observation table index (must be below the number of observations)",
+                observations.len(),
+                bad as usize,
+            ));
+        }
+        Ok(TabulatedObservationFn {
+            observations,
+            index,
+        })
+    }
+
+    /// Builds the table by evaluating `nominal` at every one of `cells` cells, merging equal
+    /// observations.
+    pub fn from_fn(cells: usize, mut nominal: impl FnMut(CellIndex) -> Observation) -> Self {
+        let mut seen = std::collections::HashMap::new();
+        let mut observations = Vec::new();
+        let index = (0..cells as CellIndex)
+            .map(|c| {
+                let o = nominal(c);
+                let key = (
+                    o.touched,
+                    o.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                );
+                *seen.entry(key).or_insert_with(|| {
+                    observations.push(o);
+                    (observations.len() - 1) as u32
+                })
+            })
+            .collect();
+        TabulatedObservationFn {
+            observations,
+            index,
+        }
+    }
+
+    /// Number of cells the table covers.
+    pub fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    /// Whether the table covers no cell.
+    pub fn is_empty(&self) -> bool {
+        self.index.is_empty()
+    }
+}
+
+impl ObservationFn for TabulatedObservationFn {
+    fn observations(&self) -> &[Observation] {
+        &self.observations
+    }
+
+    fn nominal_index(&self, cell: CellIndex) -> usize {
+        self.index[cell as usize] as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model() -> SensorModel {
+        SensorModel {
+            sigma: vec![0.01],
+            sensors: 3,
+            error_rate: 0.05,
+            cutoff: 4.0,
+            failed_likelihood: 0.01,
+        }
+    }
+
+    #[test]
+    fn gaussian_and_pattern_terms() {
+        let m = model();
+        let nominal = Observation::new(0b001, vec![0.10]).unwrap();
+        let o = Observation::new(0b011, vec![0.11]).unwrap();
+        // one sigma away, one flag wrong, two right
+        let expected = (-0.5f64).exp() * 0.05 * 0.95 * 0.95;
+        assert!((m.likelihood(&o, &nominal) - expected).abs() < 1e-15);
+        let far = Observation::new(0b001, vec![0.15]).unwrap();
+        assert_eq!(m.likelihood(&far, &nominal), 0.0);
+    }
+
+    #[test]
+    fn non_finite_values_are_rejected() {
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let e = Observation::new(0, vec![0.0, v]).unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::NonFiniteObservation);
+            assert!(e.to_string().contains("value 1"), "{e}");
+        }
+    }
+
+    #[test]
+    fn shapes_are_checked() {
+        let m = model();
+        let two = Observation::new(0, vec![0.0, 0.0]).unwrap();
+        assert_eq!(
+            m.check(&two).unwrap_err().kind(),
+            crate::ErrorKind::ShapeMismatch
+        );
+        let sensor9 = Observation::new(1 << 9, vec![0.0]).unwrap();
+        assert_eq!(
+            m.check(&sensor9).unwrap_err().kind(),
+            crate::ErrorKind::ShapeMismatch
+        );
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let cases: [(fn(&mut SensorModel), &str); 5] = [
+            (|m| m.sigma[0] = 0.0, "sigma[0]"),
+            (|m| m.error_rate = 0.5, "error_rate"),
+            (|m| m.cutoff = f64::NAN, "cutoff"),
+            (|m| m.sensors = 40, "sensors"),
+            (|m| m.failed_likelihood = -1.0, "failed_likelihood"),
+        ];
+        for (spoil, name) in cases {
+            let mut m = model();
+            spoil(&mut m);
+            let e = m.validate().unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::InvalidConfig);
+            assert!(e.to_string().contains(name), "{e}");
+        }
+    }
+
+    #[test]
+    fn table_merges_equal_observations() {
+        let t = TabulatedObservationFn::from_fn(6, |c| {
+            Observation::new(0, vec![(c / 2) as f64]).unwrap()
+        });
+        assert_eq!(t.observations().len(), 3);
+        assert_eq!(t.nominal_index(4), t.nominal_index(5));
+        assert_ne!(t.nominal_index(3), t.nominal_index(4));
+    }
+}

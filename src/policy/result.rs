@@ -1,0 +1,66 @@
+//! The result function `R_tau(e, w)` of a trajectory placed at an estimate, with the goal
+//! predicate applied.
+
+use crate::belief::{CellIndex, FailureFn};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What executing `tau(e)` in true state `w` leads to (Section 3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Outcome {
+    /// An unsensed contact: the object is knocked, `R_tau(w, e) = fail`.
+    Failed,
+    /// The trajectory ran to completion or stopped at a sensed contact; `goal` is the goal
+    /// predicate `G` evaluated on the resulting robot pose and world state.
+    Ended {
+        /// Whether `G(R_tau(e, w))` holds.
+        goal: bool,
+    },
+}
+
+/// `R_tau(e, .)` for one trajectory placed at one estimate `e`, as a function of the true state.
+pub trait ResultFn {
+    /// The outcome of executing the trajectory if the true state is `cell`.
+    fn outcome(&self, cell: CellIndex) -> Outcome;
+}
+
+/// A result function given as one outcome per grid cell.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TabulatedResultFn(Vec<Outcome>);
+
+impl TabulatedResultFn {
+    /// A table of `outcomes`, one per cell of a grid of `cells` cells.
+    ///
+    /// # Errors
+    /// [`ErrorKind::ShapeMismatch`](crate::ErrorKind::ShapeMismatch) when the lengths differ.
+    pub fn new(outcomes: Vec<Outcome>, cells: usize) -> Result<Self> {
+        if outcomes.len() != cells {
+            return Err(Error::shape_mismatch(
+                "result table (one outcome per cell)",
+                cells,
+                outcomes.len(),
+            ));
+        }
+        Ok(TabulatedResultFn(outcomes))
+    }
+}
+
+impl ResultFn for TabulatedResultFn {
+    fn outcome(&self, cell: CellIndex) -> Outcome {
+        self.0[cell as usize]
+    }
+}
+
+/// The transition into `failed` that a result function implies: an action knocks the object
+/// exactly in the states where its result is `fail`.
+#[derive(Debug, Clone, Copy)]
+pub struct FailuresOf<'a, R: ?Sized>(pub &'a R);
+
+impl<R: ResultFn + ?Sized> FailureFn for FailuresOf<'_, R> {
+    fn p_fail(&self, cell: CellIndex) -> f64 {
+        match self.0.outcome(cell) {
+            Outcome::Failed => 1.0,
+            Outcome::Ended { .. } => 0.0,
+        }
+    }
+}

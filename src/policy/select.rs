@@ -1,0 +1,143 @@
+//! The selection step of Section 3.6: goal trajectory if the belief is in its pre-image, else the
+//! information trajectory with the best `IG - c * FP`.
+
+use super::{FailuresOf, ResultFn, failure_probability, goal_probability, info_gain};
+use crate::belief::{Belief, Delta, ObservationFn, SensorModel, Transition};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What a trajectory is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// Ends in the intended grasp.
+    Goal,
+    /// Meant to localise the object.
+    Information,
+}
+
+/// One trajectory of the policy, already placed at the most likely state `w*(b)`.
+pub struct Candidate<'a> {
+    /// What the trajectory is for.
+    pub role: Role,
+    /// `Omega_tau(., w*(b))`.
+    pub omega: &'a dyn ObservationFn,
+    /// `R_tau(w*(b), .)` with the goal predicate applied.
+    pub result: &'a dyn ResultFn,
+}
+
+/// The parameters of the selection rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SelectionParams {
+    /// Confidence of the goal condition: the pre-image needs `P_b(G) > 1 - delta`.
+    pub delta: Delta,
+    /// Weight `c` of the failure probability against information gain (nats per unit of
+    /// probability); the system's risk aversion. Non-negative.
+    pub failure_penalty: f64,
+}
+
+/// How the selection rule scored one candidate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Score {
+    /// `P_b(G(R_tau(w*, w)))`.
+    pub goal_probability: f64,
+    /// `FP(tau(w*), b)`.
+    pub failure_probability: f64,
+    /// Whether `b` is in the belief pre-image of the goal under this candidate.
+    pub in_preimage: bool,
+    /// `IG(tau, b)` in nats, computed only for information candidates and only when no goal
+    /// candidate is in its pre-image.
+    pub info_gain: Option<f64>,
+}
+
+/// The candidate chosen, by index into the candidate list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Choice {
+    /// A goal trajectory with `b` in its pre-image (the one with the lowest failure probability).
+    Goal(usize),
+    /// The information trajectory maximising `IG - c * FP`.
+    Information(usize),
+}
+
+/// The outcome of the selection step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection {
+    /// What to execute, or `None` when no goal trajectory is in its pre-image and there is no
+    /// information trajectory.
+    pub choice: Option<Choice>,
+    /// One score per candidate, in the candidates' order.
+    pub scores: Vec<Score>,
+}
+
+/// The selection step of Section 3.6.
+///
+/// # Behaviour
+/// If some goal candidate has `b` in its belief pre-image, choose the one among them with the
+/// lowest failure probability (then the highest goal probability, then the first). Otherwise
+/// choose the information candidate with the largest `IG - c * FP` (ties to the first).
+///
+/// # Errors
+/// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a negative or non-finite
+/// failure penalty; the errors of [`info_gain`].
+pub fn select(
+    b: &Belief,
+    candidates: &[Candidate<'_>],
+    sensor: &SensorModel,
+    transition: &Transition,
+    params: &SelectionParams,
+) -> Result<Selection> {
+    let c = params.failure_penalty;
+    if !(c.is_finite() && c >= 0.0) {
+        return Err(Error::invalid_config(
+            "failure_penalty",
+            format!("must be non-negative and finite, got {c}"),
+        ));
+    }
+    let mut scores: Vec<Score> = candidates
+        .iter()
+        .map(|cand| {
+            let goal_probability = goal_probability(b, cand.result);
+            Score {
+                goal_probability,
+                failure_probability: failure_probability(b, cand.result),
+                in_preimage: cand.role == Role::Goal && params.delta.accepts(goal_probability),
+                info_gain: None,
+            }
+        })
+        .collect();
+
+    let best_goal = scores
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.in_preimage)
+        .min_by(|(_, a), (_, b)| {
+            a.failure_probability
+                .total_cmp(&b.failure_probability)
+                .then(b.goal_probability.total_cmp(&a.goal_probability))
+        })
+        .map(|(i, _)| i);
+    if let Some(i) = best_goal {
+        return Ok(Selection {
+            choice: Some(Choice::Goal(i)),
+            scores,
+        });
+    }
+
+    let mut best: Option<(usize, f64)> = None;
+    for (i, cand) in candidates.iter().enumerate() {
+        if cand.role != Role::Information {
+            continue;
+        }
+        let ig = info_gain(b, cand.omega, sensor, transition, &FailuresOf(cand.result))?;
+        scores[i].info_gain = Some(ig);
+        let value = ig - c * scores[i].failure_probability;
+        if best.is_none_or(|(_, v)| value > v) {
+            best = Some((i, value));
+        }
+    }
+    Ok(Selection {
+        choice: best.map(|(i, _)| Choice::Information(i)),
+        scores,
+    })
+}

@@ -1,0 +1,271 @@
+//! Information gain, belief pre-image, failure probability and the selection step, on tiny grids
+//! against hand-computed numbers.
+
+use crate::support::*;
+use wrt::belief::{Delta, NeverFails, Transition};
+use wrt::policy::{
+    Candidate, Choice, FailuresOf, Outcome, Role, SelectionParams, TabulatedResultFn,
+    belief_preimage, failure_probability, goal_probability, info_gain, info_gain_naive, select,
+};
+
+const LN2: f64 = std::f64::consts::LN_2;
+
+/// A noise-free sensor: equal nominal observations are indistinguishable, others exclusive.
+fn exact() -> wrt::belief::SensorModel {
+    sensor(1.0, 0.0, 1e-6)
+}
+
+fn ig(
+    b: &wrt::belief::Belief,
+    o: &wrt::belief::TabulatedObservationFn,
+    s: &wrt::belief::SensorModel,
+) -> (f64, f64) {
+    let fast = info_gain(b, o, s, &Transition::IDENTITY, &NeverFails).unwrap();
+    let naive = info_gain_naive(b, o, s, &Transition::IDENTITY, &NeverFails).unwrap();
+    (fast, naive)
+}
+
+#[test]
+fn noise_free_info_gain_is_the_entropy_of_the_partition() {
+    // two equally likely states told apart: one bit
+    let b = belief(&[0.5, 0.5]);
+    let (fast, naive) = ig(&b, &omega(&[0.0, 1.0], &[0, 1], 3), &exact());
+    assert!((fast - LN2).abs() < 1e-15 && (naive - LN2).abs() < 1e-15);
+    // three states, the last two share an observation: H(b) - 0.5 ln 2 = 0.5 ln 4
+    let b = belief(&[0.5, 0.25, 0.25]);
+    let (fast, naive) = ig(&b, &omega(&[0.0, 1.0, 1.0], &[0, 1, 1], 3), &exact());
+    assert!((fast - LN2).abs() < 1e-15, "{fast}");
+    assert!((fast - naive).abs() < 1e-15);
+}
+
+#[test]
+fn uninformative_trajectory_gains_nothing() {
+    let b = belief(&[0.2, 0.3, 0.5]);
+    let (fast, naive) = ig(&b, &omega(&[0.4], &[1], 3), &sensor(0.01, 0.05, 4.0));
+    assert!(fast.abs() < 1e-15 && naive.abs() < 1e-15, "{fast} {naive}");
+}
+
+#[test]
+fn overlapping_gaussians_by_hand() {
+    // nominal readings 0 and 1 with sigma 1: L = exp(-1/2) across
+    let b = belief(&[0.5, 0.5]);
+    let a = (-0.5f64).exp();
+    let posterior_h = (1.0 + a).ln() - a * a.ln() / (1.0 + a);
+    let (fast, naive) = ig(
+        &b,
+        &omega(&[0.0, 1.0], &[0, 0], 3),
+        &sensor(1.0, 0.0, f64::INFINITY),
+    );
+    assert!((fast - (LN2 - posterior_h)).abs() < 1e-15, "{fast}");
+    assert!((fast - naive).abs() < 1e-15);
+}
+
+#[test]
+fn sensor_error_rate_by_hand() {
+    // same reading, touched flags differ: the flag is right with 0.9
+    let b = belief(&[0.5, 0.5]);
+    let (fast, naive) = ig(
+        &b,
+        &omega(&[0.0, 0.0], &[0, 1], 3),
+        &sensor(1.0, 0.1, f64::INFINITY),
+    );
+    let posterior_h = -(0.9f64 * 0.9f64.ln() + 0.1 * 0.1f64.ln());
+    assert!((fast - (LN2 - posterior_h)).abs() < 1e-15, "{fast}");
+    assert!((fast - naive).abs() < 1e-15);
+}
+
+/// The paper's formula plugs in each state's nominal observation instead of averaging over
+/// noisy readings, so for strongly overlapping Gaussian predictions it can go below zero. Found
+/// by random search; pinned so that nobody "fixes" it by clamping or by loosening a bound.
+#[test]
+fn info_gain_of_overlapping_gaussians_can_be_negative() {
+    let p = [0.09872752, 0.39949106, 0.37441689, 0.08675569, 0.04060884];
+    let values = [
+        -0.43134091,
+        0.18376354,
+        -0.5602117,
+        -0.27604491,
+        -0.20899814,
+    ];
+    let b = belief(&p);
+    let (fast, naive) = ig(
+        &b,
+        &omega(&values, &[0; 5], 5),
+        &sensor(1.0, 0.0, f64::INFINITY),
+    );
+    assert!(fast < -0.008 && fast > -0.009, "{fast}");
+    assert!((fast - naive).abs() < 1e-12);
+}
+
+#[test]
+fn failures_enter_the_information_gain_through_the_transition() {
+    let b = belief(&[0.5, 0.5]);
+    let o = omega(&[0.0, 1.0], &[0, 1], 3);
+    let r = TabulatedResultFn::new(
+        vec![
+            Outcome::Ended { goal: false },
+            Outcome::Failed,
+            Outcome::Ended { goal: false },
+        ],
+        3,
+    )
+    .unwrap();
+    let mut s = exact();
+    s.failed_likelihood = 1.0;
+    let f = FailuresOf(&r);
+    let fast = info_gain(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+    let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+    // state 0 observes o0: posterior (0.5 : failed 0.5) -> ln 2; state 1 observes o1, possible only
+    // if knocked: posterior all failed -> 0
+    assert!((fast - (LN2 - 0.5 * LN2)).abs() < 1e-15, "{fast}");
+    assert!((fast - naive).abs() < 1e-15);
+}
+
+fn results(outcomes: &[Outcome]) -> TabulatedResultFn {
+    TabulatedResultFn::new(outcomes.to_vec(), outcomes.len()).unwrap()
+}
+
+#[test]
+fn preimage_and_failure_probability_by_hand() {
+    let b = belief(&[0.5, 0.3, 0.2]);
+    let r = results(&[
+        Outcome::Ended { goal: true },
+        Outcome::Ended { goal: false },
+        Outcome::Failed,
+    ]);
+    assert!((goal_probability(&b, &r) - 0.5).abs() < 1e-15);
+    assert!((failure_probability(&b, &r) - 0.2).abs() < 1e-15);
+    assert!(belief_preimage(&b, &r, Delta::new(0.6).unwrap()));
+    assert!(!belief_preimage(&b, &r, Delta::new(0.5).unwrap()));
+}
+
+#[test]
+fn selection_prefers_a_goal_in_its_preimage_with_the_lowest_failure_probability() {
+    use Outcome::*;
+    let b = belief(&[0.9, 0.06, 0.04]);
+    let o = omega(&[0.0], &[0], 3);
+    let risky = results(&[Ended { goal: true }, Ended { goal: true }, Failed]);
+    let safe = results(&[Ended { goal: true }, Failed, Ended { goal: false }]);
+    let info = results(&[Ended { goal: false }; 3]);
+    let cands = [
+        Candidate {
+            role: Role::Information,
+            omega: &o,
+            result: &info,
+        },
+        Candidate {
+            role: Role::Goal,
+            omega: &o,
+            result: &risky,
+        },
+        Candidate {
+            role: Role::Goal,
+            omega: &o,
+            result: &safe,
+        },
+    ];
+    let params = SelectionParams {
+        delta: Delta::new(0.2).unwrap(),
+        failure_penalty: 1.0,
+    };
+    let s = select(&b, &cands, &exact(), &Transition::IDENTITY, &params).unwrap();
+    // both goals: P(goal) 0.96 and 0.9 > 0.8; FP 0.04 and 0.06: the first goal wins
+    assert_eq!(s.choice, Some(Choice::Goal(1)));
+    assert!(s.scores[1].in_preimage && s.scores[2].in_preimage && !s.scores[0].in_preimage);
+    assert!(s.scores.iter().all(|sc| sc.info_gain.is_none()));
+}
+
+#[test]
+fn selection_falls_back_to_the_best_information_gain_minus_penalty() {
+    use Outcome::*;
+    let b = belief(&[0.5, 0.5]);
+    let tells = omega(&[0.0, 1.0], &[0, 1], 3);
+    let blind = omega(&[0.0], &[0], 3);
+    let goal = results(&[
+        Ended { goal: true },
+        Ended { goal: false },
+        Ended { goal: false },
+    ]);
+    let knocks_half = results(&[Ended { goal: false }, Failed, Ended { goal: false }]);
+    let harmless = results(&[Ended { goal: false }; 3]);
+    let cands = [
+        Candidate {
+            role: Role::Goal,
+            omega: &blind,
+            result: &goal,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &blind,
+            result: &harmless,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &tells,
+            result: &knocks_half,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &tells,
+            result: &harmless,
+        },
+    ];
+    let mut s = exact();
+    s.failed_likelihood = 1.0;
+    let pick = |c: f64| {
+        let params = SelectionParams {
+            delta: Delta::new(0.1).unwrap(),
+            failure_penalty: c,
+        };
+        select(&b, &cands, &s, &Transition::IDENTITY, &params).unwrap()
+    };
+    let sel = pick(1.0);
+    assert_eq!(sel.choice, Some(Choice::Information(3)));
+    assert!((sel.scores[3].info_gain.unwrap() - LN2).abs() < 1e-15);
+    assert!(sel.scores[1].info_gain.unwrap().abs() < 1e-15);
+    assert!((sel.scores[2].failure_probability - 0.5).abs() < 1e-15);
+    // the risky one: IG = ln2 - 0.5 ln 2 (see failures test) minus c * 0.5
+    assert!((sel.scores[2].info_gain.unwrap() - 0.5 * LN2).abs() < 1e-15);
+    assert_eq!(sel.scores[0].info_gain, None);
+}
+
+#[test]
+fn selection_ties_go_to_the_first_candidate_and_a_negative_penalty_is_refused() {
+    use Outcome::*;
+    let b = belief(&[0.5, 0.5]);
+    let tells = omega(&[0.0, 1.0], &[0, 1], 3);
+    let harmless = results(&[Ended { goal: false }; 3]);
+    let cands = [
+        Candidate {
+            role: Role::Information,
+            omega: &tells,
+            result: &harmless,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &tells,
+            result: &harmless,
+        },
+    ];
+    let params = SelectionParams {
+        delta: Delta::new(0.1).unwrap(),
+        failure_penalty: 0.0,
+    };
+    let sel = select(&b, &cands, &exact(), &Transition::IDENTITY, &params).unwrap();
+    assert_eq!(sel.choice, Some(Choice::Information(0)));
+    let bad = SelectionParams {
+        failure_penalty: -1.0,
+        ..params
+    };
+    let e = select(&b, &cands, &exact(), &Transition::IDENTITY, &bad).unwrap_err();
+    assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
+    assert!(e.to_string().contains("failure_penalty"));
+    // nothing to choose: no goal in its pre-image and no information trajectory
+    let only_goal = [Candidate {
+        role: Role::Goal,
+        omega: &tells,
+        result: &harmless,
+    }];
+    let sel = select(&b, &only_goal, &exact(), &Transition::IDENTITY, &params).unwrap();
+    assert_eq!(sel.choice, None);
+}

@@ -1,0 +1,6 @@
+//! The integration tests, compiled as one test binary.
+
+mod belief_update;
+mod decision_rules;
+mod properties;
+mod support;

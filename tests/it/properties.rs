@@ -1,0 +1,139 @@
+//! Property tests on random beliefs, observation functions and sensor models.
+
+use proptest::prelude::*;
+use std::sync::Arc;
+use wrt::belief::{
+    AxisConfig, Belief, CellIndex, GaussianLikelihood, Grid, GridConfig, NeverFails, Observation,
+    ObservationFn, SensorModel, TabulatedObservationFn, Transition,
+};
+use wrt::policy::{info_gain, info_gain_naive};
+use wrt::world::Pose2;
+
+const CELLS: usize = 3 * 3 * 3;
+
+fn grid() -> Arc<Grid> {
+    let a = AxisConfig {
+        resolution: 0.01,
+        half_extent: 0.01,
+    };
+    Arc::new(
+        Grid::new(&GridConfig {
+            nominal: Pose2::new(0.5, 0.0, 0.0),
+            x: a,
+            y: a,
+            theta: AxisConfig {
+                resolution: 0.1,
+                half_extent: 0.1,
+            },
+        })
+        .unwrap(),
+    )
+}
+
+prop_compose! {
+    /// A random belief over a random subset of the 27 cells.
+    fn any_belief()(mass in prop::collection::vec(prop_oneof![Just(0.0), 1e-6..1.0f64], CELLS)
+                      .prop_filter("some mass", |m| m.iter().any(|&x| x > 0.0)),
+                    failed in prop_oneof![Just(0.0), 0.0..0.2f64]) -> Belief {
+        Belief::from_masses(grid(), (0..CELLS as CellIndex).collect(), mass, failed, 0.0).unwrap()
+    }
+}
+
+prop_compose! {
+    /// A random observation function: readings drawn from a few values so that states share them.
+    fn any_omega()(v in prop::collection::vec((0u32..4, 0u32..2), CELLS)) -> TabulatedObservationFn {
+        TabulatedObservationFn::from_fn(CELLS, |c| {
+            let (value, touched) = v[c as usize];
+            Observation::new(touched, vec![value as f64 * 0.01]).unwrap()
+        })
+    }
+}
+
+prop_compose! {
+    fn any_sensor()(sigma in 0.002..0.05f64, error_rate in 0.0..0.3f64,
+                    cutoff in prop_oneof![Just(f64::INFINITY), 1.0..6.0f64],
+                    failed_likelihood in 0.0..1.0f64) -> SensorModel {
+        SensorModel { sigma: vec![sigma], sensors: 1, error_rate, cutoff, failed_likelihood }
+    }
+}
+
+fn fail_prob(seed: u32) -> impl Fn(CellIndex) -> f64 {
+    move |c| {
+        if (c.wrapping_mul(2654435761) ^ seed) % 5 == 0 {
+            0.3
+        } else {
+            0.0
+        }
+    }
+}
+
+proptest! {
+    #[test]
+    fn posterior_sums_to_one(b in any_belief(), o in any_omega(), s in any_sensor(),
+                             observed in 0usize..CELLS, seed in any::<u32>()) {
+        let obs = o.observations()[o.nominal_index(observed as CellIndex)].clone();
+        let l = GaussianLikelihood::new(&o, &s, &obs).unwrap();
+        match b.updated(&Transition::IDENTITY, &fail_prob(seed), &l) {
+            Ok((post, _)) => {
+                let total: f64 = post.masses().iter().sum::<f64>() + post.failed();
+                prop_assert!((total - 1.0).abs() < 1e-12, "total {}", total);
+                prop_assert!(post.masses().iter().all(|m| m.is_finite() && *m > 0.0));
+            }
+            Err(e) => prop_assert_eq!(e.kind(), wrt::ErrorKind::ImpossibleObservation),
+        }
+    }
+
+    #[test]
+    fn fast_info_gain_equals_the_naive_formula(b in any_belief(), o in any_omega(),
+                                               s in any_sensor(), seed in any::<u32>()) {
+        let f = fail_prob(seed);
+        let fast = info_gain(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+        let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+        prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
+        prop_assert!(fast <= b.entropy() + 1e-12);
+    }
+
+    #[test]
+    fn noise_free_info_gain_lies_in_zero_to_entropy(b in any_belief(), o in any_omega()) {
+        let s = SensorModel { sigma: vec![1.0], sensors: 1, error_rate: 0.0, cutoff: 1e-6,
+                              failed_likelihood: 0.0 };
+        let ig = info_gain(&b, &o, &s, &Transition::IDENTITY, &NeverFails).unwrap();
+        prop_assert!(ig >= -1e-12 && ig <= b.entropy() + 1e-12, "ig {} H {}", ig, b.entropy());
+    }
+
+    #[test]
+    fn uninformative_trajectory_has_zero_gain(b in any_belief(), mut s in any_sensor(),
+                                              value in 0.0..0.1f64) {
+        let o = TabulatedObservationFn::from_fn(CELLS, |_| Observation::new(1, vec![value]).unwrap());
+        // Uninformative: every state, the failed one included, makes the reading equally likely.
+        s.failed_likelihood = s.likelihood(&o.observations()[0], &o.observations()[0]);
+        let ig = info_gain(&b, &o, &s, &Transition::IDENTITY, &NeverFails).unwrap();
+        prop_assert!(ig.abs() < 1e-12, "{}", ig);
+    }
+
+    #[test]
+    fn pruning_never_changes_the_most_likely_state_of_a_peaked_belief(
+        b in any_belief(), o in any_omega(), s in any_sensor(), observed in 0usize..CELLS,
+        peak in 0usize..CELLS, threshold in 0.0..0.9f64) {
+        let mut mass = vec![0.0; CELLS];
+        for (&c, &m) in b.cells().iter().zip(b.masses()) { mass[c as usize] = m; }
+        mass[peak] += 10.0;
+        let cells = (0..CELLS as CellIndex).collect::<Vec<_>>();
+        let peaked = Belief::from_masses(grid(), cells.clone(), mass.clone(), 0.0, 0.0).unwrap();
+        let pruning = Belief::from_masses(grid(), cells, mass, 0.0, threshold).unwrap();
+        let obs = o.observations()[o.nominal_index(observed as CellIndex)].clone();
+        let l = GaussianLikelihood::new(&o, &s, &obs).unwrap();
+        let a = peaked.updated(&Transition::IDENTITY, &NeverFails, &l);
+        let p = pruning.updated(&Transition::IDENTITY, &NeverFails, &l);
+        match (a, p) {
+            (Ok((a, _)), Ok((p, report))) => {
+                prop_assert_eq!(a.most_likely(), p.most_likely());
+                let total: f64 = p.masses().iter().sum::<f64>() + p.failed();
+                prop_assert!((total - 1.0).abs() < 1e-12);
+                prop_assert!(report.pruned_mass >= 0.0 && report.pruned_mass < 1.0);
+            }
+            (Err(a), Err(p)) => prop_assert_eq!(a.kind(), p.kind()),
+            (a, p) => prop_assert!(false, "pruning changed success: {:?} vs {:?}", a.is_ok(), p.is_ok()),
+        }
+    }
+}

@@ -1,0 +1,61 @@
+//! Tiny hand-made grids, beliefs and models shared by the tests.
+
+use std::sync::Arc;
+use wrt::belief::{
+    AxisConfig, Belief, CellIndex, Grid, GridConfig, Observation, SensorModel,
+    TabulatedObservationFn,
+};
+use wrt::world::Pose2;
+
+/// A grid with at least `n` cells along x (1 cm apart; the next odd count), one along y and theta.
+pub fn grid_with_cells(n: usize) -> Arc<Grid> {
+    let half = (n / 2) as f64 * 0.01;
+    let g = Grid::new(&GridConfig {
+        nominal: Pose2::new(0.0, 0.0, 0.0),
+        x: AxisConfig {
+            resolution: 0.01,
+            half_extent: half,
+        },
+        y: AxisConfig {
+            resolution: 0.01,
+            half_extent: 0.0,
+        },
+        theta: AxisConfig {
+            resolution: 0.1,
+            half_extent: 0.0,
+        },
+    })
+    .unwrap();
+    assert!(g.len() >= n);
+    Arc::new(g)
+}
+
+/// A belief with the given probabilities on cells 0, 1, ...
+pub fn belief(p: &[f64]) -> Belief {
+    let g = grid_with_cells(p.len());
+    Belief::from_masses(g, (0..p.len() as CellIndex).collect(), p.to_vec(), 0.0, 0.0).unwrap()
+}
+
+/// A one-value observation function: cell `i` observes `values[i]` with `touched[i]`.
+pub fn omega(values: &[f64], touched: &[u32], cells: usize) -> TabulatedObservationFn {
+    TabulatedObservationFn::from_fn(cells, |c| {
+        let i = (c as usize).min(values.len() - 1);
+        Observation::new(touched[i], vec![values[i]]).unwrap()
+    })
+}
+
+/// A Gaussian sensor model on one value with one touched flag.
+pub fn sensor(sigma: f64, error_rate: f64, cutoff: f64) -> SensorModel {
+    SensorModel {
+        sigma: vec![sigma],
+        sensors: 1,
+        error_rate,
+        cutoff,
+        failed_likelihood: 0.0,
+    }
+}
+
+/// `-sum p ln p`.
+pub fn h(p: &[f64]) -> f64 {
+    p.iter().filter(|&&p| p > 0.0).map(|p| -p * p.ln()).sum()
+}
