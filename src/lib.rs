@@ -10,7 +10,11 @@
 //!
 //! Units follow REP 103: metres, radians. Entropies are in nats.
 
+#![warn(missing_docs)]
+
 pub mod belief;
+pub mod bench;
+pub mod config;
 pub mod error;
 pub mod policy;
 pub mod probe;

@@ -34,8 +34,8 @@ mod transition;
 
 pub use grid::{Axis, AxisConfig, CellIndex, Grid, GridConfig, MAX_CELLS};
 pub use observation::{
-    GaussianLikelihood, Likelihood, MAX_SENSORS, Observation, ObservationFn, SensorModel,
-    TabulatedObservationFn,
+    GaussianLikelihood, Likelihood, MAX_SENSORS, Observation, ObservationFn, PreparedSensorModel,
+    SensorModel, TabulatedObservationFn,
 };
 pub use prior::{GaussianPrior, PriorReport};
 pub use query::{Delta, Marginals, PoseMoments};

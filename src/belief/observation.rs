@@ -141,31 +141,72 @@ impl SensorModel {
 
     /// `ln P(o | nominal)`, `-inf` where the likelihood is zero.
     ///
-    /// Both observations must have passed [`SensorModel::check`].
+    /// Both observations must have passed [`SensorModel::check`]. For many evaluations, use
+    /// [`SensorModel::prepare`] once instead.
     pub fn log_likelihood(&self, o: &Observation, nominal: &Observation) -> f64 {
-        let mut d2 = 0.0;
-        for ((a, b), s) in o.values.iter().zip(nominal.values.iter()).zip(&self.sigma) {
-            let z = (a - b) / s;
-            d2 += z * z;
+        self.prepare().log_likelihood(o, nominal)
+    }
+
+    /// The model with its constants (inverse sigmas, log error rates) computed once.
+    pub fn prepare(&self) -> PreparedSensorModel {
+        let ln_wrong = if self.error_rate > 0.0 {
+            self.error_rate.ln()
+        } else {
+            f64::NEG_INFINITY
+        };
+        PreparedSensorModel {
+            inv_sigma: self.sigma.iter().map(|s| 1.0 / s).collect(),
+            cutoff2: self.cutoff * self.cutoff,
+            ln_wrong,
+            ln_right: (-self.error_rate).ln_1p(),
+            sensors: self.sensors,
         }
-        if d2 > self.cutoff * self.cutoff {
-            return f64::NEG_INFINITY;
-        }
-        let mismatched = (o.touched ^ nominal.touched).count_ones();
-        let matched = self.sensors - mismatched;
-        let mut ll = -0.5 * d2;
-        if mismatched > 0 {
-            ll += mismatched as f64 * self.error_rate.ln();
-        }
-        if matched > 0 && self.error_rate > 0.0 {
-            ll += matched as f64 * (-self.error_rate).ln_1p();
-        }
-        ll
     }
 
     /// `P(o | nominal)` on the unnormalised scale.
     pub fn likelihood(&self, o: &Observation, nominal: &Observation) -> f64 {
         self.log_likelihood(o, nominal).exp()
+    }
+}
+
+/// A [`SensorModel`] ready for many evaluations (see [`SensorModel::prepare`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparedSensorModel {
+    inv_sigma: Box<[f64]>,
+    cutoff2: f64,
+    ln_wrong: f64,
+    ln_right: f64,
+    sensors: u32,
+}
+
+impl PreparedSensorModel {
+    /// `ln P(o | nominal)`, `-inf` where the likelihood is zero; as
+    /// [`SensorModel::log_likelihood`].
+    #[inline]
+    pub fn log_likelihood(&self, o: &Observation, nominal: &Observation) -> f64 {
+        let mut d2 = 0.0;
+        for ((a, b), k) in o
+            .values
+            .iter()
+            .zip(nominal.values.iter())
+            .zip(&self.inv_sigma)
+        {
+            let z = (a - b) * k;
+            d2 += z * z;
+        }
+        if d2 > self.cutoff2 {
+            return f64::NEG_INFINITY;
+        }
+        let wrong = (o.touched ^ nominal.touched).count_ones();
+        let right = self.sensors - wrong;
+        let mut ll = -0.5 * d2;
+        if wrong > 0 {
+            ll += wrong as f64 * self.ln_wrong;
+        }
+        if right > 0 {
+            ll += right as f64 * self.ln_right;
+        }
+        ll
     }
 }
 
@@ -217,12 +258,13 @@ impl<'a, F: ObservationFn + ?Sized> GaussianLikelihood<'a, F> {
     /// nominal observation does not have the sensor model's shape.
     pub fn new(omega: &'a F, sensor: &'a SensorModel, observed: &'a Observation) -> Result<Self> {
         sensor.check(observed)?;
+        let prepared = sensor.prepare();
         let per_nominal = omega
             .observations()
             .iter()
             .map(|n| {
                 sensor.check(n)?;
-                Ok(sensor.likelihood(observed, n))
+                Ok(prepared.log_likelihood(observed, n).exp())
             })
             .collect::<Result<Vec<f64>>>()?;
         Ok(GaussianLikelihood {
@@ -373,7 +415,8 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let cases: [(fn(&mut SensorModel), &str); 5] = [
+        type Spoil = fn(&mut SensorModel);
+        let cases: [(Spoil, &str); 5] = [
             (|m| m.sigma[0] = 0.0, "sigma[0]"),
             (|m| m.error_rate = 0.5, "error_rate"),
             (|m| m.cutoff = f64::NAN, "cutoff"),

@@ -70,7 +70,7 @@ impl Belief {
         let py = linear_cell_probs(&grid.y, prior.mean.y, prior.std[1]);
         let pt = angular_cell_probs(&grid.theta, prior.mean.theta, prior.std[2]);
         let on_grid = px.iter().sum::<f64>() * py.iter().sum::<f64>() * pt.iter().sum::<f64>();
-        if !(on_grid > 0.0) {
+        if on_grid.is_nan() || on_grid <= 0.0 {
             return Err(Error::invalid_config(
                 "prior.mean",
                 format!(

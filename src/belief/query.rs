@@ -82,7 +82,7 @@ impl Belief {
     /// pose cell (all of it is on `failed`).
     pub fn moments(&self) -> Result<PoseMoments> {
         let total: f64 = self.mass.iter().sum();
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(Error::invalid_config(
                 "belief",
                 "has no mass on any pose cell: its moments are undefined",
@@ -120,8 +120,8 @@ impl Belief {
             .iter()
             .zip(&self.mass)
             .filter(|(c, _)| pred(**c, &self.grid.center(**c)))
-            .map(|(_, m)| m)
-            .sum()
+            // fold from +0.0: an empty f64 sum is -0.0, which prints as a negative probability
+            .fold(0.0, |acc, (_, m)| acc + m)
     }
 
     /// The goal condition on beliefs, `G_delta(phi, b)`: `P_b(G(phi, w)) > 1 - delta`, for the goal

@@ -57,7 +57,9 @@ use crate::{ErrorKind, Result};
 /// [`ErrorKind::NonFiniteObservation`] for a failure probability outside [0, 1].
 ///
 /// # Performance
-/// `O(n + K^2)` for `n` cells with mass and `K` distinct nominal observations among them.
+/// `O(n + K^2)` for `n` cells with mass and `K` distinct nominal observations among them; with a
+/// finite cutoff, only the pairs of classes whose first readings lie within the cutoff of each
+/// other are visited, `O(n + K log K + K m)` for `m` such neighbours.
 pub fn info_gain(
     b: &Belief,
     omega: &(impl ObservationFn + ?Sized),
@@ -92,6 +94,26 @@ pub fn info_gain(
     } else {
         0.0
     };
+    // Sorted on the first reading in units of its sigma, the classes an observation can reach
+    // (Mahalanobis distance within the cutoff) lie in a window: the distance is at least the
+    // first reading's. Skipping the rest is exact, since their likelihood is zero.
+    let key = |o: usize| match (observations[o].values().first(), sensor.sigma.first()) {
+        (Some(v), Some(s)) => v / s,
+        _ => 0.0,
+    };
+    let mut order: Vec<(f64, usize)> = (0..classes.index.len())
+        .filter(|&c| classes.mass[c] > 0.0)
+        .map(|c| (key(classes.index[c]), c))
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // A hair wider than the cutoff: the window must hold every class the exact test below keeps,
+    // and `v/s - u/s` rounds differently from `(v - u)/s`.
+    let reach = if sensor.sigma.is_empty() {
+        f64::INFINITY
+    } else {
+        sensor.cutoff * (1.0 + 1e-9) + 1e-9
+    };
+    let prepared = sensor.prepare();
     let mut expected = 0.0;
     for (k, &ok) in classes.index.iter().enumerate() {
         let w = classes.weight[k];
@@ -99,16 +121,16 @@ pub fn info_gain(
             continue;
         }
         let observed = &observations[ok];
+        let kk = key(ok);
+        let lo = order.partition_point(|&(v, _)| v < kk - reach);
+        let hi = order.partition_point(|&(v, _)| v <= kk + reach);
         let (mut z, mut s) = (lf * knocked, failed_term);
-        for (c, &oc) in classes.index.iter().enumerate() {
-            let bc = classes.mass[c];
-            if bc == 0.0 {
-                continue;
-            }
-            let ll = sensor.log_likelihood(observed, &observations[oc]);
+        for &(_, c) in &order[lo..hi] {
+            let ll = prepared.log_likelihood(observed, &observations[classes.index[c]]);
             if ll == f64::NEG_INFINITY {
                 continue;
             }
+            let bc = classes.mass[c];
             let l = ll.exp();
             z += l * bc;
             s += l * (bc * ll + classes.mlnm[c]);

@@ -10,6 +10,8 @@
 //! guarded-move simulator, used by the `wrt demo` command, the benchmarks and the tests of the
 //! belief and the decision rules.
 
+pub mod demo;
+
 use crate::belief::{CellIndex, Grid, Observation, TabulatedObservationFn};
 use crate::policy::{Outcome, TabulatedResultFn};
 use crate::world::Pose2;

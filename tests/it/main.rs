@@ -2,5 +2,6 @@
 
 mod belief_update;
 mod decision_rules;
+mod demo;
 mod properties;
 mod support;

@@ -59,7 +59,7 @@ prop_compose! {
 
 fn fail_prob(seed: u32) -> impl Fn(CellIndex) -> f64 {
     move |c| {
-        if (c.wrapping_mul(2654435761) ^ seed) % 5 == 0 {
+        if (c.wrapping_mul(2654435761) ^ seed).is_multiple_of(5) {
             0.3
         } else {
             0.0

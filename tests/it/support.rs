@@ -54,8 +54,3 @@ pub fn sensor(sigma: f64, error_rate: f64, cutoff: f64) -> SensorModel {
         failed_likelihood: 0.0,
     }
 }
-
-/// `-sum p ln p`.
-pub fn h(p: &[f64]) -> f64 {
-    p.iter().filter(|&&p| p > 0.0).map(|p| -p * p.ln()).sum()
-}

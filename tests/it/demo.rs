@@ -1,0 +1,116 @@
+//! The scripted demo episode on the point robot, and bad scenario files.
+
+use std::path::{Path, PathBuf};
+use wrt::probe::demo::{self, Ending, Scenario};
+use wrt::{ErrorKind, config};
+
+fn shipped() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("config/demo.toml")
+}
+
+#[test]
+fn shipped_scenario_localises_the_box_then_reaches_the_goal() {
+    let s: Scenario = config::load_toml(&shipped()).unwrap();
+    let ep = demo::run(&s).unwrap();
+    assert_eq!(ep.ending, Ending::Success);
+    let last = ep.steps.last().unwrap();
+    assert_eq!(last.probe, "touch_face_centre");
+    // information first: the prior is too wide for the goal's pre-image
+    assert!(ep.steps.len() > 1);
+    for st in &ep.steps {
+        assert!(
+            st.entropy.1 < st.entropy.0,
+            "{} did not reduce entropy",
+            st.probe
+        );
+    }
+    let w = last.most_likely.unwrap();
+    let t = s.true_pose;
+    // at the true pose's cell or next to it (cells are 5 mm)
+    let cell = 0.005 + 1e-9;
+    assert!(
+        (w.x - t.x).abs() <= cell && (w.y - t.y).abs() <= cell,
+        "{w:?}"
+    );
+}
+
+#[test]
+fn same_seed_same_episode() {
+    let s: Scenario = config::load_toml(&shipped()).unwrap();
+    assert_eq!(demo::run(&s).unwrap(), demo::run(&s).unwrap());
+}
+
+fn with(text: &str, name: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn unknown_field_names_the_file_and_the_key() {
+    let text = std::fs::read_to_string(shipped())
+        .unwrap()
+        .replace("max_steps = 10", "max_steps = 10\nmax_stpes = 3");
+    let (_d, path) = with(&text, "typo.toml");
+    let e = config::load_toml::<Scenario>(&path).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Parse);
+    let msg = e.to_string();
+    assert!(
+        msg.contains("typo.toml") && msg.contains("max_stpes"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn missing_file_is_an_io_error_naming_it() {
+    let e = config::load_toml::<Scenario>(Path::new("/nonexistent/demo.toml")).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Io);
+    assert!(e.to_string().contains("/nonexistent/demo.toml"));
+}
+
+#[test]
+fn bad_values_are_refused_before_anything_runs() {
+    let base = std::fs::read_to_string(shipped()).unwrap();
+    for (from, to, kind, needle) in [
+        (
+            "resolution = 0.005, half_extent = 0.10 }\ny",
+            "resolution = -0.005, half_extent = 0.10 }\ny",
+            ErrorKind::InvalidConfig,
+            "grid.x.resolution",
+        ),
+        ("delta = 0.1 ", "delta = 1.5 ", ErrorKind::Parse, "delta"),
+        (
+            "error_rate = 0.02",
+            "error_rate = 0.7",
+            ErrorKind::InvalidConfig,
+            "error_rate",
+        ),
+        (
+            "reading_noise = 0.002",
+            "reading_noise = -1.0",
+            ErrorKind::InvalidConfig,
+            "reading_noise",
+        ),
+        (
+            "std = [0.03, 0.03, 0.157]",
+            "std = [0.03, 0.0, 0.157]",
+            ErrorKind::InvalidConfig,
+            "prior.std.y",
+        ),
+    ] {
+        assert!(base.contains(from), "{from}");
+        let text = base.replacen(from, to, 1);
+        match config::parse_toml::<Scenario>(&text, "edited demo") {
+            Err(e) => {
+                assert_eq!(e.kind(), kind, "{to}: {e}");
+                assert!(e.to_string().contains(needle), "{e}");
+            }
+            Ok(s) => {
+                let e = demo::run(&s).unwrap_err();
+                assert_eq!(e.kind(), kind, "{to}: {e}");
+                assert!(e.to_string().contains(needle), "{e}");
+            }
+        }
+    }
+}
