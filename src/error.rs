@@ -23,6 +23,10 @@ pub enum ErrorKind {
     Io,
     /// A file was read but its contents could not be parsed.
     Parse,
+    /// A robot model (URDF) parsed but does not describe a usable kinematic tree.
+    InvalidModel,
+    /// No joint configuration reaches the requested pose within tolerance.
+    Unreachable,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -58,6 +62,10 @@ pub(crate) enum Repr {
     },
     #[error("{path}: {reason}")]
     Parse { path: String, reason: String },
+    #[error("{origin}: invalid robot model: {reason}")]
+    InvalidModel { origin: String, reason: String },
+    #[error("unreachable: {what}")]
+    Unreachable { what: String },
 }
 
 impl Error {
@@ -70,6 +78,8 @@ impl Error {
             Repr::ShapeMismatch { .. } => ErrorKind::ShapeMismatch,
             Repr::Io { .. } => ErrorKind::Io,
             Repr::Parse { .. } => ErrorKind::Parse,
+            Repr::InvalidModel { .. } => ErrorKind::InvalidModel,
+            Repr::Unreachable { .. } => ErrorKind::Unreachable,
         }
     }
 
@@ -114,6 +124,23 @@ impl Error {
         Repr::Parse {
             path: path.to_string(),
             reason: reason.to_string(),
+        }
+        .into()
+    }
+}
+
+impl Error {
+    pub(crate) fn invalid_model(origin: impl fmt::Display, reason: impl fmt::Display) -> Self {
+        Repr::InvalidModel {
+            origin: origin.to_string(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn unreachable(what: impl fmt::Display) -> Self {
+        Repr::Unreachable {
+            what: what.to_string(),
         }
         .into()
     }

@@ -1,0 +1,3 @@
+//! Integration tests, one binary (see the workspace conventions).
+
+mod robot;
