@@ -24,6 +24,10 @@ const MAX_STEP: f64 = 0.2;
 /// Levenberg-Marquardt damping floor (Sugihara 2011): keeps `J^T J + W` invertible at
 /// singularities while costing only a linear convergence factor of about 1e-3.
 const DAMPING_FLOOR: f64 = 1e-3;
+/// A descent that has not cut its best error by this fraction for [`STALL_ITERATIONS`]
+/// iterations is stuck (a local minimum against the limits, or an unreachable target).
+const STALL_PROGRESS: f64 = 1e-3;
+const STALL_ITERATIONS: usize = 12;
 /// Gain of the null-space pull towards the seed.
 const SEED_GAIN: f64 = 0.1;
 /// Distance from a limit inside which the null-space term pushes the joint back, radians.
@@ -216,12 +220,21 @@ impl ArmChain {
     fn solve_from(&self, target: &Isometry3<f64>, seed: &ArmConfig) -> (ArmConfig, f64, f64) {
         let seed = *seed;
         let mut q = seed;
+        let (mut best, mut since_best) = (f64::INFINITY, 0);
         for _ in 0..MAX_ITERATIONS {
             let (pose, jac) = self.tool_pose_and_jacobian(&q);
             let err = pose_error(target, &pose);
             let norm = err.norm();
             if norm < CONVERGED {
                 break;
+            }
+            if norm < best * (1.0 - STALL_PROGRESS) {
+                (best, since_best) = (norm, 0);
+            } else {
+                since_best += 1;
+                if since_best > STALL_ITERATIONS {
+                    break;
+                }
             }
             let jt = jac.transpose();
             // Levenberg-Marquardt (Sugihara): damping grows with the squared error, so far from

@@ -72,9 +72,9 @@ pub const DISTAL_JOINTS: [&str; 3] = [
     "bhand/finger_3/dist_joint",
 ];
 
-/// The preferred "ready" posture: the hand about 0.5 m in front of the shoulder and 0.1 m
-/// below it, palm facing down (tool z = -base z), elbow up and bent, every joint well inside
-/// its limits and away from singularities (J4 and J6 not near zero).
+/// The preferred "ready" posture: the tool frame about 0.56 m in front of the shoulder and
+/// 0.075 m above it, palm facing down (tool z within 0.1 degree of -base z), elbow up and bent,
+/// every joint well inside its limits and away from the singularities at J4 = 0 and J6 = 0.
 pub const HOME: [f64; ARM_DOF] = [0.0, 0.6, 0.0, 1.9, 0.0, 0.64, 0.0];
 
 /// The [`HOME`] posture as an [`ArmConfig`].
@@ -256,6 +256,22 @@ impl Robot {
                     bodies[b].link == proximal_links[k] || bodies[b].link == distal_links[k]
                 })
                 .collect();
+        }
+        for b in &bodies {
+            let Surface::Sensed(sensor) = b.surface else {
+                continue;
+            };
+            let expected = match sensor {
+                SensorId::ProximalPad(f) => proximal_links[f.index()],
+                SensorId::DistalPad(f) | SensorId::Fingertip(f) => distal_links[f.index()],
+                SensorId::Palm => palm_link,
+            };
+            if b.link != expected {
+                return Err(bad(format!(
+                    "collision `{}` names sensor {sensor:?} but is on link `{}`, not `{}`",
+                    b.name, b.link_name, tree.links[expected].name
+                )));
+            }
         }
         let hand_bodies = (0..bodies.len())
             .filter(|&b| tree.is_descendant(bodies[b].link, palm_link))
@@ -496,6 +512,12 @@ impl Robot {
     /// stay on one branch) and pushes joints away from their limits; every iterate is clamped
     /// into the limits. The null-space term is dropped near convergence so it cannot bias the
     /// solution, which then converges to about 1e-12.
+    ///
+    /// If the descent from `seed` stalls (a local minimum against the limits), it is retried
+    /// from 24 fixed, spread-out configurations and the first that converges is returned. Such
+    /// a solution may lie on another branch than `seed`: [`Robot::ik_path`] rejects it as a
+    /// branch flip. Over the whole joint space about 1 reachable pose in 1000 is still missed
+    /// from [`HOME`]; from a seed within 0.1 rad of a solution none was missed in 5000.
     ///
     /// # Arguments
     /// * `target`: the tool frame wanted, in the base frame.

@@ -604,3 +604,16 @@ fn removing_a_finger_link_from_the_asset_is_reported() {
         "{err}"
     );
 }
+
+#[test]
+fn a_sensor_element_on_the_wrong_link_is_rejected() {
+    let text = std::fs::read_to_string(URDF_PATH).unwrap();
+    let broken = text.replacen(
+        r#"<collision name="upper_arm_tube">"#,
+        r#"<collision name="palm_pad">"#,
+        1,
+    );
+    let err = Robot::from_urdf_str(&broken).unwrap_err();
+    assert_eq!(err.kind(), ErrorKind::InvalidModel);
+    assert!(err.to_string().contains("wam/upper_arm_link"), "{err}");
+}
