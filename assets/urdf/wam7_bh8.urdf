@@ -14,7 +14,14 @@
   * wam/wrist_palm_link is DH frame 7 (the wrist flange); bhand/palm_link is the hand base on
     the flange; bhand/tool_link is the palm centre on the palm surface, z out of the palm (the
     approach direction), x from F3 towards F1/F2.
-  * Finger frames: z along the finger, x towards the palm centre (inner face), flexion about +y.
+  * Knuckle frames (bhand/finger_<n>/prox_link): on the palm surface, x pointing at the finger
+    opposite (F3: at the palm centre, F1/F2: on their spread axes at y = +/-0.025 m). Each
+    flexion axis lies 0.05 m outwards from its knuckle frame and 0.012 m above the palm, so at
+    spread 0 F3 flexes at x = -0.05 m and F1/F2 at x = +0.05 m.
+  * Finger link frames: z along the finger, x the normal of its inner (sensed) face, flexion
+    about +y. Proximal angle 0 is the flat, fully open hand (fingers radial in the palm plane,
+    inner faces towards +z), 90 degrees stands the finger along the approach axis, 140
+    degrees folds it over the palm.
 
   Sensed surfaces are separate collision elements named *_pad (inner faces) and *_tip
   (fingertips, with a torque reading). The palm is not sensed in this model.
@@ -165,12 +172,12 @@
   </joint>
   <link name="bhand/palm_link">
     <collision name="palm_body">
-      <origin xyz="-0.0175 0 0.04" rpy="0 0 0"/>
-      <geometry><box size="0.095 0.09 0.08"/></geometry>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.08"/></geometry>
     </collision>
     <visual name="palm_body">
-      <origin xyz="-0.0175 0 0.04" rpy="0 0 0"/>
-      <geometry><box size="0.095 0.09 0.08"/></geometry>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.08"/></geometry>
     </visual>
   </link>
   <joint name="bhand/palm_fixed_joint" type="fixed">
@@ -239,7 +246,7 @@
   <joint name="bhand/finger_1/med_joint" type="revolute">
     <parent link="bhand/finger_1/prox_link"/>
     <child link="bhand/finger_1/med_link"/>
-    <origin xyz="0 0 0.012" rpy="0 0 0"/>
+    <origin xyz="-0.05 0 0.012" rpy="0 -1.5707963267948966 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="2.443460952792061" effort="5" velocity="1"/>
   </joint>
@@ -307,7 +314,7 @@
   <joint name="bhand/finger_2/med_joint" type="revolute">
     <parent link="bhand/finger_2/prox_link"/>
     <child link="bhand/finger_2/med_link"/>
-    <origin xyz="0 0 0.012" rpy="0 0 0"/>
+    <origin xyz="-0.05 0 0.012" rpy="0 -1.5707963267948966 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="2.443460952792061" effort="5" velocity="1"/>
   </joint>
@@ -323,7 +330,7 @@
   <joint name="bhand/finger_3/prox_fixed_joint" type="fixed">
     <parent link="bhand/palm_link"/>
     <child link="bhand/finger_3/prox_link"/>
-    <origin xyz="-0.05 0 0.08" rpy="0 0 0"/>
+    <origin xyz="0 0 0.08" rpy="0 0 0"/>
   </joint>
   <link name="bhand/finger_3/med_link">
     <collision name="f3_prox_body">
@@ -372,7 +379,7 @@
   <joint name="bhand/finger_3/med_joint" type="revolute">
     <parent link="bhand/finger_3/prox_link"/>
     <child link="bhand/finger_3/med_link"/>
-    <origin xyz="0 0 0.012" rpy="0 0 0"/>
+    <origin xyz="-0.05 0 0.012" rpy="0 -1.5707963267948966 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="2.443460952792061" effort="5" velocity="1"/>
   </joint>

@@ -41,12 +41,13 @@ impl Finger {
 pub struct HandConfig {
     /// Spread of F1 and F2 about the palm normal, radians (0 to pi).
     pub spread: f64,
-    /// Proximal (flexion) angle of F1, F2, F3, radians (0 open to 140 degrees closed).
+    /// Proximal (flexion) angle of F1, F2, F3, radians: 0 flat open, pi/2 along the approach
+    /// axis, 140 degrees folded over the palm.
     pub proximal: [f64; 3],
 }
 
 impl HandConfig {
-    /// Fingers fully open, F1 and F2 side by side opposite F3.
+    /// Fingers fully open (flat, radial in the palm plane), F1 and F2 side by side opposite F3.
     pub const OPEN: HandConfig = HandConfig {
         spread: 0.0,
         proximal: [0.0; 3],

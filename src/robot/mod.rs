@@ -14,8 +14,13 @@
 //!   `wam/wrist_palm_link` is DH frame 7, the wrist flange.
 //! * **Tool frame** `bhand/tool_link`: the palm centre on the palm surface, 0.08 m out from
 //!   the flange; z out of the palm (the approach direction); x from F3 towards F1/F2.
-//! * **Finger frames**: z along the finger, x towards the palm centre (the inner, sensed face),
-//!   flexion about +y. F3's knuckle is at x = -0.05 m; F1 and F2 at y = +/-0.025 m.
+//! * **Fingers**: F1 and F2 spread about axes at y = +/-0.025 m; each flexion axis lies
+//!   0.05 m outwards from its knuckle, so at spread 0 F3 flexes at x = -0.05 m and F1/F2 at
+//!   x = +0.05 m (about 0.08 m between the inner faces when the fingers stand upright).
+//! * **Finger link frames**: z along the finger, x the normal of its inner (sensed) face,
+//!   flexion about +y. Proximal angle 0 is the flat, fully open hand (fingers radial in the
+//!   palm plane, inner faces along the approach axis), 90 degrees stands a finger along the
+//!   approach axis, 140 degrees folds it over the palm.
 //!
 //! # Joint names
 //! As the Barrett ROS driver publishes them on `/wam/joint_states` and `/bhand/joint_states`:

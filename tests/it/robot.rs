@@ -317,27 +317,57 @@ fn hand_poses_in_the_tool_frame_agree_with_full_fk() {
 }
 
 #[test]
-fn fingers_close_inwards_and_f1_f2_spread_symmetrically() {
+fn fingers_open_flat_and_close_over_the_palm() {
     let robot = Robot::wam_bh8();
     for f in Finger::ALL {
-        let open = robot.finger_link_poses(f, 0.0, 0.0);
-        // open: the finger stands out of the palm along the approach axis.
-        assert!(((open.proximal.rotation * Vector3::z()).z - 1.0).abs() < 1e-12);
-        let closed = robot.finger_link_poses(f, 0.0, FRAC_PI_2);
-        let along = closed.proximal.rotation * Vector3::z();
-        let expected_x = if f == Finger::F3 { 1.0 } else { -1.0 };
-        assert!((along.x - expected_x).abs() < 1e-12, "{f:?} {along:?}");
+        // at spread 0, F3 points out along -x and F1, F2 along +x (x runs from F3 to F1/F2).
+        let outward = if f == Finger::F3 { -1.0 } else { 1.0 };
+        let flat = robot.finger_link_poses(f, 0.0, 0.0).proximal.rotation;
+        assert!(
+            ((flat * Vector3::z()).x - outward).abs() < 1e-12,
+            "{f:?} flat"
+        );
+        assert!(
+            ((flat * Vector3::x()).z - 1.0).abs() < 1e-12,
+            "{f:?} pad faces the approach"
+        );
+        let upright = robot.finger_link_poses(f, 0.0, FRAC_PI_2).proximal.rotation;
+        assert!(
+            ((upright * Vector3::z()).z - 1.0).abs() < 1e-12,
+            "{f:?} upright"
+        );
+        assert!(
+            ((upright * Vector3::x()).x + outward).abs() < 1e-12,
+            "{f:?} pad faces in"
+        );
+        // folded past upright, the finger leans over the palm.
+        let folded = robot
+            .finger_link_poses(f, 0.0, 140f64.to_radians())
+            .proximal
+            .rotation;
+        assert!((folded * Vector3::z()).x * outward < -0.7, "{f:?} folded");
     }
-    let f1 = robot.finger_link_poses(Finger::F1, FRAC_PI_2, FRAC_PI_2);
-    let f2 = robot.finger_link_poses(Finger::F2, FRAC_PI_2, FRAC_PI_2);
-    let (d1, d2) = (
-        f1.proximal.rotation * Vector3::z(),
-        f2.proximal.rotation * Vector3::z(),
-    );
+    // upright fingers oppose across 8 cm between the pad faces (pads are 2 mm thick).
+    let pad_x = |f: Finger| {
+        robot
+            .finger_body_poses(f, 0.0, FRAC_PI_2)
+            .into_iter()
+            .find(|(b, _)| robot.bodies()[*b].name.ends_with("_prox_pad"))
+            .unwrap()
+            .1
+            .translation
+            .x
+    };
+    assert!((pad_x(Finger::F1) - pad_x(Finger::F3) - (0.08 + 0.002)).abs() < 1e-12);
+    // at spread pi/2 F1 and F2 point out along +y and -y, mirror images.
+    let f1 = robot.finger_link_poses(Finger::F1, FRAC_PI_2, 0.0).proximal;
+    let f2 = robot.finger_link_poses(Finger::F2, FRAC_PI_2, 0.0).proximal;
+    let (d1, d2) = (f1.rotation * Vector3::z(), f2.rotation * Vector3::z());
     assert!(
-        (d1.y + 1.0).abs() < 1e-12 && (d2.y - 1.0).abs() < 1e-12,
+        (d1.y - 1.0).abs() < 1e-12 && (d2.y + 1.0).abs() < 1e-12,
         "{d1:?} {d2:?}"
     );
+    assert!((f1.translation.y + f2.translation.y).abs() < 1e-12);
 }
 
 #[test]
@@ -445,40 +475,30 @@ fn every_finger_sensor_is_modelled_once_and_the_rest_is_unsensed() {
 }
 
 #[test]
-fn pads_lie_on_the_closing_side_of_each_finger_link() {
+fn pads_and_tips_lie_on_the_inner_side_of_each_finger_link() {
     let robot = Robot::wam_bh8();
     for f in Finger::ALL {
-        let poses = robot.finger_body_poses(f, 0.0, 0.0);
-        let find = |suffix: &str| {
-            poses
-                .iter()
-                .find(|(b, _)| robot.bodies()[*b].name.ends_with(suffix))
-                .unwrap()
-                .1
-                .translation
-                .vector
-        };
-        // at spread 0, F3 closes towards +x and F1, F2 towards -x (the tool frame's x runs
-        // from F3 to F1/F2).
-        let inward = if f == Finger::F3 { 1.0 } else { -1.0 };
-        assert!(
-            (find("_prox_pad") - find("_prox_body")).x * inward > 0.0,
-            "{f:?}"
-        );
-        let open = robot.finger_body_poses(f, 0.0, 0.0);
-        let dist_pad = open
-            .iter()
-            .find(|(b, _)| robot.bodies()[*b].name.ends_with("_dist_pad"))
-            .unwrap()
-            .1;
-        let dist_body = open
-            .iter()
-            .find(|(b, _)| robot.bodies()[*b].name.ends_with("_dist_body"))
-            .unwrap()
-            .1;
-        let normal = dist_body.rotation * Vector3::x();
-        assert!(normal.x * inward > 0.0, "{f:?}");
-        assert!((dist_pad.translation.vector - dist_body.translation.vector).dot(&normal) > 0.0);
+        for proximal in [0.0, 0.7, FRAC_PI_2, 2.0] {
+            let poses = robot.finger_body_poses(f, 0.4, proximal);
+            let find = |suffix: &str| {
+                poses
+                    .iter()
+                    .find(|(b, _)| robot.bodies()[*b].name.ends_with(suffix))
+                    .unwrap()
+                    .1
+            };
+            for link in ["_prox", "_dist"] {
+                let body = find(&format!("{link}_body"));
+                let pad = find(&format!("{link}_pad"));
+                let normal = body.rotation * Vector3::x();
+                let offset = pad.translation.vector - body.translation.vector;
+                assert!(offset.dot(&normal) > 0.008, "{f:?}{link} at {proximal}");
+            }
+            let dist = find("_dist_body");
+            let tip = find("_tip");
+            let along = dist.rotation * Vector3::z();
+            assert!((tip.translation.vector - dist.translation.vector).dot(&along) > 0.025);
+        }
     }
 }
 
