@@ -100,6 +100,23 @@ pub struct FingerLinkPoses {
 }
 
 /// A WAM arm with a Barrett Hand, read from a URDF.
+///
+/// # Example
+/// ```
+/// use nalgebra::Isometry3;
+/// use wrt::robot::{HandConfig, Robot, home};
+///
+/// let robot = Robot::wam_bh8();
+/// // 5 cm lower than the ready pose, palm still facing down.
+/// let target = Isometry3::translation(0.0, 0.0, -0.05) * robot.tool_pose(&home());
+/// let q = robot.ik(&target, &home())?;
+/// assert!(robot.within_limits(&q));
+/// assert!((robot.tool_pose(&q).translation.vector - target.translation.vector).norm() < 1e-6);
+/// // every collision element placed in the base frame, ready for parry queries.
+/// let placed = robot.body_poses(&q, &HandConfig::OPEN);
+/// assert_eq!(placed.len(), robot.bodies().len());
+/// # Ok::<(), wrt::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Robot {
     name: String,

@@ -637,3 +637,38 @@ fn a_sensor_element_on_the_wrong_link_is_rejected() {
     assert_eq!(err.kind(), ErrorKind::InvalidModel);
     assert!(err.to_string().contains("wam/upper_arm_link"), "{err}");
 }
+
+#[test]
+fn a_seed_outside_the_limits_is_clamped_first() {
+    let robot = Robot::wam_bh8();
+    let mut seed = home();
+    seed[3] = 5.0;
+    let target = robot.tool_pose(&home());
+    let q = robot.ik(&target, &seed).unwrap();
+    assert!(robot.within_limits(&q));
+    assert_close(&robot.tool_pose(&q), &target, 1e-6, 1e-6, "clamped seed");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// Cutting the asset anywhere or dropping any line gives an error or a model, never a panic.
+    #[test]
+    fn mangled_urdf_never_panics(cut in 0usize..1_000_000, drop in 0usize..1000) {
+        let text = std::fs::read_to_string(URDF_PATH).unwrap();
+        let mut end = cut % text.len();
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        let _ = Robot::from_urdf_str(&text[..end]);
+        let lines: Vec<&str> = text.lines().collect();
+        let k = drop % lines.len();
+        let dropped: String = lines
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != k)
+            .map(|(_, l)| format!("{l}\n"))
+            .collect();
+        let _ = Robot::from_urdf_str(&dropped);
+    }
+}
