@@ -18,6 +18,7 @@ pub mod config;
 pub mod error;
 pub mod policy;
 pub mod probe;
+pub mod robot;
 pub mod world;
 
 pub use error::{Error, ErrorKind, Result};

@@ -4,4 +4,5 @@ mod belief_update;
 mod decision_rules;
 mod demo;
 mod properties;
+mod robot;
 mod support;
