@@ -27,6 +27,10 @@ pub enum ErrorKind {
     InvalidModel,
     /// No joint configuration reaches the requested pose within tolerance.
     Unreachable,
+    /// A trajectory for the guarded-move simulator is malformed (no via-points, a NaN pose).
+    InvalidTrajectory,
+    /// Retracing an executed path back to its start would make a new contact.
+    TraceBackBlocked,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -66,6 +70,10 @@ pub(crate) enum Repr {
     InvalidModel { origin: String, reason: String },
     #[error("unreachable: {what}")]
     Unreachable { what: String },
+    #[error("invalid trajectory: {field}: {reason}")]
+    InvalidTrajectory { field: String, reason: String },
+    #[error("trace back blocked: {what}")]
+    TraceBackBlocked { what: String },
 }
 
 impl Error {
@@ -80,6 +88,8 @@ impl Error {
             Repr::Parse { .. } => ErrorKind::Parse,
             Repr::InvalidModel { .. } => ErrorKind::InvalidModel,
             Repr::Unreachable { .. } => ErrorKind::Unreachable,
+            Repr::InvalidTrajectory { .. } => ErrorKind::InvalidTrajectory,
+            Repr::TraceBackBlocked { .. } => ErrorKind::TraceBackBlocked,
         }
     }
 
@@ -140,6 +150,23 @@ impl Error {
 
     pub(crate) fn unreachable(what: impl fmt::Display) -> Self {
         Repr::Unreachable {
+            what: what.to_string(),
+        }
+        .into()
+    }
+}
+
+impl Error {
+    pub(crate) fn invalid_trajectory(field: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::InvalidTrajectory {
+            field: field.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn trace_back_blocked(what: impl fmt::Display) -> Self {
+        Repr::TraceBackBlocked {
             what: what.to_string(),
         }
         .into()

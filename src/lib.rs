@@ -19,6 +19,7 @@ pub mod error;
 pub mod policy;
 pub mod probe;
 pub mod robot;
+pub mod sim;
 pub mod world;
 
 pub use error::{Error, ErrorKind, Result};

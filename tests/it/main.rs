@@ -5,4 +5,5 @@ mod decision_rules;
 mod demo;
 mod properties;
 mod robot;
+mod sim;
 mod support;

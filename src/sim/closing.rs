@@ -1,0 +1,163 @@
+//! Closing one finger until its first contact, by conservative advancement.
+//!
+//! A closing finger is not one rigid motion: the proximal link turns about the proximal axis
+//! and the coupled distal link turns about its own axis at the coupling ratio as well. But a
+//! bound on how fast any point of a finger body moves per radian of proximal angle is easy:
+//! `rho = r_p` for a proximal-link body and `rho = |o_d - o_p| + r_d + m r_d` for a distal one,
+//! where `r_p` (`r_d`) bounds the distance of the body's points from the proximal (distal)
+//! axis, `o_p`, `o_d` are points on the axes and `m` is the coupling multiplier. From an angle
+//! where the finger's clearance is `d`, advancing by `d / rho` cannot pass through anything,
+//! so the finger advances in such steps until its clearance is below
+//! [`CONTACT_DISTANCE`] (the contact) or it reaches its limit (free).
+
+use super::environment::Environment;
+use super::exact::distance;
+use crate::error::{Error, Result};
+use crate::robot::{Body, Finger, FingerLinkPoses, Robot};
+use nalgebra::{Isometry3, Point3};
+
+/// A finger has touched when its clearance is below this, metres.
+pub const CONTACT_DISTANCE: f64 = 1e-6;
+/// Cap on advancement steps per finger (a grazing approach converges slowly); a finger still
+/// short of contact after it stops at the angle reached, which is conservative (never inside).
+const MAX_STEPS: usize = 2000;
+
+/// A body of a finger with its speed bound.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FingerBody {
+    pub body: usize,
+    pub distal: bool,
+    /// Bounding-sphere centre in the body frame, and radius.
+    pub center: Point3<f64>,
+    pub radius: f64,
+    /// Upper bound on any point's speed per radian of proximal angle, metres per radian.
+    pub rho: f64,
+}
+
+/// Precomputes `finger`'s bodies and their speed bounds.
+pub(crate) fn finger_bodies(robot: &Robot, finger: Finger) -> Vec<FingerBody> {
+    let links = robot.finger_link_poses(finger, 0.0, 0.0);
+    let gap = (links.distal.translation.vector - links.proximal.translation.vector).norm();
+    let m = robot.hand().coupling(finger).0.abs();
+    let distal_link = robot.hand().distal_link(finger);
+    robot
+        .finger_bodies(finger)
+        .iter()
+        .map(|&b| {
+            let body = &robot.bodies()[b];
+            let sphere = body.shape.compute_local_bounding_sphere();
+            let center = *sphere.center();
+            let radius = sphere.radius();
+            let distal = body.link == distal_link;
+            // distance bound of the body's points from its link's origin (on its axis).
+            let r = (body.local * center).coords.norm() + radius;
+            let rho = if distal { gap + r + m * r } else { r };
+            FingerBody {
+                body: b,
+                distal,
+                center,
+                radius,
+                rho,
+            }
+        })
+        .collect()
+}
+
+/// A finger body touching an obstacle at the end of a closing sweep.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FingerTouch {
+    /// Index into the finger's [`FingerBody`] list.
+    pub finger_body: usize,
+    pub obstacle: usize,
+}
+
+/// Pose in the tool frame of finger body `fb` for link poses `links`.
+pub(crate) fn body_in_tool(
+    bodies: &[Body],
+    fb: &FingerBody,
+    links: &FingerLinkPoses,
+) -> Isometry3<f64> {
+    let link = if fb.distal {
+        links.distal
+    } else {
+        links.proximal
+    };
+    link * bodies[fb.body].local
+}
+
+/// Sweeps `finger` from proximal angle `from` to `to` at the tool pose `tool`.
+///
+/// # Returns
+/// `None` if it reaches `to` free; else the contact angle and every finger body within
+/// [`CONTACT_DISTANCE`] of an obstacle there (the closest first).
+///
+/// # Errors
+/// `InvalidConfig` if parry cannot compute a distance for a pair of shapes.
+pub(crate) fn sweep_finger(
+    robot: &Robot,
+    fingers: &[FingerBody],
+    env: &Environment,
+    tool: &Isometry3<f64>,
+    finger: Finger,
+    spread: f64,
+    (from, to): (f64, f64),
+) -> Result<Option<(f64, Vec<FingerTouch>)>> {
+    let bodies = robot.bodies();
+    let mut a = from;
+    let mut clear = vec![(f64::INFINITY, 0usize); fingers.len()];
+    for _ in 0..MAX_STEPS {
+        let links = robot.finger_link_poses(finger, spread, a);
+        let mut step = f64::INFINITY;
+        for (k, fb) in fingers.iter().enumerate() {
+            let pose = tool * body_in_tool(bodies, fb, &links);
+            let center = pose * fb.center;
+            let mut best = (f64::INFINITY, 0);
+            for (j, o) in env.obstacles().iter().enumerate() {
+                let mut d = env.sphere_lower_bound(j, &center, fb.radius);
+                if d <= fb.rho * (to - a) {
+                    // only an obstacle the body could reach before the limit needs the exact
+                    // distance; the lower bound proves the others out of reach.
+                    let body = &bodies[fb.body];
+                    d = distance(&pose, body.shape.as_ref(), &o.isometry, o.shape.as_ref())
+                        .map_err(|_| {
+                            Error::invalid_config(
+                                format!("collision `{}` against obstacle `{}`", body.name, o.name),
+                                "parry cannot compute the distance of this pair of shapes",
+                            )
+                        })?
+                        .max(0.0);
+                }
+                if d < best.0 {
+                    best = (d, j);
+                }
+            }
+            clear[k] = best;
+            step = step.min(best.0 / fb.rho);
+        }
+        let mut touching: Vec<FingerTouch> = (0..fingers.len())
+            .filter(|&k| clear[k].0 <= CONTACT_DISTANCE)
+            .map(|k| FingerTouch {
+                finger_body: k,
+                obstacle: clear[k].1,
+            })
+            .collect();
+        if !touching.is_empty() {
+            touching.sort_by(|x, y| clear[x.finger_body].0.total_cmp(&clear[y.finger_body].0));
+            return Ok(Some((a, touching)));
+        }
+        if a >= to {
+            return Ok(None);
+        }
+        a = (a + step).min(to);
+    }
+    let nearest = (0..fingers.len())
+        .min_by(|&x, &y| clear[x].0.total_cmp(&clear[y].0))
+        .unwrap_or(0);
+    Ok(Some((
+        a,
+        vec![FingerTouch {
+            finger_body: nearest,
+            obstacle: clear[nearest].1,
+        }],
+    )))
+}
