@@ -18,6 +18,9 @@ use nalgebra::{Isometry3, Point3};
 
 /// A finger has touched when its clearance is below this, metres.
 pub const CONTACT_DISTANCE: f64 = 1e-6;
+/// Pairs whose distance bound is below this (metres) always get an exact distance, so that
+/// every body within [`CONTACT_DISTANCE`] is found.
+const NEAR: f64 = 1e-3;
 /// Cap on advancement steps per finger (a grazing approach converges slowly); a finger still
 /// short of contact after it stops at the angle reached, which is conservative (never inside).
 const MAX_STEPS: usize = 2000;
@@ -105,34 +108,63 @@ pub(crate) fn sweep_finger(
     let bodies = robot.bodies();
     let mut a = from;
     let mut clear = vec![(f64::INFINITY, 0usize); fingers.len()];
+    // (lower bound / rho, finger body, obstacle) of every pair, reused across steps.
+    let mut pairs: Vec<(f64, usize, usize)> =
+        Vec::with_capacity(fingers.len() * env.obstacles().len());
     for _ in 0..MAX_STEPS {
         let links = robot.finger_link_poses(finger, spread, a);
-        let mut step = f64::INFINITY;
+        let poses: Vec<Isometry3<f64>> = fingers
+            .iter()
+            .map(|fb| tool * body_in_tool(bodies, fb, &links))
+            .collect();
+        pairs.clear();
         for (k, fb) in fingers.iter().enumerate() {
-            let pose = tool * body_in_tool(bodies, fb, &links);
-            let center = pose * fb.center;
-            let mut best = (f64::INFINITY, 0);
-            for (j, o) in env.obstacles().iter().enumerate() {
-                let mut d = env.sphere_lower_bound(j, &center, fb.radius);
-                if d <= fb.rho * (to - a) {
-                    // only an obstacle the body could reach before the limit needs the exact
-                    // distance; the lower bound proves the others out of reach.
-                    let body = &bodies[fb.body];
-                    d = distance(&pose, body.shape.as_ref(), &o.isometry, o.shape.as_ref())
-                        .map_err(|_| {
-                            Error::invalid_config(
-                                format!("collision `{}` against obstacle `{}`", body.name, o.name),
-                                "parry cannot compute the distance of this pair of shapes",
-                            )
-                        })?
-                        .max(0.0);
+            let center = poses[k] * fb.center;
+            clear[k] = (f64::INFINITY, 0);
+            for j in 0..env.obstacles().len() {
+                let lb = env.sphere_lower_bound(j, &center, fb.radius);
+                if lb < clear[k].0 {
+                    clear[k] = (lb, j);
                 }
-                if d < best.0 {
-                    best = (d, j);
-                }
+                pairs.push((lb / fb.rho, k, j));
             }
-            clear[k] = best;
-            step = step.min(best.0 / fb.rho);
+        }
+        // Exact distances nearest-first by their bound; a pair whose lower bound already
+        // allows a longer step than the best so far cannot shorten the step, and (beyond a
+        // millimetre) cannot be touching either, so it keeps its bound.
+        pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut step = f64::INFINITY;
+        let mut exact = vec![false; fingers.len()];
+        for &(bound, k, j) in &pairs {
+            let fb = &fingers[k];
+            if bound >= step && bound * fb.rho > NEAR {
+                continue;
+            }
+            let body = &bodies[fb.body];
+            let o = &env.obstacles()[j];
+            let d = distance(
+                &poses[k],
+                body.shape.as_ref(),
+                &o.isometry,
+                o.shape.as_ref(),
+            )
+            .map_err(|_| {
+                Error::invalid_config(
+                    format!("collision `{}` against obstacle `{}`", body.name, o.name),
+                    "parry cannot compute the distance of this pair of shapes",
+                )
+            })?
+            .max(0.0);
+            if !exact[k] || d < clear[k].0 {
+                clear[k] = (d, j);
+                exact[k] = true;
+            }
+            step = step.min(d / fb.rho);
+        }
+        for (k, fb) in fingers.iter().enumerate() {
+            if !exact[k] {
+                step = step.min(clear[k].0 / fb.rho);
+            }
         }
         let mut touching: Vec<FingerTouch> = (0..fingers.len())
             .filter(|&k| clear[k].0 <= CONTACT_DISTANCE)
