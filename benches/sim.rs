@@ -35,13 +35,13 @@ fn scene() -> Environment {
 }
 
 /// Home, above the bar, lower, a little lower still, then down to 1 cm over its top.
-fn grasp(top: f64, close: bool) -> Trajectory {
+fn grasp(x: f64, top: f64, close: bool) -> Trajectory {
     Trajectory::new(
         vec![
-            palm_down(0.55, 0.0, top + 0.2),
-            palm_down(0.55, 0.0, top + 0.1),
-            palm_down(0.55, 0.0, top + 0.05),
-            palm_down(0.55, 0.0, top + 0.01),
+            palm_down(x, 0.0, top + 0.2),
+            palm_down(x, 0.0, top + 0.1),
+            palm_down(x, 0.0, top + 0.05),
+            palm_down(x, 0.0, top + 0.01),
         ],
         HandConfig {
             spread: 0.0,
@@ -56,10 +56,10 @@ fn execution(c: &mut Criterion) {
     let sim = Simulator::wam_bh8();
     let env = scene();
     let top = TABLE_TOP + 0.18;
-    let moving = grasp(top, false);
-    let closing = grasp(top, true);
-    // 10 cm lower the fingers come down onto the bar: a contact on the last leg.
-    let shifted = grasp(top - 0.1, false);
+    let moving = grasp(0.55, top, false);
+    let closing = grasp(0.55, top, true);
+    // shifted by the fingertips' offset from the palm centre, F1 and F2 come down on the bar.
+    let shifted = grasp(0.55 + 0.0885, top, false);
     assert_eq!(
         sim.execute(&moving, &env).unwrap().outcome,
         Outcome::Completed
