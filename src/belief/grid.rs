@@ -83,6 +83,13 @@ impl Axis {
         }
     }
 
+    /// The cell containing `v`, or the nearest end cell when `v` lies beyond a non-wrapping
+    /// axis (or is not finite).
+    pub fn nearest(&self, v: f64) -> usize {
+        self.locate(v)
+            .unwrap_or_else(|| if v > self.first { self.n - 1 } else { 0 })
+    }
+
     /// Lower and upper bound of cell `i` (for theta, unwrapped: `lo < hi` always).
     pub fn bounds(&self, i: usize) -> (f64, f64) {
         let c = self.first + self.step * i as f64;
@@ -221,6 +228,15 @@ impl Grid {
             self.y.locate(pose.y)?,
             self.theta.locate(pose.theta)?,
         ))
+    }
+
+    /// The cell containing `pose`, or the nearest cell of the grid when it lies outside.
+    pub fn nearest(&self, pose: &Pose2) -> CellIndex {
+        self.index(
+            self.x.nearest(pose.x),
+            self.y.nearest(pose.y),
+            self.theta.nearest(pose.theta),
+        )
     }
 }
 
