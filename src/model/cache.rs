@@ -205,7 +205,8 @@ mod tests {
         *flipped.last_mut().unwrap() ^= 1;
         let mut version = good.clone();
         version[8] = 9;
-        let cases: Vec<(Vec<u8>, fn(&Miss) -> bool)> = vec![
+        type Expect = fn(&Miss) -> bool;
+        let cases: Vec<(Vec<u8>, Expect)> = vec![
             (good[..good.len() - 3].to_vec(), |m| matches!(m, Miss::Corrupt(_))),
             (good[..10].to_vec(), |m| matches!(m, Miss::Corrupt(_))),
             (flipped, |m| matches!(m, Miss::Corrupt(w) if w.contains("checksum"))),
