@@ -21,5 +21,6 @@ pub mod policy;
 pub mod probe;
 pub mod robot;
 pub mod world;
+pub mod wrt;
 
 pub use error::{Error, ErrorKind, Result};

@@ -6,3 +6,4 @@ mod demo;
 mod properties;
 mod robot;
 mod support;
+mod wrt;
