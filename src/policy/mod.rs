@@ -9,6 +9,7 @@
 //! the most likely state `w*(b)`): its result function `R_tau(e, .)` and observation function
 //! `Omega_tau(., e)` over true states.
 
+pub mod controller;
 mod info_gain;
 mod preimage;
 mod result;
