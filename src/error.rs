@@ -23,6 +23,12 @@ pub enum ErrorKind {
     Io,
     /// A file was read but its contents could not be parsed.
     Parse,
+    /// A triangle mesh is empty, non-finite, not watertight, inconsistently oriented or inside out.
+    InvalidMesh,
+    /// An object name is neither a shipped object nor an existing file.
+    UnknownObject,
+    /// A picture could not be drawn (an undrawable shape, an empty scene, a backend failure).
+    Render,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -58,6 +64,12 @@ pub(crate) enum Repr {
     },
     #[error("{path}: {reason}")]
     Parse { path: String, reason: String },
+    #[error("{source_name}: invalid mesh: {reason}")]
+    InvalidMesh { source_name: String, reason: String },
+    #[error("unknown object {name:?}: not a shipped object ({known}) and no such file")]
+    UnknownObject { name: String, known: String },
+    #[error("render: {reason}")]
+    Render { reason: String },
 }
 
 impl Error {
@@ -70,6 +82,9 @@ impl Error {
             Repr::ShapeMismatch { .. } => ErrorKind::ShapeMismatch,
             Repr::Io { .. } => ErrorKind::Io,
             Repr::Parse { .. } => ErrorKind::Parse,
+            Repr::InvalidMesh { .. } => ErrorKind::InvalidMesh,
+            Repr::UnknownObject { .. } => ErrorKind::UnknownObject,
+            Repr::Render { .. } => ErrorKind::Render,
         }
     }
 
@@ -113,6 +128,31 @@ impl Error {
     pub(crate) fn parse(path: impl fmt::Display, reason: impl fmt::Display) -> Self {
         Repr::Parse {
             path: path.to_string(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+}
+
+impl Error {
+    pub(crate) fn invalid_mesh(source_name: impl fmt::Display, reason: impl fmt::Display) -> Self {
+        Repr::InvalidMesh {
+            source_name: source_name.to_string(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn unknown_object(name: impl Into<String>, known: &[&str]) -> Self {
+        Repr::UnknownObject {
+            name: name.into(),
+            known: known.join(", "),
+        }
+        .into()
+    }
+
+    pub(crate) fn render(reason: impl fmt::Display) -> Self {
+        Repr::Render {
             reason: reason.to_string(),
         }
         .into()
