@@ -13,6 +13,7 @@
 pub mod belief;
 pub mod error;
 pub mod policy;
+pub mod render;
 pub mod world;
 
 pub use error::{Error, ErrorKind, Result};

@@ -289,6 +289,7 @@ fn positive(field: String, v: f64) -> Result<f64> {
 }
 
 type Built = (Mesh, Vec<(Isometry3<f64>, SharedShape)>);
+type Triangles = (Vec<Point3<f64>>, Vec<[u32; 3]>);
 
 fn box_object(b: &BoxSpec, source: &str) -> Result<Built> {
     let mut half = [0.0; 3];
@@ -570,7 +571,7 @@ fn mesh_object(m: &MeshSpec, source: &str, base_dir: Option<&Path>) -> Result<Bu
 }
 
 /// Reads every model of an OBJ file into one welded triangle list.
-fn read_obj(path: &Path) -> Result<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+fn read_obj(path: &Path) -> Result<Triangles> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path.display(), e))?;
     let options = tobj::LoadOptions {
         triangulate: true,
