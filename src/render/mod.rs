@@ -341,11 +341,12 @@ pub fn scene_png(path: &Path, items: &[Item], options: &RenderOptions) -> Result
         _ => Path::new("."),
     };
     let io = |e: std::io::Error| Error::io(path.display(), e);
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".wrt-render-")
-        .suffix(".png.tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".wrt-render-").suffix(".png.tmp");
+    // A temporary file is private (0600); the picture is an ordinary file for everyone to read.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
     {
         let mut encoder = png::Encoder::new(
             std::io::BufWriter::new(tmp.as_file_mut()),
@@ -354,6 +355,9 @@ pub fn scene_png(path: &Path, items: &[Item], options: &RenderOptions) -> Result
         );
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
+        // Flat-shaded pictures come out about ten times smaller with per-row filter choice.
+        encoder.set_compression(png::Compression::Best);
+        encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let png_error = |e: png::EncodingError| Error::io(path.display(), std::io::Error::other(e));
         let mut writer = encoder.write_header().map_err(png_error)?;
         writer.write_image_data(&rgb).map_err(png_error)?;

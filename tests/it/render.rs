@@ -142,6 +142,38 @@ fn table_colour_and_custom_items_render() {
 }
 
 #[test]
+fn object_mesh_renders_like_its_collision_shape() {
+    let pitcher = Object::load("pitcher").unwrap();
+    let at = Isometry3::translation(0.5, 0.0, 0.0);
+    let opts = RenderOptions {
+        width: 600,
+        height: 300,
+        ..RenderOptions::default()
+    };
+    let from_mesh = [Item::mesh(at, pitcher.mesh(), Role::Object)];
+    let from_shape = [Item::shape(
+        at,
+        pitcher.collision_shape().as_ref(),
+        Role::Object,
+    )];
+    let (a, la) = render::render_rgb(&from_mesh, &opts).unwrap();
+    let (b, lb) = render::render_rgb(&from_shape, &opts).unwrap();
+    assert_eq!(la, lb);
+    // Same silhouette: every pixel is object-coloured in both pictures or in neither.
+    let object = |buf: &[u8]| -> Vec<bool> {
+        buf.chunks_exact(3)
+            .map(|p| is_object_colour([p[0], p[1], p[2]]))
+            .collect()
+    };
+    let (oa, ob) = (object(&a), object(&b));
+    let differ = oa.iter().zip(&ob).filter(|(x, y)| x != y).count();
+    let covered = oa.iter().filter(|&&x| x).count();
+    assert!(covered > 5000, "{covered}");
+    // Outlines differ where the hull and the mesh have different edges; fills coincide.
+    assert!(differ * 50 < covered, "{differ} of {covered}");
+}
+
+#[test]
 fn bad_render_input_is_an_error() {
     let half = HalfSpace::new(Vector3::z_axis());
     let items = [Item::shape(Isometry3::identity(), &half, Role::Table)];

@@ -544,3 +544,39 @@ fn pose_inverse_and_lift_agree_with_se3() {
     let q = Point3::new(0.2, -0.1, 0.05);
     assert!((lifted_inverse * q - inverse_lifted * q).norm() < 1e-12);
 }
+
+mod pose_properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn pose() -> impl Strategy<Value = Pose2> {
+        (-2.0..2.0f64, -2.0..2.0f64, -10.0..10.0f64).prop_map(|(x, y, t)| Pose2::new(x, y, t))
+    }
+
+    fn close(a: &Pose2, b: &Pose2) -> bool {
+        (a.x - b.x).abs() < 1e-9
+            && (a.y - b.y).abs() < 1e-9
+            && wrt::world::pose::wrap_angle(a.theta - b.theta).abs() < 1e-9
+    }
+
+    proptest! {
+        #[test]
+        fn composition_is_associative(a in pose(), b in pose(), c in pose()) {
+            prop_assert!(close(&a.compose(&b).compose(&c), &a.compose(&b.compose(&c))));
+        }
+
+        #[test]
+        fn relative_undoes_the_estimate(e in pose(), w in pose()) {
+            prop_assert!(close(&e.compose(&e.relative(&w)), &w));
+            prop_assert!(close(&e.relative(&w).inverse(), &w.relative(&e)));
+        }
+
+        #[test]
+        fn lift_is_a_homomorphism(a in pose(), b in pose(), z in -1.0..1.0f64) {
+            let p = Point3::new(0.1, -0.2, 0.3);
+            let lifted = a.to_isometry(z) * b.to_isometry(0.0);
+            prop_assert!((lifted * p - a.compose(&b).to_isometry(z) * p).norm() < 1e-9);
+            prop_assert!(a.theta > -PI && a.theta <= PI);
+        }
+    }
+}
