@@ -25,6 +25,9 @@ const SHIPPED: &[(&str, &str)] = &[
 /// How far (metres) the lowest vertex of a user mesh may be from z = 0.
 const BOTTOM_TOLERANCE: f64 = 1e-6;
 
+/// The largest side (metres) a user mesh may have: anything bigger is almost surely in millimetres.
+const MAX_OBJECT_SPAN: f64 = 5.0;
+
 /// An object definition as written in TOML.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -538,7 +541,18 @@ fn mesh_object(m: &MeshSpec, source: &str, base_dir: Option<&Path>) -> Result<Bu
         }
     };
     let mesh = Mesh::new(points, triangles, &mesh_source)?;
-    let bottom = mesh.bounds().0.z;
+    let (lo, hi) = mesh.bounds();
+    let span = (hi - lo).max();
+    if span > MAX_OBJECT_SPAN {
+        return Err(Error::invalid_mesh(
+            &mesh_source,
+            format!(
+                "it spans {span} m, more than {MAX_OBJECT_SPAN} m: coordinates must be metres \
+                 (a millimetre CAD export needs scaling by 0.001)"
+            ),
+        ));
+    }
+    let bottom = lo.z;
     if bottom.abs() > BOTTOM_TOLERANCE {
         return Err(Error::invalid_mesh(
             &mesh_source,

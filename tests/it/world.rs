@@ -333,6 +333,62 @@ fn inline_mesh_with_each_collision_mode() {
 }
 
 #[test]
+fn millimetre_mesh_is_rejected() {
+    let (v, t) = cube();
+    let v: Vec<String> = v
+        .iter()
+        .map(|p| format!("[{:?}, {:?}, {:?}]", p[0] * 60.0, p[1] * 60.0, p[2] * 60.0))
+        .collect();
+    let t: Vec<String> = t.iter().map(|t| format!("{t:?}")).collect();
+    let text = format!(
+        "name = \"mm\"\n[shape.mesh]\nvertices = [{}]\ntriangles = [{}]\n",
+        v.join(", "),
+        t.join(", ")
+    );
+    let e = Object::from_toml_str(&text, "mm.toml", None).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::InvalidMesh);
+    assert!(e.to_string().contains("must be metres"), "{e}");
+}
+
+#[test]
+fn scene_file_finds_a_user_object_beside_it() {
+    let dir = temp_dir();
+    // Scale the unit cube to 0.1 m by rewriting only the vertex lines.
+    let small: String = CUBE_OBJ
+        .lines()
+        .map(|l| {
+            if let Some(rest) = l.strip_prefix("v ") {
+                let c: Vec<String> = rest
+                    .split_whitespace()
+                    .map(|x| format!("{}", x.parse::<f64>().unwrap() * 0.1))
+                    .collect();
+                format!("v {}\n", c.join(" "))
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(dir.path().join("cube.obj"), small).unwrap();
+    std::fs::create_dir(dir.path().join("objects")).unwrap();
+    std::fs::write(
+        dir.path().join("objects/cube.toml"),
+        "name = \"cube\"\n[shape.mesh]\nobj = \"../cube.obj\"\n",
+    )
+    .unwrap();
+    let scene_path = dir.path().join("scene.toml");
+    std::fs::write(
+        &scene_path,
+        "object = \"objects/cube.toml\"\npose = { x = 0.5, y = 0.0, theta = 0.0 }\n[table]\n\
+         height = 0.0\ncenter = [0.5, 0.0]\nsize = [1.0, 1.0]\n",
+    )
+    .unwrap();
+    let scene = Scene::load(&scene_path).unwrap();
+    assert_eq!(scene.object().name(), "cube");
+    assert!((scene.object().mesh().volume() - 1e-3).abs() < 1e-15);
+    assert_eq!(scene.table().thickness(), 0.05);
+}
+
+#[test]
 fn mesh_above_the_table_is_rejected() {
     let text = inline_cube_toml("", 0.25);
     let e = Object::from_toml_str(&text, "lifted.toml", None).unwrap_err();
