@@ -9,8 +9,10 @@ use std::f64::consts::{PI, TAU};
 
 /// A pose on the table plane: position (x, y) in metres and heading `theta` in radians.
 ///
-/// `theta` is kept in (-pi, pi] by every operation that produces a pose.
+/// `theta` is kept in (-pi, pi] by every operation that produces a pose, deserialisation
+/// included (`{ x, y, theta }`, no other fields).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(from = "PoseFields")]
 pub struct Pose2 {
     /// Position along the robot base's x axis, metres.
     pub x: f64,
@@ -79,6 +81,21 @@ impl Pose2 {
     }
 }
 
+/// A pose as written in files, before its heading is wrapped.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PoseFields {
+    x: f64,
+    y: f64,
+    theta: f64,
+}
+
+impl From<PoseFields> for Pose2 {
+    fn from(p: PoseFields) -> Pose2 {
+        Pose2::new(p.x, p.y, p.theta)
+    }
+}
+
 /// An angle wrapped into (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let r = a.rem_euclid(TAU);
@@ -118,6 +135,13 @@ mod tests {
         let direct = a.compose(&b).to_isometry(0.0);
         let p = Point3::new(0.1, 0.2, 0.3);
         assert!((lifted * p - direct * p).norm() < 1e-12);
+    }
+
+    #[test]
+    fn deserialised_heading_is_wrapped() {
+        let p: Pose2 = toml::from_str("x = 0.5\ny = -0.1\ntheta = 7.0").unwrap();
+        assert!(close(&p, &Pose2::new(0.5, -0.1, 7.0 - TAU)));
+        assert!(toml::from_str::<Pose2>("x = 0.5\ny = 0.0\ntheta = 0.0\nz = 1.0").is_err());
     }
 
     #[test]
