@@ -27,6 +27,12 @@ pub enum ErrorKind {
     InvalidModel,
     /// No joint configuration reaches the requested pose within tolerance.
     Unreachable,
+    /// A triangle mesh is empty, non-finite, not watertight, inconsistently oriented or inside out.
+    InvalidMesh,
+    /// An object name is neither a shipped object nor an existing file.
+    UnknownObject,
+    /// A picture could not be drawn (an undrawable shape, an empty scene, a backend failure).
+    Render,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -66,6 +72,12 @@ pub(crate) enum Repr {
     InvalidModel { origin: String, reason: String },
     #[error("unreachable: {what}")]
     Unreachable { what: String },
+    #[error("{source_name}: invalid mesh: {reason}")]
+    InvalidMesh { source_name: String, reason: String },
+    #[error("unknown object {name:?}: not a shipped object ({known}) and no such file")]
+    UnknownObject { name: String, known: String },
+    #[error("render: {reason}")]
+    Render { reason: String },
 }
 
 impl Error {
@@ -80,6 +92,9 @@ impl Error {
             Repr::Parse { .. } => ErrorKind::Parse,
             Repr::InvalidModel { .. } => ErrorKind::InvalidModel,
             Repr::Unreachable { .. } => ErrorKind::Unreachable,
+            Repr::InvalidMesh { .. } => ErrorKind::InvalidMesh,
+            Repr::UnknownObject { .. } => ErrorKind::UnknownObject,
+            Repr::Render { .. } => ErrorKind::Render,
         }
     }
 
@@ -141,6 +156,29 @@ impl Error {
     pub(crate) fn unreachable(what: impl fmt::Display) -> Self {
         Repr::Unreachable {
             what: what.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn invalid_mesh(source_name: impl fmt::Display, reason: impl fmt::Display) -> Self {
+        Repr::InvalidMesh {
+            source_name: source_name.to_string(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn unknown_object(name: impl Into<String>, known: &[&str]) -> Self {
+        Repr::UnknownObject {
+            name: name.into(),
+            known: known.join(", "),
+        }
+        .into()
+    }
+
+    pub(crate) fn render(reason: impl fmt::Display) -> Self {
+        Repr::Render {
+            reason: reason.to_string(),
         }
         .into()
     }

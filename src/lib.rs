@@ -19,6 +19,7 @@ pub mod error;
 pub mod model;
 pub mod policy;
 pub mod probe;
+pub mod render;
 pub mod robot;
 pub mod world;
 pub mod wrt;

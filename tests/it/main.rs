@@ -1,9 +1,11 @@
-//! The integration tests, compiled as one test binary.
+//! The integration tests, compiled as one test binary: a module per concept.
 
 mod belief_update;
 mod decision_rules;
 mod demo;
 mod properties;
+mod render;
 mod robot;
 mod support;
+mod world;
 mod wrt;
