@@ -129,6 +129,8 @@ pub struct Decision {
     pub executed: Executed,
     /// Entropy after the update, nats.
     pub entropy_after: f64,
+    /// Cells with mass after the update.
+    pub support_after: usize,
 }
 
 /// A whole episode of one controller.
@@ -213,6 +215,7 @@ pub fn run_open_loop(
             decide_seconds,
             executed,
             entropy_after,
+            support_after: b.cells().len(),
         }],
         ending,
         belief: b,
@@ -325,6 +328,7 @@ pub fn run_robust(
             decide_seconds,
             executed,
             entropy_after: b.entropy(),
+            support_after: b.cells().len(),
         });
         match updated {
             Ok(_) => {}

@@ -11,6 +11,7 @@
 //! belief and the decision rules.
 
 pub mod demo;
+pub mod models;
 
 use crate::belief::{CellIndex, Grid, Observation, TabulatedObservationFn};
 use crate::policy::{Outcome, TabulatedResultFn};

@@ -1,7 +1,9 @@
 //! The scripted demo episode on the point robot, and bad scenario files.
 
 use std::path::{Path, PathBuf};
-use wrt::probe::demo::{self, Ending, Scenario};
+use wrt::policy::Role;
+use wrt::policy::controller::Ending;
+use wrt::probe::demo::{self, Scenario};
 use wrt::{ErrorKind, config};
 
 fn shipped() -> PathBuf {
@@ -11,20 +13,24 @@ fn shipped() -> PathBuf {
 #[test]
 fn shipped_scenario_localises_the_box_then_reaches_the_goal() {
     let s: Scenario = config::load_toml(&shipped()).unwrap();
-    let ep = demo::run(&s).unwrap();
+    let demo = demo::run(&s).unwrap();
+    let ep = &demo.episode;
     assert_eq!(ep.ending, Ending::Success);
-    let last = ep.steps.last().unwrap();
-    assert_eq!(last.probe, "touch_face_centre");
+    let last = ep.decisions.last().unwrap();
+    assert_eq!(s.probes[last.wrt].name, "touch_face_centre");
+    assert_eq!(last.role, Role::Goal);
     // information first: the prior is too wide for the goal's pre-image
-    assert!(ep.steps.len() > 1);
-    for st in &ep.steps {
+    assert!(ep.information_actions() >= 1);
+    let mut h = demo.prior.entropy();
+    for d in &ep.decisions {
         assert!(
-            st.entropy.1 < st.entropy.0,
+            d.entropy_after < h,
             "{} did not reduce entropy",
-            st.probe
+            s.probes[d.wrt].name
         );
+        h = d.entropy_after;
     }
-    let w = last.most_likely.unwrap();
+    let w = ep.belief.most_likely_pose().unwrap();
     let t = s.true_pose;
     // at the true pose's cell or next to it (cells are 5 mm)
     let cell = 0.005 + 1e-9;
@@ -37,7 +43,16 @@ fn shipped_scenario_localises_the_box_then_reaches_the_goal() {
 #[test]
 fn same_seed_same_episode() {
     let s: Scenario = config::load_toml(&shipped()).unwrap();
-    assert_eq!(demo::run(&s).unwrap(), demo::run(&s).unwrap());
+    // wall times differ from run to run; everything else must not
+    let untimed = || {
+        let mut d = demo::run(&s).unwrap();
+        d.episode
+            .decisions
+            .iter_mut()
+            .for_each(|d| d.decide_seconds = 0.0);
+        d
+    };
+    assert!(untimed() == untimed(), "two runs with one seed differ");
 }
 
 fn with(text: &str, name: &str) -> (tempfile::TempDir, PathBuf) {

@@ -2,7 +2,6 @@
 
 use anyhow::Context;
 use std::path::PathBuf;
-use wrt::probe::ProbeRun;
 
 const DEFAULT_SCENARIO: &str = include_str!("../../../config/demo.toml");
 use wrt::probe::demo::{self, Scenario};
@@ -29,7 +28,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(seed) = args.seed {
         s.seed = seed;
     }
-    let ep = demo::run(&s).with_context(|| format!("running {origin}"))?;
+    let demo = demo::run(&s).with_context(|| format!("running {origin}"))?;
     let t = s.true_pose;
     println!(
         "true pose (hidden): x {:.3} m, y {:.3} m, theta {:.1} deg",
@@ -39,10 +38,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     );
     println!(
         "prior: entropy {:.3} nats over {} cells (entropies in nats)",
-        ep.prior.0, ep.prior.1
+        demo.prior.entropy(),
+        demo.prior.cells().len()
     );
     println!(
-        "{:>4} {:<11} {:<18} {:>24} {:>9} {:>7} {:>18} {:>15} {:>7} {:>10}",
+        "{:>4} {:<11} {:<18} {:>24} {:>9} {:>7} {:>18} {:>8} {:>7} {:>10}",
         "step",
         "mode",
         "trajectory",
@@ -50,46 +50,53 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "P(goal)",
         "FP",
         "reading",
-        "H before>after",
+        "H after",
         "cells",
         "w* error"
     );
-    for (i, st) in ep.steps.iter().enumerate() {
-        let p = st.placed_at;
-        let reading = match st.run {
-            ProbeRun::Contact { .. } => format!("contact {:.4} m", st.observed.values()[0]),
-            ProbeRun::Completed => "no contact".to_string(),
-            ProbeRun::Knocked => "knocked".to_string(),
+    let mut belief = demo.prior.clone();
+    for (i, d) in demo.episode.decisions.iter().enumerate() {
+        let p = d.placed_at;
+        let o = &d.executed.observation;
+        let reading = if o.touched() != 0 {
+            format!("contact {:.4} m", o.values()[0])
+        } else {
+            "no contact".to_string()
         };
-        let err = st.most_likely.map_or("-".into(), |m| {
+        // the pose the next decision is placed at is w* after this update
+        let next = demo.episode.decisions.get(i + 1).map(|n| n.placed_at);
+        let after = next.or_else(|| demo.episode.belief.most_likely_pose());
+        let err = after.map_or("-".into(), |m| {
             format!("{:.1} mm", 1000.0 * (m.x - t.x).hypot(m.y - t.y))
         });
         println!(
-            "{:>4} {:<11} {:<18} {:>24} {:>9.3} {:>7.3} {:>18} {:>15} {:>7} {:>10}",
+            "{:>4} {:<11} {:<18} {:>24} {:>9.3} {:>7.3} {:>18} {:>8.3} {:>7} {:>10}",
             i + 1,
-            format!("{:?}", st.role).to_lowercase(),
-            st.probe,
+            format!("{:?}", d.role).to_lowercase(),
+            s.probes[d.wrt].name,
             format!("({:.3}, {:.3}, {:.1})", p.x, p.y, p.theta.to_degrees()),
-            st.goal_probability,
-            st.failure_probability,
+            d.goal_probability,
+            d.failure_probability,
             reading,
-            format!("{:.3}>{:.3}", st.entropy.0, st.entropy.1),
-            st.support,
+            d.entropy_after,
+            d.support_after,
             err
         );
-        if !st.info_gains.is_empty() {
-            let gains: Vec<String> = st
+        if !d.info_gains.is_empty() {
+            let gains: Vec<String> = d
                 .info_gains
                 .iter()
-                .map(|(n, g)| format!("{n} {g:.3}"))
+                .map(|(k, g)| format!("{} {g:.3}", s.probes[*k].name))
                 .collect();
             println!("     information gains: {}", gains.join(", "));
         }
+        belief = demo.episode.belief.clone();
     }
+    let _ = belief;
     println!(
         "outcome: {:?} after {} trajectories",
-        ep.ending,
-        ep.steps.len()
+        demo.episode.ending,
+        demo.episode.decisions.len()
     );
     Ok(())
 }
