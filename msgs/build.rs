@@ -1,0 +1,459 @@
+//! Generates the Rust types from the `.msg` / `.srv` files, so those files stay the single
+//! source of truth: `msg/` (this package, `wrt_msgs`) and `std/<package>/{msg,srv}/` (the
+//! standard ROS 2 interfaces the project uses, as text).
+
+#[allow(dead_code)]
+#[path = "src/error.rs"]
+mod error;
+#[allow(dead_code)]
+#[path = "src/idl.rs"]
+mod idl;
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use idl::{Array, BaseType, Literal, MsgSpec, Primitive, TypeRef};
+
+/// This package's name; its types live in the crate's `msg` module.
+const OWN_PACKAGE: &str = "wrt_msgs";
+/// The rosbag2 separator between a schema's nested definitions.
+const SCHEMA_RULE: &str =
+    "================================================================================";
+
+/// One parsed type with the text it came from.
+struct Entry {
+    spec: MsgSpec,
+    text: String,
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("wrt_msgs build: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<(), String> {
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?);
+    println!("cargo:rerun-if-changed=msg");
+    println!("cargo:rerun-if-changed=std");
+    println!("cargo:rerun-if-changed=src/idl.rs");
+    println!("cargo:rerun-if-changed=src/error.rs");
+
+    let mut entries: BTreeMap<String, Entry> = BTreeMap::new();
+    let mut services: Vec<(String, String)> = Vec::new();
+    let mut sources: Vec<(String, PathBuf)> = vec![(OWN_PACKAGE.to_owned(), root.join("msg"))];
+    for pkg in sorted_dir(&root.join("std"))? {
+        let name = file_name(&pkg);
+        sources.push((name.clone(), pkg.join("msg")));
+        sources.push((name, pkg.join("srv")));
+    }
+    for (package, dir) in &sources {
+        if !dir.is_dir() {
+            continue;
+        }
+        for path in sorted_dir(dir)? {
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let stem = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .ok_or_else(|| format!("{}: bad file name", path.display()))?
+                .to_owned();
+            match path.extension().and_then(|e| e.to_str()) {
+                Some("msg") => {
+                    let spec = idl::parse_msg(package, &stem, &text).map_err(|e| e.to_string())?;
+                    entries.insert(spec.type_name(), Entry { spec, text });
+                }
+                Some("srv") => {
+                    let (req, resp) =
+                        idl::parse_srv(package, &stem, &text).map_err(|e| e.to_string())?;
+                    let (req_text, resp_text) = split_srv_text(&text);
+                    services.push((package.clone(), stem.clone()));
+                    for (spec, text) in [(req, req_text), (resp, resp_text)] {
+                        entries.insert(spec.type_name(), Entry { spec, text });
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    check_references(&entries)?;
+
+    let mut by_package: BTreeMap<String, Vec<&Entry>> = BTreeMap::new();
+    for e in entries.values() {
+        by_package
+            .entry(e.spec.package.clone())
+            .or_default()
+            .push(e);
+    }
+    let mut out = String::new();
+    for (package, list) in &by_package {
+        let module = module_name(package);
+        if package == OWN_PACKAGE {
+            writeln!(
+                out,
+                "/// The `{package}` interfaces: this project's own messages."
+            )
+            .unwrap();
+        } else {
+            writeln!(
+                out,
+                "/// The standard `{package}` interfaces the project uses."
+            )
+            .unwrap();
+        }
+        writeln!(out, "pub mod {module} {{").unwrap();
+        for e in list {
+            gen_struct(&mut out, e, &entries);
+        }
+        for (pkg, srv) in services.iter().filter(|(p, _)| p == package) {
+            gen_service(&mut out, pkg, srv);
+        }
+        writeln!(out, "}}").unwrap();
+    }
+    gen_registry(&mut out, &entries);
+
+    let dest =
+        PathBuf::from(std::env::var("OUT_DIR").map_err(|e| e.to_string())?).join("generated.rs");
+    std::fs::write(&dest, out).map_err(|e| format!("{}: {e}", dest.display()))
+}
+
+fn sorted_dir(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|d| d.ok().map(|d| d.path()))
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// The request and response texts of a `.srv`, split at its `---` line.
+fn split_srv_text(text: &str) -> (String, String) {
+    let mut parts = vec![String::new()];
+    for line in text.lines() {
+        if line.trim() == "---" {
+            parts.push(String::new());
+        } else {
+            let last = parts.last_mut().expect("starts non-empty");
+            last.push_str(line);
+            last.push('\n');
+        }
+    }
+    let resp = parts.pop().unwrap_or_default();
+    (parts.pop().unwrap_or_default(), resp)
+}
+
+fn check_references(entries: &BTreeMap<String, Entry>) -> Result<(), String> {
+    for e in entries.values() {
+        for f in &e.spec.fields {
+            if let BaseType::Named(t) = &f.ty.base
+                && !entries.contains_key(&t.to_string())
+            {
+                return Err(format!(
+                    "{}: field {} uses {t}, which has no .msg file in msg/ or std/",
+                    e.spec.type_name(),
+                    f.name
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn module_name(package: &str) -> &str {
+    if package == OWN_PACKAGE {
+        "msg"
+    } else {
+        package
+    }
+}
+
+/// The Rust name of a type: `Trigger_Request` becomes `TriggerRequest`.
+fn rust_name(spec_name: &str) -> String {
+    spec_name.replace('_', "")
+}
+
+/// A field name as a Rust identifier: raw only where it is a keyword (`type`).
+fn ident(name: &str) -> String {
+    const KEYWORDS: &[&str] = &[
+        "as", "async", "await", "box", "break", "const", "continue", "crate", "do", "dyn", "else",
+        "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl", "in", "let", "loop",
+        "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref", "return",
+        "static", "struct", "super", "trait", "true", "try", "type", "typeof", "unsafe", "unsized",
+        "use", "virtual", "where", "while", "yield", "abstract", "become",
+    ];
+    if KEYWORDS.contains(&name) {
+        format!("r#{name}")
+    } else {
+        name.to_owned()
+    }
+}
+
+fn rust_path(t: &TypeRef) -> String {
+    format!("crate::{}::{}", module_name(&t.package), rust_name(&t.name))
+}
+
+fn element_type(base: &BaseType) -> String {
+    match base {
+        BaseType::Primitive(p) => p.rust_type().to_owned(),
+        BaseType::BoundedString(_) => "String".to_owned(),
+        BaseType::Named(t) => rust_path(t),
+    }
+}
+
+fn field_type(f: &idl::Field) -> String {
+    let elem = element_type(&f.ty.base);
+    match f.ty.array {
+        Array::Single => elem,
+        Array::Fixed(n) => format!("[{elem}; {n}]"),
+        Array::Bounded(_) | Array::Unbounded => format!("Vec<{elem}>"),
+    }
+}
+
+fn literal(prim: Primitive, lit: &Literal) -> String {
+    match lit {
+        Literal::Bool(b) => b.to_string(),
+        Literal::Int(v) => v.to_string(),
+        Literal::Float(v) => {
+            let s = format!("{v:?}");
+            if prim == Primitive::Float32 {
+                format!("{s}_f32")
+            } else {
+                format!("{s}_f64")
+            }
+        }
+        Literal::Str(s) => format!("String::from({s:?})"),
+        Literal::Array(items) => items
+            .iter()
+            .map(|i| literal(prim, i))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
+fn default_expr(f: &idl::Field) -> String {
+    let prim = match f.ty.base {
+        BaseType::Primitive(p) => p,
+        _ => Primitive::String,
+    };
+    match (&f.default, f.ty.array) {
+        (Some(lit @ Literal::Array(_)), Array::Fixed(_)) => format!("[{}]", literal(prim, lit)),
+        (Some(lit @ Literal::Array(_)), _) => format!("vec![{}]", literal(prim, lit)),
+        (Some(lit), _) => literal(prim, lit),
+        (None, Array::Fixed(_)) => "::std::array::from_fn(|_| Default::default())".to_owned(),
+        (None, _) => "Default::default()".to_owned(),
+    }
+}
+
+fn doc_lines(out: &mut String, indent: &str, doc: &str) {
+    for line in doc.lines() {
+        if line.is_empty() {
+            writeln!(out, "{indent}///").unwrap();
+        } else {
+            writeln!(out, "{indent}/// {line}").unwrap();
+        }
+    }
+}
+
+/// The nested types of `root`, depth first, each once.
+fn nested(root: &MsgSpec, entries: &BTreeMap<String, Entry>) -> Vec<String> {
+    fn walk(spec: &MsgSpec, entries: &BTreeMap<String, Entry>, out: &mut Vec<String>) {
+        for dep in spec.dependencies() {
+            let name = dep.to_string();
+            if !out.contains(&name) {
+                out.push(name.clone());
+                walk(&entries[&name].spec, entries, out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(root, entries, &mut out);
+    out
+}
+
+fn schema(e: &Entry, entries: &BTreeMap<String, Entry>) -> String {
+    let mut s = e.text.clone();
+    for dep in nested(&e.spec, entries) {
+        if !s.ends_with('\n') {
+            s.push('\n');
+        }
+        write!(s, "{SCHEMA_RULE}\nMSG: {dep}\n{}", entries[&dep].text).unwrap();
+    }
+    s
+}
+
+fn gen_struct(out: &mut String, e: &Entry, entries: &BTreeMap<String, Entry>) {
+    let spec = &e.spec;
+    let name = rust_name(&spec.name);
+    let type_name = spec.type_name();
+    writeln!(out, "/// `{type_name}`.").unwrap();
+    if !spec.doc.is_empty() {
+        writeln!(out, "///").unwrap();
+        doc_lines(out, "", &spec.doc);
+    }
+    writeln!(
+        out,
+        "///\n/// Generated from its `.{}` file; `Default` gives the file's default values.",
+        spec.interface
+    )
+    .unwrap();
+    writeln!(
+        out,
+        "#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]"
+    )
+    .unwrap();
+    writeln!(out, "pub struct {name} {{").unwrap();
+    for f in spec.wire_fields() {
+        let doc = if f.doc.is_empty() {
+            format!("`{}` ({}).", f.name, type_text(&f.ty))
+        } else {
+            f.doc.clone()
+        };
+        doc_lines(out, "    ", &doc);
+        if matches!(f.ty.array, Array::Fixed(_)) {
+            writeln!(out, "    #[serde(with = \"serde_big_array::BigArray\")]").unwrap();
+        }
+        writeln!(out, "    pub {}: {},", ident(&f.name), field_type(&f)).unwrap();
+    }
+    writeln!(out, "}}").unwrap();
+
+    if !spec.constants.is_empty() {
+        writeln!(out, "impl {name} {{").unwrap();
+        for c in &spec.constants {
+            let doc = if c.doc.is_empty() {
+                format!("`{}`.", c.name)
+            } else {
+                c.doc.clone()
+            };
+            doc_lines(out, "    ", &doc);
+            let (ty, value) = match &c.value {
+                Literal::Str(s) => ("&'static str".to_owned(), format!("{s:?}")),
+                v => (c.ty.rust_type().to_owned(), literal(c.ty, v)),
+            };
+            writeln!(out, "    pub const {}: {ty} = {value};", c.name).unwrap();
+        }
+        writeln!(out, "}}").unwrap();
+    }
+
+    writeln!(out, "impl Default for {name} {{").unwrap();
+    writeln!(out, "    fn default() -> Self {{\n        Self {{").unwrap();
+    for f in spec.wire_fields() {
+        writeln!(out, "            {}: {},", ident(&f.name), default_expr(&f)).unwrap();
+    }
+    writeln!(out, "        }}\n    }}\n}}").unwrap();
+
+    writeln!(out, "impl crate::RosType for {name} {{").unwrap();
+    writeln!(out, "    const PACKAGE: &'static str = {:?};", spec.package).unwrap();
+    writeln!(
+        out,
+        "    const INTERFACE: &'static str = {:?};",
+        spec.interface
+    )
+    .unwrap();
+    writeln!(out, "    const NAME: &'static str = {:?};", spec.name).unwrap();
+    writeln!(out, "    const TYPE_NAME: &'static str = {type_name:?};").unwrap();
+    writeln!(out, "    const DEFINITION: &'static str = {:?};", e.text).unwrap();
+    writeln!(
+        out,
+        "    const SCHEMA: &'static str = {:?};",
+        schema(e, entries)
+    )
+    .unwrap();
+    writeln!(out, "}}").unwrap();
+    writeln!(
+        out,
+        "#[cfg(feature = \"ros2\")]\nimpl ros2_client::Message for {name} {{}}"
+    )
+    .unwrap();
+}
+
+fn type_text(ty: &idl::FieldType) -> String {
+    let base = match &ty.base {
+        BaseType::Primitive(p) => p.name().to_owned(),
+        BaseType::BoundedString(n) => format!("string<={n}"),
+        BaseType::Named(t) => format!("{}/{}", t.package, t.name),
+    };
+    match ty.array {
+        Array::Single => base,
+        Array::Fixed(n) => format!("{base}[{n}]"),
+        Array::Bounded(n) => format!("{base}[<={n}]"),
+        Array::Unbounded => format!("{base}[]"),
+    }
+}
+
+fn gen_service(out: &mut String, package: &str, srv: &str) {
+    writeln!(
+        out,
+        "/// `{package}/srv/{srv}`: pairs [`{srv}Request`] with [`{srv}Response`]."
+    )
+    .unwrap();
+    writeln!(out, "#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]").unwrap();
+    writeln!(out, "pub struct {srv};").unwrap();
+    writeln!(out, "impl crate::RosService for {srv} {{").unwrap();
+    writeln!(out, "    type Request = {srv}Request;").unwrap();
+    writeln!(out, "    type Response = {srv}Response;").unwrap();
+    writeln!(out, "    const PACKAGE: &'static str = {package:?};").unwrap();
+    writeln!(out, "    const NAME: &'static str = {srv:?};").unwrap();
+    writeln!(
+        out,
+        "    const TYPE_NAME: &'static str = \"{package}/srv/{srv}\";"
+    )
+    .unwrap();
+    writeln!(out, "}}").unwrap();
+}
+
+fn gen_registry(out: &mut String, entries: &BTreeMap<String, Entry>) {
+    let paths: Vec<String> = entries
+        .values()
+        .map(|e| {
+            format!(
+                "$crate::{}::{}",
+                module_name(&e.spec.package),
+                rust_name(&e.spec.name)
+            )
+        })
+        .collect();
+    writeln!(
+        out,
+        "/// Calls `$m!(Type)` once for every type of this crate (messages and service halves),"
+    )
+    .unwrap();
+    writeln!(
+        out,
+        "/// in type-name order: for code that must treat them all alike (registries, tests)."
+    )
+    .unwrap();
+    writeln!(
+        out,
+        "///\n/// # Example\n/// ```\n/// let mut names = Vec::new();"
+    )
+    .unwrap();
+    writeln!(out, "/// macro_rules! push {{ ($t:ty) => {{ names.push(<$t as wrt_msgs::RosType>::TYPE_NAME); }}; }}").unwrap();
+    writeln!(out, "/// wrt_msgs::for_each_type!(push);\n/// assert!(names.contains(&\"std_msgs/msg/Header\"));\n/// ```").unwrap();
+    writeln!(out, "#[macro_export]\nmacro_rules! for_each_type {{").unwrap();
+    writeln!(out, "    ($m:ident) => {{").unwrap();
+    for p in &paths {
+        writeln!(out, "        $m!({p});").unwrap();
+    }
+    writeln!(out, "    }};\n}}").unwrap();
+
+    writeln!(
+        out,
+        "/// Every type of this crate, in type-name order, for lookups by name (bag schemas)."
+    )
+    .unwrap();
+    writeln!(out, "pub static TYPES: &[TypeEntry] = &[").unwrap();
+    for p in &paths {
+        let p = p.replace("$crate", "crate");
+        writeln!(out, "    TypeEntry {{ type_name: <{p} as RosType>::TYPE_NAME, definition: <{p} as RosType>::DEFINITION, schema: <{p} as RosType>::SCHEMA }},").unwrap();
+    }
+    writeln!(out, "];").unwrap();
+}
