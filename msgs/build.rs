@@ -305,15 +305,21 @@ fn gen_struct(out: &mut String, e: &Entry, entries: &BTreeMap<String, Entry>) {
         spec.interface
     )
     .unwrap();
+    // std derives Default only for arrays up to 32; the .msg defaults need a hand-written impl.
+    let derive_default = spec
+        .wire_fields()
+        .iter()
+        .all(|f| f.default.is_none() && !matches!(f.ty.array, Array::Fixed(n) if n > 32));
+    let extra = if derive_default { ", Default" } else { "" };
     writeln!(
         out,
-        "#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]"
+        "#[derive(Debug, Clone, PartialEq{extra}, serde::Serialize, serde::Deserialize)]"
     )
     .unwrap();
     writeln!(out, "pub struct {name} {{").unwrap();
     for f in spec.wire_fields() {
         let doc = if f.doc.is_empty() {
-            format!("`{}` ({}).", f.name, type_text(&f.ty))
+            format!("`{}` (`{}`).", f.name, type_text(&f.ty))
         } else {
             f.doc.clone()
         };
@@ -343,12 +349,14 @@ fn gen_struct(out: &mut String, e: &Entry, entries: &BTreeMap<String, Entry>) {
         writeln!(out, "}}").unwrap();
     }
 
-    writeln!(out, "impl Default for {name} {{").unwrap();
-    writeln!(out, "    fn default() -> Self {{\n        Self {{").unwrap();
-    for f in spec.wire_fields() {
-        writeln!(out, "            {}: {},", ident(&f.name), default_expr(&f)).unwrap();
+    if !derive_default {
+        writeln!(out, "impl Default for {name} {{").unwrap();
+        writeln!(out, "    fn default() -> Self {{\n        Self {{").unwrap();
+        for f in spec.wire_fields() {
+            writeln!(out, "            {}: {},", ident(&f.name), default_expr(&f)).unwrap();
+        }
+        writeln!(out, "        }}\n    }}\n}}").unwrap();
     }
-    writeln!(out, "        }}\n    }}\n}}").unwrap();
 
     writeln!(out, "impl crate::RosType for {name} {{").unwrap();
     writeln!(out, "    const PACKAGE: &'static str = {:?};", spec.package).unwrap();

@@ -1,0 +1,5 @@
+//! Integration tests of wrt_msgs, one binary.
+
+mod mirror;
+mod round_trip;
+mod schema;

@@ -1,0 +1,178 @@
+"""Shared helpers of the Python ROS 2 peer tests.
+
+Run through tests/ros/run, which prepares the venv, builds the Rust side and runs pytest inside
+launch-scripts/isolate (a network namespace with only loopback).
+"""
+
+import importlib
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from rosidl_parser import definition as idl
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def require_isolation():
+    """Refuses to go on outside an isolated namespace: no DDS traffic may leave loopback."""
+    if not os.environ.get("WRT_NETNS"):
+        pytest.fail("not inside launch-scripts/isolate (WRT_NETNS unset): refusing to open DDS")
+
+
+def cdr_dump_cmd():
+    exe = os.environ.get("WRT_CDR_DUMP")
+    if exe:
+        return [exe]
+    return ["cargo", "run", "-q", "-p", "wrt_msgs", "--example", "cdr_dump", "--"]
+
+
+@pytest.fixture(scope="session")
+def rust_dump():
+    """{(type_name, label): bytes} as the Rust side encodes them."""
+    out = subprocess.run(cdr_dump_cmd(), cwd=ROOT, check=True, capture_output=True, text=True)
+    dump = {}
+    for line in out.stdout.splitlines():
+        type_name, label, hexed = line.split("\t")
+        dump[(type_name, label)] = bytes.fromhex(hexed)
+    return dump
+
+
+def rust_decode(type_name, data):
+    """The bytes the Rust side makes after decoding `data` as `type_name` (canonical CDR)."""
+    out = subprocess.run(
+        cdr_dump_cmd() + ["decode", type_name, data.hex()],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return bytes.fromhex(out.stdout.strip())
+
+
+def message_class(type_name):
+    """The rclpy class of `pkg/msg/Type` or `pkg/srv/Type_Request`."""
+    pkg, kind, name = type_name.split("/")
+    module = importlib.import_module(f"{pkg}.{kind}")
+    if kind == "srv":
+        base, half = name.rsplit("_", 1)
+        return getattr(getattr(module, base), half)
+    return getattr(module, name)
+
+
+def fields(msg):
+    """(name, rosidl type) of the fields of a message instance or class, in order."""
+    return list(zip(msg.get_fields_and_field_types().keys(), msg.SLOT_TYPES))
+
+
+def nested_class(t):
+    return message_class("/".join(t.namespaces + [t.name]))
+
+
+# The sample rule of wrt_msgs::sample (msgs/src/sample.rs), element for element.
+SEQUENCE_LEN = 2
+UNSIGNED = {"uint8", "uint16", "uint32", "uint64", "octet", "char"}
+SIGNED = {"int8", "int16", "int32", "int64"}
+
+
+def fill(cls, counter):
+    msg = cls()
+    for name, t in fields(cls):
+        setattr(msg, name, fill_value(t, counter))
+    return msg
+
+
+def fill_value(t, counter):
+    if isinstance(t, idl.Array):
+        return [fill_value(t.value_type, counter) for _ in range(t.size)]
+    if isinstance(t, idl.AbstractSequence):
+        n = SEQUENCE_LEN if not isinstance(t, idl.BoundedSequence) else min(2, t.maximum_size)
+        return [fill_value(t.value_type, counter) for _ in range(n)]
+    if isinstance(t, idl.NamespacedType):
+        return fill(nested_class(t), counter)
+    counter[0] += 1
+    n = counter[0]
+    if isinstance(t, idl.AbstractString):
+        return f"s{n}"
+    name = t.typename
+    if name == "boolean":
+        return n % 2 == 1
+    if name in UNSIGNED:
+        return bytes([n % 100]) if name == "octet" else n % 100
+    if name in SIGNED:
+        return -(n % 100)
+    if name == "float":
+        return n + 0.25
+    if name == "double":
+        return n + 0.5
+    raise TypeError(f"no sample rule for {name}")
+
+
+def sample(cls):
+    return fill(cls, [0])
+
+
+# Plain CDR, little-endian, written from the rosidl description: the bytes and which of them are
+# alignment padding (Fast DDS leaves padding uninitialised, so only the rest can be compared).
+SIZES = {
+    "boolean": 1, "octet": 1, "char": 1, "uint8": 1, "int8": 1, "uint16": 2, "int16": 2,
+    "uint32": 4, "int32": 4, "uint64": 8, "int64": 8, "float": 4, "double": 8,
+}
+FORMATS = {
+    "boolean": "?", "octet": "c", "char": "B", "uint8": "B", "int8": "b", "uint16": "H",
+    "int16": "h", "uint32": "I", "int32": "i", "uint64": "Q", "int64": "q", "float": "f",
+    "double": "d",
+}
+
+
+class CdrWriter:
+    def __init__(self):
+        self.data = bytearray()
+        self.pad = []
+
+    def align(self, n):
+        while len(self.data) % n:
+            self.pad.append(len(self.data))
+            self.data.append(0)
+
+    def prim(self, typename, value):
+        import struct
+
+        self.align(SIZES[typename])
+        self.data += struct.pack("<" + FORMATS[typename], value)
+
+    def string(self, s):
+        raw = s.encode()
+        self.prim("uint32", len(raw) + 1)
+        self.data += raw + b"\0"
+
+    def value(self, t, v):
+        if isinstance(t, idl.Array):
+            for x in v:
+                self.value(t.value_type, x)
+        elif isinstance(t, idl.AbstractSequence):
+            self.prim("uint32", len(v))
+            for x in v:
+                self.value(t.value_type, x)
+        elif isinstance(t, idl.NamespacedType):
+            self.message(v)
+        elif isinstance(t, idl.AbstractString):
+            self.string(v)
+        else:
+            self.prim(t.typename, v)
+
+    def message(self, msg):
+        fs = fields(msg)
+        if not fs:
+            # rosidl's placeholder member of an empty structure.
+            self.prim("uint8", 0)
+        for name, t in fs:
+            self.value(t, getattr(msg, name))
+
+
+def canonical_cdr(msg):
+    """(bytes with the CDR_LE header, set of padding offsets in them)."""
+    w = CdrWriter()
+    w.message(msg)
+    return b"\x00\x01\x00\x00" + bytes(w.data), {p + 4 for p in w.pad}
