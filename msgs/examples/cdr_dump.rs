@@ -4,6 +4,7 @@
 //! ```text
 //! cdr_dump                      # one line per value: TYPE_NAME <TAB> LABEL <TAB> HEX
 //! cdr_dump decode TYPE_NAME HEX # decodes HEX as TYPE_NAME and prints it re-encoded
+//! cdr_dump schemas              # one line per type: TYPE_NAME <TAB> HEX of its rosbag2 schema
 //! ```
 //! Labels: `sample` (the rule of `wrt_msgs::sample`, for every type), `default` (every type) and
 //! `example` (hand-made values of the types the project publishes, built the same way in
@@ -235,6 +236,12 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        [cmd] if cmd == "schemas" => {
+            for e in wrt_msgs::TYPES {
+                println!("{}\t{}", e.type_name, hex(e.schema.as_bytes()));
+            }
+            ExitCode::SUCCESS
+        }
         [cmd, ty, h] if cmd == "decode" => match decode(ty, h) {
             Ok(out) => {
                 println!("{out}");
@@ -246,7 +253,7 @@ fn main() -> ExitCode {
             }
         },
         _ => {
-            eprintln!("usage: cdr_dump | cdr_dump decode TYPE_NAME HEX");
+            eprintln!("usage: cdr_dump | cdr_dump decode TYPE_NAME HEX | cdr_dump schemas");
             ExitCode::from(2)
         }
     }

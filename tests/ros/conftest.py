@@ -176,3 +176,41 @@ def canonical_cdr(msg):
     w = CdrWriter()
     w.message(msg)
     return b"\x00\x01\x00\x00" + bytes(w.data), {p + 4 for p in w.pad}
+
+
+@pytest.fixture(scope="session")
+def rust_schemas():
+    """{type_name: rosbag2 ros2msg schema text} as the Rust side builds them."""
+    out = subprocess.run(
+        cdr_dump_cmd() + ["schemas"], cwd=ROOT, check=True, capture_output=True, text=True
+    )
+    return {
+        t: bytes.fromhex(h).decode()
+        for t, h in (line.split("\t") for line in out.stdout.splitlines())
+    }
+
+
+def plain(v):
+    """A message of any Python implementation (rclpy, rosbags, mcap_ros2) as nested lists/dicts."""
+    import dataclasses
+
+    if isinstance(v, (bool, int, float, str)):
+        return v
+    if isinstance(v, (bytes, bytearray)):
+        return list(v)
+    if hasattr(v, "tolist"):
+        return v.tolist()
+    if isinstance(v, (list, tuple)):
+        return [plain(x) for x in v]
+    if hasattr(v, "get_fields_and_field_types"):
+        return {k: plain(getattr(v, k)) for k in v.get_fields_and_field_types()}
+    if dataclasses.is_dataclass(v):
+        # rosbags carries its type name and the constants (UPPER_CASE) as fields too.
+        return {
+            f.name: plain(getattr(v, f.name))
+            for f in dataclasses.fields(v)
+            if not f.name.startswith("__") and not f.name.isupper()
+        }
+    if hasattr(v, "__slots__"):
+        return {k: plain(getattr(v, k)) for k in v.__slots__}
+    raise TypeError(f"cannot flatten {type(v)}")
