@@ -87,3 +87,14 @@ def test_runs_isolated_itself():
     assert os.environ.get("WRT_NETNS")
     links = os.listdir("/sys/class/net")
     assert links == ["lo"]
+
+
+def test_stdin_reaches_the_command():
+    r = run("--", "cat", input="through\n")
+    assert r.returncode == 0 and r.stdout == "through\n"
+
+
+def test_a_command_that_cannot_start_fails_and_cleans_up():
+    r = run("--name", "wrt-test-nocmd", "--", "/nonexistent/command")
+    assert r.returncode != 0
+    assert "wrt-test-nocmd" not in netns_names()
