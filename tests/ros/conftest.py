@@ -21,6 +21,20 @@ def require_isolation():
         pytest.fail("not inside launch-scripts/isolate (WRT_NETNS unset): refusing to open DDS")
 
 
+_domains_used = []
+
+
+@pytest.fixture
+def dds_domain():
+    """A ROS domain id of this test alone (inside the run's own namespace), so DDS tests cannot
+    see each other's endpoints, nor those a finished test leaves for Fast DDS's lease time."""
+    require_isolation()
+    base = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    domain = (base + len(_domains_used) + 1) % 101 + 1
+    _domains_used.append(domain)
+    return domain
+
+
 def cdr_dump_cmd():
     exe = os.environ.get("WRT_CDR_DUMP")
     if exe:

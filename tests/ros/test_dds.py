@@ -3,15 +3,13 @@
 import time
 
 import rclpy
-from conftest import require_isolation
 from rclpy.executors import SingleThreadedExecutor
 from wrt_msgs.msg import ContactObservation
 
 
-def test_contact_observation_travels():
-    require_isolation()
+def test_contact_observation_travels(dds_domain):
     ctx = rclpy.Context()
-    rclpy.init(context=ctx)
+    rclpy.init(context=ctx, domain_id=dds_domain)
     try:
         pub_node = rclpy.create_node("wrt_test_pub", context=ctx)
         sub_node = rclpy.create_node("wrt_test_sub", context=ctx)

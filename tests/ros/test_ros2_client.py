@@ -9,7 +9,6 @@ import subprocess
 import time
 
 import rclpy
-from conftest import require_isolation
 from rclpy.executors import SingleThreadedExecutor
 from test_cdr import examples
 from wrt_msgs.msg import Belief, ContactObservation
@@ -22,12 +21,14 @@ def peer_cmd():
     return ["cargo", "run", "-q", "-p", "wrt_msgs", "--example", "ros2_peer"]
 
 
-def test_rust_and_rclpy_exchange_wrt_msgs(rust_dump):
-    require_isolation()
+def test_rust_and_rclpy_exchange_wrt_msgs(rust_dump, dds_domain):
     ex_values = examples()
     ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    peer = subprocess.Popen(peer_cmd(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    rclpy.init(context=ctx, domain_id=dds_domain)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
+    peer = subprocess.Popen(
+        peer_cmd(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
     try:
         node = rclpy.create_node("python_peer", namespace="/wrt_test", context=ctx)
         got = []
