@@ -16,6 +16,7 @@ pub mod belief;
 pub mod bench;
 pub mod config;
 pub mod error;
+pub mod experiment;
 pub mod model;
 pub mod policy;
 pub mod probe;

@@ -170,3 +170,44 @@ impl TrueWorld for ProbeTrueWorld {
         })
     }
 }
+
+/// The point robot as an experiment setup: the models of a scenario's probes, its grid and
+/// estimate, and true worlds with seeded reading noise.
+#[derive(Debug, Clone)]
+pub struct ProbeSetup {
+    /// The models.
+    pub models: ProbeModels,
+    /// The belief grid.
+    pub grid: Arc<Grid>,
+    /// The vision estimate.
+    pub estimate: Pose2,
+    /// Cells below this probability are pruned.
+    pub prune_below: f64,
+    /// Standard deviation of the simulated reading noise, metres.
+    pub reading_noise: f64,
+}
+
+impl crate::experiment::Setup for ProbeSetup {
+    type Models = ProbeModels;
+    type World = ProbeTrueWorld;
+
+    fn models(&self) -> &ProbeModels {
+        &self.models
+    }
+
+    fn grid(&self) -> &Arc<Grid> {
+        &self.grid
+    }
+
+    fn estimate(&self) -> Pose2 {
+        self.estimate
+    }
+
+    fn prune_below(&self) -> f64 {
+        self.prune_below
+    }
+
+    fn world(&self, true_pose: Pose2, seed: u64) -> Result<ProbeTrueWorld> {
+        ProbeTrueWorld::new(&self.models, true_pose, self.reading_noise, seed)
+    }
+}

@@ -336,6 +336,23 @@ pub fn render_rgb(items: &[Item], options: &RenderOptions) -> Result<(Vec<u8>, L
 /// ```
 pub fn scene_png(path: &Path, items: &[Item], options: &RenderOptions) -> Result<Layout> {
     let (rgb, layout) = render_rgb(items, options)?;
+    write_png(path, &rgb, options.width, options.height)?;
+    Ok(layout)
+}
+
+/// Writes an 8-bit RGB image (`width * height * 3` bytes, rows top to bottom) as a PNG, atomically:
+/// to a temporary file beside `path`, then renamed over it, so no half-written picture is left.
+///
+/// # Errors
+/// [`ErrorKind::Io`](crate::ErrorKind::Io) naming the path; [`ErrorKind::Render`](crate::ErrorKind::Render)
+/// when the buffer does not hold `width * height` pixels.
+pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<()> {
+    if rgb.len() != width as usize * height as usize * 3 {
+        return Err(Error::render(format!(
+            "an RGB buffer of {} bytes is not a {width} x {height} image",
+            rgb.len()
+        )));
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -348,11 +365,8 @@ pub fn scene_png(path: &Path, items: &[Item], options: &RenderOptions) -> Result
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
     let mut tmp = builder.tempfile_in(dir).map_err(io)?;
     {
-        let mut encoder = png::Encoder::new(
-            std::io::BufWriter::new(tmp.as_file_mut()),
-            options.width,
-            options.height,
-        );
+        let mut encoder =
+            png::Encoder::new(std::io::BufWriter::new(tmp.as_file_mut()), width, height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         // Flat-shaded pictures come out about ten times smaller with per-row filter choice.
@@ -360,12 +374,12 @@ pub fn scene_png(path: &Path, items: &[Item], options: &RenderOptions) -> Result
         encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let png_error = |e: png::EncodingError| Error::io(path.display(), std::io::Error::other(e));
         let mut writer = encoder.write_header().map_err(png_error)?;
-        writer.write_image_data(&rgb).map_err(png_error)?;
+        writer.write_image_data(rgb).map_err(png_error)?;
         writer.finish().map_err(png_error)?;
     }
     tmp.as_file_mut().flush().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(layout)
+    Ok(())
 }
 
 /// The items for a world's bodies, for [`scene_png`].

@@ -1,0 +1,306 @@
+//! The paper's experiment (Section 4): every controller at every uncertainty level, many seeded
+//! trials each, in parallel, reproducible bit for bit.
+//!
+//! A trial draws the true pose from the Gaussian around the estimate (truncated to the belief
+//! grid by redrawing, and counted), starts every controller from the same prior (that Gaussian)
+//! and the same true pose, and scores success in the true world. Trials are paired: trial `i` of
+//! one level has the same true pose for every controller, which makes the comparison sharper.
+
+mod chart;
+mod output;
+mod stats;
+
+pub use chart::bar_chart_png;
+pub use output::{write_decisions_csv, write_trials_csv};
+pub use stats::{Summary, summarise, wilson_interval};
+
+use crate::belief::{Belief, GaussianPrior, Grid};
+use crate::policy::controller::{
+    ControllerKind, ControllerParams, Ending, Episode, TrueWorld, WrtModels, run_open_loop,
+    run_robust,
+};
+use crate::world::Pose2;
+use crate::{Error, Result};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// An uncertainty level: standard deviations of the vision estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Level {
+    /// Standard deviation in x and y, metres.
+    pub std_xy: f64,
+    /// Standard deviation in theta, radians.
+    pub std_theta: f64,
+}
+
+impl Level {
+    /// The paper's four levels: 1 cm and 3 degrees, 3 cm and 9, 5 cm and 15, 5 cm and 30.
+    pub fn paper() -> [Level; 4] {
+        [(0.01, 3.0), (0.03, 9.0), (0.05, 15.0), (0.05, 30.0)].map(|(xy, th): (f64, f64)| Level {
+            std_xy: xy,
+            std_theta: th.to_radians(),
+        })
+    }
+
+    /// A short label, e.g. `3cm/9deg`.
+    pub fn label(&self) -> String {
+        format!(
+            "{:.0}cm/{:.0}deg",
+            self.std_xy * 100.0,
+            self.std_theta.to_degrees()
+        )
+    }
+}
+
+/// What an experiment runs on: the models, the grid, the estimate, and a simulated true world.
+pub trait Setup: Sync {
+    /// The off-line models of the trajectories.
+    type Models: WrtModels + Sync;
+    /// The true world of one trial.
+    type World: TrueWorld;
+
+    /// The models.
+    fn models(&self) -> &Self::Models;
+    /// The belief grid.
+    fn grid(&self) -> &Arc<Grid>;
+    /// The vision estimate every trial starts from (the prior's mean).
+    fn estimate(&self) -> Pose2;
+    /// Cells below this probability are pruned after each update.
+    fn prune_below(&self) -> f64;
+    /// A true world with the object at `true_pose`, its sensor noise seeded with `seed`.
+    ///
+    /// # Errors
+    /// Whatever stops the world from being built.
+    fn world(&self, true_pose: Pose2, seed: u64) -> Result<Self::World>;
+    /// Whether the setup can run `controller` (the guarded script needs world support).
+    fn supports(&self, controller: ControllerKind) -> bool {
+        controller != ControllerKind::GuardedScript
+    }
+}
+
+/// The parameters of an experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentParams {
+    /// Uncertainty levels.
+    pub levels: Vec<Level>,
+    /// Controllers to compare.
+    pub controllers: Vec<ControllerKind>,
+    /// Trials per (controller, level).
+    pub trials: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Parameters of the belief-based controllers.
+    pub controller: ControllerParams,
+}
+
+/// One trial's record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialRecord {
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Index of the uncertainty level.
+    pub level: usize,
+    /// Trial index within the level.
+    pub trial: usize,
+    /// The sampled true pose.
+    pub true_x: f64,
+    /// The sampled true pose.
+    pub true_y: f64,
+    /// The sampled true pose.
+    pub true_theta: f64,
+    /// Draws rejected because they fell outside the belief grid before this pose was accepted.
+    pub truncated_draws: u32,
+    /// Whether the final grasp satisfies the goal in the true world with no unsensed contact.
+    pub success: bool,
+    /// How the episode ended (the failure cause when it failed).
+    pub ending: Ending,
+    /// Trajectories executed.
+    pub executions: usize,
+    /// Information trajectories executed.
+    pub information_actions: usize,
+    /// Entropy of the final belief, nats.
+    pub final_entropy: f64,
+    /// Wall time of each decision, seconds (not part of the deterministic trial CSV).
+    #[serde(skip)]
+    pub decide_seconds: Vec<f64>,
+}
+
+/// Seed of one stream, mixed from the master seed and its coordinates (SplitMix64 steps, so that
+/// neighbouring coordinates give unrelated streams).
+fn stream_seed(seed: u64, parts: &[u64]) -> u64 {
+    let mut z = seed;
+    for &p in parts {
+        z = z.wrapping_add(p).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+    }
+    z
+}
+
+/// Draws the true pose of trial `trial` at `level`: Gaussian around `estimate`, redrawn until it
+/// lies on the grid. Returns the pose and the number of rejected draws.
+///
+/// # Errors
+/// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) when 10 000 draws in a row miss
+/// the grid (the grid is far too small for the level).
+pub fn sample_true_pose(
+    grid: &Grid,
+    estimate: &Pose2,
+    level: &Level,
+    seed: u64,
+    level_index: usize,
+    trial: usize,
+) -> Result<(Pose2, u32)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(seed, &[level_index as u64, trial as u64]));
+    let bad = |field: &str, v: f64| {
+        Error::invalid_config(
+            format!("level {level_index}: {field}"),
+            format!("must be positive and finite, got {v}"),
+        )
+    };
+    let nxy = Normal::new(0.0, level.std_xy)
+        .ok()
+        .filter(|_| level.std_xy > 0.0)
+        .ok_or_else(|| bad("std_xy", level.std_xy))?;
+    let nt = Normal::new(0.0, level.std_theta)
+        .ok()
+        .filter(|_| level.std_theta > 0.0)
+        .ok_or_else(|| bad("std_theta", level.std_theta))?;
+    for rejected in 0..10_000u32 {
+        let p = Pose2::new(
+            estimate.x + nxy.sample(&mut rng),
+            estimate.y + nxy.sample(&mut rng),
+            estimate.theta + nt.sample(&mut rng),
+        );
+        if grid.locate(&p).is_some() {
+            return Ok((p, rejected));
+        }
+    }
+    Err(Error::invalid_config(
+        format!("level {level_index}"),
+        "10000 draws of the true pose in a row fell outside the belief grid: widen the grid",
+    ))
+}
+
+/// Runs every (controller, level, trial) of `params` on `setup`, in parallel; records come back
+/// in (level, controller, trial) order whatever the thread count, so the output is reproducible.
+///
+/// # Arguments
+/// * `progress`: called with the number of trials done, from any thread.
+///
+/// # Errors
+/// The first error (in record order) of a world or a controller; bad parameters.
+pub fn run(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<TrialRecord>> {
+    if params.trials == 0 {
+        return Err(Error::invalid_config("trials", "must be at least 1"));
+    }
+    if params.controller.max_attempts == 0 {
+        return Err(Error::invalid_config(
+            "controller.max_attempts",
+            "must be at least 1",
+        ));
+    }
+    if let Some(c) = params.controllers.iter().find(|c| !setup.supports(**c)) {
+        return Err(Error::invalid_config(
+            "controllers",
+            format!("this setup cannot run the {c:?} controller"),
+        ));
+    }
+    let mut jobs = Vec::new();
+    for l in 0..params.levels.len() {
+        for &c in &params.controllers {
+            for t in 0..params.trials {
+                jobs.push((l, c, t));
+            }
+        }
+    }
+    let done = AtomicU64::new(0);
+    jobs.into_par_iter()
+        .map(|(l, c, t)| {
+            let r = run_trial(setup, params, l, c, t);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            r
+        })
+        .collect()
+}
+
+/// One trial.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_trial(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+    level_index: usize,
+    controller: ControllerKind,
+    trial: usize,
+) -> Result<TrialRecord> {
+    let level = &params.levels[level_index];
+    let estimate = setup.estimate();
+    let (true_pose, truncated_draws) = sample_true_pose(
+        setup.grid(),
+        &estimate,
+        level,
+        params.seed,
+        level_index,
+        trial,
+    )?;
+    let prior = Belief::gaussian(
+        setup.grid().clone(),
+        &GaussianPrior {
+            mean: estimate,
+            std: [level.std_xy, level.std_xy, level.std_theta],
+        },
+        setup.prune_below(),
+    )?;
+    let noise_seed = stream_seed(
+        params.seed,
+        &[level_index as u64, trial as u64, controller as u64 + 1],
+    );
+    let mut world = setup.world(true_pose, noise_seed)?;
+    let models = setup.models();
+    let episode: Episode = match controller {
+        ControllerKind::PerfectInfo => run_open_loop(models, &mut world, prior, &true_pose)?,
+        ControllerKind::OpenLoop => {
+            let e = prior.most_likely_pose().unwrap_or(estimate);
+            run_open_loop(models, &mut world, prior, &e)?
+        }
+        ControllerKind::GuardedScript => {
+            return Err(Error::invalid_config(
+                "controllers",
+                "the guarded script runs only on the arm simulator",
+            ));
+        }
+        ControllerKind::Robust => run_robust(models, &mut world, prior, &params.controller, false)?,
+        ControllerKind::RobustIg => {
+            run_robust(models, &mut world, prior, &params.controller, true)?
+        }
+    };
+    Ok(TrialRecord {
+        controller,
+        level: level_index,
+        trial,
+        true_x: true_pose.x,
+        true_y: true_pose.y,
+        true_theta: true_pose.theta,
+        truncated_draws,
+        success: episode.ending == Ending::Success,
+        ending: episode.ending,
+        executions: episode.executions(),
+        information_actions: episode.information_actions(),
+        final_entropy: episode.belief.entropy(),
+        decide_seconds: episode.decisions.iter().map(|d| d.decide_seconds).collect(),
+    })
+}

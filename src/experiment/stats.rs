@@ -1,0 +1,96 @@
+//! Success rates with 95 % confidence intervals, per controller and level.
+
+use super::TrialRecord;
+use crate::policy::controller::ControllerKind;
+use serde::Serialize;
+
+/// z for a two-sided 95 % interval.
+const Z95: f64 = 1.959_963_984_540_054;
+
+/// The Wilson score interval for `successes` out of `n` at 95 %: better behaved than the normal
+/// approximation near 0 and 1, which is where the interesting controllers live.
+pub fn wilson_interval(successes: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n) = (successes as f64, n as f64);
+    let p = k / n;
+    let z2 = Z95 * Z95;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / (1.0 + z2 / n);
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The results of one controller at one level.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Level index.
+    pub level: usize,
+    /// Trials.
+    pub trials: usize,
+    /// Successful trials.
+    pub successes: usize,
+    /// Success rate.
+    pub rate: f64,
+    /// 95 % Wilson interval of the rate.
+    pub ci: (f64, f64),
+    /// Mean number of trajectories executed.
+    pub mean_executions: f64,
+    /// Mean number of information trajectories executed.
+    pub mean_information_actions: f64,
+}
+
+/// Summaries in (controller, level) order of first appearance.
+pub fn summarise(records: &[TrialRecord]) -> Vec<Summary> {
+    let mut keys: Vec<(ControllerKind, usize)> = Vec::new();
+    for r in records {
+        if !keys.contains(&(r.controller, r.level)) {
+            keys.push((r.controller, r.level));
+        }
+    }
+    keys.sort_by_key(|&(c, l)| (c as usize, l));
+    keys.into_iter()
+        .map(|(controller, level)| {
+            let rs: Vec<&TrialRecord> = records
+                .iter()
+                .filter(|r| r.controller == controller && r.level == level)
+                .collect();
+            let n = rs.len();
+            let successes = rs.iter().filter(|r| r.success).count();
+            let mean = |f: fn(&TrialRecord) -> usize| {
+                rs.iter().map(|r| f(r) as f64).sum::<f64>() / n as f64
+            };
+            Summary {
+                controller,
+                level,
+                trials: n,
+                successes,
+                rate: successes as f64 / n as f64,
+                ci: wilson_interval(successes, n),
+                mean_executions: mean(|r| r.executions),
+                mean_information_actions: mean(|r| r.information_actions),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_published_values() {
+        // 81 of 263 (Wilson 1927 style worked example): 0.2553 .. 0.3662 at 95 %
+        let (lo, hi) = wilson_interval(81, 263);
+        assert!(
+            (lo - 0.2553).abs() < 5e-4 && (hi - 0.3662).abs() < 5e-4,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = wilson_interval(0, 100);
+        assert!(lo == 0.0 && (hi - 0.0370).abs() < 5e-4, "{hi}");
+        let (lo, hi) = wilson_interval(100, 100);
+        assert!(hi == 1.0 && (lo - 0.9630).abs() < 5e-4, "{lo}");
+    }
+}

@@ -1,0 +1,144 @@
+//! The experiment runner on the point robot: determinism, outputs, causes.
+
+use std::path::Path;
+use std::sync::Arc;
+use wrt::belief::{AxisConfig, Grid};
+use wrt::experiment::{self, ExperimentParams, Level, summarise};
+use wrt::policy::controller::{ControllerKind, ControllerParams, Ending};
+use wrt::probe::demo::Scenario;
+use wrt::probe::models::{ProbeModels, ProbeSetup};
+
+fn setup() -> ProbeSetup {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/demo.toml");
+    let mut s: Scenario = wrt::config::load_toml(&path).unwrap();
+    // a coarser grid keeps the debug-build test quick
+    s.grid.x = AxisConfig {
+        resolution: 0.01,
+        half_extent: 0.1,
+    };
+    s.grid.y = s.grid.x;
+    s.grid.theta = AxisConfig {
+        resolution: 0.1,
+        half_extent: 0.5,
+    };
+    let grid = Arc::new(Grid::new(&s.grid).unwrap());
+    ProbeSetup {
+        models: ProbeModels::new(s.world, s.probes, grid.clone(), s.sensor).unwrap(),
+        grid,
+        estimate: s.prior.mean,
+        prune_below: s.prune_below,
+        reading_noise: s.reading_noise,
+    }
+}
+
+fn params(seed: u64) -> ExperimentParams {
+    let [a, b, ..] = Level::paper();
+    ExperimentParams {
+        levels: vec![a, b],
+        controllers: vec![
+            ControllerKind::PerfectInfo,
+            ControllerKind::OpenLoop,
+            ControllerKind::Robust,
+            ControllerKind::RobustIg,
+        ],
+        trials: 6,
+        seed,
+        controller: ControllerParams {
+            selection: wrt::policy::SelectionParams {
+                delta: wrt::belief::Delta::new(0.1).unwrap(),
+                failure_penalty: 1.0,
+            },
+            max_attempts: 6,
+        },
+    }
+}
+
+#[test]
+fn same_seed_same_csv_and_outputs_are_valid() {
+    let s = setup();
+    let dir = tempfile::tempdir().unwrap();
+    let run = |seed, name: &str| {
+        let records = experiment::run(&s, &params(seed), &|_| {}).unwrap();
+        let path = dir.path().join(name);
+        experiment::write_trials_csv(&path, &records).unwrap();
+        (records, std::fs::read(&path).unwrap())
+    };
+    let (records, a) = run(1, "a.csv");
+    let (_, b) = run(1, "b.csv");
+    let (_, c) = run(2, "c.csv");
+    assert_eq!(a, b, "same seed, different CSV");
+    assert_ne!(a, c, "another seed should draw other poses");
+    assert_eq!(records.len(), 2 * 4 * 6);
+    let text = String::from_utf8(a).unwrap();
+    assert_eq!(text.lines().count(), 1 + records.len());
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .starts_with("controller,level,trial,true_x")
+    );
+
+    let summaries = summarise(&records);
+    assert_eq!(summaries.len(), 8);
+    let png = dir.path().join("chart.png");
+    experiment::bar_chart_png(&png, "point robot", &params(1).levels, &summaries).unwrap();
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let info = decoder.read_info().unwrap().info().clone();
+    assert_eq!((info.width, info.height), (1000, 560));
+    let decisions = dir.path().join("decisions.csv");
+    experiment::write_decisions_csv(&decisions, &records).unwrap();
+    let lines = std::fs::read_to_string(&decisions).unwrap().lines().count();
+    let total: usize = records.iter().map(|r| r.executions).sum();
+    assert_eq!(lines, 1 + total);
+}
+
+#[test]
+fn trials_are_paired_and_failures_carry_causes() {
+    let records = experiment::run(&setup(), &params(3), &|_| {}).unwrap();
+    for r in &records {
+        let twin = records
+            .iter()
+            .find(|o| {
+                o.level == r.level
+                    && o.trial == r.trial
+                    && o.controller == ControllerKind::PerfectInfo
+            })
+            .unwrap();
+        assert_eq!(
+            (r.true_x, r.true_y, r.true_theta),
+            (twin.true_x, twin.true_y, twin.true_theta)
+        );
+        assert_eq!(r.success, r.ending == Ending::Success);
+        if r.controller == ControllerKind::PerfectInfo {
+            // the goal probe placed at the true pose always touches the face centre
+            assert!(r.success, "{r:?}");
+        }
+        if matches!(
+            r.controller,
+            ControllerKind::PerfectInfo | ControllerKind::OpenLoop
+        ) {
+            assert_eq!(r.executions, 1);
+        }
+    }
+    let failures = records.iter().filter(|r| !r.success).count();
+    assert!(failures > 0, "open loop at 3 cm should miss sometimes");
+}
+
+#[test]
+fn bad_parameters_are_refused() {
+    let s = setup();
+    let mut p = params(1);
+    p.trials = 0;
+    assert_eq!(
+        experiment::run(&s, &p, &|_| {}).unwrap_err().kind(),
+        wrt::ErrorKind::InvalidConfig
+    );
+    let mut p = params(1);
+    p.controllers.push(ControllerKind::GuardedScript);
+    let e = experiment::run(&s, &p, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("GuardedScript"), "{e}");
+    let mut p = params(1);
+    p.levels[0].std_xy = -0.01;
+    let e = experiment::run(&s, &p, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("std_xy"), "{e}");
+}
