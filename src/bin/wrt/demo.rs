@@ -2,9 +2,9 @@
 
 use anyhow::Context;
 use std::path::PathBuf;
+use wrt::probe::demo::{self, Scenario};
 
 const DEFAULT_SCENARIO: &str = include_str!("../../../config/demo.toml");
-use wrt::probe::demo::{self, Scenario};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -54,7 +54,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "cells",
         "w* error"
     );
-    let mut belief = demo.prior.clone();
     for (i, d) in demo.episode.decisions.iter().enumerate() {
         let p = d.placed_at;
         let o = &d.executed.observation;
@@ -90,9 +89,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .collect();
             println!("     information gains: {}", gains.join(", "));
         }
-        belief = demo.episode.belief.clone();
     }
-    let _ = belief;
     println!(
         "outcome: {:?} after {} trajectories",
         demo.episode.ending,
