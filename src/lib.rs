@@ -16,10 +16,14 @@ pub mod belief;
 pub mod bench;
 pub mod config;
 pub mod error;
+pub mod experiment;
+pub mod model;
 pub mod policy;
 pub mod probe;
+pub mod render;
 pub mod robot;
 pub mod sim;
 pub mod world;
+pub mod wrt;
 
 pub use error::{Error, ErrorKind, Result};

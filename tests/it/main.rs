@@ -1,9 +1,13 @@
-//! The integration tests, compiled as one test binary.
+//! The integration tests, compiled as one test binary: a module per concept.
 
 mod belief_update;
 mod decision_rules;
 mod demo;
+mod experiment;
 mod properties;
+mod render;
 mod robot;
 mod sim;
 mod support;
+mod world;
+mod wrt;
