@@ -184,20 +184,29 @@ impl PreparedSensorModel {
     /// [`SensorModel::log_likelihood`].
     #[inline]
     pub fn log_likelihood(&self, o: &Observation, nominal: &Observation) -> f64 {
+        self.log_likelihood_parts(&o.values, o.touched, &nominal.values, nominal.touched)
+    }
+
+    /// [`PreparedSensorModel::log_likelihood`] on the parts of the two observations, for callers
+    /// that keep observations in flat arrays. The arithmetic is the same, operation for
+    /// operation, so that both give bit-identical results.
+    #[inline]
+    pub fn log_likelihood_parts(
+        &self,
+        values: &[f64],
+        touched: u32,
+        nominal_values: &[f64],
+        nominal_touched: u32,
+    ) -> f64 {
         let mut d2 = 0.0;
-        for ((a, b), k) in o
-            .values
-            .iter()
-            .zip(nominal.values.iter())
-            .zip(&self.inv_sigma)
-        {
+        for ((a, b), k) in values.iter().zip(nominal_values).zip(self.inv_sigma.iter()) {
             let z = (a - b) * k;
             d2 += z * z;
         }
         if d2 > self.cutoff2 {
             return f64::NEG_INFINITY;
         }
-        let wrong = (o.touched ^ nominal.touched).count_ones();
+        let wrong = (touched ^ nominal_touched).count_ones();
         let right = self.sensors - wrong;
         let mut ll = -0.5 * d2;
         if wrong > 0 {

@@ -39,9 +39,11 @@
 //! `info_gain_of_overlapping_gaussians_can_be_negative`).
 
 use crate::belief::{
-    Belief, CellIndex, FailureFn, GaussianLikelihood, ObservationFn, SensorModel, Transition,
+    Belief, CellIndex, FailureFn, GaussianLikelihood, Observation, ObservationFn, SensorModel,
+    Transition,
 };
 use crate::{ErrorKind, Result};
+use rayon::prelude::*;
 
 /// The information gain `IG(tau, b)` of a trajectory with observation function `omega`
 /// (`Omega_tau(., w*(b))`), in nats. Exact; see the module documentation for how.
@@ -59,7 +61,8 @@ use crate::{ErrorKind, Result};
 /// # Performance
 /// `O(n + K^2)` for `n` cells with mass and `K` distinct nominal observations among them; with a
 /// finite cutoff, only the pairs of classes whose first readings lie within the cutoff of each
-/// other are visited, `O(n + K log K + K m)` for `m` such neighbours.
+/// other are visited, `O(n + K log K + K m)` for `m` such neighbours. The per-class posterior
+/// entropies are computed in parallel (rayon) and summed in a fixed order.
 pub fn info_gain(
     b: &Belief,
     omega: &(impl ObservationFn + ?Sized),
@@ -94,49 +97,79 @@ pub fn info_gain(
     } else {
         0.0
     };
-    // Sorted on the first reading in units of its sigma, the classes an observation can reach
-    // (Mahalanobis distance within the cutoff) lie in a window: the distance is at least the
-    // first reading's. Skipping the rest is exact, since their likelihood is zero.
-    let key = |o: usize| match (observations[o].values().first(), sensor.sigma.first()) {
+    // The classes with mass, sorted on the first reading in units of its sigma, in flat arrays.
+    // An observation can only reach classes whose Mahalanobis distance is within the cutoff, and
+    // that distance is at least the first reading's: they lie in a window of this order, and
+    // skipping the rest is exact, since their likelihood is zero.
+    let dims = sensor.sigma.len();
+    let key = |o: &Observation| match (o.values().first(), sensor.sigma.first()) {
         (Some(v), Some(s)) => v / s,
         _ => 0.0,
     };
     let mut order: Vec<(f64, usize)> = (0..classes.index.len())
         .filter(|&c| classes.mass[c] > 0.0)
-        .map(|c| (key(classes.index[c]), c))
+        .map(|c| (key(&observations[classes.index[c]]), c))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // A hair wider than the cutoff: the window must hold every class the exact test below keeps,
-    // and `v/s - u/s` rounds differently from `(v - u)/s`.
-    let reach = if sensor.sigma.is_empty() {
+    let keys: Vec<f64> = order.iter().map(|o| o.0).collect();
+    let mut values = Vec::with_capacity(order.len() * dims);
+    let mut touched = Vec::with_capacity(order.len());
+    let (mut bm, mut em) = (
+        Vec::with_capacity(order.len()),
+        Vec::with_capacity(order.len()),
+    );
+    for &(_, c) in &order {
+        let o = &observations[classes.index[c]];
+        values.extend_from_slice(o.values());
+        touched.push(o.touched());
+        bm.push(classes.mass[c]);
+        em.push(classes.mlnm[c]);
+    }
+    // A hair wider than the cutoff: the window must hold every class the exact test keeps, and
+    // `v/s - u/s` rounds differently from `(v - u)/s`.
+    let reach = if dims == 0 {
         f64::INFINITY
     } else {
         sensor.cutoff * (1.0 + 1e-9) + 1e-9
     };
     let prepared = sensor.prepare();
-    let mut expected = 0.0;
-    for (k, &ok) in classes.index.iter().enumerate() {
-        let w = classes.weight[k];
-        if w == 0.0 {
-            continue;
-        }
-        let observed = &observations[ok];
-        let kk = key(ok);
-        let lo = order.partition_point(|&(v, _)| v < kk - reach);
-        let hi = order.partition_point(|&(v, _)| v <= kk + reach);
+    let posterior_entropy = |k: usize| -> f64 {
+        let observed = &observations[classes.index[k]];
+        let kk = key(observed);
+        let lo = keys.partition_point(|&v| v < kk - reach);
+        let hi = keys.partition_point(|&v| v <= kk + reach);
         let (mut z, mut s) = (lf * knocked, failed_term);
-        for &(_, c) in &order[lo..hi] {
-            let ll = prepared.log_likelihood(observed, &observations[classes.index[c]]);
+        for j in lo..hi {
+            let ll = prepared.log_likelihood_parts(
+                observed.values(),
+                observed.touched(),
+                &values[j * dims..(j + 1) * dims],
+                touched[j],
+            );
             if ll == f64::NEG_INFINITY {
                 continue;
             }
-            let bc = classes.mass[c];
             let l = ll.exp();
-            z += l * bc;
-            s += l * (bc * ll + classes.mlnm[c]);
+            z += l * bm[j];
+            s += l * (bm[j] * ll + em[j]);
         }
-        expected += w * if z > 0.0 { z.ln() - s / z } else { h };
-    }
+        if z > 0.0 { z.ln() - s / z } else { h }
+    };
+    let observing: Vec<usize> = (0..classes.index.len())
+        .filter(|&k| classes.weight[k] > 0.0)
+        .collect();
+    // Each class's posterior entropy is independent of the others; summing them in a fixed order
+    // afterwards keeps the result identical whatever the thread count.
+    let entropies: Vec<f64> = observing
+        .par_iter()
+        .with_min_len(64)
+        .map(|&k| posterior_entropy(k))
+        .collect();
+    let expected: f64 = observing
+        .iter()
+        .zip(&entropies)
+        .map(|(&k, hk)| classes.weight[k] * hk)
+        .sum();
     Ok(conditioned_gain(h, expected, b))
 }
 
