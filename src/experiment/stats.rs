@@ -89,8 +89,8 @@ mod tests {
             "{lo} {hi}"
         );
         let (lo, hi) = wilson_interval(0, 100);
-        assert!(lo == 0.0 && (hi - 0.0370).abs() < 5e-4, "{hi}");
+        assert!(lo.abs() < 1e-12 && (hi - 0.0370).abs() < 5e-4, "{lo} {hi}");
         let (lo, hi) = wilson_interval(100, 100);
-        assert!(hi == 1.0 && (lo - 0.9630).abs() < 5e-4, "{lo}");
+        assert!((hi - 1.0).abs() < 1e-12 && (lo - 0.9630).abs() < 5e-4, "{lo} {hi}");
     }
 }
