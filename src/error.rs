@@ -33,6 +33,8 @@ pub enum ErrorKind {
     UnknownObject,
     /// A picture could not be drawn (an undrawable shape, an empty scene, a backend failure).
     Render,
+    /// Automatic grasp generation found nothing: no graspable face pair, or no candidate survived.
+    NoCandidate,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -78,6 +80,8 @@ pub(crate) enum Repr {
     UnknownObject { name: String, known: String },
     #[error("render: {reason}")]
     Render { reason: String },
+    #[error("object {object:?}: no information grasp: {reason}")]
+    NoCandidate { object: String, reason: String },
 }
 
 impl Error {
@@ -95,6 +99,7 @@ impl Error {
             Repr::InvalidMesh { .. } => ErrorKind::InvalidMesh,
             Repr::UnknownObject { .. } => ErrorKind::UnknownObject,
             Repr::Render { .. } => ErrorKind::Render,
+            Repr::NoCandidate { .. } => ErrorKind::NoCandidate,
         }
     }
 
@@ -178,6 +183,14 @@ impl Error {
 
     pub(crate) fn render(reason: impl fmt::Display) -> Self {
         Repr::Render {
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn no_candidate(object: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::NoCandidate {
+            object: object.into(),
             reason: reason.to_string(),
         }
         .into()

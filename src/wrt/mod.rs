@@ -10,6 +10,8 @@
 //! REP 103, metres and radians; values that only make sense in millimetres or degrees are refused
 //! with an error that says so.
 
+pub mod generate;
+
 use crate::policy::Role;
 use crate::robot::{ArmConfig, HandConfig, Robot};
 use crate::world::Pose2;
