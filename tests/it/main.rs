@@ -3,6 +3,7 @@
 mod belief_update;
 mod decision_rules;
 mod demo;
+mod generate;
 mod properties;
 mod render;
 mod robot;

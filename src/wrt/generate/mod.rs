@@ -260,8 +260,8 @@ pub struct Candidate {
     pub point: GraspPoint,
     /// The approach angle's index (0 = the most downward).
     pub azimuth: usize,
-    /// The checked joint path at the nominal pose: home, planned via-points, pre-grasp, the
-    /// approach samples, grasp.
+    /// The joint path an execution at the nominal pose follows, checked collision-free: home,
+    /// then the IK solution of every via-point ([`Wrt::joint_path`]).
     pub joint_path: Vec<ArmConfig>,
     /// Whether home -> pre-grasp needed the RRT-Connect planner.
     pub planned: bool,
@@ -288,6 +288,9 @@ pub struct GenerateReport {
     pub planned: usize,
     /// Frames the planner found no path for.
     pub plan_failed: usize,
+    /// Frames whose via-points, solved by inverse kinematics as an execution would
+    /// ([`Wrt::joint_path`]), drift off the plan into a branch flip or a collision.
+    pub replay_failed: usize,
 }
 
 /// The output of [`generate`].
@@ -307,6 +310,7 @@ enum Dropped {
     Unreachable,
     ApproachCollision,
     PlanFailed,
+    ReplayFailed,
 }
 
 /// One hand frame to plan.
@@ -409,7 +413,15 @@ pub fn generate(
     let outcomes: Vec<std::result::Result<Candidate, Dropped>> = tasks
         .par_iter()
         .enumerate()
-        .map(|(k, t)| plan(t, k as u64, robot, &world, &object_pose, &home, config))
+        .map(|(k, t)| {
+            let at = Placement {
+                world: &world,
+                object_pose: &object_pose,
+                table_height: table.height(),
+                home: &home,
+            };
+            plan(t, k as u64, robot, &at, config)
+        })
         .collect::<Result<_>>()?;
 
     let mut candidates = Vec::new();
@@ -422,6 +434,7 @@ pub fn generate(
             Err(Dropped::HandCollision) => report.hand_collision += 1,
             Err(Dropped::Unreachable) => report.unreachable += 1,
             Err(Dropped::ApproachCollision) => report.approach_collision += 1,
+            Err(Dropped::ReplayFailed) => report.replay_failed += 1,
             Err(Dropped::PlanFailed) => {
                 report.planned += 1;
                 report.plan_failed += 1;
@@ -461,16 +474,30 @@ pub fn generate(
     })
 }
 
+/// The nominal placement a frame is planned for.
+#[derive(Clone, Copy)]
+struct Placement<'a> {
+    world: &'a [crate::world::WorldBody],
+    object_pose: &'a Isometry3<f64>,
+    table_height: f64,
+    home: &'a ArmConfig,
+}
+
 /// Step (4) for one frame: the checks and the plan, or why it was dropped.
 fn plan(
     task: &Task,
     stream: u64,
     robot: &Robot,
-    world: &[crate::world::WorldBody],
-    object_pose: &Isometry3<f64>,
-    home: &ArmConfig,
+    at: &Placement,
     config: &GenerateConfig,
 ) -> Result<std::result::Result<Candidate, Dropped>> {
+    let Placement {
+        world,
+        object_pose,
+        table_height,
+        home,
+    } = *at;
+    let nominal = &config.nominal;
     let check = Clearance::new(robot, task.preshape, world, config.collision_margin)?;
     let grasp = task.frame.grasp;
     let pregrasp = grasp * Translation3::new(0.0, 0.0, -config.pregrasp_distance);
@@ -542,8 +569,15 @@ fn plan(
         close: true,
         goal: None,
     };
-    let mut joint_path = free_path;
-    joint_path.extend(approach_q);
+    // What executes is the IK of the via-points, not the plan: check that.
+    let Ok(replay) = wrt.joint_path(robot, nominal, table_height, home, config.max_joint_step) else {
+        return Ok(Err(Dropped::ReplayFailed));
+    };
+    let mut joint_path = vec![*home];
+    joint_path.extend(replay);
+    if !check.path_free(&joint_path) {
+        return Ok(Err(Dropped::ReplayFailed));
+    }
     Ok(Ok(Candidate {
         wrt,
         pair: task.pair,
