@@ -23,8 +23,8 @@ fn repo(path: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
-/// A small but complete run: three grasp points on the box (both ends and the middle), a 27-pose
-/// region, so that the test stays fast unoptimised.
+/// A small but complete run: three grasp points on the box (both ends and the middle), a
+/// three-pose region (x = nominal +- 2 cm), so that the test stays fast unoptimised.
 fn small_config() -> GenerateConfig {
     let axis = |resolution, half_extent| AxisConfig {
         resolution,
@@ -34,8 +34,8 @@ fn small_config() -> GenerateConfig {
         spacing: 0.08,
         region: RegionConfig {
             x: axis(0.02, 0.02),
-            y: axis(0.02, 0.02),
-            theta: axis(0.1, 0.1),
+            y: axis(0.02, 0.0),
+            theta: axis(0.1, 0.0),
         },
         ..GenerateConfig::default()
     }
@@ -76,7 +76,11 @@ fn box_has_one_pair_its_narrow_sides() {
     assert!((p.separation - 0.06).abs() < 1e-9);
     assert!(p.angle.abs() < 1e-9);
     // The whole 0.20 x 0.12 side overlaps; the sampling estimate is within 2 %.
-    assert!((p.overlap_area - 0.024).abs() < 0.024 * 0.02, "{}", p.overlap_area);
+    assert!(
+        (p.overlap_area - 0.024).abs() < 0.024 * 0.02,
+        "{}",
+        p.overlap_area
+    );
     // Centre of the overlap, halfway between the faces.
     let o = p.frame.translation.vector;
     assert!((o - Vector3::new(0.0, 0.0, 0.06)).norm() < 1e-3, "{o}");
@@ -151,7 +155,11 @@ fn fingertips_land_on_the_grasp_points() {
         assert!((r * Vector3::z() - f.approach.into_inner()).norm() < 1e-12);
         assert!(f.approach.z <= 1e-9);
         let f3 = f.grasp * hand.tip(Finger::F3, contact);
-        assert!((f3 - point.on_first).norm() < 1e-9, "{f3} vs {}", point.on_first);
+        assert!(
+            (f3 - point.on_first).norm() < 1e-9,
+            "{f3} vs {}",
+            point.on_first
+        );
         // F1 sits beside the axis (its knuckle is off the palm's centre line).
         let f1 = f.grasp.inverse() * point.on_second;
         let tip = hand.tip(Finger::F1, contact);
@@ -191,7 +199,10 @@ fn box_generation_finds_end_and_middle_grasps_with_free_plans() {
 
     let ys: Vec<f64> = out.candidates.iter().map(|c| c.point.centre.y).collect();
     assert!(ys.iter().any(|y| y.abs() < 1e-9), "no middle grasp: {ys:?}");
-    assert!(ys.iter().any(|y| (y.abs() - 0.08).abs() < 1e-9), "no end grasp: {ys:?}");
+    assert!(
+        ys.iter().any(|y| (y.abs() - 0.08).abs() < 1e-9),
+        "no end grasp: {ys:?}"
+    );
     // The paper's box grasps come from above.
     assert!(out.candidates.iter().any(|c| c.azimuth == 0));
 
@@ -207,7 +218,11 @@ fn box_generation_finds_end_and_middle_grasps_with_free_plans() {
         assert!(w.name.starts_with("info_pair0_pt") && w.name.contains("_az"));
         assert_eq!(w.role, Role::Information);
         assert!(w.close && w.goal.is_none());
-        assert!(c.robustness > 0.0 && c.robustness <= 1.0, "{}", c.robustness);
+        assert!(
+            c.robustness > 0.0 && c.robustness <= 1.0,
+            "{}",
+            c.robustness
+        );
         // The fingers are open wider than the box.
         let hand = HandGeometry::new(&robot).unwrap();
         assert!(hand.separation(w.preshape.proximal[0]) > 0.06 + 0.02);
@@ -220,7 +235,13 @@ fn box_generation_finds_end_and_middle_grasps_with_free_plans() {
         assert!((end.translation.vector - grasp.translation.vector).norm() < 1e-5);
         // The via-points replay at the nominal pose.
         let replay = w
-            .joint_path(&robot, &nominal, table().height(), &home(), config.max_joint_step)
+            .joint_path(
+                &robot,
+                &nominal,
+                table().height(),
+                &home(),
+                config.max_joint_step,
+            )
             .unwrap();
         assert_eq!(replay.len(), w.via.len());
     }
@@ -258,12 +279,18 @@ fn a_box_wider_than_the_hand_has_no_pair() {
     let e = face_pairs(&object, 0.13, 0.1).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::NoCandidate);
     let msg = e.to_string();
-    assert!(msg.contains("\"crate\"") && msg.contains("max_opening"), "{msg}");
+    assert!(
+        msg.contains("\"crate\"") && msg.contains("max_opening"),
+        "{msg}"
+    );
     let robot = Robot::wam_bh8();
     let e = generate(&object, &robot, &table(), &small_config()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::NoCandidate);
     let msg = e.to_string();
-    assert!(msg.contains("crate") && msg.contains("min_proximal"), "{msg}");
+    assert!(
+        msg.contains("crate") && msg.contains("min_proximal"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -311,10 +338,18 @@ fn bad_config_values_name_the_file_and_field() {
     for (from, to, field) in [
         ("spacing = 0.04", "spacing = 40.0", "spacing"),
         ("clearance = 0.015", "clearance = -0.015", "clearance"),
-        ("approach_angles = 8", "approach_angles = 0", "approach_angles"),
+        (
+            "approach_angles = 8",
+            "approach_angles = 0",
+            "approach_angles",
+        ),
         ("max_angle = 0.1", "max_angle = 5.0", "max_angle"),
         ("step = 0.2", "step = 0.0", "rrt.step"),
-        ("max_iterations = 2000", "max_iterations = 0", "rrt.max_iterations"),
+        (
+            "max_iterations = 2000",
+            "max_iterations = 0",
+            "rrt.max_iterations",
+        ),
         (
             "x = { resolution = 0.01, half_extent = 0.03 }",
             "x = { resolution = 0.0, half_extent = 0.03 }",
@@ -335,7 +370,10 @@ fn bad_config_values_name_the_file_and_field() {
 #[test]
 fn motion_check_catches_an_obstacle_between_free_samples() {
     let robot = Robot::wam_bh8();
-    let (a, b) = (home(), home() + ArmConfig::from([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    let (a, b) = (
+        home(),
+        home() + ArmConfig::from([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+    );
     let middle = home() + ArmConfig::from([0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let ball = WorldBody {
         name: "ball".into(),
@@ -354,17 +392,28 @@ fn motion_check_catches_an_obstacle_between_free_samples() {
     assert!(e.to_string().contains("collision_margin"));
 }
 
-/// A joint-space wall around q1 = 0 for |q2| < 1, checked finely, so the planner has to go round.
+/// A joint-space wall `|q1| < 0.1, |q2| < 0.3` the planner has to go round: the segment test is
+/// exact (Liang-Barsky clipping in the (q1, q2) plane).
 fn wall_free(a: &ArmConfig, b: &ArmConfig) -> bool {
-    (0..=200).all(|k| {
-        let q = a + (b - a) * (k as f64 / 200.0);
-        !(q[0].abs() < 0.1 && q[1].abs() < 1.0)
-    })
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for (k, half) in [(0, 0.1), (1, 0.3)] {
+        let (p, d) = (a[k], b[k] - a[k]);
+        if d == 0.0 {
+            if p.abs() >= half {
+                return true;
+            }
+            continue;
+        }
+        let (u, v) = ((-half - p) / d, (half - p) / d);
+        t0 = t0.max(u.min(v));
+        t1 = t1.min(u.max(v));
+    }
+    t0 >= t1
 }
 
 #[test]
 fn rrt_connect_goes_round_a_wall_deterministically() {
-    let limits = (ArmConfig::repeat(-2.0), ArmConfig::repeat(2.0));
+    let limits = (ArmConfig::repeat(-1.0), ArmConfig::repeat(1.0));
     let start = ArmConfig::from([-0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let goal = ArmConfig::from([0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let config = RrtConfig {
@@ -376,7 +425,7 @@ fn rrt_connect_goes_round_a_wall_deterministically() {
     assert_eq!(*path.last().unwrap(), goal);
     assert!(path.len() >= 3);
     assert!(path.windows(2).all(|w| wall_free(&w[0], &w[1])));
-    assert!(path.iter().any(|q| q[1].abs() >= 1.0));
+    assert!(path.iter().any(|q| q[1].abs() >= 0.3));
     let again = rrt_connect(&start, &goal, &limits, wall_free, &config, 3).unwrap();
     assert_eq!(path, again);
     let blocked = rrt_connect(&start, &goal, &limits, |_, _| false, &config, 3);

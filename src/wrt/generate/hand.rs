@@ -42,15 +42,26 @@ impl HandGeometry {
                 .ok_or_else(|| {
                     Error::invalid_model(
                         robot.name(),
-                        format!("finger {} has no distal pad f{}_dist_pad", f.number(), f.number()),
+                        format!(
+                            "finger {} has no distal pad f{}_dist_pad",
+                            f.number(),
+                            f.number()
+                        ),
                     )
                 })?;
-            let half = body.shape.as_cuboid().map(|c| c.half_extents).ok_or_else(|| {
-                Error::invalid_model(
-                    robot.name(),
-                    format!("collision `{}` must be a box to find the fingertip", body.name),
-                )
-            })?;
+            let half = body
+                .shape
+                .as_cuboid()
+                .map(|c| c.half_extents)
+                .ok_or_else(|| {
+                    Error::invalid_model(
+                        robot.name(),
+                        format!(
+                            "collision `{}` must be a box to find the fingertip",
+                            body.name
+                        ),
+                    )
+                })?;
             tips[f.index()] = body.local * Point3::new(half.x, 0.0, half.z);
         }
         let (lower, upper) = robot.hand().proximal_limits(Finger::F3);

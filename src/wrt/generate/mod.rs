@@ -90,7 +90,10 @@ pub struct GenerateConfig {
     pub collision_margin: f64,
     /// Largest joint change between consecutive via-points before it counts as a branch flip.
     pub max_joint_step: f64,
-    /// The planner for home -> pre-grasp when the direct joint move collides.
+    /// When the direct joint move home -> pre-grasp collides, the height above the pre-grasp of
+    /// the one via-point tried before planning, metres.
+    pub lift: f64,
+    /// The planner for home -> pre-grasp when the direct and the lifted moves collide.
     pub rrt: RrtConfig,
     /// The uncertainty region of the kinematic robustness score.
     pub region: RegionConfig,
@@ -118,6 +121,7 @@ impl Default for GenerateConfig {
             approach_step: 0.01,
             collision_margin: 0.005,
             max_joint_step: 0.5,
+            lift: 0.15,
             rrt: RrtConfig::default(),
             region: RegionConfig {
                 x: AxisConfig {
@@ -175,6 +179,7 @@ impl GenerateConfig {
             ("pregrasp_distance", self.pregrasp_distance, 0.5),
             ("approach_step", self.approach_step, 0.5),
             ("collision_margin", self.collision_margin, 0.1),
+            ("lift", self.lift, 1.0),
         ];
         for (field, v, most) in lengths {
             if !(v.is_finite() && v > 0.0) {
@@ -201,7 +206,11 @@ impl GenerateConfig {
         }
         let angles = [
             ("max_angle", self.max_angle, std::f64::consts::FRAC_PI_2),
-            ("min_proximal", self.min_proximal, std::f64::consts::FRAC_PI_2),
+            (
+                "min_proximal",
+                self.min_proximal,
+                std::f64::consts::FRAC_PI_2,
+            ),
             ("max_joint_step", self.max_joint_step, std::f64::consts::PI),
         ];
         for (field, v, most) in angles {
@@ -263,10 +272,22 @@ pub struct Candidate {
     /// The joint path an execution at the nominal pose follows, checked collision-free: home,
     /// then the IK solution of every via-point ([`Wrt::joint_path`]).
     pub joint_path: Vec<ArmConfig>,
-    /// Whether home -> pre-grasp needed the RRT-Connect planner.
-    pub planned: bool,
+    /// How home -> pre-grasp was found.
+    pub route: Route,
     /// Kinematic robustness: the fraction of the region where `tau(e)` is feasible.
     pub robustness: f64,
+}
+
+/// How the free-space part, home -> pre-grasp, was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Route {
+    /// The straight joint move was free.
+    Direct,
+    /// Through one via-point `lift` metres straight above the pre-grasp.
+    Lifted,
+    /// Planned by [`rrt_connect`] and shortcut.
+    Planned,
 }
 
 /// Why hand frames were dropped, and how many.
@@ -284,7 +305,9 @@ pub struct GenerateReport {
     pub unreachable: usize,
     /// Frames whose straight approach collides.
     pub approach_collision: usize,
-    /// Frames whose direct home -> pre-grasp move collided and were planned by RRT-Connect.
+    /// Surviving frames reached through the lifted via-point (the direct move collided).
+    pub lifted: usize,
+    /// Frames handed to RRT-Connect (the direct and the lifted moves collided), found or not.
     pub planned: usize,
     /// Frames the planner found no path for.
     pub plan_failed: usize,
@@ -383,8 +406,12 @@ pub fn generate(
                 config.min_proximal,
                 "preshape separation",
             )?;
-            let (frames, below) =
-                hand_frames(pair, &point, config.approach_angles, geometry.depth(contact));
+            let (frames, below) = hand_frames(
+                pair,
+                &point,
+                config.approach_angles,
+                geometry.depth(contact),
+            );
             report.from_below += below;
             report.frames += frames.len();
             tasks.extend(frames.into_iter().map(|frame| Task {
@@ -428,7 +455,8 @@ pub fn generate(
     for o in outcomes {
         match o {
             Ok(c) => {
-                report.planned += usize::from(c.planned);
+                report.lifted += usize::from(c.route == Route::Lifted);
+                report.planned += usize::from(c.route == Route::Planned);
                 candidates.push(c);
             }
             Err(Dropped::HandCollision) => report.hand_collision += 1,
@@ -510,7 +538,9 @@ fn plan(
     let Ok(q_pre) = robot.ik(&pre_base, home) else {
         return Ok(Err(Dropped::Unreachable));
     };
-    let steps = (config.pregrasp_distance / config.approach_step).ceil().max(1.0) as usize;
+    let steps = (config.pregrasp_distance / config.approach_step)
+        .ceil()
+        .max(1.0) as usize;
     let approach: Vec<Isometry3<f64>> = (1..=steps)
         .map(|k| pre_base.lerp_slerp(&grasp_base, k as f64 / steps as f64))
         .collect();
@@ -522,9 +552,10 @@ fn plan(
     if !check.path_free(&approach_path) {
         return Ok(Err(Dropped::ApproachCollision));
     }
-    let direct = check.motion_free(home, &q_pre);
-    let free_path = if direct {
-        vec![*home, q_pre]
+    let (route, free_path) = if check.motion_free(home, &q_pre) {
+        (Route::Direct, vec![*home, q_pre])
+    } else if let Some(path) = lifted(robot, &check, home, &pre_base, &q_pre, config.lift) {
+        (Route::Lifted, path)
     } else {
         match rrt_connect(
             home,
@@ -534,7 +565,7 @@ fn plan(
             &config.rrt,
             stream,
         ) {
-            Some(p) => p,
+            Some(p) => (Route::Planned, p),
             None => return Ok(Err(Dropped::PlanFailed)),
         }
     };
@@ -570,7 +601,8 @@ fn plan(
         goal: None,
     };
     // What executes is the IK of the via-points, not the plan: check that.
-    let Ok(replay) = wrt.joint_path(robot, nominal, table_height, home, config.max_joint_step) else {
+    let Ok(replay) = wrt.joint_path(robot, nominal, table_height, home, config.max_joint_step)
+    else {
         return Ok(Err(Dropped::ReplayFailed));
     };
     let mut joint_path = vec![*home];
@@ -584,9 +616,24 @@ fn plan(
         point: task.point,
         azimuth: task.frame.azimuth,
         joint_path,
-        planned: !direct,
+        route,
         robustness: 0.0,
     }))
+}
+
+/// Home -> a via-point `lift` straight above the pre-grasp -> pre-grasp, if both moves are free:
+/// the cheap detour that clears the object from above before any planning.
+fn lifted(
+    robot: &Robot,
+    check: &Clearance,
+    home: &ArmConfig,
+    pre_base: &Isometry3<f64>,
+    q_pre: &ArmConfig,
+    lift: f64,
+) -> Option<Vec<ArmConfig>> {
+    let above = Translation3::new(0.0, 0.0, lift) * pre_base;
+    let q = robot.ik(&above, q_pre).ok()?;
+    (check.motion_free(home, &q) && check.motion_free(&q, q_pre)).then(|| vec![*home, q, *q_pre])
 }
 
 /// `path` with joint configurations inserted so that no joint moves more than `step` between

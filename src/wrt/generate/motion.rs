@@ -15,22 +15,40 @@ use crate::robot::{ARM_DOF, ArmConfig, HandConfig, Robot};
 use crate::world::WorldBody;
 use crate::{Error, Result};
 use nalgebra::Isometry3;
+use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// A robot body the arm moves, placed cheaply: on an arm link, or rigid with the tool frame
+/// (the hand is held in one configuration).
+#[derive(Debug, Clone, Copy)]
+enum Mount {
+    /// Fixed `offset` from the child frame of arm joint `joint` (index 0..7).
+    Arm {
+        joint: usize,
+        offset: Isometry3<f64>,
+    },
+    /// Fixed `offset` from the tool frame.
+    Tool { offset: Isometry3<f64> },
+}
+
 /// Distance queries of the arm and hand, in one hand configuration, against the world's bodies.
 #[derive(Clone)]
 pub struct Clearance {
     robot: Robot,
     hand: HandConfig,
-    /// Indices into `robot.bodies()` of the bodies some arm joint moves.
-    moving: Vec<usize>,
-    /// The hand's bodies in the tool frame, for checks at a bare tool pose.
-    hand_in_tool: Vec<(usize, Isometry3<f64>)>,
-    world: Vec<(Isometry3<f64>, SharedShape)>,
+    /// `(body index, where it is mounted)` for every body some arm joint moves.
+    moving: Vec<(usize, Mount)>,
+    /// Per arm joint: the fixed transform from the previous arm joint's child frame (or the base)
+    /// to this joint's parent frame, and the joint itself.
+    chain: Vec<(Isometry3<f64>, usize)>,
+    /// `(pose, shape, world-frame bounding box)` of each world body.
+    world: Vec<(Isometry3<f64>, SharedShape, Aabb)>,
+    /// Bounding sphere `(centre in the body frame, radius)` of every robot body.
+    spheres: Vec<(nalgebra::Point3<f64>, f64)>,
     radii: [f64; ARM_DOF],
     margin: f64,
 }
@@ -52,8 +70,8 @@ impl Clearance {
     ///
     /// # Errors
     /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) naming `collision_margin`
-    /// when `margin` is not positive and finite, or naming the world body whose shape parry cannot
-    /// measure distances to.
+    /// when `margin` is not positive and finite, naming the hand field when `hand` is not finite,
+    /// or naming the world body whose shape parry cannot measure distances to.
     pub fn new(robot: &Robot, hand: HandConfig, world: &[WorldBody], margin: f64) -> Result<Self> {
         if !(margin.is_finite() && margin > 0.0) {
             return Err(Error::invalid_config(
@@ -66,32 +84,61 @@ impl Clearance {
         let arm_joints: Vec<usize> = robot
             .arm_joint_names()
             .iter()
-            .map(|n| tree.joint_index(n).expect("the robot model checked its arm joints"))
+            .map(|n| {
+                tree.joint_index(n)
+                    .expect("the robot model checked its arm joints")
+            })
             .collect();
+        let tool_path = tree.path_to(robot.tool_link());
+        let mut chain = Vec::with_capacity(ARM_DOF);
+        let mut pending = Isometry3::identity();
+        for &j in &tool_path {
+            if arm_joints.contains(&j) {
+                chain.push((pending, j));
+                pending = Isometry3::identity();
+            } else {
+                pending *= tree.joints[j].transform(0.0);
+            }
+        }
+        let hand_in_tool: Vec<(usize, Isometry3<f64>)> = robot.hand_body_poses(&hand);
         let mut radii = [0.0; ARM_DOF];
         let mut moving = Vec::new();
+        let mut spheres = Vec::with_capacity(robot.bodies().len());
         for (b, body) in robot.bodies().iter().enumerate() {
             let path = tree.path_to(body.link);
             let sphere = body.shape.compute_local_bounding_sphere();
-            let reach_in_link =
-                body.local.translation.vector.norm() + sphere.center().coords.norm() + sphere.radius();
-            let mut moved = false;
+            spheres.push((*sphere.center(), sphere.radius()));
+            let reach_in_link = body.local.translation.vector.norm()
+                + sphere.center().coords.norm()
+                + sphere.radius();
+            let mut last_arm = None;
             for (i, &j) in arm_joints.iter().enumerate() {
                 let Some(at) = path.iter().position(|&p| p == j) else {
                     continue;
                 };
-                moved = true;
+                last_arm = Some((i, at));
                 // Joint j's axis passes through its child frame's origin; each later joint
                 // origin is one offset further, whatever the joint angles.
-                let chain: f64 = path[at + 1..]
+                let reach: f64 = path[at + 1..]
                     .iter()
                     .map(|&k| tree.joints[k].origin.translation.vector.norm())
                     .sum();
-                radii[i] = f64::max(radii[i], chain + reach_in_link);
+                radii[i] = f64::max(radii[i], reach + reach_in_link);
             }
-            if moved {
-                moving.push(b);
-            }
+            let Some((i, at)) = last_arm else {
+                continue;
+            };
+            let mount = match hand_in_tool.iter().find(|(h, _)| *h == b) {
+                Some(&(_, offset)) => Mount::Tool { offset },
+                None => {
+                    // An arm body: only fixed joints lie between its link and arm joint i.
+                    let offset = path[at + 1..].iter().fold(Isometry3::identity(), |t, &k| {
+                        t * tree.joints[k].transform(0.0)
+                    }) * body.local;
+                    Mount::Arm { joint: i, offset }
+                }
+            };
+            moving.push((b, mount));
         }
         let probe = SharedShape::ball(0.01);
         for w in world {
@@ -103,13 +150,23 @@ impl Clearance {
                 ));
             }
         }
-        let world = world.iter().map(|w| (w.isometry, w.shape.clone())).collect();
+        let world = world
+            .iter()
+            .map(|w| {
+                (
+                    w.isometry,
+                    w.shape.clone(),
+                    w.shape.compute_aabb(&w.isometry),
+                )
+            })
+            .collect();
         Ok(Clearance {
             robot: robot.clone(),
             hand,
             moving,
-            hand_in_tool: robot.hand_body_poses(&hand),
+            chain,
             world,
+            spheres,
             radii,
             margin,
         })
@@ -128,21 +185,43 @@ impl Clearance {
     /// The smallest distance from any moving body at `q` to the world, metres (0 when touching
     /// or intersecting).
     pub fn distance(&self, q: &ArmConfig) -> f64 {
-        let poses = self.robot.body_poses(q, &self.hand);
-        self.min_distance(self.moving.iter().map(|&b| (b, poses[b])))
+        let tree = self.robot.tree();
+        let mut frames = [Isometry3::identity(); ARM_DOF];
+        let mut at = Isometry3::identity();
+        for (i, (pre, j)) in self.chain.iter().enumerate() {
+            at = at * pre * tree.joints[*j].transform(q[i]);
+            frames[i] = at;
+        }
+        let tool = self.robot.tool_pose(q);
+        self.min_distance(self.moving.iter().map(|&(b, mount)| match mount {
+            Mount::Arm { joint, offset } => (b, frames[joint] * offset),
+            Mount::Tool { offset } => (b, tool * offset),
+        }))
     }
 
     /// The smallest distance from the hand alone, its tool frame at `tool` (base frame), to the
     /// world: the check of a hand frame before any inverse kinematics.
     pub fn hand_distance(&self, tool: &Isometry3<f64>) -> f64 {
-        self.min_distance(self.hand_in_tool.iter().map(|&(b, p)| (b, tool * p)))
+        self.min_distance(self.moving.iter().filter_map(|&(b, mount)| match mount {
+            Mount::Tool { offset } => Some((b, tool * offset)),
+            Mount::Arm { .. } => None,
+        }))
     }
 
     fn min_distance(&self, placed: impl Iterator<Item = (usize, Isometry3<f64>)>) -> f64 {
         let bodies = self.robot.bodies();
         let mut best = f64::INFINITY;
         for (b, pose) in placed {
-            for (iso, shape) in &self.world {
+            let (centre, radius) = self.spheres[b];
+            let centre = pose * centre;
+            for (iso, shape, aabb) in &self.world {
+                // The bounding sphere's gap to the box bounds the true distance from below.
+                let outside = (aabb.mins - centre)
+                    .sup(&(centre - aabb.maxs))
+                    .sup(&nalgebra::Vector3::zeros());
+                if outside.norm() - radius >= best {
+                    continue;
+                }
                 // Checked supported in `new`; an unsupported answer counts as a collision.
                 let d = query::distance(&pose, bodies[b].shape.as_ref(), iso, shape.as_ref())
                     .unwrap_or(0.0);
@@ -221,7 +300,10 @@ impl RrtConfig {
         if !(self.step.is_finite() && self.step > 0.0 && self.step < std::f64::consts::PI) {
             return Err(Error::invalid_config(
                 format!("{origin}: rrt.step"),
-                format!("must be a positive angle below pi radians, got {}", self.step),
+                format!(
+                    "must be a positive angle below pi radians, got {}",
+                    self.step
+                ),
             ));
         }
         if self.max_iterations == 0 {
@@ -338,10 +420,10 @@ pub fn rrt_connect(
     let mut b = Tree::new(*goal);
     let mut a_is_start = true;
     for _ in 0..config.max_iterations {
-        let sample = ArmConfig::from_fn(|i, _| {
-            lower[i] + (upper[i] - lower[i]) * rng.random::<f64>()
-        });
-        if let Extend::Advanced(k) | Extend::Reached(k) = extend(&mut a, &sample, config.step, &free)
+        let sample =
+            ArmConfig::from_fn(|i, _| lower[i] + (upper[i] - lower[i]) * rng.random::<f64>());
+        if let Extend::Advanced(k) | Extend::Reached(k) =
+            extend(&mut a, &sample, config.step, &free)
         {
             let target = a.nodes[k];
             loop {

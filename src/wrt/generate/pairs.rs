@@ -6,8 +6,8 @@ use crate::{Error, Result};
 use nalgebra::{Isometry3, Point2, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// Samples per side of the grid that measures the overlap of two projected faces: the overlap
-/// area is then exact to about 1 % for any face shape, and a pair costs 40 000 point tests.
-const OVERLAP_SAMPLES: usize = 200;
+/// area is then exact to about 2 % for any face shape, and a pair costs 10 000 point tests.
+const OVERLAP_SAMPLES: usize = 100;
 
 /// More grasp points than this on one pair means the spacing was given in the wrong unit.
 const MAX_POINTS_PER_PAIR: usize = 10_000;
@@ -72,7 +72,7 @@ pub struct GraspPoint {
 /// ruled its faces out when there is no such pair.
 ///
 /// # Performance
-/// Quadratic in the number of faces; each anti-parallel pair costs a fixed 40 000 point tests.
+/// Quadratic in the number of faces; each anti-parallel pair costs a fixed 10 000 point tests.
 pub fn face_pairs(object: &Object, max_opening: f64, max_angle: f64) -> Result<Vec<FacePair>> {
     if !(max_opening.is_finite() && max_opening > 0.0) {
         return Err(Error::invalid_config(
@@ -223,17 +223,14 @@ fn pair_of(faces: &[Face], i: usize, j: usize, max_angle: f64) -> Option<FacePai
         return None;
     }
     let step = (hi - lo) / OVERLAP_SAMPLES as f64;
-    let (mut count, mut sum, mut width) = (0usize, nalgebra::Vector2::zeros(), 0.0);
+    let (mut count, mut sum) = (0usize, nalgebra::Vector2::zeros());
     for ix in 0..OVERLAP_SAMPLES {
         for iy in 0..OVERLAP_SAMPLES {
-            let p = lo + nalgebra::Vector2::new(
-                (ix as f64 + 0.5) * step.x,
-                (iy as f64 + 0.5) * step.y,
-            );
+            let p =
+                lo + nalgebra::Vector2::new((ix as f64 + 0.5) * step.x, (iy as f64 + 0.5) * step.y);
             if outlines.iter().all(|l| contains(l, &p)) {
                 count += 1;
                 sum += p.coords;
-                width += crossing(&planes, &provisional, &p).2;
             }
         }
     }
@@ -241,7 +238,9 @@ fn pair_of(faces: &[Face], i: usize, j: usize, max_angle: f64) -> Option<FacePai
         return None;
     }
     let centre2 = Point2::from(sum / count as f64);
-    let (t_first, t_second, _) = crossing(&planes, &provisional, &centre2);
+    // The distance between two planes is affine across them: its mean over the overlap is its
+    // value at the overlap's centroid.
+    let (t_first, t_second, width) = crossing(&planes, &provisional, &centre2);
     let centre = provisional * Point3::new(centre2.x, centre2.y, (t_first + t_second) / 2.0);
     let frame = Isometry3::from_parts(Translation3::from(centre.coords), rotation);
     let outlines = [a, b].map(|f| project(f, &frame));
@@ -250,7 +249,7 @@ fn pair_of(faces: &[Face], i: usize, j: usize, max_angle: f64) -> Option<FacePai
         second: j,
         axis,
         angle: (-cos).clamp(-1.0, 1.0).acos(),
-        separation: width / count as f64,
+        separation: width,
         overlap_area: count as f64 * step.x * step.y,
         frame,
         planes,
