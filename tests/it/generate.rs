@@ -452,3 +452,43 @@ fn feasible_fraction_counts_reachable_placements() {
     let e = feasible_fraction(wrt, &robot, &nominal, h, &home(), 0.0).unwrap_err();
     assert!(e.to_string().contains("max_joint_step"));
 }
+
+#[test]
+fn tapered_sides_pair_at_their_mean_distance() {
+    // A wedge: 0.06 m wide at the bottom, 0.05 m at the top (0.1 m up), 0.1 m long.
+    let vertices: Vec<String> = (0..8)
+        .map(|i| {
+            let top = (i >> 2) & 1 == 1;
+            let half = if top { 0.025 } else { 0.03 };
+            let x = if i & 1 == 1 { half } else { -half };
+            let y = if (i >> 1) & 1 == 1 { 0.05 } else { -0.05 };
+            format!("[{x:?}, {y:?}, {:?}]", if top { 0.1 } else { 0.0 })
+        })
+        .collect();
+    let text = format!(
+        "name = \"wedge\"\n[shape.mesh]\nvertices = [{}]\ntriangles = [[0, 2, 1], [1, 2, 3], \
+         [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4], [2, 6, 3], [3, 6, 7], [0, 4, 2], \
+         [2, 4, 6], [1, 3, 5], [3, 7, 5]]\n",
+        vertices.join(", ")
+    );
+    let object = Object::from_toml_str(&text, "wedge.toml", None).unwrap();
+    let tilt = 2.0 * (0.005_f64 / 0.1).atan();
+    // 0.08 m leaves out the 0.1 m apart ends.
+    assert!(face_pairs(&object, 0.08, tilt * 0.9).is_err());
+    let pairs = face_pairs(&object, 0.08, tilt * 1.1).unwrap();
+    assert_eq!(pairs.len(), 1);
+    let p = &pairs[0];
+    assert!((p.angle - tilt).abs() < 1e-9, "{}", p.angle);
+    // Measured along the bisector at the overlap's centre, half-way up.
+    assert!((p.separation - 0.055).abs() < 1e-3, "{}", p.separation);
+    let points = grasp_points(p, 0.02, 0.01).unwrap();
+    assert!(!points.is_empty());
+    for pt in &points {
+        // Lower points span more: the faces lean in towards the top.
+        let expected = 0.06 - 0.01 * pt.centre.z / 0.1;
+        assert!(
+            (pt.on_second.x - pt.on_first.x - expected).abs() < 1e-3,
+            "{pt:?}"
+        );
+    }
+}

@@ -295,6 +295,9 @@ pub enum Route {
 pub struct GenerateReport {
     /// Grasp points over all pairs.
     pub grasp_points: usize,
+    /// Grasp points left out because the faces there are further apart than the hand opens (or
+    /// closer than it closes).
+    pub outside_opening: usize,
     /// Hand frames built (approaches from below not counted).
     pub frames: usize,
     /// Approaches dropped for coming from below the table.
@@ -400,12 +403,18 @@ pub fn generate(
             .map_err(|e| Error::invalid_config(at("spacing"), e))?;
         report.grasp_points += points.len();
         for (index, point) in points.into_iter().enumerate() {
-            let contact = geometry.proximal_for(point.separation, 0.0, "grasp separation")?;
+            // On faces that are not exactly parallel a point near an edge may be too wide
+            // even though the pair's mean distance fits.
+            let contact = geometry.proximal_for(point.separation, 0.0, "grasp separation");
             let open = geometry.proximal_for(
                 point.separation + 2.0 * config.clearance,
                 config.min_proximal,
                 "preshape separation",
-            )?;
+            );
+            let (Ok(contact), Ok(open)) = (contact, open) else {
+                report.outside_opening += 1;
+                continue;
+            };
             let (frames, below) = hand_frames(
                 pair,
                 &point,
