@@ -255,10 +255,8 @@ fn box_generation_finds_end_and_middle_grasps_with_free_plans() {
 #[test]
 fn generated_wrts_round_trip_through_a_library_file() {
     let out = small_box_run();
-    let library = WrtLibrary {
-        object: "box".into(),
-        wrts: out.candidates.iter().map(|c| c.wrt.clone()).collect(),
-    };
+    let library = out.to_library("box");
+    assert_eq!(library.wrts.len(), out.candidates.len());
     let text = toml::to_string(&library).unwrap();
     let back = WrtLibrary::parse(&text, "generated.toml").unwrap();
     assert_eq!(back.wrts.len(), library.wrts.len());

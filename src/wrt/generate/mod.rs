@@ -7,8 +7,11 @@
 //! 3. [`hand_frames`]: hand frames putting the fingertips on those points, the fingers roughly
 //!    parallel to the faces, at 8 evenly spaced approach angles;
 //! 4. a collision-free trajectory to each frame for the nominal object placement: a joint move
-//!    from home to a pre-grasp pose (or an [`rrt_connect`] plan where that move collides), then a
-//!    straight approach to the grasp frame ([`Clearance`] states the collision check's bound).
+//!    from home to a pre-grasp pose some centimetres back along the approach (where that move
+//!    collides: through one via-point straight above the pre-grasp, else an [`rrt_connect`]
+//!    plan), then a straight approach to the grasp frame. [`Clearance`] states the collision
+//!    check's bound; the path finally checked is the one an execution follows, the inverse
+//!    kinematics of the WRT's via-points ([`Wrt::joint_path`]).
 //!
 //! [`generate`] runs them all and scores the survivors by kinematic robustness
 //! ([`feasible_fraction`]); scoring by information gain and failure probability needs the
@@ -328,6 +331,19 @@ pub struct Generated {
     pub candidates: Vec<Candidate>,
     /// Counts of what was dropped and why.
     pub report: GenerateReport,
+}
+
+impl Generated {
+    /// The candidates as a WRT library for `object` (a name [`Object::load`] knows), most
+    /// robust first; `toml::to_string` writes it in the format [`WrtLibrary::load`] reads.
+    ///
+    /// [`WrtLibrary::load`]: super::WrtLibrary::load
+    pub fn to_library(&self, object: &str) -> super::WrtLibrary {
+        super::WrtLibrary {
+            object: object.into(),
+            wrts: self.candidates.iter().map(|c| c.wrt.clone()).collect(),
+        }
+    }
 }
 
 /// Why one frame did not become a candidate.
