@@ -34,7 +34,9 @@ fn generation(c: &mut Criterion) {
     // The shipped parameters: 15 grasp points, 75 frames, a 343-pose robustness region.
     let config = GenerateConfig::default();
     let mut group = c.benchmark_group("generate");
-    group.sample_size(10).measurement_time(Duration::from_secs(20));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
     group.bench_function("box_shipped_config", |b| {
         b.iter(|| generate(black_box(&object), &robot, &table(), &config).unwrap())
     });
