@@ -490,3 +490,18 @@ fn tapered_sides_pair_at_their_mean_distance() {
         );
     }
 }
+
+#[test]
+fn a_home_posture_inside_the_table_is_refused() {
+    // A table top 2.5 cm above the palm at home: the hand starts inside the slab.
+    let high = Table::new(0.1, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+    let e = generate(
+        &Object::load("box").unwrap(),
+        &Robot::wam_bh8(),
+        &high,
+        &small_config(),
+    )
+    .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::InvalidConfig);
+    assert!(e.to_string().contains("home posture"), "{e}");
+}
