@@ -91,6 +91,9 @@ mod tests {
         let (lo, hi) = wilson_interval(0, 100);
         assert!(lo.abs() < 1e-12 && (hi - 0.0370).abs() < 5e-4, "{lo} {hi}");
         let (lo, hi) = wilson_interval(100, 100);
-        assert!((hi - 1.0).abs() < 1e-12 && (lo - 0.9630).abs() < 5e-4, "{lo} {hi}");
+        assert!(
+            (hi - 1.0).abs() < 1e-12 && (lo - 0.9630).abs() < 5e-4,
+            "{lo} {hi}"
+        );
     }
 }
