@@ -37,6 +37,8 @@ pub enum ErrorKind {
     InvalidTrajectory,
     /// Retracing an executed path back to its start would make a new contact.
     TraceBackBlocked,
+    /// Automatic grasp generation found nothing: no graspable face pair, or no candidate survived.
+    NoCandidate,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -86,6 +88,8 @@ pub(crate) enum Repr {
     InvalidTrajectory { field: String, reason: String },
     #[error("trace back blocked: {what}")]
     TraceBackBlocked { what: String },
+    #[error("object {object:?}: no information grasp: {reason}")]
+    NoCandidate { object: String, reason: String },
 }
 
 impl Error {
@@ -105,6 +109,7 @@ impl Error {
             Repr::Render { .. } => ErrorKind::Render,
             Repr::InvalidTrajectory { .. } => ErrorKind::InvalidTrajectory,
             Repr::TraceBackBlocked { .. } => ErrorKind::TraceBackBlocked,
+            Repr::NoCandidate { .. } => ErrorKind::NoCandidate,
         }
     }
 
@@ -188,6 +193,14 @@ impl Error {
 
     pub(crate) fn render(reason: impl fmt::Display) -> Self {
         Repr::Render {
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn no_candidate(object: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::NoCandidate {
+            object: object.into(),
             reason: reason.to_string(),
         }
         .into()

@@ -166,6 +166,27 @@ pub fn store<T: Serialize>(path: &Path, key: &CacheKey, value: &T) -> Result<()>
     Ok(())
 }
 
+/// The value cached at `path` for `key`, or, on any miss, the value `build` makes, stored there
+/// for next time. Returns the value and the miss that made it rebuild (`None` on a hit).
+///
+/// # Errors
+/// The errors of `build` and of [`store`]; [`ErrorKind::Io`](crate::ErrorKind::Io) when an
+/// existing file cannot be read.
+pub fn load_or_build<T: Serialize + DeserializeOwned>(
+    path: &Path,
+    key: &CacheKey,
+    build: impl FnOnce() -> Result<T>,
+) -> Result<(T, Option<Miss>)> {
+    match load(path, key)? {
+        Ok(v) => Ok((v, None)),
+        Err(miss) => {
+            let v = build()?;
+            store(path, key, &v)?;
+            Ok((v, Some(miss)))
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,7 @@ mod belief_update;
 mod decision_rules;
 mod demo;
 mod experiment;
+mod generate;
 mod properties;
 mod render;
 mod robot;
