@@ -67,7 +67,10 @@ impl ObservationSpec {
             ("observation.angle_quantum", self.angle_quantum),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(Error::invalid_config(f, format!("must be positive and finite, got {v}")));
+                return Err(Error::invalid_config(
+                    f,
+                    format!("must be positive and finite, got {v}"),
+                ));
             }
         }
         Ok(())
@@ -75,7 +78,12 @@ impl ObservationSpec {
 
     /// The observation of `exec` for a trajectory placed at `estimate` (the object frame's
     /// isometry), with `tool` the tool pose of the reported joint angles.
-    pub fn observe(&self, exec: &Execution, tool: &Isometry3<f64>, estimate: &Isometry3<f64>) -> Observation {
+    pub fn observe(
+        &self,
+        exec: &Execution,
+        tool: &Isometry3<f64>,
+        estimate: &Isometry3<f64>,
+    ) -> Observation {
         let p = (estimate.inverse() * tool).translation.vector;
         let q = |v: f64, k: f64| (v / k).round() * k;
         let mut touched = 0u32;
@@ -83,7 +91,10 @@ impl ObservationSpec {
             Outcome::Contact(readings) => readings.as_slice(),
             _ => &[],
         };
-        let closing = exec.closing.as_ref().map_or(&[][..], |c| c.readings.as_slice());
+        let closing = exec
+            .closing
+            .as_ref()
+            .map_or(&[][..], |c| c.readings.as_slice());
         for r in stop.iter().chain(closing) {
             touched |= 1 << sensor_bit(r.sensor);
         }
@@ -109,7 +120,9 @@ pub fn outcome(exec: &Execution, wrt: &Wrt, true_object: &Isometry3<f64>) -> Res
         Outcome::Failed { .. } => Result_::Failed,
         Outcome::Contact(_) | Outcome::Infeasible { .. } => Result_::Ended { goal: false },
         Outcome::Completed => {
-            let (Some(goal), Some(last), Some(closing)) = (&wrt.goal, wrt.via.last(), &exec.closing) else {
+            let (Some(goal), Some(last), Some(closing)) =
+                (&wrt.goal, wrt.via.last(), &exec.closing)
+            else {
                 return Result_::Ended { goal: false };
             };
             let relative = true_object.inverse() * exec.tool_pose;
@@ -121,7 +134,9 @@ pub fn outcome(exec: &Execution, wrt: &Wrt, true_object: &Isometry3<f64>) -> Res
                 .iter()
                 .all(|c| closing.readings.iter().any(|r| &r.element == c));
             Result_::Ended {
-                goal: position <= goal.position_tolerance && angle <= goal.angle_tolerance && contacts,
+                goal: position <= goal.position_tolerance
+                    && angle <= goal.angle_tolerance
+                    && contacts,
             }
         }
     }
@@ -133,7 +148,11 @@ pub fn environment(scene: &Scene, w: &Pose2) -> Result<Environment> {
         scene
             .bodies_at(w)
             .into_iter()
-            .map(|b| Obstacle { name: b.name, isometry: b.isometry, shape: b.shape })
+            .map(|b| Obstacle {
+                name: b.name,
+                isometry: b.isometry,
+                shape: b.shape,
+            })
             .collect(),
     )
 }
@@ -170,7 +189,10 @@ pub fn build_table(
             let w = reference.compose(r);
             let exec = sim.execute(&placed, &environment(scene, &w)?)?;
             let tool = sim.robot().tool_pose(&exec.joints);
-            Ok((spec.observe(&exec, &tool, &frame), outcome(&exec, wrt, &w.to_isometry(height))))
+            Ok((
+                spec.observe(&exec, &tool, &frame),
+                outcome(&exec, wrt, &w.to_isometry(height)),
+            ))
         },
         progress,
     )
@@ -183,9 +205,22 @@ pub fn roles(wrts: &[Wrt]) -> Vec<Role> {
 
 /// The sensor model of the arm observation: `sigma` for the three tool coordinates (metres) and
 /// the three finger angles (radians).
-pub fn sensor_model(position_sigma: f64, angle_sigma: f64, error_rate: f64, cutoff: f64, failed_likelihood: f64) -> SensorModel {
+pub fn sensor_model(
+    position_sigma: f64,
+    angle_sigma: f64,
+    error_rate: f64,
+    cutoff: f64,
+    failed_likelihood: f64,
+) -> SensorModel {
     SensorModel {
-        sigma: vec![position_sigma, position_sigma, position_sigma, angle_sigma, angle_sigma, angle_sigma],
+        sigma: vec![
+            position_sigma,
+            position_sigma,
+            position_sigma,
+            angle_sigma,
+            angle_sigma,
+            angle_sigma,
+        ],
         sensors: SENSORS,
         error_rate,
         cutoff,
@@ -220,10 +255,22 @@ impl ArmModels {
         sensor: SensorModel,
     ) -> Result<ArmModels> {
         if wrts.len() != tables.len() {
-            return Err(Error::shape_mismatch("relative tables (one per WRT)", wrts.len(), tables.len()));
+            return Err(Error::shape_mismatch(
+                "relative tables (one per WRT)",
+                wrts.len(),
+                tables.len(),
+            ));
         }
         sensor.validate()?;
-        Ok(ArmModels { roles: roles(&wrts), sim, wrts, tables, cells, table_height, sensor })
+        Ok(ArmModels {
+            roles: roles(&wrts),
+            sim,
+            wrts,
+            tables,
+            cells,
+            table_height,
+            sensor,
+        })
     }
 
     /// The WRTs, in index order.

@@ -10,5 +10,6 @@ mod render;
 mod robot;
 mod sim;
 mod support;
+mod tables;
 mod world;
 mod wrt;

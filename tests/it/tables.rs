@@ -1,0 +1,186 @@
+//! The arm's off-line tables: agreement with direct simulation, the goal predicate, the
+//! likelihood of a simulated contact, and the cache.
+
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+use wrt::belief::{AxisConfig, GaussianLikelihood, Grid, GridConfig, Likelihood, ObservationFn};
+use wrt::model::RelativeTable;
+use wrt::model::arm::{self, ObservationSpec};
+use wrt::model::cache::{self, CacheKey, Miss};
+use wrt::policy::{Outcome, ResultFn};
+use wrt::sim::Simulator;
+use wrt::world::{Object, Pose2, Scene, Table};
+use wrt::wrt::{Wrt, WrtLibrary};
+
+const NOMINAL: Pose2 = Pose2 {
+    x: 0.55,
+    y: 0.0,
+    theta: 0.0,
+};
+const SPEC: ObservationSpec = ObservationSpec {
+    position_quantum: 0.001,
+    angle_quantum: 0.01,
+};
+
+fn scene() -> Scene {
+    let table = Table::new(-0.35, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+    Scene::new(table, Object::load("pitcher").unwrap(), NOMINAL).unwrap()
+}
+
+fn handle_grasp() -> Wrt {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/wrts/pitcher.toml");
+    WrtLibrary::load(&path)
+        .unwrap()
+        .get("handle_grasp")
+        .unwrap()
+        .clone()
+}
+
+/// 1 cm and 0.05 rad cells, +-2 cm and +-0.1 rad: 5 x 5 x 5 relative transforms.
+fn grid(nominal: Pose2) -> Grid {
+    let xy = AxisConfig {
+        resolution: 0.01,
+        half_extent: 0.02,
+    };
+    Grid::new(&GridConfig {
+        nominal,
+        x: xy,
+        y: xy,
+        theta: AxisConfig {
+            resolution: 0.05,
+            half_extent: 0.1,
+        },
+    })
+    .unwrap()
+}
+
+fn table() -> &'static (Simulator, Scene, Wrt, RelativeTable) {
+    static T: OnceLock<(Simulator, Scene, Wrt, RelativeTable)> = OnceLock::new();
+    T.get_or_init(|| {
+        let (sim, scene, wrt) = (Simulator::wam_bh8(), scene(), handle_grasp());
+        let t = arm::build_table(
+            &sim,
+            &scene,
+            &wrt,
+            &NOMINAL,
+            &SPEC,
+            grid(Pose2::IDENTITY),
+            &|_| {},
+        )
+        .unwrap();
+        (sim, scene, wrt, t)
+    })
+}
+
+#[test]
+fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
+    let (sim, scene, wrt, rel) = table();
+    let cells = grid(NOMINAL);
+    let h = scene.table().height();
+    // estimates near the reference, unrotated, on the grid: every e^-1 w is a table cell
+    for (k, e_cell) in [0u32, 31, 62, 93, 124].into_iter().enumerate() {
+        let e = cells.center(e_cell);
+        let e = Pose2::new(e.x, e.y, 0.0);
+        let placed = rel.placed(&cells, e);
+        let traj = arm::trajectory(wrt, &e, h).unwrap();
+        for w_cell in [(k * 7) as u32 % 125, (k * 13 + 50) as u32 % 125] {
+            let w = cells.center(w_cell);
+            if cells.locate(&e.inverse().compose(&w)).is_none()
+                && rel.grid().locate(&e.relative(&w)).is_none()
+            {
+                continue;
+            }
+            let exec = sim
+                .execute(&traj, &arm::environment(scene, &w).unwrap())
+                .unwrap();
+            let tool = sim.robot().tool_pose(&exec.joints);
+            let direct = SPEC.observe(&exec, &tool, &e.to_isometry(h));
+            assert_eq!(placed.nominal(w_cell), &direct, "e {e:?} w {w:?}");
+            assert_eq!(
+                placed.outcome(w_cell),
+                arm::outcome(&exec, wrt, &w.to_isometry(h))
+            );
+        }
+    }
+}
+
+#[test]
+fn goal_predicate_by_hand() {
+    let (sim, scene, wrt, _) = table();
+    let h = scene.table().height();
+    let traj = arm::trajectory(wrt, &NOMINAL, h).unwrap();
+    let run = |w: Pose2| {
+        let exec = sim
+            .execute(&traj, &arm::environment(scene, &w).unwrap())
+            .unwrap();
+        arm::outcome(&exec, wrt, &w.to_isometry(h))
+    };
+    // on target: F1 and F3 pinch the bar, the tool ends where the WRT says
+    assert_eq!(run(NOMINAL), Outcome::Ended { goal: true });
+    // 3 cm towards the body: the hand completes but ends 3 cm from the intended grasp
+    assert_eq!(
+        run(Pose2::new(0.52, 0.0, 0.0)),
+        Outcome::Ended { goal: false }
+    );
+    // 3 cm away and 2 cm aside: a finger lands on the bar's top and stops the descent
+    assert_eq!(
+        run(Pose2::new(0.58, 0.02, 0.0)),
+        Outcome::Ended { goal: false }
+    );
+}
+
+#[test]
+fn a_simulated_contact_is_most_likely_at_its_own_cell() {
+    let (sim, scene, wrt, rel) = table();
+    let cells = Arc::new(grid(NOMINAL));
+    let h = scene.table().height();
+    let sensor = arm::sensor_model(0.003, 0.05, 0.02, 5.0, 0.01);
+    let traj = arm::trajectory(wrt, &NOMINAL, h).unwrap();
+    let placed = rel.placed(&cells, NOMINAL);
+    for true_cell in [12u32, 60, 87, 111] {
+        let w = cells.center(true_cell);
+        let exec = sim
+            .execute(&traj, &arm::environment(scene, &w).unwrap())
+            .unwrap();
+        let tool = sim.robot().tool_pose(&exec.joints);
+        let o = SPEC.observe(&exec, &tool, &NOMINAL.to_isometry(h));
+        let l = GaussianLikelihood::new(&placed, &sensor, &o).unwrap();
+        let best = (0..cells.len() as u32)
+            .map(|c| l.likelihood(c))
+            .fold(0.0, f64::max);
+        assert!(best > 0.0);
+        assert_eq!(l.likelihood(true_cell), best, "cell {true_cell}");
+    }
+}
+
+#[test]
+fn a_corrupted_cache_is_detected_and_rebuilt() {
+    let (_, _, _, rel) = table();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("handle_grasp.table");
+    let mut key = CacheKey::new("relative-table");
+    key.add_value("wrt", &handle_grasp()).unwrap();
+    let mut builds = 0;
+    let (first, miss) = cache::load_or_build(&path, &key, || {
+        builds += 1;
+        Ok(rel.clone())
+    })
+    .unwrap();
+    assert_eq!((miss, builds), (Some(Miss::Absent), 1));
+    let (again, miss) = cache::load_or_build(&path, &key, || -> wrt::Result<RelativeTable> {
+        unreachable!()
+    })
+    .unwrap();
+    assert_eq!((miss, &again), (None, &first));
+    let mut bytes = std::fs::read(&path).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0xff;
+    std::fs::write(&path, bytes).unwrap();
+    let (rebuilt, miss) = cache::load_or_build(&path, &key, || {
+        builds += 1;
+        Ok(rel.clone())
+    })
+    .unwrap();
+    assert!(matches!(miss, Some(Miss::Corrupt(_))), "{miss:?}");
+    assert_eq!((builds, &rebuilt), (2, rel));
+}
