@@ -1,6 +1,7 @@
 //! The true world as the simulator sees it: fixed collision bodies with precomputed bounds.
 
 use crate::error::{Error, Result};
+use crate::world::{Pose2, Scene, WorldBody};
 use nalgebra::{Isometry3, Point3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query::PointQuery;
@@ -62,6 +63,40 @@ impl Environment {
             .map(|o| o.shape.compute_aabb(&o.isometry))
             .collect();
         Ok(Environment { obstacles, aabbs })
+    }
+
+    /// The scene's table and object (at the scene's true pose), in that order.
+    ///
+    /// # Errors
+    /// As [`Environment::new`] (a scene's bodies are always valid).
+    pub fn from_scene(scene: &Scene) -> Result<Environment> {
+        Environment::from_bodies(&scene.bodies())
+    }
+
+    /// The scene's table with the object placed at `w` instead of its true pose (a belief
+    /// state, or the object frame at the origin for relative tables).
+    ///
+    /// # Errors
+    /// `InvalidConfig` if `w` is not finite.
+    pub fn from_scene_at(scene: &Scene, w: &Pose2) -> Result<Environment> {
+        Environment::from_bodies(&scene.bodies_at(w))
+    }
+
+    /// Obstacles made from placed world bodies.
+    ///
+    /// # Errors
+    /// As [`Environment::new`].
+    pub fn from_bodies(bodies: &[WorldBody]) -> Result<Environment> {
+        Environment::new(
+            bodies
+                .iter()
+                .map(|b| Obstacle {
+                    name: b.name.clone(),
+                    isometry: b.isometry,
+                    shape: b.shape.clone(),
+                })
+                .collect(),
+        )
     }
 
     /// The obstacles, in the order given.

@@ -830,3 +830,127 @@ fn placed_trajectories_move_with_the_object_frame() {
         assert!((x.normal.into_inner() - y.normal.into_inner()).norm() < 1e-6);
     }
 }
+
+/// The shipped pitcher at (0.55, 0, 0) on the default table: body x in [0.47, 0.63], handle
+/// on +x (bar x in [0.67, 0.695], 0.03 m wide in y; arms at z 0.05..0.075 and 0.205..0.23
+/// above the table), top of the body 0.26 above the table.
+fn pitcher_scene() -> wrt::world::Scene {
+    use wrt::world::{Object, Pose2, Scene, Table};
+    let table = Table::new(TABLE_TOP, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+    Scene::new(
+        table,
+        Object::load("pitcher").unwrap(),
+        Pose2::new(0.55, 0.0, 0.0),
+    )
+    .unwrap()
+}
+
+/// Palm down with the fingers closing along world y (tool x = world y): F1 and F2 on +y,
+/// F3 on -y; F1 sits 0.025 m further along world x than the palm centre, F2 0.025 m less.
+fn palm_down_across_y(x: f64, y: f64, z: f64) -> Isometry3<f64> {
+    let r = nalgebra::Matrix3::from_columns(&[Vector3::y(), Vector3::x(), -Vector3::z()]);
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(r)),
+    )
+}
+
+#[test]
+fn closing_on_the_pitcher_handle_touches_it_with_every_finger() {
+    let sim = Simulator::wam_bh8();
+    let scene = pitcher_scene();
+    let env = Environment::from_scene(&scene).unwrap();
+    // Palm 1 cm above the body's top, centred 1 cm short of the bar's centre line: F1 (x +
+    // 0.025) and F3 (x) then overlap the bar, F2 (x - 0.025) hangs in the gap between bar and
+    // body, above the upper arm's side.
+    let top = TABLE_TOP + 0.26;
+    let x = 0.6825 - 0.01;
+    let t = Trajectory::new(
+        vec![
+            palm_down_across_y(x, 0.0, top + 0.15),
+            palm_down_across_y(x, 0.0, top + 0.01),
+        ],
+        fingers_down(),
+        true,
+    )
+    .unwrap();
+    let run = sim.execute(&t, &env).unwrap();
+    assert_eq!(run.outcome, Outcome::Completed, "{run:?}");
+    let closing = run.closing.as_ref().unwrap();
+    assert!(
+        closing
+            .stops
+            .iter()
+            .all(|s| matches!(s, FingerStop::Contact(_))),
+        "{closing:?}"
+    );
+    let on = |f: Finger| -> Vec<_> {
+        closing
+            .readings
+            .iter()
+            .filter(|r| match r.sensor {
+                SensorId::ProximalPad(g) | SensorId::DistalPad(g) | SensorId::Fingertip(g) => {
+                    g == f
+                }
+                SensorId::Palm => false,
+            })
+            .map(|r| {
+                (
+                    run.tool_pose * r.point,
+                    run.tool_pose.rotation * r.normal,
+                    r,
+                )
+            })
+            .collect()
+    };
+    // F1 (+y) and F3 (-y) pinch the bar: contacts on its side faces |y| = 0.015 (the body's
+    // are at 0.055), within its x extent, pushing towards each other.
+    for (f, side) in [(Finger::F1, 1.0), (Finger::F3, -1.0)] {
+        let readings = on(f);
+        assert!(!readings.is_empty(), "{f:?}: {closing:?}");
+        for (p, n, r) in readings {
+            assert_eq!(r.touched, "pitcher");
+            assert!((p.y - side * 0.015).abs() < 1e-4, "{f:?}: {p:?}");
+            assert!(p.x > 0.67 - 1e-9 && p.x < 0.695 + 1e-9, "{f:?}: {p:?}");
+            assert!(n.y * side < -0.99, "{f:?}: {n:?}");
+        }
+    }
+    // F2 hangs in the gap between body and bar and closes under the upper arm, pushing up
+    // against its underside (0.205 m above the table).
+    let readings = on(Finger::F2);
+    assert!(!readings.is_empty(), "{closing:?}");
+    for (p, n, r) in readings {
+        assert_eq!(r.touched, "pitcher");
+        assert!((p.z - (TABLE_TOP + 0.205)).abs() < 1e-4, "{p:?}");
+        assert!(p.x > 0.63 && p.x < 0.67, "{p:?}");
+        assert!(p.y.abs() <= 0.015 + 1e-4, "{p:?}");
+        assert!(n.z > 0.99, "{n:?}");
+    }
+}
+
+#[test]
+fn a_straight_approach_onto_the_shipped_box_stops_at_its_top() {
+    use wrt::world::{Object, Pose2, Scene, Table};
+    let table = Table::new(TABLE_TOP, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+    let scene = Scene::new(
+        table,
+        Object::load("box").unwrap(),
+        Pose2::new(0.55, 0.0, FRAC_PI_2),
+    )
+    .unwrap();
+    let env = Environment::from_scene(&scene).unwrap();
+    let sim = Simulator::wam_bh8();
+    let hand = fingers_down();
+    let t = Trajectory::new(
+        vec![palm_down(0.55, 0.0, -0.05), palm_down(0.55, 0.0, -0.25)],
+        hand,
+        false,
+    )
+    .unwrap();
+    let run = sim.execute(&t, &env).unwrap();
+    let got = sensors(&run.outcome);
+    assert!(got.contains(&SensorId::Fingertip(Finger::F3)), "{got:?}");
+    let tip = element_depth(sim.robot(), &hand, "f3_tip");
+    let top = TABLE_TOP + scene.object().height();
+    assert!((run.tool_pose.translation.z - tip - top).abs() < 1e-3);
+}

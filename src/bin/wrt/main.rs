@@ -2,6 +2,7 @@
 
 mod bench;
 mod demo;
+mod render;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -21,6 +22,8 @@ enum Command {
     Demo(demo::Args),
     /// Measure the belief update and the information gain; medians per call.
     Bench(bench::Args),
+    /// Draw pictures: `wrt render scene` shows the arm, hand and object from above and the side.
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -28,6 +31,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo(a) => demo::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Render(a) => render::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,154 @@
+//! `wrt render scene`: a picture of the arm, the hand and the object, from above and the side.
+
+use anyhow::{Context, Result, bail};
+use clap::{Args as ClapArgs, Subcommand};
+use nalgebra::Point3;
+use std::path::PathBuf;
+use wrt::render::{self, Item, RenderOptions, Role};
+use wrt::robot::{ARM_DOF, HandConfig, Robot, Surface};
+use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
+
+/// The default scene (table and object pose), shared with the library's config.
+const DEFAULT_SCENE: &str = include_str!("../../../config/scene.toml");
+
+/// What to render.
+#[derive(Subcommand)]
+pub enum Command {
+    /// The WAM and Barrett Hand at given joint angles next to an object on the table.
+    Scene(SceneArgs),
+}
+
+/// Arguments of `wrt render scene`.
+#[derive(ClapArgs)]
+pub struct SceneArgs {
+    /// A shipped object (`box`, `pitcher`) or an object definition file.
+    #[arg(long, default_value = "pitcher")]
+    object: String,
+    /// The seven arm joint angles, radians, base first (default: the HOME posture).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    joints: Option<Vec<f64>>,
+    /// The hand: spread, then the proximal angles of F1, F2, F3, radians.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    hand: Option<Vec<f64>>,
+    /// The object's pose on the table: x, y (metres), theta (radians); default from the scene.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pose: Option<Vec<f64>>,
+    /// A scene file for the table (default: the shipped `config/scene.toml`).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Show only the region around the hand and object instead of the whole table.
+    #[arg(long)]
+    close_up: bool,
+    /// The PNG to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Arguments of `wrt render`.
+#[derive(ClapArgs)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Runs `wrt render ...`.
+pub fn run(args: &Args) -> Result<()> {
+    match &args.command {
+        Command::Scene(a) => scene(a),
+    }
+}
+
+fn fixed<const N: usize>(what: &str, values: &[f64]) -> Result<[f64; N]> {
+    let out: [f64; N] = values.try_into().map_err(|_| {
+        anyhow::anyhow!(
+            "--{what} needs {N} comma-separated numbers, got {}",
+            values.len()
+        )
+    })?;
+    if let Some(v) = out.iter().find(|v| !v.is_finite()) {
+        bail!("--{what}: {v} is not a finite number");
+    }
+    Ok(out)
+}
+
+fn scene(a: &SceneArgs) -> Result<()> {
+    let robot = Robot::wam_bh8();
+    let q = match &a.joints {
+        Some(v) => fixed::<ARM_DOF>("joints", v)?.into(),
+        None => wrt::robot::home(),
+    };
+    if !robot.within_limits(&q) {
+        let (lo, hi) = robot.arm_limits();
+        let i = (0..ARM_DOF)
+            .find(|&i| q[i] < lo[i] || q[i] > hi[i])
+            .unwrap_or(0);
+        bail!(
+            "--joints: joint `{}` = {} is outside its limits [{}, {}]",
+            robot.arm_joint_names()[i],
+            q[i],
+            lo[i],
+            hi[i]
+        );
+    }
+    let hand = match &a.hand {
+        Some(v) => {
+            let [spread, f1, f2, f3] = fixed::<4>("hand", v)?;
+            HandConfig {
+                spread,
+                proximal: [f1, f2, f3],
+            }
+        }
+        None => HandConfig::OPEN,
+    };
+    let config: SceneConfig = match &a.scene {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            toml::from_str(&text).with_context(|| format!("{}", path.display()))?
+        }
+        None => toml::from_str(DEFAULT_SCENE).context("the shipped config/scene.toml")?,
+    };
+    let pose = match &a.pose {
+        Some(v) => {
+            let [x, y, theta] = fixed::<3>("pose", v)?;
+            Pose2::new(x, y, theta)
+        }
+        None => config.pose,
+    };
+    let table = Table::try_from(config.table)?;
+    let scene = Scene::new(table, Object::load(&a.object)?, pose)?;
+    let bodies = scene.bodies();
+    let mut items = render::world_items(&bodies);
+    let placed = robot.body_poses(&q, &hand);
+    for (body, pose) in robot.bodies().iter().zip(&placed) {
+        let role = match body.surface {
+            Surface::Sensed(_) => Role::SensedPad,
+            Surface::Unsensed => Role::RobotLink,
+        };
+        items.push(Item::shape(*pose, body.shape.as_ref(), role));
+    }
+    let tool = robot.tool_pose(&q).translation.vector;
+    let bounds = a.close_up.then(|| {
+        let o = scene.object_isometry().translation.vector;
+        let lo = tool.inf(&o) - nalgebra::Vector3::new(0.2, 0.2, 0.05);
+        let hi = tool.sup(&o) + nalgebra::Vector3::new(0.2, 0.2, 0.3);
+        (Point3::from(lo), Point3::from(hi))
+    });
+    let options = RenderOptions {
+        title: format!(
+            "WAM + BH8 and the {} at ({:.2}, {:.2}, {:.2} rad); tool at ({:.3}, {:.3}, {:.3})",
+            scene.object().name(),
+            pose.x,
+            pose.y,
+            pose.theta,
+            tool.x,
+            tool.y,
+            tool.z
+        ),
+        bounds,
+        ..RenderOptions::default()
+    };
+    render::scene_png(&a.out, &items, &options)?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
