@@ -1,48 +1,35 @@
-//! The guarded-move simulator: one execution of a typical 4-via-point grasp trajectory.
+//! The guarded-move simulator: one execution of a typical 4-via-point grasp trajectory against
+//! the shipped pitcher on the default table.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use parry3d_f64::shape::SharedShape;
-use std::f64::consts::{FRAC_PI_4, PI};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use std::f64::consts::FRAC_PI_4;
 use std::hint::black_box;
 use wrt::robot::HandConfig;
-use wrt::sim::{Environment, Obstacle, Outcome, Simulator, Trajectory};
+use wrt::sim::{Environment, Outcome, Simulator, Trajectory};
+use wrt::world::{Object, Pose2, Scene, Table};
 
 const TABLE_TOP: f64 = -0.35;
+/// The pitcher body's top, and the handle's bar centre line (pitcher at (0.55, 0, 0)).
+const PITCHER_TOP: f64 = TABLE_TOP + 0.26;
+const BAR_X: f64 = 0.6825;
 
-fn palm_down(x: f64, y: f64, z: f64) -> Isometry3<f64> {
+/// Palm down, fingers closing along world y.
+fn palm_down_across_y(x: f64, z: f64) -> Isometry3<f64> {
+    let r = Matrix3::from_columns(&[Vector3::y(), Vector3::x(), -Vector3::z()]);
     Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), PI),
+        Translation3::new(x, 0.0, z),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
     )
 }
 
-/// The table and a handle-like bar 0.18 m tall at (0.55, 0).
-fn scene() -> Environment {
-    Environment::new(vec![
-        Obstacle {
-            name: "table".into(),
-            isometry: Isometry3::translation(0.6, 0.0, TABLE_TOP - 0.02),
-            shape: SharedShape::cuboid(0.4, 0.6, 0.02),
-        },
-        Obstacle {
-            name: "handle".into(),
-            isometry: Isometry3::translation(0.55, 0.0, TABLE_TOP + 0.09),
-            shape: SharedShape::cuboid(0.0125, 0.035, 0.09),
-        },
-    ])
-    .unwrap()
-}
-
-/// Home, above the bar, lower, a little lower still, then down to 1 cm over its top.
-fn grasp(x: f64, top: f64, close: bool) -> Trajectory {
+/// Home, then four via-points down onto the handle: 20, 10, 5 and 1 cm above the body's top.
+fn grasp(x: f64, close: bool) -> Trajectory {
     Trajectory::new(
-        vec![
-            palm_down(x, 0.0, top + 0.2),
-            palm_down(x, 0.0, top + 0.1),
-            palm_down(x, 0.0, top + 0.05),
-            palm_down(x, 0.0, top + 0.01),
-        ],
+        [0.2, 0.1, 0.05, 0.01]
+            .iter()
+            .map(|h| palm_down_across_y(x, PITCHER_TOP + h))
+            .collect(),
         HandConfig {
             spread: 0.0,
             proximal: [FRAC_PI_4; 3],
@@ -54,31 +41,40 @@ fn grasp(x: f64, top: f64, close: bool) -> Trajectory {
 
 fn execution(c: &mut Criterion) {
     let sim = Simulator::wam_bh8();
-    let env = scene();
-    let top = TABLE_TOP + 0.18;
-    let moving = grasp(0.55, top, false);
-    let closing = grasp(0.55, top, true);
-    // shifted by the fingertips' offset from the palm centre, F1 and F2 come down on the bar.
-    let shifted = grasp(0.55 + 0.0885, top, false);
+    let table = Table::new(TABLE_TOP, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+    let scene = Scene::new(
+        table,
+        Object::load("pitcher").unwrap(),
+        Pose2::new(0.55, 0.0, 0.0),
+    )
+    .unwrap();
+    let env = Environment::from_scene(&scene).unwrap();
+    let moving = grasp(BAR_X - 0.01, false);
+    let closing = grasp(BAR_X - 0.01, true);
+    // 8 cm short of the handle the fingertips come down on the body's top: a contact.
+    let short = grasp(BAR_X - 0.09, false);
     assert_eq!(
         sim.execute(&moving, &env).unwrap().outcome,
         Outcome::Completed
     );
+    let closed = sim.execute(&closing, &env).unwrap();
+    assert_eq!(closed.outcome, Outcome::Completed);
+    assert_eq!(closed.closing.unwrap().readings.len(), 3);
     assert!(matches!(
-        sim.execute(&shifted, &env).unwrap().outcome,
+        sim.execute(&short, &env).unwrap().outcome,
         Outcome::Contact(_)
     ));
-    c.bench_function("sim/grasp_4_via_moves", |b| {
+    c.bench_function("sim/pitcher_grasp_4_via_moves", |b| {
         b.iter(|| sim.execute(black_box(&moving), black_box(&env)))
     });
-    c.bench_function("sim/grasp_4_via_moves_and_close", |b| {
+    c.bench_function("sim/pitcher_grasp_4_via_moves_and_close", |b| {
         b.iter(|| sim.execute(black_box(&closing), black_box(&env)))
     });
-    c.bench_function("sim/grasp_4_via_contact", |b| {
-        b.iter(|| sim.execute(black_box(&shifted), black_box(&env)))
+    c.bench_function("sim/pitcher_grasp_4_via_contact", |b| {
+        b.iter(|| sim.execute(black_box(&short), black_box(&env)))
     });
-    let run = sim.execute(&shifted, &env).unwrap();
-    c.bench_function("sim/trace_back", |b| {
+    let run = sim.execute(&short, &env).unwrap();
+    c.bench_function("sim/pitcher_trace_back", |b| {
         b.iter(|| sim.trace_back(black_box(&run), black_box(&env)))
     });
 }

@@ -128,7 +128,7 @@ impl<'a> ArmWalker<'a> {
             let pose = self.links[b.link] * body.local;
             let center = pose * b.center;
             let mut best = (f64::INFINITY, 0);
-            for (j, o) in self.env.obstacles().iter().enumerate() {
+            for (j, o) in self.env.parts().iter().enumerate() {
                 let mut d = self.env.sphere_lower_bound(j, &center, b.radius);
                 if d <= EXACT_WITHIN {
                     d = distance(&pose, body.shape.as_ref(), &o.isometry, o.shape.as_ref())

@@ -14,7 +14,8 @@ use super::environment::Environment;
 use super::exact::distance;
 use crate::error::{Error, Result};
 use crate::robot::{Body, Finger, FingerLinkPoses, Robot};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::shape::Shape;
 
 /// A finger has touched when its clearance is below this, metres.
 pub const CONTACT_DISTANCE: f64 = 1e-6;
@@ -74,6 +75,22 @@ pub(crate) struct FingerTouch {
     pub obstacle: usize,
 }
 
+/// The interval a placed shape covers along the unit `axis`.
+fn extent(shape: &dyn Shape, pose: &Isometry3<f64>, axis: &Vector3<f64>) -> (f64, f64) {
+    match shape.as_support_map() {
+        Some(s) => (
+            s.support_point(pose, &-axis).coords.dot(axis),
+            s.support_point(pose, axis).coords.dot(axis),
+        ),
+        None => {
+            let aabb = shape.compute_aabb(pose);
+            let (c, h) = (aabb.center().coords, aabb.half_extents());
+            let reach = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
+            (c.dot(axis) - reach, c.dot(axis) + reach)
+        }
+    }
+}
+
 /// Pose in the tool frame of finger body `fb` for link poses `links`.
 pub(crate) fn body_in_tool(
     bodies: &[Body],
@@ -108,9 +125,31 @@ pub(crate) fn sweep_finger(
     let bodies = robot.bodies();
     let mut a = from;
     let mut clear = vec![(f64::INFINITY, 0usize); fingers.len()];
+    // Every point of a closing finger moves in a plane normal to the flexion axis (the
+    // proximal and distal axes are parallel), so its coordinate along the axis never changes:
+    // a part whose extent along the axis misses a body's can never touch it.
+    let start = robot.finger_link_poses(finger, spread, a);
+    let axis = tool.rotation * (start.proximal.rotation * Vector3::y());
+    let reachable: Vec<Vec<usize>> = fingers
+        .iter()
+        .map(|fb| {
+            let body = &bodies[fb.body];
+            let (lo, hi) = extent(
+                body.shape.as_ref(),
+                &(tool * body_in_tool(bodies, fb, &start)),
+                &axis,
+            );
+            (0..env.parts().len())
+                .filter(|&j| {
+                    let o = &env.parts()[j];
+                    let (plo, phi) = extent(o.shape.as_ref(), &o.isometry, &axis);
+                    plo <= hi && lo <= phi
+                })
+                .collect()
+        })
+        .collect();
     // (lower bound / rho, finger body, obstacle) of every pair, reused across steps.
-    let mut pairs: Vec<(f64, usize, usize)> =
-        Vec::with_capacity(fingers.len() * env.obstacles().len());
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(fingers.len() * env.parts().len());
     for _ in 0..MAX_STEPS {
         let links = robot.finger_link_poses(finger, spread, a);
         let poses: Vec<Isometry3<f64>> = fingers
@@ -121,7 +160,7 @@ pub(crate) fn sweep_finger(
         for (k, fb) in fingers.iter().enumerate() {
             let center = poses[k] * fb.center;
             clear[k] = (f64::INFINITY, 0);
-            for j in 0..env.obstacles().len() {
+            for &j in &reachable[k] {
                 let lb = env.sphere_lower_bound(j, &center, fb.radius);
                 if lb < clear[k].0 {
                     clear[k] = (lb, j);
@@ -141,7 +180,7 @@ pub(crate) fn sweep_finger(
                 continue;
             }
             let body = &bodies[fb.body];
-            let o = &env.obstacles()[j];
+            let o = &env.parts()[j];
             let d = distance(
                 &poses[k],
                 body.shape.as_ref(),

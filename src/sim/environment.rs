@@ -28,11 +28,16 @@ impl std::fmt::Debug for Obstacle {
     }
 }
 
-/// The obstacles of one simulated world, each with its world bounding box, built once and
-/// shared by every execution in it.
+/// The obstacles of one simulated world, built once and shared by every execution in it.
+///
+/// Compound obstacles (the pitcher's body and handle pieces) are split into their convex parts,
+/// each with its own world bounding box, so that every query meets one convex part at a time
+/// and distant parts are culled by their boxes.
 #[derive(Debug, Clone)]
 pub struct Environment {
     obstacles: Vec<Obstacle>,
+    /// The convex (or otherwise non-compound) parts, named after their obstacle.
+    parts: Vec<Obstacle>,
     aabbs: Vec<Aabb>,
 }
 
@@ -58,11 +63,26 @@ impl Environment {
                 ));
             }
         }
-        let aabbs = obstacles
+        let mut parts = Vec::new();
+        for o in &obstacles {
+            match o.shape.as_compound() {
+                Some(c) => parts.extend(c.shapes().iter().map(|(iso, shape)| Obstacle {
+                    name: o.name.clone(),
+                    isometry: o.isometry * iso,
+                    shape: shape.clone(),
+                })),
+                None => parts.push(o.clone()),
+            }
+        }
+        let aabbs = parts
             .iter()
             .map(|o| o.shape.compute_aabb(&o.isometry))
             .collect();
-        Ok(Environment { obstacles, aabbs })
+        Ok(Environment {
+            obstacles,
+            parts,
+            aabbs,
+        })
     }
 
     /// The scene's table and object (at the scene's true pose), in that order.
@@ -104,12 +124,17 @@ impl Environment {
         &self.obstacles
     }
 
-    /// A lower bound on the distance from a sphere to obstacle `k` (0 if they may touch).
+    /// The non-compound parts every query runs against, named after their obstacles.
+    pub(crate) fn parts(&self) -> &[Obstacle] {
+        &self.parts
+    }
+
+    /// A lower bound on the distance from a sphere to part `k` (0 if they may touch).
     pub(crate) fn sphere_lower_bound(&self, k: usize, center: &Point3<f64>, radius: f64) -> f64 {
         (self.aabbs[k].distance_to_local_point(center, true) - radius).max(0.0)
     }
 
-    /// Whether a box may touch obstacle `k`.
+    /// Whether a box may touch part `k`.
     pub(crate) fn aabb_may_touch(&self, k: usize, aabb: &Aabb) -> bool {
         self.aabbs[k].intersects(aabb)
     }

@@ -35,13 +35,14 @@ pub struct SimConfig {
 
 impl Default for SimConfig {
     /// 2 N guard (a light touch that does not move a 1 kg object), 5 N closing stall, arm
-    /// samples every 2 cm or 0.1 rad, 0.5 rad branch-flip bound, 0.1 mm arm resolution.
+    /// samples every 5 cm or 0.25 rad of tool motion (refined near obstacles), 0.5 rad
+    /// branch-flip bound, 0.1 mm arm resolution.
     fn default() -> Self {
         SimConfig {
             guard_force: 2.0,
             closing_force: 5.0,
-            max_tool_step: 0.02,
-            max_rotation_step: 0.1,
+            max_tool_step: 0.05,
+            max_rotation_step: 0.25,
             max_joint_step: 0.5,
             arm_tolerance: 1e-4,
         }
@@ -362,7 +363,7 @@ impl Simulator {
                         Outcome::Failed {
                             link: body.link_name.clone(),
                             element: body.name.clone(),
-                            touched: env.obstacles()[hit.obstacle].name.clone(),
+                            touched: env.parts()[hit.obstacle].name.clone(),
                             phase: Phase::Move,
                         },
                         at.q,
@@ -438,7 +439,7 @@ impl Simulator {
                 return Err(Error::trace_back_blocked(format!(
                     "collision `{}` would touch `{}` on the way back from path point {} to {k}",
                     body.name,
-                    env.obstacles()[h.obstacle].name,
+                    env.parts()[h.obstacle].name,
                     k + 1
                 )));
             }
@@ -457,7 +458,7 @@ impl Simulator {
                          path point {} to {k}",
                         body.name,
                         body.link_name,
-                        env.obstacles()[hit.obstacle].name,
+                        env.parts()[hit.obstacle].name,
                         k + 1
                     )));
                 }
@@ -511,7 +512,7 @@ impl Simulator {
                 Some(self.reading(
                     sensor,
                     &body.name,
-                    &env.obstacles()[h.obstacle].name,
+                    &env.parts()[h.obstacle].name,
                     h.point,
                     h.normal,
                     self.config.guard_force,
@@ -527,7 +528,7 @@ impl Simulator {
         Outcome::Failed {
             link: body.link_name.clone(),
             element: body.name.clone(),
-            touched: env.obstacles()[h.obstacle].name.clone(),
+            touched: env.parts()[h.obstacle].name.clone(),
             phase: Phase::Move,
         }
     }
@@ -616,7 +617,7 @@ impl Simulator {
                 };
                 sensed = true;
                 let in_tool = closing::body_in_tool(bodies, fb, &links);
-                let o = &env.obstacles()[t.obstacle];
+                let o = &env.parts()[t.obstacle];
                 let (point, normal) = contact(
                     &(tool * in_tool),
                     body.shape.as_ref(),
@@ -653,7 +654,7 @@ impl Simulator {
                 run.outcome = Outcome::Failed {
                     link: body.link_name.clone(),
                     element: body.name.clone(),
-                    touched: env.obstacles()[t.obstacle].name.clone(),
+                    touched: env.parts()[t.obstacle].name.clone(),
                     phase: Phase::Closing,
                 };
             }

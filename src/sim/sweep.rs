@@ -119,12 +119,10 @@ pub(crate) fn first_hits(
     for (k, h) in hand.iter().enumerate() {
         let start = seg.a * h.local;
         let (ca, cb) = (seg.a * h.center, b * h.center);
-        // The sphere's centre leaves the chord by at most its distance to the rotation centre
-        // times the angle swept.
-        let bulge = h.radius + angle * t_max * h.center.coords.norm();
+        let bulge = h.radius + sagitta(h.center.coords.norm(), angle * t_max);
         let swept = Aabb::new(ca.inf(&cb), ca.sup(&cb)).loosened(bulge);
         let shape = bodies[h.body].shape.as_ref();
-        for (j, obstacle) in env.obstacles().iter().enumerate() {
+        for (j, obstacle) in env.parts().iter().enumerate() {
             if !env.aabb_may_touch(j, &swept) {
                 continue;
             }
@@ -181,6 +179,17 @@ pub(crate) fn first_hits(
     out.retain(|h| h.t <= first + tie);
     out.sort_by(|x, y| x.t.total_cmp(&y.t));
     Ok(())
+}
+
+/// How far a point at distance `r` from the moving tool origin leaves the chord between its
+/// end positions while the tool turns by `angle` (the translation part follows the chord
+/// exactly): the sagitta `r (1 - cos(angle / 2))` of its arc, or `2 r` beyond half a turn.
+fn sagitta(r: f64, angle: f64) -> f64 {
+    if angle <= std::f64::consts::PI {
+        r * (1.0 - (0.5 * angle).cos())
+    } else {
+        2.0 * r
+    }
 }
 
 fn to_hit(hit: &ShapeCastHit, hand: usize, obstacle: usize, h: &HandBody) -> Hit {
