@@ -6,6 +6,7 @@ mod demo;
 mod experiment;
 mod properties;
 mod render;
+mod render_cli;
 mod robot;
 mod sim;
 mod support;
