@@ -2,6 +2,8 @@
 
 use crate::error::{Error, Result};
 use crate::robot::HandConfig;
+use crate::world::Pose2;
+use crate::wrt::Wrt;
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +101,17 @@ impl Trajectory {
             Error::invalid_trajectory("placed frame", format!("{frame:?} gives {e}"))
         })?;
         Ok(t)
+    }
+
+    /// `tau(e)` of a library trajectory as a simulator input: `wrt`'s via-points placed at the
+    /// object pose `e` on a table whose top is at `table_height`, with its preshape and
+    /// closing.
+    ///
+    /// # Errors
+    /// As [`Trajectory::new`] (a WRT without via-points, a non-finite `e` or height).
+    pub fn from_wrt(wrt: &Wrt, e: &Pose2, table_height: f64) -> Result<Trajectory> {
+        Trajectory::new(wrt.place(e, table_height), wrt.preshape, wrt.close)
+            .map_err(|err| Error::invalid_trajectory(format!("wrt `{}`", wrt.name), err))
     }
 
     /// The via-points, tool frames in the robot base frame.

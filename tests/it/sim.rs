@@ -954,3 +954,50 @@ fn a_straight_approach_onto_the_shipped_box_stops_at_its_top() {
     let top = TABLE_TOP + scene.object().height();
     assert!((run.tool_pose.translation.z - tip - top).abs() < 1e-3);
 }
+
+#[test]
+fn a_library_wrt_placed_at_the_object_pose_runs_in_the_simulator() {
+    use wrt::world::{Object, Pose2, Scene, Table};
+    use wrt::wrt::WrtLibrary;
+    let lib = WrtLibrary::parse(
+        r#"
+object = "box"
+
+[[wrt]]
+name = "top_probe"
+role = "information"
+preshape = { spread = 0.0, proximal = [0.7853981633974483, 0.7853981633974483, 0.7853981633974483] }
+via = [
+  { position = [0.0, 0.0, 0.30], rpy = [3.141592653589793, 0.0, 1.5707963267948966] },
+  { position = [0.0, 0.0, 0.05], rpy = [3.141592653589793, 0.0, 1.5707963267948966] },
+]
+close = false
+"#,
+        "probe.toml",
+    )
+    .unwrap();
+    let wrt = lib.get("top_probe").unwrap();
+    let table = Table::new(TABLE_TOP, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+    let e = Pose2::new(0.55, 0.02, 0.1);
+    let scene = Scene::new(table, Object::load("box").unwrap(), e).unwrap();
+    let env = Environment::from_scene(&scene).unwrap();
+    let t = Trajectory::from_wrt(wrt, &e, TABLE_TOP).unwrap();
+    assert_eq!(t.via_points(), wrt.place(&e, TABLE_TOP).as_slice());
+    assert!(!t.closes());
+    let sim = Simulator::wam_bh8();
+    let run = sim.execute(&t, &env).unwrap();
+    let got = sensors(&run.outcome);
+    for f in Finger::ALL {
+        assert!(got.contains(&SensorId::Fingertip(f)), "{got:?}");
+    }
+    // the fingers run along the box's long side, so all three tips land on its top.
+    let tip = element_depth(sim.robot(), t.preshape(), "f1_tip");
+    assert!((run.tool_pose.translation.z - tip - (TABLE_TOP + 0.12)).abs() < 1e-3);
+
+    // a WRT without via-points is refused, naming it.
+    let mut empty = wrt.clone();
+    empty.via.clear();
+    let err = Trajectory::from_wrt(&empty, &e, TABLE_TOP).unwrap_err();
+    assert_eq!(err.kind(), ErrorKind::InvalidTrajectory);
+    assert!(err.to_string().contains("top_probe"), "{err}");
+}
