@@ -33,6 +33,8 @@ pub enum ErrorKind {
     UnknownObject,
     /// A picture could not be drawn (an undrawable shape, an empty scene, a backend failure).
     Render,
+    /// Automatic grasp generation found nothing: no graspable face pair, or no candidate survived.
+    NoCandidate,
     /// A trajectory for the guarded-move simulator is malformed (no via-points, a NaN pose).
     InvalidTrajectory,
     /// Retracing an executed path back to its start would make a new contact.
@@ -82,6 +84,8 @@ pub(crate) enum Repr {
     UnknownObject { name: String, known: String },
     #[error("render: {reason}")]
     Render { reason: String },
+    #[error("object {object:?}: no information grasp: {reason}")]
+    NoCandidate { object: String, reason: String },
     #[error("invalid trajectory: {field}: {reason}")]
     InvalidTrajectory { field: String, reason: String },
     #[error("trace back blocked: {what}")]
@@ -103,6 +107,7 @@ impl Error {
             Repr::InvalidMesh { .. } => ErrorKind::InvalidMesh,
             Repr::UnknownObject { .. } => ErrorKind::UnknownObject,
             Repr::Render { .. } => ErrorKind::Render,
+            Repr::NoCandidate { .. } => ErrorKind::NoCandidate,
             Repr::InvalidTrajectory { .. } => ErrorKind::InvalidTrajectory,
             Repr::TraceBackBlocked { .. } => ErrorKind::TraceBackBlocked,
         }
@@ -188,6 +193,14 @@ impl Error {
 
     pub(crate) fn render(reason: impl fmt::Display) -> Self {
         Repr::Render {
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn no_candidate(object: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::NoCandidate {
+            object: object.into(),
             reason: reason.to_string(),
         }
         .into()
