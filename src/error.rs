@@ -33,12 +33,12 @@ pub enum ErrorKind {
     UnknownObject,
     /// A picture could not be drawn (an undrawable shape, an empty scene, a backend failure).
     Render,
+    /// Automatic grasp generation found nothing: no graspable face pair, or no candidate survived.
+    NoCandidate,
     /// A trajectory for the guarded-move simulator is malformed (no via-points, a NaN pose).
     InvalidTrajectory,
     /// Retracing an executed path back to its start would make a new contact.
     TraceBackBlocked,
-    /// Automatic grasp generation found nothing: no graspable face pair, or no candidate survived.
-    NoCandidate,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -84,12 +84,12 @@ pub(crate) enum Repr {
     UnknownObject { name: String, known: String },
     #[error("render: {reason}")]
     Render { reason: String },
+    #[error("object {object:?}: no information grasp: {reason}")]
+    NoCandidate { object: String, reason: String },
     #[error("invalid trajectory: {field}: {reason}")]
     InvalidTrajectory { field: String, reason: String },
     #[error("trace back blocked: {what}")]
     TraceBackBlocked { what: String },
-    #[error("object {object:?}: no information grasp: {reason}")]
-    NoCandidate { object: String, reason: String },
 }
 
 impl Error {
@@ -107,9 +107,9 @@ impl Error {
             Repr::InvalidMesh { .. } => ErrorKind::InvalidMesh,
             Repr::UnknownObject { .. } => ErrorKind::UnknownObject,
             Repr::Render { .. } => ErrorKind::Render,
+            Repr::NoCandidate { .. } => ErrorKind::NoCandidate,
             Repr::InvalidTrajectory { .. } => ErrorKind::InvalidTrajectory,
             Repr::TraceBackBlocked { .. } => ErrorKind::TraceBackBlocked,
-            Repr::NoCandidate { .. } => ErrorKind::NoCandidate,
         }
     }
 

@@ -21,7 +21,7 @@ use crate::belief::{Grid, Observation, SensorModel};
 use crate::policy::Outcome as Result_;
 use crate::policy::Role;
 use crate::robot::{Finger, SensorId};
-use crate::sim::{Environment, Execution, Obstacle, Outcome, Simulator, Trajectory};
+use crate::sim::{Environment, Execution, Outcome, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
 use crate::wrt::Wrt;
 use crate::{Error, Result};
@@ -142,29 +142,6 @@ pub fn outcome(exec: &Execution, wrt: &Wrt, true_object: &Isometry3<f64>) -> Res
     }
 }
 
-/// The simulator's world for one object pose: the scene's table and object as obstacles.
-pub fn environment(scene: &Scene, w: &Pose2) -> Result<Environment> {
-    Environment::new(
-        scene
-            .bodies_at(w)
-            .into_iter()
-            .map(|b| Obstacle {
-                name: b.name,
-                isometry: b.isometry,
-                shape: b.shape,
-            })
-            .collect(),
-    )
-}
-
-/// A WRT placed at `e` as a simulator trajectory.
-///
-/// # Errors
-/// As [`Trajectory::new`].
-pub fn trajectory(wrt: &Wrt, e: &Pose2, table_height: f64) -> Result<Trajectory> {
-    Trajectory::new(wrt.place(e, table_height), wrt.preshape, wrt.close)
-}
-
 /// Builds the relative table of one WRT: for each relative transform `r` of `grid`, the WRT placed
 /// at `reference` runs in the world where the object is at `reference * r`.
 ///
@@ -181,13 +158,13 @@ pub fn build_table(
 ) -> Result<RelativeTable> {
     spec.validate()?;
     let height = scene.table().height();
-    let placed = trajectory(wrt, reference, height)?;
+    let placed = Trajectory::from_wrt(wrt, reference, height)?;
     let frame = reference.to_isometry(height);
     RelativeTable::build(
         grid,
         |r| {
             let w = reference.compose(r);
-            let exec = sim.execute(&placed, &environment(scene, &w)?)?;
+            let exec = sim.execute(&placed, &Environment::from_scene_at(scene, &w)?)?;
             let tool = sim.robot().tool_pose(&exec.joints);
             Ok((
                 spec.observe(&exec, &tool, &frame),
@@ -339,7 +316,7 @@ impl<'a> ArmTrueWorld<'a> {
         noise.validate()?;
         spec.validate()?;
         Ok(ArmTrueWorld {
-            env: environment(scene, &true_pose)?,
+            env: Environment::from_scene_at(scene, &true_pose)?,
             models,
             scene,
             true_pose,
@@ -355,7 +332,7 @@ impl crate::policy::controller::TrueWorld for ArmTrueWorld<'_> {
         let w = &self.models.wrts[wrt];
         let height = self.scene.table().height();
         let sim = &self.models.sim;
-        let exec = sim.execute(&trajectory(w, e, height)?, &self.env)?;
+        let exec = sim.execute(&Trajectory::from_wrt(w, e, height)?, &self.env)?;
         let reported = self.noise.apply(&exec, &mut self.rng)?;
         let tool = sim.robot().tool_pose(&reported.joints);
         Ok(crate::policy::controller::Executed {

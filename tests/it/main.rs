@@ -7,6 +7,7 @@ mod experiment;
 mod generate;
 mod properties;
 mod render;
+mod render_cli;
 mod robot;
 mod sim;
 mod support;

@@ -8,7 +8,7 @@ use wrt::model::RelativeTable;
 use wrt::model::arm::{self, ObservationSpec};
 use wrt::model::cache::{self, CacheKey, Miss};
 use wrt::policy::{Outcome, ResultFn};
-use wrt::sim::Simulator;
+use wrt::sim::{Environment, Simulator, Trajectory};
 use wrt::world::{Object, Pose2, Scene, Table};
 use wrt::wrt::{Wrt, WrtLibrary};
 
@@ -82,7 +82,7 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
         let e = cells.center(e_cell);
         let e = Pose2::new(e.x, e.y, 0.0);
         let placed = rel.placed(&cells, e);
-        let traj = arm::trajectory(wrt, &e, h).unwrap();
+        let traj = Trajectory::from_wrt(wrt, &e, h).unwrap();
         for w_cell in [(k * 7) as u32 % 125, (k * 13 + 50) as u32 % 125] {
             let w = cells.center(w_cell);
             if cells.locate(&e.inverse().compose(&w)).is_none()
@@ -91,7 +91,7 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
                 continue;
             }
             let exec = sim
-                .execute(&traj, &arm::environment(scene, &w).unwrap())
+                .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
                 .unwrap();
             let tool = sim.robot().tool_pose(&exec.joints);
             let direct = SPEC.observe(&exec, &tool, &e.to_isometry(h));
@@ -108,10 +108,10 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
 fn goal_predicate_by_hand() {
     let (sim, scene, wrt, _) = table();
     let h = scene.table().height();
-    let traj = arm::trajectory(wrt, &NOMINAL, h).unwrap();
+    let traj = Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap();
     let run = |w: Pose2| {
         let exec = sim
-            .execute(&traj, &arm::environment(scene, &w).unwrap())
+            .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
             .unwrap();
         arm::outcome(&exec, wrt, &w.to_isometry(h))
     };
@@ -135,12 +135,12 @@ fn a_simulated_contact_is_most_likely_at_its_own_cell() {
     let cells = Arc::new(grid(NOMINAL));
     let h = scene.table().height();
     let sensor = arm::sensor_model(0.003, 0.05, 0.02, 5.0, 0.01);
-    let traj = arm::trajectory(wrt, &NOMINAL, h).unwrap();
+    let traj = Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap();
     let placed = rel.placed(&cells, NOMINAL);
     for true_cell in [12u32, 60, 87, 111] {
         let w = cells.center(true_cell);
         let exec = sim
-            .execute(&traj, &arm::environment(scene, &w).unwrap())
+            .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
             .unwrap();
         let tool = sim.robot().tool_pose(&exec.joints);
         let o = SPEC.observe(&exec, &tool, &NOMINAL.to_isometry(h));
