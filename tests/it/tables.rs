@@ -95,7 +95,21 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
                 .unwrap();
             let tool = sim.robot().tool_pose(&exec.joints);
             let direct = SPEC.observe(&exec, &tool, &e.to_isometry(h));
-            assert_eq!(placed.nominal(w_cell), &direct, "e {e:?} w {w:?}");
+            // equal up to one quantum: forward kinematics of the stopping joints carries the
+            // inverse kinematics' 1e-9 m error, which can tip a value across a rounding edge
+            let tabled = placed.nominal(w_cell);
+            assert_eq!(tabled.touched(), direct.touched(), "e {e:?} w {w:?}");
+            for (k, (a, b)) in tabled.values().iter().zip(direct.values()).enumerate() {
+                let quantum = if k < 3 {
+                    SPEC.position_quantum
+                } else {
+                    SPEC.angle_quantum
+                };
+                assert!(
+                    (a - b).abs() <= quantum * (1.0 + 1e-9),
+                    "e {e:?} w {w:?}: {tabled:?} vs {direct:?}"
+                );
+            }
             assert_eq!(
                 placed.outcome(w_cell),
                 arm::outcome(&exec, wrt, &w.to_isometry(h))
