@@ -1,0 +1,26 @@
+# Parameters of the bag recorder (nodes/src/bin/bag_recorder.rs), in the ROS 2 params-file form:
+#   bag_recorder --params-file config/bag_recorder.yaml --output BAG
+# Command-line flags override these.
+bag_recorder:
+  ros__parameters:
+    # The bag folder; empty: rosbag2_<unix seconds> in the working directory.
+    output: ""
+    # Recorded once a publisher of the topic is discovered (its type comes from discovery).
+    topics:
+      - /wrt/initial_estimate
+      - /wrt/trajectory_command
+      - /wrt/contact_observation
+      - /wrt/belief
+      - /wrt/pose_estimate
+      - /wrt/belief_markers
+      - /wrt/execution_status
+      - /wam/joint_states
+      - /wam/pose
+      - /bhand/joint_states
+    # Extra .msg folders laid out as <pkg>/msg/<Type>.msg (a ROS install's share/ works).
+    definitions: []
+    # A chunk closes at whichever comes first; a SIGKILL loses at most the open chunk.
+    chunk_bytes: 1048576
+    chunk_messages: 10000
+    # Seconds.
+    chunk_interval: 1.0
