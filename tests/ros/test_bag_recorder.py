@@ -1,0 +1,248 @@
+"""The bag recorder (nodes/src/bin/bag_recorder.rs) records rclpy publishers into a rosbag2 bag.
+
+Bags are opened with two independent readers, rosbags (the bag folder with metadata.yaml) and
+mcap-ros2-support (the .mcap file), and must give back the published values. A recorder killed
+with SIGKILL must leave every message of its closed chunks readable, and --reindex must make
+that bag whole again.
+"""
+
+import copy
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from conftest import ROOT, plain
+from geometry_msgs.msg import Twist, Vector3
+from mcap.exceptions import EndOfFile
+from mcap.reader import NonSeekingReader, make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.highlevel import AnyReader
+from std_msgs.msg import String
+from test_cdr import examples
+from wrt_msgs.msg import Belief, ContactObservation
+
+
+def recorder_cmd():
+    exe = os.environ.get("WRT_BAG_RECORDER")
+    if exe:
+        return [exe]
+    return ["cargo", "run", "-q", "-p", "wrt_nodes", "--bin", "bag_recorder", "--"]
+
+
+def decoded_messages(path):
+    """(schema, channel, message, decoded) of every message, read by mcap-ros2-support."""
+    with open(path, "rb") as f:
+        return list(make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages())
+
+
+def start_recorder(domain, *args):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    return subprocess.Popen(
+        recorder_cmd() + list(args),
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+class Peer:
+    """An rclpy node on its own domain, with publishers and an executor."""
+
+    def __init__(self, domain):
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        self.node = rclpy.create_node("bag_test_peer", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+
+    def publisher(self, cls, topic, latched=False):
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        if latched:
+            qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
+        return self.node.create_publisher(cls, topic, qos)
+
+    def wait_matched(self, pubs, recorder, timeout=30):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            assert recorder.poll() is None, recorder.communicate()[1]
+            self.ex.spin_once(timeout_sec=0.05)
+            if all(p.get_subscription_count() > 0 for p in pubs):
+                return
+        raise AssertionError("the recorder did not subscribe to every topic in time")
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+def stop(recorder, sig=signal.SIGINT):
+    recorder.send_signal(sig)
+    out, err = recorder.communicate(timeout=30)
+    return out, err
+
+
+def joint_state(i):
+    js = copy.deepcopy(examples()["sensor_msgs/msg/JointState"])
+    js.header.stamp.sec = 1000 + i
+    js.position = [float(i) + 0.5 * k for k in range(len(js.position))]
+    return js
+
+
+def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
+    ex = examples()
+    defs = tmp_path / "defs" / "geometry_msgs" / "msg"
+    defs.mkdir(parents=True)
+    shutil.copy(Path(sys.prefix) / "share/geometry_msgs/msg/Twist.msg", defs)
+    bag = tmp_path / "bag"
+    topics = {
+        "/wam/joint_states": "sensor_msgs/msg/JointState",
+        "/wrt/pose_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
+        "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
+        "/wrt/belief": "wrt_msgs/msg/Belief",
+        "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
+        "/chatter": "std_msgs/msg/String",
+        "/cmd_twist": "geometry_msgs/msg/Twist",
+    }
+    peer = Peer(dds_domain)
+    try:
+        # Published before the recorder exists: only a transient-local reader gets it.
+        latched = peer.publisher(type(ex["geometry_msgs/msg/PoseWithCovarianceStamped"]),
+                                 "/wrt/initial_estimate", latched=True)
+        initial = ex["geometry_msgs/msg/PoseWithCovarianceStamped"]
+        latched.publish(initial)
+        rec = start_recorder(
+            dds_domain, "--output", str(bag), "--topics", ",".join(topics),
+            "--definitions", str(tmp_path / "defs"),
+        )
+        try:
+            pubs = {
+                "/wam/joint_states": peer.publisher(type(ex["sensor_msgs/msg/JointState"]),
+                                                    "/wam/joint_states"),
+                "/wrt/pose_estimate": peer.publisher(type(initial), "/wrt/pose_estimate"),
+                "/wrt/belief": peer.publisher(Belief, "/wrt/belief"),
+                "/wrt/contact_observation": peer.publisher(ContactObservation,
+                                                           "/wrt/contact_observation"),
+                "/chatter": peer.publisher(String, "/chatter"),
+                "/cmd_twist": peer.publisher(Twist, "/cmd_twist"),
+            }
+            peer.wait_matched(list(pubs.values()) + [latched], rec)
+            sent = {t: [] for t in topics}
+            sent["/wrt/initial_estimate"].append(initial)
+            for i in range(20):
+                values = {
+                    "/wam/joint_states": joint_state(i),
+                    "/wrt/pose_estimate": copy.deepcopy(initial),
+                    "/wrt/belief": ex["wrt_msgs/msg/Belief"],
+                    "/wrt/contact_observation": ex["wrt_msgs/msg/ContactObservation"],
+                    "/chatter": String(data=f"hello {i}"),
+                    "/cmd_twist": Twist(linear=Vector3(x=float(i)), angular=Vector3(z=-1.0)),
+                }
+                values["/wrt/pose_estimate"].header.stamp.sec = 2000 + i
+                for t, v in values.items():
+                    pubs[t].publish(v)
+                    sent[t].append(v)
+                peer.ex.spin_once(timeout_sec=0.005)
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                peer.ex.spin_once(timeout_sec=0.05)
+            out, err = stop(rec)
+            assert rec.returncode == 0, err
+        finally:
+            if rec.poll() is None:
+                rec.kill()
+                rec.wait()
+    finally:
+        peer.close()
+
+    assert "bag_recorder: 121 messages" in out, out + err
+    assert sorted(p.name for p in bag.iterdir()) == ["bag_0.mcap", "metadata.yaml"]
+
+    with AnyReader([bag]) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == topics
+        assert {c.topic: c.msgcount for c in reader.connections} == {
+            t: len(v) for t, v in sent.items()
+        }
+        got = {t: [] for t in topics}
+        stamps = []
+        for conn, _, raw in reader.messages():
+            got[conn.topic].append(plain(reader.deserialize(raw, conn.msgtype)))
+        for t in topics:
+            assert got[t] == [plain(v) for v in sent[t]], t
+
+    decoded = {t: [] for t in topics}
+    for _, channel, message, ros_msg in decoded_messages(bag / "bag_0.mcap"):
+        decoded[channel.topic].append(plain(ros_msg))
+        assert "reliability: reliable" in channel.metadata["offered_qos_profiles"]
+        if channel.topic == "/wam/joint_states":
+            stamps.append(message.publish_time)
+            assert message.log_time > 1_600_000_000 * 10**9
+    for t in topics:
+        assert decoded[t] == [plain(v) for v in sent[t]], t
+    # Publish time is the header stamp (nanosec 250 ms in the example header).
+    assert stamps == [(1000 + i) * 10**9 + 250_000_000 for i in range(20)]
+
+
+def test_sigkill_keeps_the_closed_chunks_and_reindex_restores_the_bag(tmp_path, dds_domain):
+    bag = tmp_path / "crash"
+    chunk = 10
+    total = 95
+    peer = Peer(dds_domain)
+    try:
+        # Chunks close only by count here, so the promise is exact: every full chunk of 10.
+        rec = start_recorder(
+            dds_domain, "--output", str(bag), "--topics", "/wam/joint_states",
+            "--chunk-messages", str(chunk), "--chunk-interval", "1000",
+        )
+        try:
+            pub = peer.publisher(type(joint_state(0)), "/wam/joint_states")
+            peer.wait_matched([pub], rec)
+            for i in range(total):
+                pub.publish(joint_state(i))
+                peer.ex.spin_once(timeout_sec=0.002)
+            end = time.monotonic() + 1.5
+            while time.monotonic() < end:
+                peer.ex.spin_once(timeout_sec=0.05)
+            rec.kill()
+            rec.wait(timeout=10)
+        finally:
+            if rec.poll() is None:
+                rec.kill()
+                rec.wait()
+    finally:
+        peer.close()
+
+    mcap_file = bag / "crash_0.mcap"
+    assert not (bag / "metadata.yaml").exists()
+    positions = []
+    with open(mcap_file, "rb") as f:
+        try:
+            for _, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
+                assert channel.topic == "/wam/joint_states"
+                positions.append(message.publish_time)
+        except EndOfFile:
+            pass  # the file of a killed recorder ends without the summary and footer
+    promised = total - total % chunk
+    assert len(positions) == promised
+    assert positions == [(1000 + i) * 10**9 + 250_000_000 for i in range(promised)]
+
+    out = subprocess.run(
+        recorder_cmd() + ["--reindex", str(bag)], cwd=ROOT, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    assert f"reindexed {promised} messages" in out.stdout
+    with AnyReader([bag]) as reader:
+        (conn,) = reader.connections
+        assert conn.msgcount == promised
+        got = [plain(reader.deserialize(raw, conn.msgtype)) for _, _, raw in reader.messages()]
+    assert got == [plain(joint_state(i)) for i in range(promised)]
+    assert len(decoded_messages(mcap_file)) == promised
