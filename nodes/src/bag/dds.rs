@@ -35,7 +35,10 @@ impl no_key::DeserializerAdapter<RawCdr> for RawCdrAdapter {
     type Decoded = RawCdr;
 
     fn supported_encodings() -> &'static [RepresentationIdentifier] {
-        &[RepresentationIdentifier::CDR_LE, RepresentationIdentifier::CDR_BE]
+        &[
+            RepresentationIdentifier::CDR_LE,
+            RepresentationIdentifier::CDR_BE,
+        ]
     }
 
     fn transform_decoded(decoded: RawCdr) -> RawCdr {
@@ -78,7 +81,13 @@ pub type RawReader = no_key::SimpleDataReader<RawCdr, RawCdrAdapter>;
 /// The ROS type name (`pkg/msg/Type`) of a DDS type name (`pkg::msg::dds_::Type_`).
 pub fn ros_type_name(dds: &str) -> Option<String> {
     let mut parts = dds.split("::");
-    match (parts.next(), parts.next(), parts.next(), parts.next(), parts.next()) {
+    match (
+        parts.next(),
+        parts.next(),
+        parts.next(),
+        parts.next(),
+        parts.next(),
+    ) {
         (Some(pkg), Some("msg"), Some("dds_"), Some(t), None)
             if !pkg.is_empty() && t.len() > 1 && t.ends_with('_') =>
         {
@@ -167,11 +176,13 @@ pub fn discovered_publishers(
         else {
             continue;
         };
-        out.entry(topic.clone()).or_default().push(DiscoveredPublisher {
-            topic,
-            type_name,
-            qos: offered_qos(p),
-        });
+        out.entry(topic.clone())
+            .or_default()
+            .push(DiscoveredPublisher {
+                topic,
+                type_name,
+                qos: offered_qos(p),
+            });
     }
     out
 }
@@ -211,8 +222,12 @@ pub fn raw_reader(
     type_name: &str,
     qos: &QosPolicies,
 ) -> Result<RawReader> {
-    let dds_type = dds_type_name(type_name)
-        .ok_or_else(|| Error::invalid(format!("type of {topic}"), format!("{type_name:?} is not pkg/msg/Type")))?;
+    let dds_type = dds_type_name(type_name).ok_or_else(|| {
+        Error::invalid(
+            format!("type of {topic}"),
+            format!("{type_name:?} is not pkg/msg/Type"),
+        )
+    })?;
     let dds_topic = format!("rt{topic}");
     let t = dp
         .create_topic(dds_topic, dds_type, qos, TopicKind::NoKey)
@@ -247,7 +262,10 @@ mod tests {
             assert_eq!(ros_type_name(bad), None, "{bad}");
         }
         assert_eq!(dds_type_name("JointState"), None);
-        assert_eq!(ros_topic_name("rt/wam/joint_states").as_deref(), Some("/wam/joint_states"));
+        assert_eq!(
+            ros_topic_name("rt/wam/joint_states").as_deref(),
+            Some("/wam/joint_states")
+        );
         assert_eq!(ros_topic_name("rq/get_paramsRequest"), None);
         assert_eq!(ros_topic_name("ros_discovery_info"), None);
     }

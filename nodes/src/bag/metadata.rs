@@ -218,7 +218,10 @@ mod tests {
         assert_eq!(QosTime::from_nanos(Some(-1)), QosTime::INFINITE);
         assert_eq!(
             QosTime::from_nanos(Some(2_500_000_001)),
-            QosTime { sec: 2, nsec: 500_000_001 }
+            QosTime {
+                sec: 2,
+                nsec: 500_000_001
+            }
         );
     }
 
@@ -250,7 +253,9 @@ mod tests {
             storage_identifier: "mcap".into(),
             relative_file_paths: vec!["b_0.mcap".into()],
             duration: Nanoseconds { nanoseconds: 5 },
-            starting_time: StartingTime { nanoseconds_since_epoch: 7 },
+            starting_time: StartingTime {
+                nanoseconds_since_epoch: 7,
+            },
             message_count: 1,
             topics_with_message_count: vec![TopicWithCount {
                 topic_metadata: TopicMetadata {
@@ -272,9 +277,15 @@ mod tests {
         assert!(y.starts_with("rosbag2_bagfile_information:"), "{y}");
         assert!(y.contains("type: std_msgs/msg/String"), "{y}");
         assert_eq!(BagInfo::from_metadata_yaml(&y, "m.yaml").unwrap(), info);
-        assert!(!info.to_serialized_metadata().unwrap().contains("rosbag2_bagfile_information"));
+        assert!(
+            !info
+                .to_serialized_metadata()
+                .unwrap()
+                .contains("rosbag2_bagfile_information")
+        );
 
-        let e = BagInfo::from_metadata_yaml("rosbag2_bagfile_information: 3", "m.yaml").unwrap_err();
+        let e =
+            BagInfo::from_metadata_yaml("rosbag2_bagfile_information: 3", "m.yaml").unwrap_err();
         assert_eq!(e.kind(), crate::bag::ErrorKind::Yaml);
         assert!(e.to_string().contains("m.yaml"), "{e}");
     }

@@ -100,7 +100,11 @@ pub fn reindex(dir: &Path) -> Result<Reindexed> {
                 } else {
                     serde_saphyr::from_str(qos_text).map_err(|e| {
                         Error::yaml(
-                            format!("{}: channel {} offered_qos_profiles", src.display(), m.channel.topic),
+                            format!(
+                                "{}: channel {} offered_qos_profiles",
+                                src.display(),
+                                m.channel.topic
+                            ),
                             e,
                         )
                     })?

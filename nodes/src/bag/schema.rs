@@ -205,7 +205,12 @@ mod tests {
     fn wrt_msgs_types_use_their_own_schema() {
         let d = Definitions::new();
         let s = d.schema("sensor_msgs/msg/JointState").unwrap();
-        assert_eq!(s, wrt_msgs::type_entry("sensor_msgs/msg/JointState").unwrap().schema);
+        assert_eq!(
+            s,
+            wrt_msgs::type_entry("sensor_msgs/msg/JointState")
+                .unwrap()
+                .schema
+        );
         assert!(s.contains(&format!("{SCHEMA_RULE}\nMSG: std_msgs/msg/Header\n")));
         assert!(d.starts_with_header("sensor_msgs/msg/JointState").unwrap());
         assert!(!d.starts_with_header("geometry_msgs/msg/Pose").unwrap());
@@ -228,7 +233,8 @@ mod tests {
     fn added_types_nest_depth_first_each_once() {
         let mut d = Definitions::new();
         d.add("t/msg/Inner", "int32 a\n").unwrap();
-        d.add("t/msg/Mid", "Inner i\ngeometry_msgs/Point p\n").unwrap();
+        d.add("t/msg/Mid", "Inner i\ngeometry_msgs/Point p\n")
+            .unwrap();
         d.add("t/msg/Outer", "std_msgs/Header header\nMid m\nInner j")
             .unwrap();
         let s = d.schema("t/msg/Outer").unwrap();
@@ -281,7 +287,11 @@ mod tests {
         std::fs::create_dir_all(dir.path().join("no_msgs_here")).unwrap();
         let mut d = Definitions::new();
         assert_eq!(d.add_dir(dir.path()).unwrap(), 1);
-        assert!(d.schema("demo_msgs/msg/Twistish").unwrap().contains("MSG: geometry_msgs/msg/Vector3"));
+        assert!(
+            d.schema("demo_msgs/msg/Twistish")
+                .unwrap()
+                .contains("MSG: geometry_msgs/msg/Vector3")
+        );
 
         std::fs::write(msg.join("Broken.msg"), "int32 a b c\n").unwrap();
         let e = d.add_dir(dir.path()).unwrap_err();

@@ -53,11 +53,17 @@ fn spec(name: &str, type_name: &str) -> TopicSpec {
 fn write_two_topics(bag: &Path, n: u32, chunk_messages: u64) -> BagWriter {
     let defs = Definitions::new();
     let mut w = BagWriter::create(bag, opts(chunk_messages)).unwrap();
-    let js = w.add_topic(&defs, spec("/wam/joint_states", JointState::TYPE_NAME)).unwrap();
-    let st = w.add_topic(&defs, spec("/chatter", "std_msgs/msg/String")).unwrap();
+    let js = w
+        .add_topic(&defs, spec("/wam/joint_states", JointState::TYPE_NAME))
+        .unwrap();
+    let st = w
+        .add_topic(&defs, spec("/chatter", "std_msgs/msg/String"))
+        .unwrap();
     for i in 0..n {
-        w.write(js, 1000 + 2 * u64::from(i), &joint_state(i)).unwrap();
-        w.write(st, 1001 + 2 * u64::from(i), &string_msg(&format!("m{i}"))).unwrap();
+        w.write(js, 1000 + 2 * u64::from(i), &joint_state(i))
+            .unwrap();
+        w.write(st, 1001 + 2 * u64::from(i), &string_msg(&format!("m{i}")))
+            .unwrap();
     }
     w
 }
@@ -84,7 +90,10 @@ fn finished_bag_has_everything_rosbag2_needs() {
         let schema = c.schema.as_ref().unwrap();
         assert_eq!(schema.encoding, "ros2msg");
         let defs = Definitions::new();
-        assert_eq!(std::str::from_utf8(&schema.data).unwrap(), defs.schema(&schema.name).unwrap());
+        assert_eq!(
+            std::str::from_utf8(&schema.data).unwrap(),
+            defs.schema(&schema.name).unwrap()
+        );
         assert!(c.metadata["offered_qos_profiles"].contains("reliability: reliable"));
         assert_eq!(c.metadata["topic_type_hash"], "");
     }
@@ -93,12 +102,20 @@ fn finished_bag_has_everything_rosbag2_needs() {
     assert_eq!(md[0].name, "rosbag2");
     let record = mcap::read::metadata(&bytes, &md[0]).unwrap();
     let serialized = &record.metadata["serialized_metadata"];
-    assert!(serialized.contains("storage_identifier: mcap"), "{serialized}");
+    assert!(
+        serialized.contains("storage_identifier: mcap"),
+        "{serialized}"
+    );
 
     let mut seen = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        seen.push((m.channel.topic.clone(), m.log_time, m.publish_time, m.data.into_owned()));
+        seen.push((
+            m.channel.topic.clone(),
+            m.log_time,
+            m.publish_time,
+            m.data.into_owned(),
+        ));
     }
     assert_eq!(seen.len(), 10);
     for (k, (topic, log, publish, data)) in seen.iter().enumerate() {
@@ -148,11 +165,19 @@ fn a_killed_writer_leaves_its_closed_chunks_readable_and_reindex_restores_the_ba
     assert!(r.stopped_at.is_some());
     assert_eq!(r.info.message_count, 12);
     assert_eq!(r.info.topics_with_message_count[0].message_count, 6);
-    assert_eq!(r.info.topics_with_message_count[0].topic_metadata.offered_qos_profiles, [OfferedQos::ros_default()]);
+    assert_eq!(
+        r.info.topics_with_message_count[0]
+            .topic_metadata
+            .offered_qos_profiles,
+        [OfferedQos::ros_default()]
+    );
     let bytes = std::fs::read(bag.join("crash_0.mcap")).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     assert_eq!(summary.stats.unwrap().message_count, 12);
-    let msgs: Vec<_> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).collect();
+    let msgs: Vec<_> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
     assert_eq!(msgs.len(), 12);
     assert_eq!(msgs[0].publish_time, 100 * 1_000_000_000 + 7);
     assert_eq!(&*msgs[11].data, string_msg("m5").as_slice());
@@ -181,7 +206,9 @@ fn chunks_close_by_bytes_and_by_age() {
         },
     )
     .unwrap();
-    let t = w.add_topic(&defs, spec("/chatter", "std_msgs/msg/String")).unwrap();
+    let t = w
+        .add_topic(&defs, spec("/chatter", "std_msgs/msg/String"))
+        .unwrap();
     // 31 bytes of record overhead + 15 of data: the third message passes 100 bytes.
     for _ in 0..3 {
         w.write(t, 1, &string_msg("abcdef")).unwrap();
@@ -208,9 +235,27 @@ fn bad_input_is_refused_by_name() {
     assert!(e.to_string().contains("full"), "{e}");
 
     for (o, field) in [
-        (WriterOptions { chunk_bytes: 0, ..WriterOptions::default() }, "chunk_bytes"),
-        (WriterOptions { chunk_messages: 0, ..WriterOptions::default() }, "chunk_messages"),
-        (WriterOptions { chunk_interval: Duration::ZERO, ..WriterOptions::default() }, "chunk_interval"),
+        (
+            WriterOptions {
+                chunk_bytes: 0,
+                ..WriterOptions::default()
+            },
+            "chunk_bytes",
+        ),
+        (
+            WriterOptions {
+                chunk_messages: 0,
+                ..WriterOptions::default()
+            },
+            "chunk_messages",
+        ),
+        (
+            WriterOptions {
+                chunk_interval: Duration::ZERO,
+                ..WriterOptions::default()
+            },
+            "chunk_interval",
+        ),
     ] {
         let e = BagWriter::create(&dir.path().join(field), o).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Invalid);
@@ -219,14 +264,22 @@ fn bad_input_is_refused_by_name() {
 
     let mut w = BagWriter::create(&dir.path().join("ok"), WriterOptions::default()).unwrap();
     for bad in ["chatter", "/", "/a/", "/a//b", "/a b"] {
-        let e = w.add_topic(&defs, spec(bad, "std_msgs/msg/String")).unwrap_err();
+        let e = w
+            .add_topic(&defs, spec(bad, "std_msgs/msg/String"))
+            .unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Invalid, "{bad}");
         assert!(e.to_string().contains(bad), "{e}");
     }
-    let e = w.add_topic(&defs, spec("/x", "nope_msgs/msg/Nope")).unwrap_err();
+    let e = w
+        .add_topic(&defs, spec("/x", "nope_msgs/msg/Nope"))
+        .unwrap_err();
     assert_eq!(e.kind(), ErrorKind::UnknownType);
-    let t = w.add_topic(&defs, spec("/x", "std_msgs/msg/String")).unwrap();
-    let e = w.add_topic(&defs, spec("/x", "std_msgs/msg/String")).unwrap_err();
+    let t = w
+        .add_topic(&defs, spec("/x", "std_msgs/msg/String"))
+        .unwrap();
+    let e = w
+        .add_topic(&defs, spec("/x", "std_msgs/msg/String"))
+        .unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Invalid);
     assert!(e.to_string().contains("/x"), "{e}");
 

@@ -174,7 +174,10 @@ impl BagWriter {
         let file = File::create_new(&path).map_err(|e| Error::io(&path, e))?;
         let mcap = mcap::WriteOptions::new()
             .profile("ros2")
-            .library(concat!("wrt_nodes bag_recorder ", env!("CARGO_PKG_VERSION")))
+            .library(concat!(
+                "wrt_nodes bag_recorder ",
+                env!("CARGO_PKG_VERSION")
+            ))
             .compression(None)
             .use_chunks(true)
             // Buffers each chunk and writes it whole: a killed process leaves no half chunk.
@@ -342,7 +345,9 @@ impl BagWriter {
             return Ok(());
         }
         let path = self.path.clone();
-        self.mcap_mut()?.flush().map_err(|e| Error::mcap(&path, e))?;
+        self.mcap_mut()?
+            .flush()
+            .map_err(|e| Error::mcap(&path, e))?;
         self.durable += self.chunk.messages;
         self.chunk = OpenChunk::default();
         Ok(())

@@ -46,7 +46,10 @@ const DISCOVERY_PERIOD: Duration = Duration::from_millis(100);
 const READER_DEPTH: i32 = 1000;
 
 #[derive(Debug, Parser)]
-#[command(name = "bag_recorder", about = "Record ROS 2 topics into a rosbag2 MCAP bag folder")]
+#[command(
+    name = "bag_recorder",
+    about = "Record ROS 2 topics into a rosbag2 MCAP bag folder"
+)]
 struct Cli {
     /// The bag folder to create (must not exist, or be empty).
     #[arg(long, short)]
@@ -116,8 +119,8 @@ fn split_ros_args(args: Vec<String>) -> (Vec<String>, Option<PathBuf>) {
 
 fn read_params(path: &Path) -> Result<Params> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let mut nodes: BTreeMap<String, NodeParams> = serde_saphyr::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let mut nodes: BTreeMap<String, NodeParams> =
+        serde_saphyr::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     for key in ["bag_recorder", "/bag_recorder", "/**"] {
         if let Some(p) = nodes.remove(key) {
             return Ok(p.ros_parameters);
@@ -144,7 +147,9 @@ fn config(cli: Cli, ros_params: Option<PathBuf>) -> Result<Config> {
         .output
         .or(params.output.filter(|s| !s.is_empty()).map(PathBuf::from))
         .unwrap_or_else(|| {
-            let t = SystemTime::now().duration_since(UNIX_EPOCH).unwrap_or_default();
+            let t = SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .unwrap_or_default();
             PathBuf::from(format!("rosbag2_{}", t.as_secs()))
         });
     let topics: BTreeSet<String> = cli
@@ -175,7 +180,10 @@ fn config(cli: Cli, ros_params: Option<PathBuf>) -> Result<Config> {
         Some(s) => bail!("chunk_interval: {s} is not a positive number of seconds"),
     };
     let writer = WriterOptions {
-        chunk_bytes: cli.chunk_bytes.or(params.chunk_bytes).unwrap_or(d.chunk_bytes),
+        chunk_bytes: cli
+            .chunk_bytes
+            .or(params.chunk_bytes)
+            .unwrap_or(d.chunk_bytes),
         chunk_messages: cli
             .chunk_messages
             .or(params.chunk_messages)
@@ -192,7 +200,10 @@ fn config(cli: Cli, ros_params: Option<PathBuf>) -> Result<Config> {
 }
 
 enum Cmd {
-    Add(TopicSpec, tokio::sync::oneshot::Sender<wrt_nodes::bag::Result<TopicId>>),
+    Add(
+        TopicSpec,
+        tokio::sync::oneshot::Sender<wrt_nodes::bag::Result<TopicId>>,
+    ),
     Write(TopicId, u64, Vec<u8>),
     Stop(tokio::sync::oneshot::Sender<wrt_nodes::bag::Result<BagInfo>>),
 }
@@ -247,7 +258,10 @@ async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>) {
     while let Some(r) = stream.next().await {
         match r {
             Ok(dcc) => {
-                if tx.send(Cmd::Write(topic, now_ns(), dcc.into_value().0)).is_err() {
+                if tx
+                    .send(Cmd::Write(topic, now_ns(), dcc.into_value().0))
+                    .is_err()
+                {
                     return;
                 }
             }
@@ -277,8 +291,9 @@ async fn record(cfg: Config) -> Result<()> {
     eprintln!("bag_recorder: writing {}", writer.path().display());
 
     // To be replaced by the shared participant glue (nodes/src/ros/) when the branches merge.
-    let ctx = ros2_client::Context::with_options(ros2_client::ContextOptions::new().domain_id(domain))
-        .map_err(|e| anyhow::anyhow!("DDS participant on domain {domain}: {e:?}"))?;
+    let ctx =
+        ros2_client::Context::with_options(ros2_client::ContextOptions::new().domain_id(domain))
+            .map_err(|e| anyhow::anyhow!("DDS participant on domain {domain}: {e:?}"))?;
     let mut node = ctx
         .new_node(
             ros2_client::NodeName::new("/", "bag_recorder")
@@ -286,7 +301,9 @@ async fn record(cfg: Config) -> Result<()> {
             ros2_client::NodeOptions::new().enable_rosout(false),
         )
         .map_err(|e| anyhow::anyhow!("node: {e:?}"))?;
-    let spinner = node.spinner().map_err(|e| anyhow::anyhow!("spinner: {e:?}"))?;
+    let spinner = node
+        .spinner()
+        .map_err(|e| anyhow::anyhow!("spinner: {e:?}"))?;
     tokio::spawn(spinner.spin());
     let dp = ctx.domain_participant();
     let subscriber = dp
@@ -311,7 +328,9 @@ async fn record(cfg: Config) -> Result<()> {
         let found = dds::discovered_publishers(&dp);
         let pending: Vec<&String> = cfg.topics.iter().filter(|t| !done.contains(*t)).collect();
         for topic in pending {
-            let Some(pubs) = found.get(topic) else { continue };
+            let Some(pubs) = found.get(topic) else {
+                continue;
+            };
             done.insert(topic.clone());
             let type_name = pubs[0].type_name.clone();
             let offered: Vec<_> = pubs.iter().map(|p| p.qos.clone()).collect();
@@ -354,7 +373,10 @@ async fn record(cfg: Config) -> Result<()> {
         cfg.output.display()
     );
     for t in &info.topics_with_message_count {
-        println!("bag_recorder: {} {}", t.topic_metadata.name, t.message_count);
+        println!(
+            "bag_recorder: {} {}",
+            t.topic_metadata.name, t.message_count
+        );
     }
     drop(node);
     Ok(())
@@ -402,7 +424,19 @@ mod tests {
 
     #[test]
     fn ros_args_are_split_off() {
-        let args = ["x", "--output", "b", "--ros-args", "-r", "__node:=r", "--params-file", "p.yaml", "--", "--topics", "/a"];
+        let args = [
+            "x",
+            "--output",
+            "b",
+            "--ros-args",
+            "-r",
+            "__node:=r",
+            "--params-file",
+            "p.yaml",
+            "--",
+            "--topics",
+            "/a",
+        ];
         let (own, p) = split_ros_args(args.iter().map(|s| s.to_string()).collect());
         assert_eq!(own, ["x", "--output", "b", "--topics", "/a"]);
         assert_eq!(p, Some(PathBuf::from("p.yaml")));
@@ -417,7 +451,11 @@ mod tests {
             "bag_recorder:\n  ros__parameters:\n    topics: [/x, /y]\n    chunk_messages: 7\n    chunk_interval: 0.25\n",
         )
         .unwrap();
-        let c = config(cli(&["--output", "o", "--chunk-messages", "3"]), Some(p.clone())).unwrap();
+        let c = config(
+            cli(&["--output", "o", "--chunk-messages", "3"]),
+            Some(p.clone()),
+        )
+        .unwrap();
         assert_eq!(c.output, PathBuf::from("o"));
         assert_eq!(c.topics, BTreeSet::from(["/x".to_owned(), "/y".to_owned()]));
         assert_eq!(c.writer.chunk_messages, 3);
