@@ -173,13 +173,13 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
             t: len(v) for t, v in sent.items()
         }
         got = {t: [] for t in topics}
-        stamps = []
         for conn, _, raw in reader.messages():
             got[conn.topic].append(plain(reader.deserialize(raw, conn.msgtype)))
         for t in topics:
             assert got[t] == [plain(v) for v in sent[t]], t
 
     decoded = {t: [] for t in topics}
+    stamps = []
     for _, channel, message, ros_msg in decoded_messages(bag / "bag_0.mcap"):
         decoded[channel.topic].append(plain(ros_msg))
         assert "reliability: reliable" in channel.metadata["offered_qos_profiles"]
@@ -246,3 +246,31 @@ def test_sigkill_keeps_the_closed_chunks_and_reindex_restores_the_bag(tmp_path, 
         got = [plain(reader.deserialize(raw, conn.msgtype)) for _, _, raw in reader.messages()]
     assert got == [plain(joint_state(i)) for i in range(promised)]
     assert len(decoded_messages(mcap_file)) == promised
+
+
+def test_sigterm_finishes_the_bag_too(tmp_path, dds_domain):
+    bag = tmp_path / "term"
+    peer = Peer(dds_domain)
+    try:
+        rec = start_recorder(dds_domain, "--output", str(bag), "--topics", "/chatter")
+        try:
+            pub = peer.publisher(String, "/chatter")
+            peer.wait_matched([pub], rec)
+            for i in range(5):
+                pub.publish(String(data=f"bye {i}"))
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                peer.ex.spin_once(timeout_sec=0.05)
+            _, err = stop(rec, signal.SIGTERM)
+            assert rec.returncode == 0, err
+        finally:
+            if rec.poll() is None:
+                rec.kill()
+                rec.wait()
+    finally:
+        peer.close()
+    with AnyReader([bag]) as reader:
+        (conn,) = reader.connections
+        assert (conn.topic, conn.msgtype, conn.msgcount) == ("/chatter", "std_msgs/msg/String", 5)
+        got = [reader.deserialize(raw, conn.msgtype).data for _, _, raw in reader.messages()]
+    assert got == [f"bye {i}" for i in range(5)]
