@@ -43,7 +43,7 @@ mod writer;
 pub use error::{Error, ErrorKind, Result};
 pub use metadata::{BagInfo, OfferedQos};
 pub use reindex::{Reindexed, find_mcap, reindex};
-pub use schema::{Definitions, SCHEMA_RULE, split_type_name};
+pub use schema::{AddedDefinitions, Definitions, SCHEMA_RULE, split_type_name};
 pub use writer::{
     BagWriter, ROS_DISTRO, TopicId, TopicSpec, WriterOptions, cdr_endianness, check_topic_name,
     header_stamp, mcap_file_name, write_atomically,

@@ -32,6 +32,15 @@ const SHIPPED: &[(&str, &str)] = &[
     ),
 ];
 
+/// What [`Definitions::add_dir`] did.
+#[derive(Debug, Default)]
+pub struct AddedDefinitions {
+    /// Definitions added.
+    pub added: usize,
+    /// `.msg` files that did not parse, each error naming its file.
+    pub skipped: Vec<Error>,
+}
+
 /// The known `.msg` definitions, by type name (`pkg/msg/Type`).
 ///
 /// `wrt_msgs`' own definitions always win over added ones of the same name, so the project's
@@ -69,15 +78,17 @@ impl Definitions {
         Ok(())
     }
 
-    /// Adds every `<dir>/<pkg>/msg/<Type>.msg` file; returns how many were added.
+    /// Adds every `<dir>/<pkg>/msg/<Type>.msg` file that parses.
     ///
-    /// Other files and folders are skipped, so a ROS install's `share/` folder works as is.
+    /// Other files and folders are ignored, so a ROS install's `share/` folder works as is. A
+    /// `.msg` file that does not parse (e.g. one using `wstring`, which the parser refuses) is
+    /// skipped and reported in [`AddedDefinitions::skipped`], so one odd package does not stop
+    /// the others from being recorded.
     ///
     /// # Errors
-    /// [`ErrorKind::Io`](super::ErrorKind::Io) when `dir` or a `.msg` file cannot be read;
-    /// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) naming the file when one does not parse.
-    pub fn add_dir(&mut self, dir: &Path) -> Result<usize> {
-        let mut added = 0;
+    /// [`ErrorKind::Io`](super::ErrorKind::Io) when `dir` or a `.msg` file cannot be read.
+    pub fn add_dir(&mut self, dir: &Path) -> Result<AddedDefinitions> {
+        let mut report = AddedDefinitions::default();
         let packages = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
         for pkg in packages {
             let pkg = pkg.map_err(|e| Error::io(dir, e))?;
@@ -97,12 +108,15 @@ impl Definitions {
                     continue;
                 };
                 let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-                self.add(&format!("{pkg_name}/msg/{stem}"), &text)
-                    .map_err(|e| Error::invalid(path.display().to_string(), e))?;
-                added += 1;
+                match self.add(&format!("{pkg_name}/msg/{stem}"), &text) {
+                    Ok(()) => report.added += 1,
+                    Err(e) => report
+                        .skipped
+                        .push(Error::invalid(path.display().to_string(), e)),
+                }
             }
         }
-        Ok(added)
+        Ok(report)
     }
 
     /// The `.msg` text of `type_name`, if known.
@@ -278,7 +292,7 @@ mod tests {
     }
 
     #[test]
-    fn add_dir_reads_a_share_layout_and_names_bad_files() {
+    fn add_dir_reads_a_share_layout_and_skips_bad_files_by_name() {
         let dir = tempfile::tempdir().unwrap();
         let msg = dir.path().join("demo_msgs/msg");
         std::fs::create_dir_all(&msg).unwrap();
@@ -286,7 +300,8 @@ mod tests {
         std::fs::write(msg.join("README.md"), "not a definition").unwrap();
         std::fs::create_dir_all(dir.path().join("no_msgs_here")).unwrap();
         let mut d = Definitions::new();
-        assert_eq!(d.add_dir(dir.path()).unwrap(), 1);
+        let r = d.add_dir(dir.path()).unwrap();
+        assert_eq!((r.added, r.skipped.len()), (1, 0));
         assert!(
             d.schema("demo_msgs/msg/Twistish")
                 .unwrap()
@@ -294,9 +309,12 @@ mod tests {
         );
 
         std::fs::write(msg.join("Broken.msg"), "int32 a b c\n").unwrap();
-        let e = d.add_dir(dir.path()).unwrap_err();
+        let r = d.add_dir(dir.path()).unwrap();
+        assert_eq!((r.added, r.skipped.len()), (1, 1));
+        let e = &r.skipped[0];
         assert_eq!(e.kind(), ErrorKind::Invalid);
         assert!(e.to_string().contains("Broken.msg"), "{e}");
+        assert!(d.definition("demo_msgs/msg/Broken").is_none());
 
         let e = d.add_dir(&dir.path().join("missing")).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Io);

@@ -284,7 +284,11 @@ fn domain_id() -> Result<u16> {
 async fn record(cfg: Config) -> Result<()> {
     let mut defs = Definitions::new();
     for d in &cfg.definitions {
-        defs.add_dir(d)?;
+        let r = defs.add_dir(d)?;
+        eprintln!("bag_recorder: {} definitions from {}", r.added, d.display());
+        for e in r.skipped {
+            eprintln!("bag_recorder: skipped {e}");
+        }
     }
     let domain = domain_id()?;
     let writer = BagWriter::create(&cfg.output, cfg.writer)?;
@@ -352,7 +356,13 @@ async fn record(cfg: Config) -> Result<()> {
                 Err(_) => bail!("the bag writer stopped"),
             };
             let qos = dds::reader_qos(&offered, READER_DEPTH);
-            let reader = dds::raw_reader(&dp, &subscriber, topic, &type_name, &qos)?;
+            let reader = match dds::raw_reader(&dp, &subscriber, topic, &type_name, &qos) {
+                Ok(r) => r,
+                Err(e) => {
+                    eprintln!("bag_recorder: not recording {topic}: {e}");
+                    continue;
+                }
+            };
             eprintln!("bag_recorder: recording {topic} ({type_name})");
             tasks.push(tokio::spawn(read_topic(reader, id, tx.clone())));
         }
