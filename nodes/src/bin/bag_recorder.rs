@@ -57,7 +57,7 @@ struct Cli {
     /// Comma-separated absolute topic names (default: the node set's topics).
     #[arg(long, value_delimiter = ',')]
     topics: Option<Vec<String>>,
-    /// Folders of extra .msg definitions laid out as <pkg>/msg/<Type>.msg (e.g. a ROS share/).
+    /// Folders of extra .msg definitions laid out as PKG/msg/TYPE.msg (e.g. a ROS share/ folder).
     #[arg(long)]
     definitions: Vec<PathBuf>,
     /// ROS 2 params file (`bag_recorder: ros__parameters: {...}`); flags override it.
