@@ -274,3 +274,35 @@ def test_sigterm_finishes_the_bag_too(tmp_path, dds_domain):
         assert (conn.topic, conn.msgtype, conn.msgcount) == ("/chatter", "std_msgs/msg/String", 5)
         got = [reader.deserialize(raw, conn.msgtype).data for _, _, raw in reader.messages()]
     assert got == [f"bye {i}" for i in range(5)]
+
+
+def test_rosout_records_with_the_shipped_log_definition(tmp_path, dds_domain):
+    bag = tmp_path / "rosout"
+    peer = Peer(dds_domain)
+    try:
+        rec = start_recorder(dds_domain, "--output", str(bag), "--topics", "/rosout")
+        try:
+            deadline = time.monotonic() + 30
+            while peer.node.count_subscribers("/rosout") == 0:
+                assert time.monotonic() < deadline, "the recorder did not subscribe to /rosout"
+                assert rec.poll() is None, rec.communicate()[1]
+                peer.ex.spin_once(timeout_sec=0.05)
+            for i in range(3):
+                peer.node.get_logger().warning(f"into the bag {i}")
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                peer.ex.spin_once(timeout_sec=0.05)
+            _, err = stop(rec)
+            assert rec.returncode == 0, err
+        finally:
+            if rec.poll() is None:
+                rec.kill()
+                rec.wait()
+    finally:
+        peer.close()
+    with AnyReader([bag]) as reader:
+        (conn,) = reader.connections
+        assert (conn.topic, conn.msgtype) == ("/rosout", "rcl_interfaces/msg/Log")
+        logs = [reader.deserialize(raw, conn.msgtype) for _, _, raw in reader.messages()]
+    ours = [(m.msg, m.level, m.name) for m in logs if m.msg.startswith("into the bag")]
+    assert ours == [(f"into the bag {i}", 30, "bag_test_peer") for i in range(3)]
