@@ -1,0 +1,35 @@
+//! The `belief_estimator` node: the belief over object poses, from the vision estimate and every
+//! contact the arm reports (see `wrt_nodes::estimator`).
+//!
+//! ```text
+//! belief_estimator --ros-args --params-file config/belief_estimator.yaml -p frame_id:=table
+//! ```
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use wrt_nodes::estimator::{self, Backend};
+use wrt_nodes::ros::{NodeSetup, args, participant};
+
+fn main() -> anyhow::Result<()> {
+    let line = args::parse(std::env::args().skip(1)).context("command line")?;
+    let setup = NodeSetup::new("belief_estimator", estimator::params_table(), &line)
+        .context("belief_estimator set-up")?;
+    if let Some(extra) = setup.user_args.first() {
+        anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
+    }
+    let backend = Backend::load(
+        setup.params.str("model")?,
+        Path::new(setup.params.str("probe_scenario")?),
+    )?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("tokio runtime")?;
+    runtime.block_on(async {
+        let ctx = participant::context_from_env()?;
+        let node = setup.create(&ctx)?;
+        estimator::run(node, backend).await
+    })?;
+    Ok(())
+}

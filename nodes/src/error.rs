@@ -1,0 +1,131 @@
+//! The crate's one error type, in the style of the core library's: a stable [`ErrorKind`] to
+//! match on, the details (which argument, which file, which parameter) in the message.
+
+use std::fmt;
+
+/// What went wrong, without the details. Stable: match on this.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// A command-line argument (`--ros-args` and what follows) is malformed or unknown.
+    Args,
+    /// A params file could not be read or does not have the ROS 2 layout.
+    ParamsFile,
+    /// A parameter is undeclared, of the wrong type, out of its range, or read-only.
+    Parameter,
+    /// `ROS_DOMAIN_ID` is not a domain id.
+    DomainId,
+    /// A name (node, namespace, topic) is not a valid ROS 2 name.
+    Name,
+    /// The ROS 2 middleware refused to create an entity (participant, node, topic, endpoint).
+    Ros,
+    /// The core library refused the models or their configuration.
+    Model,
+}
+
+/// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+pub struct Error(Box<Repr>);
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[derive(Debug, thiserror::Error)]
+enum Repr {
+    #[error("argument {arg:?}: {reason}")]
+    Args { arg: String, reason: String },
+    #[error("params file {path}: {reason}")]
+    ParamsFile { path: String, reason: String },
+    #[error("parameter {name:?}: {reason}")]
+    Parameter { name: String, reason: String },
+    #[error("ROS_DOMAIN_ID={value:?}: {reason}")]
+    DomainId { value: String, reason: String },
+    #[error("name {name:?}: {reason}")]
+    Name { name: String, reason: String },
+    #[error("{what}: {reason}")]
+    Ros { what: String, reason: String },
+    #[error("{what}: {source}")]
+    Model {
+        what: String,
+        #[source]
+        source: wrt::Error,
+    },
+}
+
+impl Error {
+    /// What went wrong, for matching.
+    pub fn kind(&self) -> ErrorKind {
+        match *self.0 {
+            Repr::Args { .. } => ErrorKind::Args,
+            Repr::ParamsFile { .. } => ErrorKind::ParamsFile,
+            Repr::Parameter { .. } => ErrorKind::Parameter,
+            Repr::DomainId { .. } => ErrorKind::DomainId,
+            Repr::Name { .. } => ErrorKind::Name,
+            Repr::Ros { .. } => ErrorKind::Ros,
+            Repr::Model { .. } => ErrorKind::Model,
+        }
+    }
+
+    pub(crate) fn args(arg: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::Args {
+            arg: arg.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn params_file(path: impl fmt::Display, reason: impl fmt::Display) -> Self {
+        Repr::ParamsFile {
+            path: path.to_string(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn parameter(name: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::Parameter {
+            name: name.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn domain_id(value: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::DomainId {
+            value: value.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn name(name: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::Name {
+            name: name.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn ros(what: impl Into<String>, reason: impl fmt::Debug) -> Self {
+        Repr::Ros {
+            what: what.into(),
+            reason: format!("{reason:?}"),
+        }
+        .into()
+    }
+
+    pub(crate) fn model(what: impl Into<String>, source: wrt::Error) -> Self {
+        Repr::Model {
+            what: what.into(),
+            source,
+        }
+        .into()
+    }
+}
+
+impl From<Repr> for Error {
+    fn from(repr: Repr) -> Self {
+        Error(Box::new(repr))
+    }
+}

@@ -1,0 +1,126 @@
+//! The models behind the estimator, chosen by the `model` parameter.
+//!
+//! A backend gives the core's [`WrtModels`](wrt::policy::controller::WrtModels) (the observation and result functions of each WRT
+//! placed at an estimate) plus how to read a [`ContactObservation`] as the core's
+//! [`Observation`] `<phi, c>`. The first backend is the point robot of `config/demo.toml`
+//! (`model: probe`); the arm's tabulated models join later as another variant.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use wrt::belief::{Grid, Observation};
+use wrt::probe::demo::Scenario;
+use wrt::probe::models::ProbeModels;
+use wrt_msgs::msg::ContactObservation;
+
+use crate::{Error, Result};
+
+/// How a backend reads contact messages.
+pub trait ContactReader {
+    /// The index of the WRT called `name` in the models, if there is one.
+    fn wrt_index(&self, name: &str) -> Option<usize>;
+
+    /// The observation `<phi, c>` that `msg` reports for trajectory `wrt`.
+    ///
+    /// The message's lengths and finiteness are already checked when this is called.
+    ///
+    /// # Errors
+    /// A message naming the missing joint or sensor.
+    fn observation(
+        &self,
+        wrt: usize,
+        msg: &ContactObservation,
+    ) -> std::result::Result<Observation, String>;
+}
+
+/// The name of the point robot's one "joint": the distance it travelled along the probe (m).
+pub const PROBE_TRAVEL_JOINT: &str = "probe_travel";
+/// The name of the point robot's one contact sensor.
+pub const PROBE_TIP_SENSOR: &str = "tip";
+
+/// The point robot reads a contact as: touched flag of sensor [`PROBE_TIP_SENSOR`], and the
+/// distance travelled, as the position of joint [`PROBE_TRAVEL_JOINT`]. The WRT name of a
+/// command is a probe name of the scenario.
+impl ContactReader for ProbeModels {
+    fn wrt_index(&self, name: &str) -> Option<usize> {
+        self.probes().iter().position(|p| p.name == name)
+    }
+
+    fn observation(
+        &self,
+        _wrt: usize,
+        msg: &ContactObservation,
+    ) -> std::result::Result<Observation, String> {
+        let tip = msg
+            .sensor_names
+            .iter()
+            .position(|s| s == PROBE_TIP_SENSOR)
+            .ok_or_else(|| format!("sensor_names has no {PROBE_TIP_SENSOR:?} sensor"))?;
+        let travel = msg
+            .joint_names
+            .iter()
+            .position(|j| j == PROBE_TRAVEL_JOINT)
+            .ok_or_else(|| format!("joint_names has no {PROBE_TRAVEL_JOINT:?} joint"))?;
+        Observation::new(
+            u32::from(msg.touched[tip]),
+            vec![msg.joint_positions[travel]],
+        )
+        .map_err(|e| e.to_string())
+    }
+}
+
+/// The models the estimator can run on.
+#[derive(Debug, Clone)]
+pub enum Backend {
+    /// The point robot of a demo scenario (`config/demo.toml`).
+    Probe {
+        /// Its models.
+        models: ProbeModels,
+        /// The state grid the models are tabulated on.
+        grid: Arc<Grid>,
+        /// The pruning threshold of the belief.
+        prune_below: f64,
+    },
+}
+
+/// The `model` parameter's allowed values.
+pub const MODELS: &[&str] = &["probe"];
+
+impl Backend {
+    /// The backend called `model`, configured from `scenario` (for `probe`: a demo scenario file
+    /// such as `config/demo.toml`; its grid, sensor model, box and probes are used, its true pose
+    /// and noise are not).
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for an unknown model,
+    /// [`ErrorKind::Model`](crate::ErrorKind::Model) when the scenario cannot be read or the
+    /// core refuses it.
+    pub fn load(model: &str, scenario: &Path) -> Result<Backend> {
+        match model {
+            "probe" => {
+                let shown = scenario.display().to_string();
+                let s: Scenario = wrt::config::load_toml(scenario)
+                    .map_err(|e| Error::model(format!("probe scenario {shown}"), e))?;
+                Self::probe(&s).map_err(|e| Error::model(format!("probe scenario {shown}"), e))
+            }
+            other => Err(Error::parameter(
+                "model",
+                format!("{other:?} is not one of {}", MODELS.join(", ")),
+            )),
+        }
+    }
+
+    /// The point-robot backend of a parsed scenario.
+    ///
+    /// # Errors
+    /// The core's errors for a bad grid, sensor model, box or probe.
+    pub fn probe(s: &Scenario) -> wrt::Result<Backend> {
+        let grid = Arc::new(Grid::new(&s.grid)?);
+        let models = ProbeModels::new(s.world, s.probes.clone(), grid.clone(), s.sensor.clone())?;
+        Ok(Backend::Probe {
+            models,
+            grid,
+            prune_below: s.prune_below,
+        })
+    }
+}

@@ -1,0 +1,219 @@
+//! The `belief_estimator` node: the belief over object poses, kept from the vision estimate and
+//! every contact the arm reports.
+//!
+//! [`Estimator`] is the logic, free of DDS: it takes decoded messages and returns the messages to
+//! publish, so it is unit-tested directly; [`node::run`] wires it to topics.
+//!
+//! - `/wrt/initial_estimate` (`geometry_msgs/PoseWithCovarianceStamped`): a new prior, a Gaussian
+//!   with the estimate's x, y, yaw and the standard deviations of the covariance's diagonal; the
+//!   (x, y, yaw) block must be symmetric positive definite.
+//! - `/wrt/trajectory_command` (`wrt_msgs/TrajectoryCommand`): remembered by id: which WRT, placed
+//!   at which estimate `e`.
+//! - `/wrt/contact_observation` (`wrt_msgs/ContactObservation`): the reading `<phi, c>` of the
+//!   command it answers; the belief becomes `UB(b, tau(e), o)` (Eq. 1 of the paper) through the
+//!   core's `Belief::update`.
+//!
+//! Bad input (an unknown command id, NaN values, arrays of mismatched lengths, a covariance that
+//! is not positive definite, an impossible reading) is a [`Rejected`]: the node logs it as a
+//! warning on `/rosout`, keeps its belief and goes on.
+
+mod backend;
+mod messages;
+pub mod node;
+
+pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
+pub use messages::{OutputSettings, Outputs, prior_from_estimate};
+pub use node::{params_table, run};
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use wrt::belief::{Belief, GaussianLikelihood, Grid, UpdateReport};
+use wrt::policy::FailuresOf;
+use wrt::policy::controller::WrtModels;
+use wrt::world::Pose2;
+use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
+use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
+
+/// Why a message was not used; the belief is unchanged. Its text is the `/rosout` warning.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Rejected(pub String);
+
+impl std::fmt::Display for Rejected {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// What a contact observation did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactOutcome {
+    /// The belief was updated.
+    Updated(UpdateReport),
+    /// The command was infeasible and not run: nothing was observed, the belief is unchanged.
+    NotRun,
+}
+
+/// A remembered command: which WRT, placed at which estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Command {
+    wrt: usize,
+    estimate: Pose2,
+}
+
+/// The estimator's state: the models, the belief (none before the first initial estimate) and
+/// the commands not yet answered.
+#[derive(Debug, Clone)]
+pub struct Estimator<M> {
+    models: M,
+    grid: Arc<Grid>,
+    prune_below: f64,
+    belief: Option<Belief>,
+    commands: BTreeMap<u64, Command>,
+    max_commands: usize,
+}
+
+impl<M: WrtModels + ContactReader> Estimator<M> {
+    /// An estimator on `models` tabulated over `grid`, pruning cells below `prune_below`,
+    /// remembering at most `max_commands` unanswered commands (the oldest ids are forgotten
+    /// first).
+    pub fn new(models: M, grid: Arc<Grid>, prune_below: f64, max_commands: usize) -> Self {
+        Estimator {
+            models,
+            grid,
+            prune_below,
+            belief: None,
+            commands: BTreeMap::new(),
+            max_commands: max_commands.max(1),
+        }
+    }
+
+    /// The current belief, if a prior was received.
+    pub fn belief(&self) -> Option<&Belief> {
+        self.belief.as_ref()
+    }
+
+    /// The models.
+    pub fn models(&self) -> &M {
+        &self.models
+    }
+
+    /// The number of remembered, unanswered commands.
+    pub fn pending_commands(&self) -> usize {
+        self.commands.len()
+    }
+
+    /// Starts over from the prior that `msg` describes (see [`prior_from_estimate`]).
+    ///
+    /// # Errors
+    /// [`Rejected`] for a non-finite pose, a zero quaternion, a covariance that is not finite,
+    /// symmetric and positive definite on (x, y, yaw), or an estimate whose prior has no mass on
+    /// the grid. The belief is unchanged.
+    pub fn on_initial_estimate(
+        &mut self,
+        msg: &PoseWithCovarianceStamped,
+    ) -> Result<(), Rejected> {
+        let prior = prior_from_estimate(msg)?;
+        let b = Belief::gaussian(self.grid.clone(), &prior, self.prune_below)
+            .map_err(|e| Rejected(format!("initial estimate refused: {e}")))?;
+        self.belief = Some(b);
+        Ok(())
+    }
+
+    /// Remembers `msg` for the observation that will answer it.
+    ///
+    /// # Errors
+    /// [`Rejected`] for an unknown WRT name or a non-finite estimated pose.
+    pub fn on_command(&mut self, msg: &TrajectoryCommand) -> Result<(), Rejected> {
+        let id = msg.command_id;
+        let wrt = self.models.wrt_index(&msg.wrt_name).ok_or_else(|| {
+            Rejected(format!(
+                "trajectory command {id}: unknown WRT {:?}; ignored",
+                msg.wrt_name
+            ))
+        })?;
+        let p = &msg.estimated_pose;
+        let estimate = Pose2::new(p.x, p.y, p.theta);
+        if !estimate.is_finite() {
+            return Err(Rejected(format!(
+                "trajectory command {id}: estimated_pose ({}, {}, {}) is not finite; ignored",
+                p.x, p.y, p.theta
+            )));
+        }
+        self.commands.insert(id, Command { wrt, estimate });
+        while self.commands.len() > self.max_commands {
+            self.commands.pop_first();
+        }
+        Ok(())
+    }
+
+    /// Updates the belief with the reading `msg` reports for the command it answers.
+    ///
+    /// # Errors
+    /// [`Rejected`], belief unchanged, for: an unknown command id; arrays of mismatched lengths
+    /// (joint names and positions; sensor names, touched flags and forces); a NaN or infinite
+    /// value; an unknown outcome; no prior yet; a reading the backend cannot read (missing
+    /// sensor or joint); a reading impossible under the current belief.
+    pub fn on_contact(&mut self, msg: &ContactObservation) -> Result<ContactOutcome, Rejected> {
+        let id = msg.command_id;
+        let reject = |why: String| Rejected(format!("contact observation for command {id}: {why}; belief unchanged"));
+        let &Command { wrt, estimate } = self
+            .commands
+            .get(&id)
+            .ok_or_else(|| reject(format!("unknown command id {id} ({} pending)", self.commands.len())))?;
+        check_shape(msg).map_err(reject)?;
+        match msg.outcome {
+            ContactObservation::OUTCOME_INFEASIBLE => {
+                self.commands.remove(&id);
+                return Ok(ContactOutcome::NotRun);
+            }
+            ContactObservation::OUTCOME_CONTACT
+            | ContactObservation::OUTCOME_COMPLETED
+            | ContactObservation::OUTCOME_FAILED => {}
+            other => return Err(reject(format!("outcome {other} is not one of 0..=3"))),
+        }
+        let Some(belief) = self.belief.as_mut() else {
+            return Err(reject("no initial estimate received yet".into()));
+        };
+        let observation = self.models.observation(wrt, msg).map_err(reject)?;
+        let sensor = self.models.sensor();
+        sensor.check(&observation).map_err(|e| reject(e.to_string()))?;
+        let placed = self.models.placed(wrt, &estimate);
+        let likelihood =
+            GaussianLikelihood::new(&placed, sensor, &observation).map_err(|e| reject(e.to_string()))?;
+        let report = belief
+            .update(self.models.transition(), &FailuresOf(&placed), &likelihood)
+            .map_err(|e| reject(e.to_string()))?;
+        self.commands.remove(&id);
+        Ok(ContactOutcome::Updated(report))
+    }
+}
+
+/// Lengths and finiteness of a contact message.
+fn check_shape(msg: &ContactObservation) -> Result<(), String> {
+    let (nj, np) = (msg.joint_names.len(), msg.joint_positions.len());
+    if nj != np {
+        return Err(format!("{nj} joint_names but {np} joint_positions"));
+    }
+    let ns = msg.sensor_names.len();
+    if msg.touched.len() != ns {
+        return Err(format!("{ns} sensor_names but {} touched flags", msg.touched.len()));
+    }
+    if msg.forces.len() != ns {
+        return Err(format!("{ns} sensor_names but {} forces", msg.forces.len()));
+    }
+    for (field, values, names) in [
+        ("joint_positions", &msg.joint_positions, Some(&msg.joint_names)),
+        ("forces", &msg.forces, Some(&msg.sensor_names)),
+        ("finger_angles", &msg.finger_angles, None),
+    ] {
+        if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            let which = names.map_or_else(|| format!("[{i}]"), |n| format!("[{i}] ({})", n[i]));
+            return Err(format!("{field}{which} is {v}"));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,240 @@
+//! The `belief_estimator` node's parameters and its run loop.
+
+use futures::StreamExt;
+use ros2_client::{Message, ParameterValue, Publisher};
+use serde::Serialize;
+use wrt::policy::controller::WrtModels;
+use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
+use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};
+use wrt_msgs::visualization_msgs::MarkerArray;
+
+use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
+use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
+use crate::ros::qos::{reliable_volatile, transient_local_latched};
+use crate::ros::shutdown::Signals;
+use crate::ros::{RosNode, wait_for_match};
+use crate::{Error, Result};
+
+/// Topic of the vision estimate the prior is made from.
+pub const INITIAL_ESTIMATE: &str = "/wrt/initial_estimate";
+/// Topic of the executive's commands.
+pub const TRAJECTORY_COMMAND: &str = "/wrt/trajectory_command";
+/// Topic of the arm's readings.
+pub const CONTACT_OBSERVATION: &str = "/wrt/contact_observation";
+/// Topic of the belief (transient local).
+pub const BELIEF: &str = "/wrt/belief";
+/// Topic of the belief's mean and covariance (transient local).
+pub const POSE_ESTIMATE: &str = "/wrt/pose_estimate";
+/// Topic of the belief's marker spheres (transient local).
+pub const BELIEF_MARKERS: &str = "/wrt/belief_markers";
+
+/// The node's parameter declarations (the one place that lists them).
+///
+/// # Panics
+/// Never: the table is checked by a unit test.
+pub fn params_table() -> ParamTable {
+    use ParameterValue as V;
+    ParamTable::new(vec![
+        ParamSpec {
+            name: "model",
+            kind: ParamKind::String,
+            default: V::String("probe".into()),
+            range: ParamRange::OneOf(MODELS),
+            description: "the models behind the estimator: probe (the point robot of a demo scenario)",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "probe_scenario",
+            kind: ParamKind::String,
+            default: V::String("config/demo.toml".into()),
+            range: ParamRange::NonEmpty,
+            description: "model probe: the demo scenario file (grid, sensor model, box, probes)",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "frame_id",
+            kind: ParamKind::String,
+            default: V::String("wam/base_link".into()),
+            range: ParamRange::NonEmpty,
+            description: "frame of the published belief, pose estimate and markers",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "max_markers",
+            kind: ParamKind::Integer,
+            default: V::Integer(500),
+            range: ParamRange::Integer { from: 0, to: 100_000 },
+            description: "most marker spheres, one per cell, the most probable first",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "marker_diameter",
+            kind: ParamKind::Double,
+            default: V::Double(0.01),
+            range: ParamRange::Double { from: 0.0, to: 1.0 },
+            description: "diameter of the sphere of the most probable cell (m)",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "marker_theta_height",
+            kind: ParamKind::Double,
+            default: V::Double(0.1),
+            range: ParamRange::Double { from: -10.0, to: 10.0 },
+            description: "height of a sphere per radian of its cell's theta (m/rad), to show theta in 3-D",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "max_pending_commands",
+            kind: ParamKind::Integer,
+            default: V::Integer(1000),
+            range: ParamRange::Integer { from: 1, to: 1_000_000 },
+            description: "most unanswered trajectory commands remembered (the oldest ids go first)",
+            read_only: true,
+        },
+    ])
+    .expect("the belief_estimator's table is valid")
+}
+
+fn settings(node: &RosNode) -> OutputSettings {
+    let str_param = |n: &str, d: &str| match node.param(n) {
+        Some(ParameterValue::String(s)) => s,
+        _ => d.to_owned(),
+    };
+    let f64_param = |n: &str, d: f64| match node.param(n) {
+        Some(ParameterValue::Double(v)) => v,
+        _ => d,
+    };
+    OutputSettings {
+        frame_id: str_param("frame_id", "wam/base_link"),
+        max_markers: match node.param("max_markers") {
+            Some(ParameterValue::Integer(n)) => usize::try_from(n).unwrap_or(0),
+            _ => 500,
+        },
+        marker_diameter: f64_param("marker_diameter", 0.01),
+        marker_theta_height: f64_param("marker_theta_height", 0.1),
+    }
+}
+
+/// Runs the node on `backend` until SIGINT or SIGTERM.
+///
+/// # Behaviour
+/// Subscribes to [`INITIAL_ESTIMATE`], [`TRAJECTORY_COMMAND`] and [`CONTACT_OBSERVATION`]
+/// (reliable, volatile) and, after every prior and every update, publishes [`BELIEF`],
+/// [`POSE_ESTIMATE`] and [`BELIEF_MARKERS`] (transient local, so a late joiner gets the latest).
+/// Rejected input is a warning on `/rosout`; the belief stays as it was and the node goes on.
+///
+/// # Errors
+/// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created or the signal
+/// handlers cannot be installed; [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a bad
+/// start-up parameter.
+pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
+    let max_commands = match node.param("max_pending_commands") {
+        Some(ParameterValue::Integer(n)) => usize::try_from(n)
+            .map_err(|_| Error::parameter("max_pending_commands", format!("{n} is negative")))?,
+        _ => 1000,
+    };
+    match backend {
+        Backend::Probe {
+            models,
+            grid,
+            prune_below,
+        } => run_with(node, Estimator::new(models, grid, prune_below, max_commands)).await,
+    }
+}
+
+async fn publish<M: Message + Serialize + std::fmt::Debug>(node: &RosNode, publisher: &Publisher<M>, topic: &str, m: M) {
+    if let Err(e) = publisher.async_publish(m).await {
+        node.log.error(&format!("publishing on {topic} failed: {e:?}"));
+    }
+}
+
+async fn run_with<M: WrtModels + ContactReader>(
+    mut node: RosNode,
+    mut est: Estimator<M>,
+) -> Result<()> {
+    let mut signals = Signals::install()?;
+    let belief_pub = node.publisher::<BeliefMsg>(BELIEF, transient_local_latched())?;
+    let pose_pub =
+        node.publisher::<PoseWithCovarianceStamped>(POSE_ESTIMATE, transient_local_latched())?;
+    let marker_pub = node.publisher::<MarkerArray>(BELIEF_MARKERS, transient_local_latched())?;
+    let estimate_sub =
+        node.subscription::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, reliable_volatile(10))?;
+    let command_sub =
+        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
+    let contact_sub =
+        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+    let mut estimates = std::pin::pin!(estimate_sub.async_stream());
+    let mut commands = std::pin::pin!(command_sub.async_stream());
+    let mut contacts = std::pin::pin!(contact_sub.async_stream());
+    node.log.info(&format!(
+        "belief estimator {} up: {} WRTs, {} grid cells; waiting for {INITIAL_ESTIMATE}",
+        node.names.fully_qualified(),
+        est.models().roles().len(),
+        est_grid_len(&est),
+    ));
+    loop {
+        let changed = tokio::select! {
+            stop = signals.recv() => {
+                node.log.info(&format!("{stop:?}: shutting down"));
+                break;
+            }
+            Some(m) = estimates.next() => match m {
+                Ok((msg, _)) => match est.on_initial_estimate(&msg) {
+                    Ok(()) => {
+                        let b = est.belief().expect("a prior was just set");
+                        node.log.info(&format!(
+                            "new prior from {INITIAL_ESTIMATE}: {} cells, entropy {:.4} nats",
+                            b.cells().len(),
+                            b.entropy()
+                        ));
+                        true
+                    }
+                    Err(r) => { node.log.warn(&r.0); false }
+                },
+                Err(e) => { node.log.warn(&format!("{INITIAL_ESTIMATE}: unreadable message: {e:?}")); false }
+            },
+            Some(m) = commands.next() => {
+                match m {
+                    Ok((msg, _)) => if let Err(r) = est.on_command(&msg) { node.log.warn(&r.0) },
+                    Err(e) => node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")),
+                }
+                false
+            },
+            Some(m) = contacts.next() => match m {
+                Ok((msg, _)) => match est.on_contact(&msg) {
+                    Ok(ContactOutcome::Updated(r)) => {
+                        let b = est.belief().expect("an update needs a belief");
+                        node.log.info(&format!(
+                            "belief updated from command {}: {} cells, entropy {:.4} nats, {:.3e} pruned",
+                            msg.command_id, r.support, b.entropy(), r.pruned_mass
+                        ));
+                        true
+                    }
+                    Ok(ContactOutcome::NotRun) => {
+                        node.log.info(&format!("command {} was infeasible and not run: belief unchanged", msg.command_id));
+                        false
+                    }
+                    Err(r) => { node.log.warn(&r.0); false }
+                },
+                Err(e) => { node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); false }
+            },
+        };
+        if changed {
+            let stamp = crate::ros::stamp_now();
+            if let Some(out) = est.outputs(stamp, &settings(&node)) {
+                publish(&node, &belief_pub, BELIEF, out.belief).await;
+                if let Some(p) = out.pose {
+                    publish(&node, &pose_pub, POSE_ESTIMATE, p).await;
+                }
+                publish(&node, &marker_pub, BELIEF_MARKERS, out.markers).await;
+            }
+        }
+    }
+    // Give the last /rosout line a moment to leave before the participant goes.
+    wait_for_match(std::time::Duration::from_millis(50), || false).await;
+    Ok(())
+}
+
+fn est_grid_len<M: WrtModels + ContactReader>(est: &Estimator<M>) -> usize {
+    est.grid.len()
+}

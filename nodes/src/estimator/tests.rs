@@ -1,0 +1,337 @@
+use super::*;
+use wrt::belief::{Belief, GaussianLikelihood, GaussianPrior, Observation};
+use wrt::probe::demo::Scenario;
+use wrt::probe::models::ProbeModels;
+use wrt_msgs::geometry_msgs::Pose2D;
+use wrt_msgs::visualization_msgs::Marker;
+
+fn scenario() -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
+    wrt::config::load_toml(std::path::Path::new(path)).unwrap()
+}
+
+fn estimator() -> (Estimator<ProbeModels>, Scenario) {
+    let s = scenario();
+    let Backend::Probe {
+        models,
+        grid,
+        prune_below,
+    } = Backend::probe(&s).unwrap();
+    (Estimator::new(models, grid, prune_below, 4), s)
+}
+
+fn estimate(x: f64, y: f64, yaw: f64, std: [f64; 3]) -> PoseWithCovarianceStamped {
+    let mut m = PoseWithCovarianceStamped::default();
+    m.pose.pose.position.x = x;
+    m.pose.pose.position.y = y;
+    m.pose.pose.orientation.z = (yaw / 2.0).sin();
+    m.pose.pose.orientation.w = (yaw / 2.0).cos();
+    m.pose.covariance[0] = std[0] * std[0];
+    m.pose.covariance[7] = std[1] * std[1];
+    m.pose.covariance[35] = std[2] * std[2];
+    m
+}
+
+fn command(id: u64, wrt: &str, e: (f64, f64, f64)) -> TrajectoryCommand {
+    TrajectoryCommand {
+        command_id: id,
+        wrt_name: wrt.into(),
+        estimated_pose: Pose2D {
+            x: e.0,
+            y: e.1,
+            theta: e.2,
+        },
+        guarded: true,
+        ..TrajectoryCommand::default()
+    }
+}
+
+fn contact(id: u64, touched: bool, distance: f64) -> ContactObservation {
+    ContactObservation {
+        command_id: id,
+        outcome: if touched {
+            ContactObservation::OUTCOME_CONTACT
+        } else {
+            ContactObservation::OUTCOME_COMPLETED
+        },
+        joint_names: vec![PROBE_TRAVEL_JOINT.into()],
+        joint_positions: vec![distance],
+        sensor_names: vec![PROBE_TIP_SENSOR.into()],
+        touched: vec![touched],
+        forces: vec![if touched { 2.0 } else { 0.0 }],
+        ..ContactObservation::default()
+    }
+}
+
+/// An estimator with a prior at the demo's estimate and command 1 (push_x_middle at it) pending.
+fn primed() -> (Estimator<ProbeModels>, Scenario) {
+    let (mut est, s) = estimator();
+    est.on_initial_estimate(&estimate(0.6, 0.0, 0.0, [0.03, 0.03, 0.157]))
+        .unwrap();
+    est.on_command(&command(1, "push_x_middle", (0.6, 0.0, 0.0)))
+        .unwrap();
+    (est, s)
+}
+
+#[test]
+fn prior_is_the_library_gaussian() {
+    let (mut est, s) = estimator();
+    assert!(est.belief().is_none());
+    est.on_initial_estimate(&estimate(0.61, -0.01, 0.05, [0.02, 0.03, 0.1]))
+        .unwrap();
+    let p = GaussianPrior {
+        mean: Pose2::new(0.61, -0.01, 0.05),
+        std: [0.02, 0.03, 0.1],
+    };
+    let grid = Arc::new(wrt::belief::Grid::new(&s.grid).unwrap());
+    let want = Belief::gaussian(grid, &p, s.prune_below).unwrap();
+    let got = est.belief().unwrap();
+    assert_eq!(got.cells(), want.cells());
+    for (a, b) in got.masses().iter().zip(want.masses()) {
+        assert!((a - b).abs() <= 1e-12 * b.max(1e-300), "{a} vs {b}");
+    }
+}
+
+#[test]
+fn contact_updates_like_the_library() {
+    let (mut est, s) = primed();
+    let before = est.belief().unwrap().clone();
+    let out = est.on_contact(&contact(1, true, 0.22)).unwrap();
+    let ContactOutcome::Updated(report) = out else {
+        panic!("{out:?}")
+    };
+    let models = est.models().clone();
+    let placed = models.placed(1, &Pose2::new(0.6, 0.0, 0.0));
+    let o = Observation::new(1, vec![0.22]).unwrap();
+    let lik = GaussianLikelihood::new(&placed, &s.sensor, &o).unwrap();
+    let mut want = before.clone();
+    let want_report = want
+        .update(models.transition(), &FailuresOf(&placed), &lik)
+        .unwrap();
+    assert_eq!(est.belief().unwrap(), &want);
+    assert_eq!(report, want_report);
+    assert!(est.belief().unwrap().entropy() < before.entropy());
+    assert_eq!(est.pending_commands(), 0, "an answered command is forgotten");
+}
+
+fn assert_rejected(
+    est: &mut Estimator<ProbeModels>,
+    msg: &ContactObservation,
+    needle: &str,
+) -> String {
+    let before = est.belief().cloned();
+    let pending = est.pending_commands();
+    let r = est.on_contact(msg).unwrap_err();
+    assert!(r.0.contains(needle), "{r}");
+    assert!(r.0.contains("belief unchanged"), "{r}");
+    assert_eq!(est.belief().cloned(), before);
+    assert_eq!(est.pending_commands(), pending);
+    r.0
+}
+
+#[test]
+fn unknown_command_id_is_rejected() {
+    let (mut est, _) = primed();
+    let r = assert_rejected(&mut est, &contact(99, true, 0.2), "unknown command id 99");
+    assert!(r.contains("1 pending"), "{r}");
+}
+
+#[test]
+fn non_finite_values_are_rejected() {
+    let (mut est, _) = primed();
+    assert_rejected(
+        &mut est,
+        &contact(1, true, f64::NAN),
+        "joint_positions[0] (probe_travel) is NaN",
+    );
+    let mut m = contact(1, true, 0.2);
+    m.forces[0] = f64::INFINITY;
+    assert_rejected(&mut est, &m, "forces[0] (tip) is inf");
+    let mut m = contact(1, true, 0.2);
+    m.finger_angles = vec![0.0, f64::NAN];
+    assert_rejected(&mut est, &m, "finger_angles[1] is NaN");
+}
+
+#[test]
+fn mismatched_lengths_are_rejected() {
+    let (mut est, _) = primed();
+    let mut m = contact(1, true, 0.2);
+    m.joint_positions.push(0.1);
+    assert_rejected(&mut est, &m, "1 joint_names but 2 joint_positions");
+    let mut m = contact(1, true, 0.2);
+    m.touched.clear();
+    assert_rejected(&mut est, &m, "1 sensor_names but 0 touched flags");
+    let mut m = contact(1, true, 0.2);
+    m.forces.push(1.0);
+    assert_rejected(&mut est, &m, "1 sensor_names but 2 forces");
+}
+
+#[test]
+fn unreadable_or_impossible_readings_are_rejected() {
+    let (mut est, _) = primed();
+    let mut m = contact(1, true, 0.2);
+    m.sensor_names = vec!["palm".into()];
+    assert_rejected(&mut est, &m, "no \"tip\" sensor");
+    let mut m = contact(1, true, 0.2);
+    m.joint_names = vec!["j1".into()];
+    assert_rejected(&mut est, &m, "no \"probe_travel\" joint");
+    let mut m = contact(1, true, 0.2);
+    m.outcome = 7;
+    assert_rejected(&mut est, &m, "outcome 7");
+    // a contact 3 m along a 0.4 m probe cannot have happened
+    assert_rejected(&mut est, &contact(1, true, 3.0), "impossible observation");
+}
+
+#[test]
+fn contact_before_a_prior_is_rejected() {
+    let (mut est, _) = estimator();
+    est.on_command(&command(1, "push_y", (0.6, 0.0, 0.0))).unwrap();
+    assert_rejected(&mut est, &contact(1, true, 0.2), "no initial estimate");
+}
+
+#[test]
+fn infeasible_commands_change_nothing() {
+    let (mut est, _) = primed();
+    let before = est.belief().cloned();
+    let mut m = contact(1, false, 0.0);
+    m.outcome = ContactObservation::OUTCOME_INFEASIBLE;
+    assert_eq!(est.on_contact(&m).unwrap(), ContactOutcome::NotRun);
+    assert_eq!(est.belief().cloned(), before);
+}
+
+#[test]
+fn bad_commands_are_rejected() {
+    let (mut est, _) = estimator();
+    let r = est.on_command(&command(3, "fly", (0.6, 0.0, 0.0))).unwrap_err();
+    assert!(r.0.contains("unknown WRT \"fly\""), "{r}");
+    let r = est
+        .on_command(&command(3, "push_y", (f64::NAN, 0.0, 0.0)))
+        .unwrap_err();
+    assert!(r.0.contains("not finite"), "{r}");
+    assert_eq!(est.pending_commands(), 0);
+    for id in 0..6 {
+        est.on_command(&command(id, "push_y", (0.6, 0.0, 0.0))).unwrap();
+    }
+    assert_eq!(est.pending_commands(), 4, "capped, the oldest ids forgotten");
+    assert!(est.on_contact(&contact(0, true, 0.3)).is_err());
+}
+
+fn assert_estimate_rejected(m: &PoseWithCovarianceStamped, needle: &str) {
+    let (mut est, _) = primed();
+    let before = est.belief().cloned();
+    let r = est.on_initial_estimate(m).unwrap_err();
+    assert!(r.0.contains(needle), "{r}");
+    assert_eq!(est.belief().cloned(), before, "the old belief stays");
+}
+
+#[test]
+fn bad_initial_estimates_are_rejected() {
+    let good = estimate(0.6, 0.0, 0.0, [0.03, 0.03, 0.1]);
+    let mut m = good.clone();
+    m.pose.covariance[35] = 0.0;
+    assert_estimate_rejected(&m, "not positive definite");
+    let mut m = good.clone();
+    m.pose.covariance[0] = -1e-4;
+    assert_estimate_rejected(&m, "not positive definite");
+    let mut m = good.clone();
+    // |corr(x, y)| > 1
+    m.pose.covariance[1] = 0.002;
+    m.pose.covariance[6] = 0.002;
+    assert_estimate_rejected(&m, "not positive definite");
+    let mut m = good.clone();
+    m.pose.covariance[5] = 1e-5;
+    assert_estimate_rejected(&m, "not symmetric: [30] = 0 but [5] = 0.00001");
+    let mut m = good.clone();
+    m.pose.covariance[14] = f64::NAN;
+    assert_estimate_rejected(&m, "pose.covariance[14] is NaN");
+    let mut m = good.clone();
+    m.pose.pose.position.y = f64::INFINITY;
+    assert_estimate_rejected(&m, "pose.position");
+    let mut m = good.clone();
+    m.pose.pose.orientation.w = 0.0;
+    assert_estimate_rejected(&m, "pose.orientation");
+    assert_estimate_rejected(&estimate(9.0, 0.0, 0.0, [0.001; 3]), "no mass on the grid");
+}
+
+#[test]
+fn prior_reads_yaw_and_ignores_off_axis_terms() {
+    let mut m = estimate(0.6, 0.01, -0.3, [0.02, 0.03, 0.1]);
+    // an x-y correlation of 0.5: positive definite, and not part of the independent-axes prior
+    m.pose.covariance[1] = 0.5 * 0.02 * 0.03;
+    m.pose.covariance[6] = 0.5 * 0.02 * 0.03;
+    let p = prior_from_estimate(&m).unwrap();
+    assert!((p.mean.theta + 0.3).abs() < 1e-12, "{:?}", p.mean);
+    assert!((p.std[1] - 0.03).abs() < 1e-15 && (p.std[2] - 0.1).abs() < 1e-15);
+}
+
+fn settings(max_markers: usize) -> OutputSettings {
+    OutputSettings {
+        frame_id: "table".into(),
+        max_markers,
+        marker_diameter: 0.02,
+        marker_theta_height: 0.1,
+    }
+}
+
+#[test]
+fn outputs_describe_the_belief() {
+    let (mut est, _) = primed();
+    assert!(estimator().0.outputs(Default::default(), &settings(5)).is_none());
+    est.on_contact(&contact(1, true, 0.22)).unwrap();
+    let b = est.belief().unwrap().clone();
+    let out = est.outputs(Default::default(), &settings(5)).unwrap();
+    let m = &out.belief;
+    assert_eq!(m.header.frame_id, "table");
+    assert_eq!(m.cell_indices, b.cells());
+    assert_eq!(m.probabilities, b.masses());
+    assert_eq!(m.entropy, b.entropy());
+    let ml = b.most_likely().unwrap();
+    assert_eq!(m.most_likely_probability, b.prob(ml));
+    // The message's flat index and origin/steps give back the core's cell centres.
+    let g = &m.grid;
+    for &c in b.cells().iter().step_by(97) {
+        let c32 = c as usize;
+        let (nt, ny) = (g.theta_count as usize, g.y_count as usize);
+        let (ix, iy, it) = (c32 / (ny * nt), (c32 / nt) % ny, c32 % nt);
+        let centre = b.grid().center(c);
+        assert!((g.origin.x + ix as f64 * g.x_step - centre.x).abs() < 1e-12);
+        assert!((g.origin.y + iy as f64 * g.y_step - centre.y).abs() < 1e-12);
+        assert!((g.origin.theta + it as f64 * g.theta_step - centre.theta).abs() < 1e-12);
+    }
+    assert!(m.goal_probability > 0.0 && m.goal_probability <= 1.0);
+    let mom = b.moments().unwrap();
+    let pose = out.pose.unwrap();
+    assert_eq!(pose.pose.pose.position.x, mom.mean.x);
+    assert_eq!(pose.pose.covariance[0], mom.covariance[(0, 0)]);
+    assert_eq!(pose.pose.covariance[5], mom.covariance[(0, 2)]);
+    assert_eq!(pose.pose.covariance[35], mom.covariance[(2, 2)]);
+    let q = pose.pose.pose.orientation;
+    assert!(((2.0 * q.w * q.z).atan2(1.0 - 2.0 * q.z * q.z) - mom.mean.theta).abs() < 1e-12);
+    let mk = &out.markers.markers;
+    assert_eq!(mk.len(), 6, "DELETEALL then max_markers spheres");
+    assert_eq!(mk[0].action, Marker::DELETEALL);
+    assert!(mk[1..].iter().all(|k| k.r#type == Marker::SPHERE));
+    assert_eq!(mk[1].scale.x, 0.02, "the most likely cell has the full diameter");
+    assert!(mk.windows(2).skip(1).all(|w| w[0].scale.x >= w[1].scale.x));
+    let top = b.grid().center(ml);
+    assert_eq!((mk[1].pose.position.x, mk[1].pose.position.y), (top.x, top.y));
+    let all = est.outputs(Default::default(), &settings(usize::MAX)).unwrap();
+    assert_eq!(all.markers.markers.len(), b.cells().len() + 1);
+}
+
+#[test]
+fn the_parameter_table_is_valid() {
+    let t = params_table();
+    assert!(t.spec("model").unwrap().read_only);
+    assert_eq!(t.resolve([]).unwrap().str("frame_id").unwrap(), "wam/base_link");
+}
+
+#[test]
+fn unknown_models_and_scenarios_are_named() {
+    let e = Backend::load("arm", std::path::Path::new("x.toml")).unwrap_err();
+    assert_eq!(e.kind(), crate::ErrorKind::Parameter);
+    assert!(e.to_string().contains("\"arm\""), "{e}");
+    let e = Backend::load("probe", std::path::Path::new("/nonexistent/s.toml")).unwrap_err();
+    assert_eq!(e.kind(), crate::ErrorKind::Model);
+    assert!(e.to_string().contains("/nonexistent/s.toml"), "{e}");
+}

@@ -1,0 +1,21 @@
+//! # wrt_nodes: the ROS 2 nodes of wrt
+//!
+//! The nodes hold only ROS glue and call the core library `wrt`, which knows nothing of ROS.
+//!
+//! - [`ros`]: the glue every node shares: the participant (with `ROS_DOMAIN_ID`), `--ros-args`
+//!   parsing, params files, typed parameter declarations served over the standard parameter
+//!   services, `/rosout` logging, named QoS profiles, clean shutdown on SIGINT / SIGTERM and
+//!   matching with a deadline.
+//! - [`estimator`]: the `belief_estimator` node: the belief over object poses, updated from each
+//!   contact observation, published for the executive and for ROS tools.
+//!
+//! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
+//! `run`.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod estimator;
+pub mod ros;
+
+pub use error::{Error, ErrorKind, Result};

@@ -1,0 +1,260 @@
+//! From a parsed command line to a running node: names, parameters, participant, spinner.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use ros2_client::{Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile};
+use ros2_client::{Publisher, Subscription};
+use wrt_msgs::{RosType, message_type_name};
+
+use super::args::{CommandLine, LogLevel};
+use super::log::Logger;
+use super::names::Names;
+use super::params::{ParamTable, Params, read_params_file};
+use crate::{Error, Result};
+
+/// Everything a node needs before it touches DDS, checked: names, parameters, log level.
+#[derive(Debug, Clone)]
+pub struct NodeSetup {
+    /// The node's names and remaps.
+    pub names: Names,
+    /// The node's parameter declarations.
+    pub table: ParamTable,
+    /// The start-up parameter values (defaults < params files < `-p`).
+    pub params: Params,
+    /// The console and `/rosout` level.
+    pub log_level: LogLevel,
+    /// The arguments outside `--ros-args`.
+    pub user_args: Vec<String>,
+}
+
+impl NodeSetup {
+    /// Resolves the command line for a node whose default name is `default_name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Name`](crate::ErrorKind::Name) for a bad name or remap,
+    /// [`ErrorKind::ParamsFile`](crate::ErrorKind::ParamsFile) for a params file that cannot be
+    /// read, [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for an undeclared or invalid
+    /// value.
+    pub fn new(default_name: &str, table: ParamTable, line: &CommandLine) -> Result<NodeSetup> {
+        let ros = &line.ros;
+        let names = Names::new(
+            ros.namespace.as_deref().unwrap_or("/"),
+            ros.node_name.as_deref().unwrap_or(default_name),
+            &ros.remaps,
+        )?;
+        let fqn = names.fully_qualified();
+        let mut layers = Vec::new();
+        for file in &ros.params_files {
+            layers.extend(read_params_file(Path::new(file), &fqn)?);
+        }
+        layers.extend(ros.params.iter().cloned());
+        let params = table.resolve(layers)?;
+        Ok(NodeSetup {
+            names,
+            table,
+            params,
+            log_level: ros.log_level.unwrap_or(LogLevel::Info),
+            user_args: line.user.clone(),
+        })
+    }
+
+    /// Creates the node on `ctx` with `/rosout` and the standard parameter services (list, get,
+    /// set, describe from rclpy or `ros2 param`), and spawns its spinner on the current tokio
+    /// runtime. Sets are checked against the table: type, range, read-only.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when the node cannot be created.
+    ///
+    /// # Panics
+    /// Outside a tokio runtime (the spinner is spawned on it).
+    pub fn create(self, ctx: &Context) -> Result<RosNode> {
+        let started = Arc::new(AtomicBool::new(false));
+        let table = self.table.clone();
+        let running = started.clone();
+        let mut options = NodeOptions::new()
+            .enable_rosout(true)
+            .start_parameter_services(true)
+            .parameter_validator(Box::new(move |name, value| {
+                // The store runs the validator on the start-up values too; read-only ones pass then.
+                table.validate(name, value, !running.load(Ordering::SeqCst))
+            }));
+        for (name, value) in self.params.values() {
+            options = options.declare_parameter(name, value.clone());
+        }
+        let node_name = NodeName::new(self.names.namespace(), self.names.node())
+            .map_err(|e| Error::name(self.names.fully_qualified(), format!("{e:?}")))?;
+        let mut node = ctx
+            .new_node(node_name, options)
+            .map_err(|e| Error::ros(format!("node {}", self.names.fully_qualified()), e))?;
+        started.store(true, Ordering::SeqCst);
+        let spinner = node
+            .spinner()
+            .map_err(|e| Error::ros("node spinner", e))?;
+        tokio::spawn(spinner.spin());
+        let log = Logger::new(node.logging_handle(), self.log_level);
+        Ok(RosNode {
+            node,
+            names: self.names,
+            table: self.table,
+            log,
+            user_args: self.user_args,
+        })
+    }
+}
+
+/// A running node: the ros2-client node (spinning), its names, parameters and logger.
+pub struct RosNode {
+    /// The ros2-client node.
+    pub node: Node,
+    /// Its names and remaps.
+    pub names: Names,
+    /// Its parameter declarations.
+    pub table: ParamTable,
+    /// Its logger (`/rosout` and console).
+    pub log: Logger,
+    /// The arguments outside `--ros-args`.
+    pub user_args: Vec<String>,
+}
+
+impl std::fmt::Debug for RosNode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RosNode")
+            .field("names", &self.names)
+            .finish_non_exhaustive()
+    }
+}
+
+impl RosNode {
+    fn topic<M: RosType>(&mut self, name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic> {
+        let full = self.names.resolve(name)?;
+        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        self.node
+            .create_topic(&parsed, message_type_name::<M>(), qos)
+            .map_err(|e| Error::ros(format!("topic {full}"), e))
+    }
+
+    /// A publisher of `M` on topic `name` (resolved and remapped) with `qos`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Name`](crate::ErrorKind::Name) for a bad name,
+    /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when DDS refuses.
+    pub fn publisher<M: RosType + Message>(
+        &mut self,
+        name: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<M>> {
+        let topic = self.topic::<M>(name, &qos)?;
+        self.node
+            .create_publisher(&topic, Some(qos))
+            .map_err(|e| Error::ros(format!("publisher on {name}"), e))
+    }
+
+    /// A subscription to `M` on topic `name` (resolved and remapped) with `qos`.
+    ///
+    /// # Errors
+    /// As [`RosNode::publisher`].
+    pub fn subscription<M: RosType + Message + 'static>(
+        &mut self,
+        name: &str,
+        qos: QosProfile,
+    ) -> Result<Subscription<M>> {
+        let topic = self.topic::<M>(name, &qos)?;
+        self.node
+            .create_subscription(&topic, Some(qos))
+            .map_err(|e| Error::ros(format!("subscription to {name}"), e))
+    }
+
+    /// The current value of parameter `name` (set at start or through the parameter services).
+    pub fn param(&self, name: &str) -> Option<ParameterValue> {
+        self.node.get_parameter(name)
+    }
+}
+
+/// The wall-clock time now as a message stamp (this node set has no simulated time).
+pub fn stamp_now() -> wrt_msgs::builtin_interfaces::Time {
+    let d = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap_or_default();
+    wrt_msgs::builtin_interfaces::Time {
+        sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
+        nanosec: d.subsec_nanos(),
+    }
+}
+
+/// Waits until `matched()` holds, checking every 20 ms, for at most `within`: returns whether
+/// it did. For "the executive's subscriber is there" before a volatile publish, instead of a fixed
+/// sleep: e.g. `wait_for_match(d, || publisher.get_subscription_count(&node) > 0)`.
+pub async fn wait_for_match(within: Duration, mut matched: impl FnMut() -> bool) -> bool {
+    let deadline = tokio::time::Instant::now() + within;
+    loop {
+        if matched() {
+            return true;
+        }
+        if tokio::time::Instant::now() >= deadline {
+            return false;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ErrorKind;
+    use crate::ros::args::parse;
+    use crate::ros::params::{ParamKind, ParamRange, ParamSpec};
+
+    fn table() -> ParamTable {
+        ParamTable::new(vec![ParamSpec {
+            name: "n",
+            kind: ParamKind::Integer,
+            default: ParameterValue::Integer(1),
+            range: ParamRange::Integer { from: 0, to: 9 },
+            description: "a number",
+            read_only: false,
+        }])
+        .unwrap()
+    }
+
+    #[test]
+    fn setup_layers_file_then_command_line() {
+        let dir = std::env::temp_dir().join(format!("wrt_nodes_setup_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("p.yaml");
+        std::fs::write(&f, "/**/est:\n  ros__parameters:\n    n: 4\n").unwrap();
+        let f = f.to_str().unwrap().to_owned();
+        let line = parse(
+            ["x", "--ros-args", "-r", "__ns:=/wrt", "--params-file", &f, "-r", "__node:=est"]
+                .map(String::from),
+        )
+        .unwrap();
+        let s = NodeSetup::new("default", table(), &line).unwrap();
+        assert_eq!(s.names.fully_qualified(), "/wrt/est");
+        assert_eq!(s.params.i64("n").unwrap(), 4);
+        assert_eq!(s.user_args, ["x"]);
+        let line = parse(["--ros-args", "-p", "n:=7", "--params-file", &f].map(String::from)).unwrap();
+        let s = NodeSetup::new("est", table(), &line).unwrap();
+        assert_eq!(s.params.i64("n").unwrap(), 7, "-p wins over the file whatever the order");
+        let line = parse(["--ros-args", "-p", "n:=70"].map(String::from)).unwrap();
+        let e = NodeSetup::new("est", table(), &line).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Parameter);
+        assert!(e.to_string().contains("\"n\""), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[tokio::test(flavor = "current_thread")]
+    async fn wait_for_match_has_a_deadline() {
+        assert!(!wait_for_match(Duration::from_millis(60), || false).await);
+        let mut calls = 0;
+        assert!(
+            wait_for_match(Duration::from_secs(1), || {
+                calls += 1;
+                calls == 3
+            })
+            .await
+        );
+    }
+}

@@ -1,0 +1,777 @@
+//! Parameters: params files, `-p` values and the typed declaration table of a node.
+//!
+//! A params file has the ROS 2 layout: a map from node names to `ros__parameters:` maps.
+//!
+//! ```yaml
+//! /**:                       # every node
+//!   ros__parameters:
+//!     frame_id: wam/base_link
+//! /**/belief_estimator:      # a node of that name in any namespace
+//!   ros__parameters:
+//!     max_markers: 200
+//!     grid:                  # nested maps give dotted names: grid.x
+//!       x: 0.6
+//! /wrt/belief_estimator:     # exactly that node
+//!   ros__parameters: {}
+//! ```
+//!
+//! Node keys are fully qualified names in which `*` matches one name segment and `**` any number
+//! of them; a key without a leading `/` is taken as absolute, as rcl does, and keys may also be
+//! nested (`wrt: belief_estimator: ros__parameters:`). Matching sections apply in file order,
+//! files in command-line order, and `-p` values last: file < `-p`.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+use ros2_client::parameters::{NumericRange, ParameterType};
+use ros2_client::{ParameterValue, parameters::ParameterDescriptor};
+use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
+
+use crate::{Error, Result};
+
+/// A YAML value as a params file holds it: scalars, sequences and maps in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Yaml {
+    /// `~` or `null`.
+    Null,
+    /// `true` / `false`.
+    Bool(bool),
+    /// An integer.
+    Int(i64),
+    /// A floating-point number.
+    Float(f64),
+    /// A string.
+    Str(String),
+    /// A sequence.
+    Seq(Vec<Yaml>),
+    /// A map with string keys, in file order.
+    Map(Vec<(String, Yaml)>),
+}
+
+impl<'de> Deserialize<'de> for Yaml {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Yaml;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a YAML value")
+            }
+            fn visit_unit<E>(self) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Null)
+            }
+            fn visit_none<E>(self) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Null)
+            }
+            fn visit_some<D: Deserializer<'de>>(self, d: D) -> std::result::Result<Yaml, D::Error> {
+                Yaml::deserialize(d)
+            }
+            fn visit_bool<E>(self, v: bool) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Bool(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Int(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Yaml, E> {
+                i64::try_from(v)
+                    .map(Yaml::Int)
+                    .map_err(|_| E::custom(format!("integer {v} does not fit a ROS int64")))
+            }
+            fn visit_f64<E>(self, v: f64) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Float(v))
+            }
+            fn visit_str<E>(self, v: &str) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Str(v.to_owned()))
+            }
+            fn visit_string<E>(self, v: String) -> std::result::Result<Yaml, E> {
+                Ok(Yaml::Str(v))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> std::result::Result<Yaml, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = a.next_element()? {
+                    out.push(v);
+                }
+                Ok(Yaml::Seq(out))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> std::result::Result<Yaml, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = a.next_entry::<Yaml, Yaml>()? {
+                    let key = match k {
+                        Yaml::Str(s) => s,
+                        Yaml::Int(i) => i.to_string(),
+                        Yaml::Bool(b) => b.to_string(),
+                        other => {
+                            return Err(de::Error::custom(format!(
+                                "map key {other:?} is not a string"
+                            )));
+                        }
+                    };
+                    out.push((key, v));
+                }
+                Ok(Yaml::Map(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Converts a YAML value into a ROS parameter value.
+///
+/// Sequences must be homogeneous: all booleans, all strings, or all numbers (integers only give
+/// an integer array; any float makes it a double array). An empty sequence is an empty string
+/// array until a declaration says otherwise (see [`ParamTable::coerce`]).
+///
+/// # Errors
+/// A message naming the problem: a null, a nested map or sequence, a mixed sequence.
+pub fn to_parameter(v: &Yaml) -> std::result::Result<ParameterValue, String> {
+    Ok(match v {
+        Yaml::Null => return Err("a null value is not a parameter value".into()),
+        Yaml::Bool(b) => ParameterValue::Boolean(*b),
+        Yaml::Int(i) => ParameterValue::Integer(*i),
+        Yaml::Float(f) => ParameterValue::Double(*f),
+        Yaml::Str(s) => ParameterValue::String(s.clone()),
+        Yaml::Map(_) => return Err("a map is not a parameter value".into()),
+        Yaml::Seq(items) => {
+            if items.is_empty() {
+                return Ok(ParameterValue::StringArray(vec![]));
+            }
+            if let Some(b) = items.iter().map(|i| match i {
+                Yaml::Bool(b) => Some(*b),
+                _ => None,
+            }).collect::<Option<Vec<_>>>() {
+                ParameterValue::BooleanArray(b)
+            } else if let Some(s) = items.iter().map(|i| match i {
+                Yaml::Str(s) => Some(s.clone()),
+                _ => None,
+            }).collect::<Option<Vec<_>>>() {
+                ParameterValue::StringArray(s)
+            } else if let Some(n) = items.iter().map(|i| match i {
+                Yaml::Int(n) => Some(*n),
+                _ => None,
+            }).collect::<Option<Vec<_>>>() {
+                ParameterValue::IntegerArray(n)
+            } else if let Some(f) = items.iter().map(|i| match i {
+                Yaml::Int(n) => Some(*n as f64),
+                Yaml::Float(f) => Some(*f),
+                _ => None,
+            }).collect::<Option<Vec<_>>>() {
+                ParameterValue::DoubleArray(f)
+            } else {
+                return Err(format!(
+                    "the sequence mixes types ({items:?}); a parameter array has one type"
+                ));
+            }
+        }
+    })
+}
+
+/// Parses the value of `-p name:=value` as YAML, as rcl does.
+///
+/// # Errors
+/// A message when the text is not YAML or not a parameter value.
+pub fn parse_value(text: &str) -> std::result::Result<ParameterValue, String> {
+    if text.trim().is_empty() {
+        // rcl reads an empty value as an empty string; YAML would read null.
+        return Ok(ParameterValue::String(String::new()));
+    }
+    let y: Yaml = serde_saphyr::from_str(text).map_err(|e| format!("not YAML: {e}"))?;
+    to_parameter(&y)
+}
+
+/// Whether a params-file node key matches a node's fully qualified name.
+///
+/// # Example
+/// ```
+/// use wrt_nodes::ros::params::key_matches;
+/// assert!(key_matches("/**", "/wrt/belief_estimator"));
+/// assert!(key_matches("/**/belief_estimator", "/belief_estimator"));
+/// assert!(key_matches("/*/belief_estimator", "/wrt/belief_estimator"));
+/// assert!(key_matches("belief_estimator", "/belief_estimator"));
+/// assert!(!key_matches("/belief_estimator", "/wrt/belief_estimator"));
+/// ```
+pub fn key_matches(key: &str, node_fqn: &str) -> bool {
+    let segs = |s: &str| -> Vec<String> {
+        s.split('/').filter(|p| !p.is_empty()).map(str::to_owned).collect()
+    };
+    let (k, n) = (segs(key), segs(node_fqn));
+    glob(&k, &n)
+}
+
+fn glob(k: &[String], n: &[String]) -> bool {
+    match k.split_first() {
+        None => n.is_empty(),
+        Some((first, rest)) if first == "**" => (0..=n.len()).any(|i| glob(rest, &n[i..])),
+        Some((first, rest)) => match n.split_first() {
+            Some((nf, nrest)) => (first == "*" || first == nf) && glob(rest, nrest),
+            None => false,
+        },
+    }
+}
+
+/// The parameters a params file gives the node `node_fqn`, in file order.
+///
+/// # Errors
+/// [`ErrorKind::ParamsFile`](crate::ErrorKind::ParamsFile) naming the file and the offending key
+/// when the text is not YAML, the top level is not a map, a node section has no
+/// `ros__parameters` map, or a value is not a parameter value.
+pub fn params_from_yaml(
+    path: &str,
+    text: &str,
+    node_fqn: &str,
+) -> Result<Vec<(String, ParameterValue)>> {
+    let y: Yaml =
+        serde_saphyr::from_str(text).map_err(|e| Error::params_file(path, format!("not YAML: {e}")))?;
+    let Yaml::Map(top) = y else {
+        if y == Yaml::Null {
+            return Ok(vec![]);
+        }
+        return Err(Error::params_file(path, "the top level must be a map of node names"));
+    };
+    let mut out = Vec::new();
+    for (key, section) in &top {
+        sections(path, key, section, node_fqn, &mut out)?;
+    }
+    Ok(out)
+}
+
+/// Walks nested node keys down to their `ros__parameters` maps.
+fn sections(
+    path: &str,
+    key: &str,
+    section: &Yaml,
+    node_fqn: &str,
+    out: &mut Vec<(String, ParameterValue)>,
+) -> Result<()> {
+    let Yaml::Map(entries) = section else {
+        return Err(Error::params_file(
+            path,
+            format!("{key}: must be a map holding ros__parameters"),
+        ));
+    };
+    for (k, v) in entries {
+        if k == "ros__parameters" {
+            let Yaml::Map(_) = v else {
+                return Err(Error::params_file(path, format!("{key}.ros__parameters: must be a map")));
+            };
+            if key_matches(key, node_fqn) {
+                flatten(path, key, "", v, out)?;
+            }
+        } else {
+            sections(path, &format!("{}/{k}", key.trim_end_matches('/')), v, node_fqn, out)?;
+        }
+    }
+    Ok(())
+}
+
+fn flatten(
+    path: &str,
+    key: &str,
+    prefix: &str,
+    v: &Yaml,
+    out: &mut Vec<(String, ParameterValue)>,
+) -> Result<()> {
+    match v {
+        Yaml::Map(entries) => {
+            for (k, v) in entries {
+                let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                flatten(path, key, &name, v, out)?;
+            }
+            Ok(())
+        }
+        other => {
+            let value = to_parameter(other)
+                .map_err(|e| Error::params_file(path, format!("{key}: parameter {prefix}: {e}")))?;
+            out.push((prefix.to_owned(), value));
+            Ok(())
+        }
+    }
+}
+
+/// Reads a params file (see the module docs) for the node `node_fqn`.
+///
+/// # Errors
+/// [`ErrorKind::ParamsFile`](crate::ErrorKind::ParamsFile) when the file cannot be read, and as
+/// [`params_from_yaml`].
+pub fn read_params_file(path: &Path, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::params_file(&shown, e))?;
+    params_from_yaml(&shown, &text, node_fqn)
+}
+
+/// The type of a declared parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamKind {
+    /// `bool`.
+    Bool,
+    /// `int64`.
+    Integer,
+    /// `float64`.
+    Double,
+    /// `string`.
+    String,
+}
+
+impl ParamKind {
+    fn ros_type(self) -> ParameterType {
+        match self {
+            ParamKind::Bool => ParameterType::Bool,
+            ParamKind::Integer => ParameterType::Integer,
+            ParamKind::Double => ParameterType::Double,
+            ParamKind::String => ParameterType::String,
+        }
+    }
+}
+
+/// The allowed values of a declared parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamRange {
+    /// Any value of the type.
+    Any,
+    /// An integer in `from..=to`.
+    Integer {
+        /// Smallest allowed value.
+        from: i64,
+        /// Largest allowed value.
+        to: i64,
+    },
+    /// A finite double in `from..=to`.
+    Double {
+        /// Smallest allowed value.
+        from: f64,
+        /// Largest allowed value.
+        to: f64,
+    },
+    /// A non-empty string.
+    NonEmpty,
+    /// One of these strings.
+    OneOf(&'static [&'static str]),
+}
+
+/// One row of a node's parameter declaration table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamSpec {
+    /// The parameter's name (dotted for nested ones).
+    pub name: &'static str,
+    /// Its type.
+    pub kind: ParamKind,
+    /// Its default value, of `kind` and within `range`.
+    pub default: ParameterValue,
+    /// Its allowed values.
+    pub range: ParamRange,
+    /// What it does, with its unit.
+    pub description: &'static str,
+    /// Whether it can be changed only at start (command line, params file), not while running.
+    pub read_only: bool,
+}
+
+impl ParamSpec {
+    /// The ROS descriptor of this parameter (what `describe_parameters` would report).
+    pub fn descriptor(&self) -> ParameterDescriptor {
+        ParameterDescriptor {
+            name: self.name.to_owned(),
+            param_type: self.kind.ros_type(),
+            description: self.description.to_owned(),
+            additional_constraints: match self.range {
+                ParamRange::NonEmpty => "non-empty".to_owned(),
+                ParamRange::OneOf(c) => format!("one of {}", c.join(", ")),
+                _ => String::new(),
+            },
+            read_only: self.read_only,
+            dynamic_typing: false,
+            range: match self.range {
+                ParamRange::Integer { from, to } => NumericRange::IntegerRange {
+                    from_value: from,
+                    to_value: to,
+                    step: 0,
+                },
+                ParamRange::Double { from, to } => NumericRange::FloatingPointRange {
+                    from_value: from,
+                    to_value: to,
+                    step: 0.0,
+                },
+                _ => NumericRange::NotSpecified,
+            },
+        }
+    }
+}
+
+/// A node's parameter declarations: the one place that says which parameters exist.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamTable {
+    specs: Vec<ParamSpec>,
+}
+
+/// Resolved parameter values, every declared one present and valid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    values: BTreeMap<String, ParameterValue>,
+}
+
+impl ParamTable {
+    /// A table of `specs`, checked: unique names, defaults of their type and in range.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming the parameter.
+    pub fn new(specs: Vec<ParamSpec>) -> Result<ParamTable> {
+        let table = ParamTable { specs };
+        for (i, s) in table.specs.iter().enumerate() {
+            if table.specs[..i].iter().any(|o| o.name == s.name) {
+                return Err(Error::parameter(s.name, "is declared twice"));
+            }
+            table.check(s, &s.default).map_err(|e| {
+                Error::parameter(s.name, format!("its default is invalid: {e}"))
+            })?;
+        }
+        Ok(table)
+    }
+
+    /// The declarations, in table order.
+    pub fn specs(&self) -> &[ParamSpec] {
+        &self.specs
+    }
+
+    /// The declaration of `name`.
+    pub fn spec(&self, name: &str) -> Option<&ParamSpec> {
+        self.specs.iter().find(|s| s.name == name)
+    }
+
+    /// `value` converted to the declared type where that loses nothing: an integer for a double
+    /// parameter (rcl would refuse `1` for a double; writing `1.0` should not be needed), an
+    /// empty array for any array.
+    pub fn coerce(&self, name: &str, value: ParameterValue) -> ParameterValue {
+        match (self.spec(name).map(|s| s.kind), value) {
+            (Some(ParamKind::Double), ParameterValue::Integer(i)) => ParameterValue::Double(i as f64),
+            (_, v) => v,
+        }
+    }
+
+    fn check(&self, spec: &ParamSpec, value: &ParameterValue) -> std::result::Result<(), String> {
+        use ParameterValue as V;
+        match (spec.kind, value, spec.range) {
+            (ParamKind::Bool, V::Boolean(_), _) => Ok(()),
+            (ParamKind::Integer, V::Integer(v), ParamRange::Integer { from, to }) => {
+                if (from..=to).contains(v) {
+                    Ok(())
+                } else {
+                    Err(format!("{v} is outside [{from}, {to}]"))
+                }
+            }
+            (ParamKind::Integer, V::Integer(_), _) => Ok(()),
+            (ParamKind::Double, V::Double(v), range) => {
+                if !v.is_finite() {
+                    return Err(format!("{v} is not finite"));
+                }
+                match range {
+                    ParamRange::Double { from, to } if !(from..=to).contains(v) => {
+                        Err(format!("{v} is outside [{from}, {to}]"))
+                    }
+                    _ => Ok(()),
+                }
+            }
+            (ParamKind::String, V::String(s), ParamRange::NonEmpty) if s.is_empty() => {
+                Err("must not be empty".into())
+            }
+            (ParamKind::String, V::String(s), ParamRange::OneOf(choices)) => {
+                if choices.contains(&s.as_str()) {
+                    Ok(())
+                } else {
+                    Err(format!("{s:?} is not one of {}", choices.join(", ")))
+                }
+            }
+            (ParamKind::String, V::String(_), _) => Ok(()),
+            (kind, v, _) => Err(format!(
+                "must be of type {kind:?}, got {:?}",
+                v.to_parameter_type()
+            )),
+        }
+    }
+
+    /// Checks a value for `name` at start (`at_start`) or while running.
+    ///
+    /// # Errors
+    /// A message naming the parameter when it is undeclared, of the wrong type, out of range,
+    /// or read-only and set while running. This is what the parameter services answer.
+    pub fn validate(
+        &self,
+        name: &str,
+        value: &ParameterValue,
+        at_start: bool,
+    ) -> std::result::Result<(), String> {
+        if name == "use_sim_time" {
+            return Ok(());
+        }
+        let spec = self
+            .spec(name)
+            .ok_or_else(|| format!("parameter {name:?} is not declared by this node"))?;
+        if spec.read_only && !at_start {
+            return Err(format!(
+                "parameter {name:?} is read-only: set it on the command line or in a params file"
+            ));
+        }
+        self.check(spec, value)
+            .map_err(|e| format!("parameter {name:?}: {e}"))
+    }
+
+    /// The start-up values: defaults, then the params files' values, then `-p` values.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming the first parameter that is
+    /// undeclared or invalid.
+    pub fn resolve(
+        &self,
+        layers: impl IntoIterator<Item = (String, ParameterValue)>,
+    ) -> Result<Params> {
+        let mut values: BTreeMap<String, ParameterValue> = self
+            .specs
+            .iter()
+            .map(|s| (s.name.to_owned(), s.default.clone()))
+            .collect();
+        for (name, value) in layers {
+            let value = self.coerce(&name, value);
+            self.validate(&name, &value, true)
+                .map_err(|e| Error::parameter(&name, e))?;
+            values.insert(name, value);
+        }
+        Ok(Params { values })
+    }
+}
+
+impl Params {
+    /// All values, by name.
+    pub fn values(&self) -> &BTreeMap<String, ParameterValue> {
+        &self.values
+    }
+
+    /// The value of `name`, if it exists.
+    pub fn get(&self, name: &str) -> Option<&ParameterValue> {
+        self.values.get(name)
+    }
+
+    /// The double parameter `name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a double.
+    pub fn f64(&self, name: &str) -> Result<f64> {
+        match self.get(name) {
+            Some(ParameterValue::Double(v)) => Ok(*v),
+            other => Err(Error::parameter(name, format!("is not a double: {other:?}"))),
+        }
+    }
+
+    /// The integer parameter `name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not an integer.
+    pub fn i64(&self, name: &str) -> Result<i64> {
+        match self.get(name) {
+            Some(ParameterValue::Integer(v)) => Ok(*v),
+            other => Err(Error::parameter(name, format!("is not an integer: {other:?}"))),
+        }
+    }
+
+    /// The string parameter `name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a string.
+    pub fn str(&self, name: &str) -> Result<&str> {
+        match self.get(name) {
+            Some(ParameterValue::String(v)) => Ok(v),
+            other => Err(Error::parameter(name, format!("is not a string: {other:?}"))),
+        }
+    }
+
+    /// The boolean parameter `name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a boolean.
+    pub fn bool(&self, name: &str) -> Result<bool> {
+        match self.get(name) {
+            Some(ParameterValue::Boolean(v)) => Ok(*v),
+            other => Err(Error::parameter(name, format!("is not a boolean: {other:?}"))),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ErrorKind;
+    use ParameterValue as V;
+
+    const FILE: &str = r#"
+/**:
+  ros__parameters:
+    frame_id: base
+    max_markers: 10
+/**/belief_estimator:
+  ros__parameters:
+    max_markers: 20
+    grid:
+      x: 1
+      names: [a, b]
+/wrt/belief_estimator:
+  ros__parameters:
+    only_wrt: true
+/other/belief_estimator:
+  ros__parameters:
+    only_other: true
+wrt:
+  belief_estimator:
+    ros__parameters:
+      nested: 2.5
+"#;
+
+    #[test]
+    fn file_sections_match_by_name_in_file_order() {
+        let got = params_from_yaml("f.yaml", FILE, "/wrt/belief_estimator").unwrap();
+        assert_eq!(
+            got,
+            [
+                ("frame_id".into(), V::String("base".into())),
+                ("max_markers".into(), V::Integer(10)),
+                ("max_markers".into(), V::Integer(20)),
+                ("grid.x".into(), V::Integer(1)),
+                ("grid.names".into(), V::StringArray(vec!["a".into(), "b".into()])),
+                ("only_wrt".into(), V::Boolean(true)),
+                ("nested".into(), V::Double(2.5)),
+            ]
+        );
+        let root = params_from_yaml("f.yaml", FILE, "/belief_estimator").unwrap();
+        assert_eq!(root.len(), 5);
+        let other = params_from_yaml("f.yaml", FILE, "/x/other_node").unwrap();
+        assert_eq!(other.len(), 2);
+    }
+
+    #[test]
+    fn keys_glob_like_rcl() {
+        assert!(key_matches("/**", "/a"));
+        assert!(key_matches("/**", "/a/b/c"));
+        assert!(key_matches("/**/c", "/a/b/c"));
+        assert!(key_matches("/*/*/c", "/a/b/c"));
+        assert!(!key_matches("/*/c", "/a/b/c"));
+        assert!(key_matches("/a/*", "/a/b"));
+        assert!(!key_matches("/a/b", "/a/b/c"));
+        assert!(!key_matches("/a/b/c/d", "/a/b/c"));
+    }
+
+    fn file_err(text: &str) -> String {
+        let e = params_from_yaml("bad.yaml", text, "/n").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::ParamsFile);
+        let s = e.to_string();
+        assert!(s.contains("bad.yaml"), "{s}");
+        s
+    }
+
+    #[test]
+    fn bad_files_are_named() {
+        assert!(file_err("[1, 2]").contains("top level"));
+        assert!(file_err("n: 3").contains("n: must be a map"));
+        assert!(file_err("n:\n  ros__parameters: 3").contains("n.ros__parameters"));
+        assert!(file_err("n:\n  ros__parameters:\n    a: [1, x]").contains("parameter a"));
+        assert!(file_err("n:\n  ros__parameters:\n    a: ~").contains("parameter a"));
+        assert!(file_err("n: [\n").contains("not YAML"));
+        assert!(params_from_yaml("e.yaml", "", "/n").unwrap().is_empty());
+        let e = read_params_file(Path::new("/nonexistent/p.yaml"), "/n").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::ParamsFile);
+        assert!(e.to_string().contains("/nonexistent/p.yaml"), "{e}");
+    }
+
+    fn table() -> ParamTable {
+        ParamTable::new(vec![
+            ParamSpec {
+                name: "frame_id",
+                kind: ParamKind::String,
+                default: V::String("base".into()),
+                range: ParamRange::NonEmpty,
+                description: "frame",
+                read_only: false,
+            },
+            ParamSpec {
+                name: "max_markers",
+                kind: ParamKind::Integer,
+                default: V::Integer(100),
+                range: ParamRange::Integer { from: 0, to: 1000 },
+                description: "cap",
+                read_only: false,
+            },
+            ParamSpec {
+                name: "scale",
+                kind: ParamKind::Double,
+                default: V::Double(0.01),
+                range: ParamRange::Double { from: 0.0, to: 1.0 },
+                description: "m",
+                read_only: false,
+            },
+            ParamSpec {
+                name: "model",
+                kind: ParamKind::String,
+                default: V::String("probe".into()),
+                range: ParamRange::OneOf(&["probe", "arm"]),
+                description: "backend",
+                read_only: true,
+            },
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn resolve_applies_layers_in_order_and_coerces() {
+        let t = table();
+        let p = t
+            .resolve([
+                ("max_markers".to_owned(), V::Integer(5)),
+                ("scale".to_owned(), V::Integer(1)),
+                ("max_markers".to_owned(), V::Integer(7)),
+                ("model".to_owned(), V::String("arm".into())),
+            ])
+            .unwrap();
+        assert_eq!(p.i64("max_markers").unwrap(), 7);
+        assert_eq!(p.f64("scale").unwrap(), 1.0);
+        assert_eq!(p.str("frame_id").unwrap(), "base");
+        assert_eq!(p.str("model").unwrap(), "arm");
+        assert_eq!(p.bool("frame_id").unwrap_err().kind(), ErrorKind::Parameter);
+        assert_eq!(p.f64("nope").unwrap_err().kind(), ErrorKind::Parameter);
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let t = table();
+        for (name, v) in [
+            ("max_markers", V::Integer(-1)),
+            ("max_markers", V::Double(3.0)),
+            ("scale", V::Double(f64::NAN)),
+            ("scale", V::Double(2.0)),
+            ("frame_id", V::String(String::new())),
+            ("model", V::String("magic".into())),
+            ("undeclared", V::Integer(1)),
+        ] {
+            let e = t.resolve([(name.to_owned(), v.clone())]).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::Parameter);
+            assert!(e.to_string().contains(name), "{e}");
+        }
+        let e = t.validate("model", &V::String("arm".into()), false).unwrap_err();
+        assert!(e.contains("read-only"), "{e}");
+        assert!(t.validate("scale", &V::Double(0.5), false).is_ok());
+        assert!(t.validate("use_sim_time", &V::Boolean(true), false).is_ok());
+    }
+
+    #[test]
+    fn bad_tables_are_refused() {
+        let mut specs = table().specs().to_vec();
+        specs.push(specs[0].clone());
+        assert!(ParamTable::new(specs).unwrap_err().to_string().contains("twice"));
+        let mut specs = table().specs().to_vec();
+        specs[1].default = V::Integer(5000);
+        let e = ParamTable::new(specs).unwrap_err();
+        assert!(e.to_string().contains("max_markers") && e.to_string().contains("default"), "{e}");
+    }
+
+    #[test]
+    fn descriptors_carry_ranges() {
+        let d = table().spec("scale").unwrap().descriptor();
+        assert!(matches!(d.range, NumericRange::FloatingPointRange { to_value, .. } if to_value == 1.0));
+        assert_eq!(d.param_type, ParameterType::Double);
+        let d = table().spec("model").unwrap().descriptor();
+        assert!(d.read_only && d.additional_constraints.contains("probe, arm"));
+    }
+}
