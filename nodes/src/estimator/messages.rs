@@ -40,11 +40,15 @@ const XY_YAW: [usize; 3] = [0, 1, 5];
 /// assert!(wrt_nodes::estimator::prior_from_estimate(&m).is_err());
 /// ```
 pub fn prior_from_estimate(msg: &PoseWithCovarianceStamped) -> Result<GaussianPrior, Rejected> {
-    let reject = |why: String| Rejected(format!("initial estimate refused: {why}; belief unchanged"));
+    let reject =
+        |why: String| Rejected(format!("initial estimate refused: {why}; belief unchanged"));
     let p = &msg.pose.pose.position;
     let q = &msg.pose.pose.orientation;
     if ![p.x, p.y, p.z].iter().all(|v| v.is_finite()) {
-        return Err(reject(format!("pose.position ({}, {}, {}) is not finite", p.x, p.y, p.z)));
+        return Err(reject(format!(
+            "pose.position ({}, {}, {}) is not finite",
+            p.x, p.y, p.z
+        )));
     }
     let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
     if !(norm.is_finite() && norm > 1e-9) {

@@ -109,10 +109,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// [`Rejected`] for a non-finite pose, a zero quaternion, a covariance that is not finite,
     /// symmetric and positive definite on (x, y, yaw), or an estimate whose prior has no mass on
     /// the grid. The belief is unchanged.
-    pub fn on_initial_estimate(
-        &mut self,
-        msg: &PoseWithCovarianceStamped,
-    ) -> Result<(), Rejected> {
+    pub fn on_initial_estimate(&mut self, msg: &PoseWithCovarianceStamped) -> Result<(), Rejected> {
         let prior = prior_from_estimate(msg)?;
         let b = Belief::gaussian(self.grid.clone(), &prior, self.prune_below)
             .map_err(|e| Rejected(format!("initial estimate refused: {e}")))?;
@@ -150,18 +147,25 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// Updates the belief with the reading `msg` reports for the command it answers.
     ///
     /// # Errors
-    /// [`Rejected`], belief unchanged, for: an unknown command id; arrays of mismatched lengths
+    /// [`Rejected`], belief unchanged, for: arrays of mismatched lengths
     /// (joint names and positions; sensor names, touched flags and forces); a NaN or infinite
-    /// value; an unknown outcome; no prior yet; a reading the backend cannot read (missing
+    /// value; an unknown command id; an unknown outcome; no prior yet; a reading the backend cannot read (missing
     /// sensor or joint); a reading impossible under the current belief.
     pub fn on_contact(&mut self, msg: &ContactObservation) -> Result<ContactOutcome, Rejected> {
         let id = msg.command_id;
-        let reject = |why: String| Rejected(format!("contact observation for command {id}: {why}; belief unchanged"));
-        let &Command { wrt, estimate } = self
-            .commands
-            .get(&id)
-            .ok_or_else(|| reject(format!("unknown command id {id} ({} pending)", self.commands.len())))?;
+        let reject = |why: String| {
+            Rejected(format!(
+                "contact observation for command {id}: {why}; belief unchanged"
+            ))
+        };
+        // A malformed message is refused whatever it answers.
         check_shape(msg).map_err(reject)?;
+        let &Command { wrt, estimate } = self.commands.get(&id).ok_or_else(|| {
+            reject(format!(
+                "unknown command id {id} ({} pending)",
+                self.commands.len()
+            ))
+        })?;
         match msg.outcome {
             ContactObservation::OUTCOME_INFEASIBLE => {
                 self.commands.remove(&id);
@@ -177,10 +181,12 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         };
         let observation = self.models.observation(wrt, msg).map_err(reject)?;
         let sensor = self.models.sensor();
-        sensor.check(&observation).map_err(|e| reject(e.to_string()))?;
+        sensor
+            .check(&observation)
+            .map_err(|e| reject(e.to_string()))?;
         let placed = self.models.placed(wrt, &estimate);
-        let likelihood =
-            GaussianLikelihood::new(&placed, sensor, &observation).map_err(|e| reject(e.to_string()))?;
+        let likelihood = GaussianLikelihood::new(&placed, sensor, &observation)
+            .map_err(|e| reject(e.to_string()))?;
         let report = belief
             .update(self.models.transition(), &FailuresOf(&placed), &likelihood)
             .map_err(|e| reject(e.to_string()))?;
@@ -197,13 +203,20 @@ fn check_shape(msg: &ContactObservation) -> Result<(), String> {
     }
     let ns = msg.sensor_names.len();
     if msg.touched.len() != ns {
-        return Err(format!("{ns} sensor_names but {} touched flags", msg.touched.len()));
+        return Err(format!(
+            "{ns} sensor_names but {} touched flags",
+            msg.touched.len()
+        ));
     }
     if msg.forces.len() != ns {
         return Err(format!("{ns} sensor_names but {} forces", msg.forces.len()));
     }
     for (field, values, names) in [
-        ("joint_positions", &msg.joint_positions, Some(&msg.joint_names)),
+        (
+            "joint_positions",
+            &msg.joint_positions,
+            Some(&msg.joint_names),
+        ),
         ("forces", &msg.forces, Some(&msg.sensor_names)),
         ("finger_angles", &msg.finger_angles, None),
     ] {

@@ -138,13 +138,25 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
             models,
             grid,
             prune_below,
-        } => run_with(node, Estimator::new(models, grid, prune_below, max_commands)).await,
+        } => {
+            run_with(
+                node,
+                Estimator::new(models, grid, prune_below, max_commands),
+            )
+            .await
+        }
     }
 }
 
-async fn publish<M: Message + Serialize + std::fmt::Debug>(node: &RosNode, publisher: &Publisher<M>, topic: &str, m: M) {
+async fn publish<M: Message + Serialize + std::fmt::Debug>(
+    node: &RosNode,
+    publisher: &Publisher<M>,
+    topic: &str,
+    m: M,
+) {
     if let Err(e) = publisher.async_publish(m).await {
-        node.log.error(&format!("publishing on {topic} failed: {e:?}"));
+        node.log
+            .error(&format!("publishing on {topic} failed: {e:?}"));
     }
 }
 

@@ -111,7 +111,11 @@ fn contact_updates_like_the_library() {
     assert_eq!(est.belief().unwrap(), &want);
     assert_eq!(report, want_report);
     assert!(est.belief().unwrap().entropy() < before.entropy());
-    assert_eq!(est.pending_commands(), 0, "an answered command is forgotten");
+    assert_eq!(
+        est.pending_commands(),
+        0,
+        "an answered command is forgotten"
+    );
 }
 
 fn assert_rejected(
@@ -185,7 +189,8 @@ fn unreadable_or_impossible_readings_are_rejected() {
 #[test]
 fn contact_before_a_prior_is_rejected() {
     let (mut est, _) = estimator();
-    est.on_command(&command(1, "push_y", (0.6, 0.0, 0.0))).unwrap();
+    est.on_command(&command(1, "push_y", (0.6, 0.0, 0.0)))
+        .unwrap();
     assert_rejected(&mut est, &contact(1, true, 0.2), "no initial estimate");
 }
 
@@ -202,7 +207,9 @@ fn infeasible_commands_change_nothing() {
 #[test]
 fn bad_commands_are_rejected() {
     let (mut est, _) = estimator();
-    let r = est.on_command(&command(3, "fly", (0.6, 0.0, 0.0))).unwrap_err();
+    let r = est
+        .on_command(&command(3, "fly", (0.6, 0.0, 0.0)))
+        .unwrap_err();
     assert!(r.0.contains("unknown WRT \"fly\""), "{r}");
     let r = est
         .on_command(&command(3, "push_y", (f64::NAN, 0.0, 0.0)))
@@ -210,9 +217,14 @@ fn bad_commands_are_rejected() {
     assert!(r.0.contains("not finite"), "{r}");
     assert_eq!(est.pending_commands(), 0);
     for id in 0..6 {
-        est.on_command(&command(id, "push_y", (0.6, 0.0, 0.0))).unwrap();
+        est.on_command(&command(id, "push_y", (0.6, 0.0, 0.0)))
+            .unwrap();
     }
-    assert_eq!(est.pending_commands(), 4, "capped, the oldest ids forgotten");
+    assert_eq!(
+        est.pending_commands(),
+        4,
+        "capped, the oldest ids forgotten"
+    );
     assert!(est.on_contact(&contact(0, true, 0.3)).is_err());
 }
 
@@ -276,7 +288,12 @@ fn settings(max_markers: usize) -> OutputSettings {
 #[test]
 fn outputs_describe_the_belief() {
     let (mut est, _) = primed();
-    assert!(estimator().0.outputs(Default::default(), &settings(5)).is_none());
+    assert!(
+        estimator()
+            .0
+            .outputs(Default::default(), &settings(5))
+            .is_none()
+    );
     est.on_contact(&contact(1, true, 0.22)).unwrap();
     let b = est.belief().unwrap().clone();
     let out = est.outputs(Default::default(), &settings(5)).unwrap();
@@ -311,11 +328,19 @@ fn outputs_describe_the_belief() {
     assert_eq!(mk.len(), 6, "DELETEALL then max_markers spheres");
     assert_eq!(mk[0].action, Marker::DELETEALL);
     assert!(mk[1..].iter().all(|k| k.r#type == Marker::SPHERE));
-    assert_eq!(mk[1].scale.x, 0.02, "the most likely cell has the full diameter");
+    assert_eq!(
+        mk[1].scale.x, 0.02,
+        "the most likely cell has the full diameter"
+    );
     assert!(mk.windows(2).skip(1).all(|w| w[0].scale.x >= w[1].scale.x));
     let top = b.grid().center(ml);
-    assert_eq!((mk[1].pose.position.x, mk[1].pose.position.y), (top.x, top.y));
-    let all = est.outputs(Default::default(), &settings(usize::MAX)).unwrap();
+    assert_eq!(
+        (mk[1].pose.position.x, mk[1].pose.position.y),
+        (top.x, top.y)
+    );
+    let all = est
+        .outputs(Default::default(), &settings(usize::MAX))
+        .unwrap();
     assert_eq!(all.markers.markers.len(), b.cells().len() + 1);
 }
 
@@ -323,7 +348,10 @@ fn outputs_describe_the_belief() {
 fn the_parameter_table_is_valid() {
     let t = params_table();
     assert!(t.spec("model").unwrap().read_only);
-    assert_eq!(t.resolve([]).unwrap().str("frame_id").unwrap(), "wam/base_link");
+    assert_eq!(
+        t.resolve([]).unwrap().str("frame_id").unwrap(),
+        "wam/base_link"
+    );
 }
 
 #[test]
@@ -334,4 +362,23 @@ fn unknown_models_and_scenarios_are_named() {
     let e = Backend::load("probe", std::path::Path::new("/nonexistent/s.toml")).unwrap_err();
     assert_eq!(e.kind(), crate::ErrorKind::Model);
     assert!(e.to_string().contains("/nonexistent/s.toml"), "{e}");
+}
+
+#[test]
+fn the_shipped_params_file_is_valid_for_the_table() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../config/belief_estimator.yaml"
+    );
+    let values =
+        crate::ros::params::read_params_file(std::path::Path::new(path), "/belief_estimator")
+            .unwrap();
+    assert_eq!(
+        values.len(),
+        params_table().specs().len(),
+        "every parameter is in the file"
+    );
+    let p = params_table().resolve(values).unwrap();
+    assert_eq!(p.str("model").unwrap(), "probe");
+    assert_eq!(p.str("probe_scenario").unwrap(), "config/demo.toml");
 }

@@ -186,9 +186,7 @@ fn apply_remap(ros: &mut RosArgs, rule: &str) -> Result<()> {
     }
     // `node:from` limits the rule to one node; `~/x` and `/x` never contain ':' otherwise.
     let (node, from) = match lhs.split_once(':') {
-        Some((node, from)) if !node.is_empty() && !from.is_empty() => {
-            (Some(node.to_owned()), from)
-        }
+        Some((node, from)) if !node.is_empty() && !from.is_empty() => (Some(node.to_owned()), from),
         Some(_) => return Err(Error::args(rule, "a node-limited rule reads node:from:=to")),
         None => (None, lhs),
     };
@@ -221,7 +219,18 @@ mod tests {
 
     #[test]
     fn user_arguments_outside_blocks_are_kept_in_order() {
-        let l = p(&["a", "--ros-args", "-r", "x:=y", "--", "b", "--ros-args", "-p", "k:=1"]).unwrap();
+        let l = p(&[
+            "a",
+            "--ros-args",
+            "-r",
+            "x:=y",
+            "--",
+            "b",
+            "--ros-args",
+            "-p",
+            "k:=1",
+        ])
+        .unwrap();
         assert_eq!(l.user, ["a", "b"]);
         assert_eq!(l.ros.remaps.len(), 1);
         assert_eq!(l.ros.params, [("k".to_owned(), ParameterValue::Integer(1))]);
@@ -320,7 +329,10 @@ mod tests {
             "--enable-rosout-logs",
         ])
         .unwrap();
-        assert_eq!(l.ros.params_files, [PathBuf::from("a.yaml"), "b.yaml".into()]);
+        assert_eq!(
+            l.ros.params_files,
+            [PathBuf::from("a.yaml"), "b.yaml".into()]
+        );
         assert_eq!(l.ros.log_level, Some(LogLevel::Warn));
         let l = p(&["--ros-args", "--log-level", "est:=debug"]).unwrap();
         assert_eq!(l.ros.log_level, Some(LogLevel::Debug));

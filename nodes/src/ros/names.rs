@@ -41,7 +41,10 @@ impl Names {
             check_segments(namespace, body)?;
         }
         if node.contains('/') {
-            return Err(Error::name(node, "a node name has no '/' (use __ns for the namespace)"));
+            return Err(Error::name(
+                node,
+                "a node name has no '/' (use __ns for the namespace)",
+            ));
         }
         check_segments(node, node)?;
         let names = Names {
@@ -91,7 +94,10 @@ impl Names {
         };
         let body = full.trim_start_matches('/');
         if body.is_empty() || full.ends_with('/') {
-            return Err(Error::name(name, "must name something (no empty or trailing segment)"));
+            return Err(Error::name(
+                name,
+                "must name something (no empty or trailing segment)",
+            ));
         }
         check_segments(name, body)?;
         Ok(full)
@@ -174,7 +180,13 @@ mod tests {
 
     #[test]
     fn bad_names_are_named() {
-        for (ns, node) in [("/w rt", "est"), ("/wrt", "1est"), ("/wrt", ""), ("//a//b", "e"), ("/wrt", "a/b")] {
+        for (ns, node) in [
+            ("/w rt", "est"),
+            ("/wrt", "1est"),
+            ("/wrt", ""),
+            ("//a//b", "e"),
+            ("/wrt", "a/b"),
+        ] {
             let e = Names::new(ns, node, &[]).unwrap_err();
             assert_eq!(e.kind(), ErrorKind::Name, "{ns} {node}");
         }

@@ -5,7 +5,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use ros2_client::{Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile};
+use ros2_client::{
+    Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
+};
 use ros2_client::{Publisher, Subscription};
 use wrt_msgs::{RosType, message_type_name};
 
@@ -90,9 +92,7 @@ impl NodeSetup {
             .new_node(node_name, options)
             .map_err(|e| Error::ros(format!("node {}", self.names.fully_qualified()), e))?;
         started.store(true, Ordering::SeqCst);
-        let spinner = node
-            .spinner()
-            .map_err(|e| Error::ros("node spinner", e))?;
+        let spinner = node.spinner().map_err(|e| Error::ros("node spinner", e))?;
         tokio::spawn(spinner.spin());
         let log = Logger::new(node.logging_handle(), self.log_level);
         Ok(RosNode {
@@ -128,7 +128,11 @@ impl std::fmt::Debug for RosNode {
 }
 
 impl RosNode {
-    fn topic<M: RosType>(&mut self, name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic> {
+    fn topic<M: RosType>(
+        &mut self,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<ros2_client::dds::rustdds::Topic> {
         let full = self.names.resolve(name)?;
         let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
         self.node
@@ -227,17 +231,31 @@ mod tests {
         std::fs::write(&f, "/**/est:\n  ros__parameters:\n    n: 4\n").unwrap();
         let f = f.to_str().unwrap().to_owned();
         let line = parse(
-            ["x", "--ros-args", "-r", "__ns:=/wrt", "--params-file", &f, "-r", "__node:=est"]
-                .map(String::from),
+            [
+                "x",
+                "--ros-args",
+                "-r",
+                "__ns:=/wrt",
+                "--params-file",
+                &f,
+                "-r",
+                "__node:=est",
+            ]
+            .map(String::from),
         )
         .unwrap();
         let s = NodeSetup::new("default", table(), &line).unwrap();
         assert_eq!(s.names.fully_qualified(), "/wrt/est");
         assert_eq!(s.params.i64("n").unwrap(), 4);
         assert_eq!(s.user_args, ["x"]);
-        let line = parse(["--ros-args", "-p", "n:=7", "--params-file", &f].map(String::from)).unwrap();
+        let line =
+            parse(["--ros-args", "-p", "n:=7", "--params-file", &f].map(String::from)).unwrap();
         let s = NodeSetup::new("est", table(), &line).unwrap();
-        assert_eq!(s.params.i64("n").unwrap(), 7, "-p wins over the file whatever the order");
+        assert_eq!(
+            s.params.i64("n").unwrap(),
+            7,
+            "-p wins over the file whatever the order"
+        );
         let line = parse(["--ros-args", "-p", "n:=70"].map(String::from)).unwrap();
         let e = NodeSetup::new("est", table(), &line).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Parameter);

@@ -135,26 +135,42 @@ pub fn to_parameter(v: &Yaml) -> std::result::Result<ParameterValue, String> {
             if items.is_empty() {
                 return Ok(ParameterValue::StringArray(vec![]));
             }
-            if let Some(b) = items.iter().map(|i| match i {
-                Yaml::Bool(b) => Some(*b),
-                _ => None,
-            }).collect::<Option<Vec<_>>>() {
+            if let Some(b) = items
+                .iter()
+                .map(|i| match i {
+                    Yaml::Bool(b) => Some(*b),
+                    _ => None,
+                })
+                .collect::<Option<Vec<_>>>()
+            {
                 ParameterValue::BooleanArray(b)
-            } else if let Some(s) = items.iter().map(|i| match i {
-                Yaml::Str(s) => Some(s.clone()),
-                _ => None,
-            }).collect::<Option<Vec<_>>>() {
+            } else if let Some(s) = items
+                .iter()
+                .map(|i| match i {
+                    Yaml::Str(s) => Some(s.clone()),
+                    _ => None,
+                })
+                .collect::<Option<Vec<_>>>()
+            {
                 ParameterValue::StringArray(s)
-            } else if let Some(n) = items.iter().map(|i| match i {
-                Yaml::Int(n) => Some(*n),
-                _ => None,
-            }).collect::<Option<Vec<_>>>() {
+            } else if let Some(n) = items
+                .iter()
+                .map(|i| match i {
+                    Yaml::Int(n) => Some(*n),
+                    _ => None,
+                })
+                .collect::<Option<Vec<_>>>()
+            {
                 ParameterValue::IntegerArray(n)
-            } else if let Some(f) = items.iter().map(|i| match i {
-                Yaml::Int(n) => Some(*n as f64),
-                Yaml::Float(f) => Some(*f),
-                _ => None,
-            }).collect::<Option<Vec<_>>>() {
+            } else if let Some(f) = items
+                .iter()
+                .map(|i| match i {
+                    Yaml::Int(n) => Some(*n as f64),
+                    Yaml::Float(f) => Some(*f),
+                    _ => None,
+                })
+                .collect::<Option<Vec<_>>>()
+            {
                 ParameterValue::DoubleArray(f)
             } else {
                 return Err(format!(
@@ -191,7 +207,10 @@ pub fn parse_value(text: &str) -> std::result::Result<ParameterValue, String> {
 /// ```
 pub fn key_matches(key: &str, node_fqn: &str) -> bool {
     let segs = |s: &str| -> Vec<String> {
-        s.split('/').filter(|p| !p.is_empty()).map(str::to_owned).collect()
+        s.split('/')
+            .filter(|p| !p.is_empty())
+            .map(str::to_owned)
+            .collect()
     };
     let (k, n) = (segs(key), segs(node_fqn));
     glob(&k, &n)
@@ -219,13 +238,16 @@ pub fn params_from_yaml(
     text: &str,
     node_fqn: &str,
 ) -> Result<Vec<(String, ParameterValue)>> {
-    let y: Yaml =
-        serde_saphyr::from_str(text).map_err(|e| Error::params_file(path, format!("not YAML: {e}")))?;
+    let y: Yaml = serde_saphyr::from_str(text)
+        .map_err(|e| Error::params_file(path, format!("not YAML: {e}")))?;
     let Yaml::Map(top) = y else {
         if y == Yaml::Null {
             return Ok(vec![]);
         }
-        return Err(Error::params_file(path, "the top level must be a map of node names"));
+        return Err(Error::params_file(
+            path,
+            "the top level must be a map of node names",
+        ));
     };
     let mut out = Vec::new();
     for (key, section) in &top {
@@ -251,13 +273,22 @@ fn sections(
     for (k, v) in entries {
         if k == "ros__parameters" {
             let Yaml::Map(_) = v else {
-                return Err(Error::params_file(path, format!("{key}.ros__parameters: must be a map")));
+                return Err(Error::params_file(
+                    path,
+                    format!("{key}.ros__parameters: must be a map"),
+                ));
             };
             if key_matches(key, node_fqn) {
                 flatten(path, key, "", v, out)?;
             }
         } else {
-            sections(path, &format!("{}/{k}", key.trim_end_matches('/')), v, node_fqn, out)?;
+            sections(
+                path,
+                &format!("{}/{k}", key.trim_end_matches('/')),
+                v,
+                node_fqn,
+                out,
+            )?;
         }
     }
     Ok(())
@@ -273,7 +304,11 @@ fn flatten(
     match v {
         Yaml::Map(entries) => {
             for (k, v) in entries {
-                let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let name = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 flatten(path, key, &name, v, out)?;
             }
             Ok(())
@@ -418,9 +453,9 @@ impl ParamTable {
             if table.specs[..i].iter().any(|o| o.name == s.name) {
                 return Err(Error::parameter(s.name, "is declared twice"));
             }
-            table.check(s, &s.default).map_err(|e| {
-                Error::parameter(s.name, format!("its default is invalid: {e}"))
-            })?;
+            table
+                .check(s, &s.default)
+                .map_err(|e| Error::parameter(s.name, format!("its default is invalid: {e}")))?;
         }
         Ok(table)
     }
@@ -440,7 +475,9 @@ impl ParamTable {
     /// empty array for any array.
     pub fn coerce(&self, name: &str, value: ParameterValue) -> ParameterValue {
         match (self.spec(name).map(|s| s.kind), value) {
-            (Some(ParamKind::Double), ParameterValue::Integer(i)) => ParameterValue::Double(i as f64),
+            (Some(ParamKind::Double), ParameterValue::Integer(i)) => {
+                ParameterValue::Double(i as f64)
+            }
             (_, v) => v,
         }
     }
@@ -554,7 +591,10 @@ impl Params {
     pub fn f64(&self, name: &str) -> Result<f64> {
         match self.get(name) {
             Some(ParameterValue::Double(v)) => Ok(*v),
-            other => Err(Error::parameter(name, format!("is not a double: {other:?}"))),
+            other => Err(Error::parameter(
+                name,
+                format!("is not a double: {other:?}"),
+            )),
         }
     }
 
@@ -565,7 +605,10 @@ impl Params {
     pub fn i64(&self, name: &str) -> Result<i64> {
         match self.get(name) {
             Some(ParameterValue::Integer(v)) => Ok(*v),
-            other => Err(Error::parameter(name, format!("is not an integer: {other:?}"))),
+            other => Err(Error::parameter(
+                name,
+                format!("is not an integer: {other:?}"),
+            )),
         }
     }
 
@@ -576,7 +619,10 @@ impl Params {
     pub fn str(&self, name: &str) -> Result<&str> {
         match self.get(name) {
             Some(ParameterValue::String(v)) => Ok(v),
-            other => Err(Error::parameter(name, format!("is not a string: {other:?}"))),
+            other => Err(Error::parameter(
+                name,
+                format!("is not a string: {other:?}"),
+            )),
         }
     }
 
@@ -587,7 +633,10 @@ impl Params {
     pub fn bool(&self, name: &str) -> Result<bool> {
         match self.get(name) {
             Some(ParameterValue::Boolean(v)) => Ok(*v),
-            other => Err(Error::parameter(name, format!("is not a boolean: {other:?}"))),
+            other => Err(Error::parameter(
+                name,
+                format!("is not a boolean: {other:?}"),
+            )),
         }
     }
 }
@@ -631,7 +680,10 @@ wrt:
                 ("max_markers".into(), V::Integer(10)),
                 ("max_markers".into(), V::Integer(20)),
                 ("grid.x".into(), V::Integer(1)),
-                ("grid.names".into(), V::StringArray(vec!["a".into(), "b".into()])),
+                (
+                    "grid.names".into(),
+                    V::StringArray(vec!["a".into(), "b".into()])
+                ),
                 ("only_wrt".into(), V::Boolean(true)),
                 ("nested".into(), V::Double(2.5)),
             ]
@@ -749,7 +801,9 @@ wrt:
             assert_eq!(e.kind(), ErrorKind::Parameter);
             assert!(e.to_string().contains(name), "{e}");
         }
-        let e = t.validate("model", &V::String("arm".into()), false).unwrap_err();
+        let e = t
+            .validate("model", &V::String("arm".into()), false)
+            .unwrap_err();
         assert!(e.contains("read-only"), "{e}");
         assert!(t.validate("scale", &V::Double(0.5), false).is_ok());
         assert!(t.validate("use_sim_time", &V::Boolean(true), false).is_ok());
@@ -759,17 +813,27 @@ wrt:
     fn bad_tables_are_refused() {
         let mut specs = table().specs().to_vec();
         specs.push(specs[0].clone());
-        assert!(ParamTable::new(specs).unwrap_err().to_string().contains("twice"));
+        assert!(
+            ParamTable::new(specs)
+                .unwrap_err()
+                .to_string()
+                .contains("twice")
+        );
         let mut specs = table().specs().to_vec();
         specs[1].default = V::Integer(5000);
         let e = ParamTable::new(specs).unwrap_err();
-        assert!(e.to_string().contains("max_markers") && e.to_string().contains("default"), "{e}");
+        assert!(
+            e.to_string().contains("max_markers") && e.to_string().contains("default"),
+            "{e}"
+        );
     }
 
     #[test]
     fn descriptors_carry_ranges() {
         let d = table().spec("scale").unwrap().descriptor();
-        assert!(matches!(d.range, NumericRange::FloatingPointRange { to_value, .. } if to_value == 1.0));
+        assert!(
+            matches!(d.range, NumericRange::FloatingPointRange { to_value, .. } if to_value == 1.0)
+        );
         assert_eq!(d.param_type, ParameterType::Double);
         let d = table().spec("model").unwrap().descriptor();
         assert!(d.read_only && d.additional_constraints.contains("probe, arm"));

@@ -27,9 +27,9 @@ pub fn domain_id(value: Option<&str>) -> Result<u16> {
     if text.is_empty() {
         return Ok(0);
     }
-    let id: u64 = text.parse().map_err(|_| {
-        Error::domain_id(raw, format!("is not an integer in 0..={MAX_DOMAIN_ID}"))
-    })?;
+    let id: u64 = text
+        .parse()
+        .map_err(|_| Error::domain_id(raw, format!("is not an integer in 0..={MAX_DOMAIN_ID}")))?;
     u16::try_from(id)
         .ok()
         .filter(|id| *id <= MAX_DOMAIN_ID)
@@ -67,7 +67,10 @@ mod tests {
             let e = domain_id(Some(bad)).unwrap_err();
             assert_eq!(e.kind(), ErrorKind::DomainId);
             let s = e.to_string();
-            assert!(s.contains("ROS_DOMAIN_ID") && s.contains(bad) && s.contains("232"), "{s}");
+            assert!(
+                s.contains("ROS_DOMAIN_ID") && s.contains(bad) && s.contains("232"),
+                "{s}"
+            );
         }
     }
 }

@@ -27,8 +27,7 @@ impl Signals {
     pub fn install() -> Result<Signals> {
         use tokio::signal::unix::{SignalKind, signal};
         let int = signal(SignalKind::interrupt()).map_err(|e| Error::ros("SIGINT handler", e))?;
-        let term =
-            signal(SignalKind::terminate()).map_err(|e| Error::ros("SIGTERM handler", e))?;
+        let term = signal(SignalKind::terminate()).map_err(|e| Error::ros("SIGTERM handler", e))?;
         Ok(Signals { int, term })
     }
 
