@@ -12,7 +12,9 @@ float64 most_likely_probability
 float64 entropy
 # The probability that the goal condition holds (the belief is a goal when it reaches delta).
 float64 goal_probability
+# b(failed): the probability of the absorbing failed state (the object was knocked).
+float64 failed_probability
 # Flat indices (see BeliefGrid) of the cells with non-zero probability, ascending.
 uint32[] cell_indices
-# b(w) of those cells, in the same order; they sum to 1.
+# b(w) of those cells, in the same order; with failed_probability they sum to 1.
 float64[] probabilities

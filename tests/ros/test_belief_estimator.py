@@ -204,6 +204,7 @@ def assert_state(peer, want):
     ]
     assert b.most_likely_probability == want["most_likely_probability"]
     assert b.goal_probability == want["goal_probability"]
+    assert b.failed_probability == 0.0
     assert math.isclose(sum(b.probabilities), 1.0, rel_tol=1e-12)
     q = p.pose.pose.orientation
     assert [p.pose.pose.position.x, p.pose.pose.position.y, 2 * math.atan2(q.z, q.w)] == want[
@@ -283,8 +284,10 @@ def test_belief_follows_the_library_and_survives_bad_input(peer_factory, expecte
     # A late joiner gets the latest belief at once (transient local).
     late = []
     peer.node.create_subscription(Belief, "/wrt/belief", late.append, LATCHED)
-    peer.spin_until(lambda: late, "the latched belief")
-    assert late[-1].entropy == expected["after_8"]["entropy"]
+    # rustdds may replay older samples of its history first; the latest must come, and last.
+    peer.spin_until(
+        lambda: late and late[-1].entropy == expected["after_8"]["entropy"], "the latched belief"
+    )
 
     code, err = peer.stop()
     assert code == 0, err

@@ -72,6 +72,7 @@ def examples():
         most_likely_probability=0.5,
         entropy=1.0397207708399179,
         goal_probability=0.875,
+        failed_probability=0.0,
         cell_indices=[7, 700, 14000],
         probabilities=[0.25, 0.5, 0.25],
     )

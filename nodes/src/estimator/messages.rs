@@ -180,6 +180,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             most_likely_probability: ml_p,
             entropy: b.entropy(),
             goal_probability: self.goal_probability(b),
+            failed_probability: b.failed(),
             cell_indices: b.cells().to_vec(),
             probabilities: b.masses().to_vec(),
         };

@@ -382,3 +382,19 @@ fn the_shipped_params_file_is_valid_for_the_table() {
     assert_eq!(p.str("model").unwrap(), "probe");
     assert_eq!(p.str("probe_scenario").unwrap(), "config/demo.toml");
 }
+
+#[test]
+fn a_knock_puts_mass_on_the_failed_state_and_the_message_says_so() {
+    let (mut est, _) = primed();
+    est.on_command(&command(2, "touch_face_centre", (0.6, 0.0, 0.0)))
+        .unwrap();
+    let mut m = contact(2, false, 0.12);
+    m.outcome = ContactObservation::OUTCOME_FAILED;
+    est.on_contact(&m).unwrap();
+    let b = est.belief().unwrap();
+    assert!(b.failed() > 0.0, "{}", b.failed());
+    let out = est.outputs(Default::default(), &settings(5)).unwrap();
+    assert_eq!(out.belief.failed_probability, b.failed());
+    let total: f64 = out.belief.probabilities.iter().sum::<f64>() + out.belief.failed_probability;
+    assert!((total - 1.0).abs() < 1e-12, "{total}");
+}
