@@ -1,7 +1,7 @@
 # Parameters of the belief_estimator node, in the ROS 2 params-file layout:
 #   belief_estimator --ros-args --params-file config/belief_estimator.yaml
-# `-p name:=value` on the command line overrides a value here. `ros2 param describe` /
-# `--help` of the node list what each does; read-only ones can only be set at start.
+# `-p name:=value` on the command line overrides a value here. `belief_estimator --help` lists
+# each parameter's type, range and meaning; read-only ones can only be set at start.
 /**/belief_estimator:
   ros__parameters:
     # The models behind the estimator: probe = the point robot of a demo scenario.

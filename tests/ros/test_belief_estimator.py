@@ -367,6 +367,15 @@ def test_ros_tools_see_the_node_topics_and_parameters(peer_factory):
 
 def test_bad_command_line_is_a_clear_error(dds_domain):
     env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
+    helped = subprocess.run(
+        exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator") + ["--help"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert helped.returncode == 0 and "max_markers (Integer in [0, 100000]" in helped.stdout
     for args, needle in [
         (["--ros-args", "-p", "max_markers:=-3"], "max_markers"),
         (["--ros-args", "--params-file", "/nonexistent.yaml"], "/nonexistent.yaml"),

@@ -11,8 +11,23 @@ use anyhow::Context as _;
 use wrt_nodes::estimator::{self, Backend};
 use wrt_nodes::ros::{NodeSetup, args, participant};
 
+const USAGE: &str = "\
+belief_estimator: the belief over the object's pose, from /wrt/initial_estimate and each
+/wrt/contact_observation answering a /wrt/trajectory_command; publishes /wrt/belief,
+/wrt/pose_estimate and /wrt/belief_markers.
+
+usage: belief_estimator [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]
+                        [-p name:=value] [--params-file file.yaml] [--log-level level]]
+
+parameters:
+";
+
 fn main() -> anyhow::Result<()> {
     let line = args::parse(std::env::args().skip(1)).context("command line")?;
+    if line.user.iter().any(|a| a == "--help" || a == "-h") {
+        print!("{USAGE}{}", estimator::params_table().help());
+        return Ok(());
+    }
     let setup = NodeSetup::new("belief_estimator", estimator::params_table(), &line)
         .context("belief_estimator set-up")?;
     if let Some(extra) = setup.user_args.first() {

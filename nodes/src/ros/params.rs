@@ -470,6 +470,34 @@ impl ParamTable {
         self.specs.iter().find(|s| s.name == name)
     }
 
+    /// The table as text for `--help`: one line per parameter with its type, default, range,
+    /// whether it is read-only, and its description.
+    pub fn help(&self) -> String {
+        let mut out = String::new();
+        for s in &self.specs {
+            let range = match s.range {
+                ParamRange::Any => String::new(),
+                ParamRange::Integer { from, to } => format!(" in [{from}, {to}]"),
+                ParamRange::Double { from, to } => format!(" in [{from}, {to}]"),
+                ParamRange::NonEmpty => " non-empty".to_owned(),
+                ParamRange::OneOf(c) => format!(" one of {}", c.join(", ")),
+            };
+            let default = match &s.default {
+                ParameterValue::String(v) => format!("{v:?}"),
+                ParameterValue::Integer(v) => v.to_string(),
+                ParameterValue::Double(v) => format!("{v:?}"),
+                ParameterValue::Boolean(v) => v.to_string(),
+                other => format!("{other:?}"),
+            };
+            let ro = if s.read_only { ", read-only" } else { "" };
+            out.push_str(&format!(
+                "  {} ({:?}{range}{ro}; default {default})\n      {}\n",
+                s.name, s.kind, s.description
+            ));
+        }
+        out
+    }
+
     /// `value` converted to the declared type where that loses nothing: an integer for a double
     /// parameter (rcl would refuse `1` for a double; writing `1.0` should not be needed), an
     /// empty array for any array.
@@ -826,6 +854,21 @@ wrt:
             e.to_string().contains("max_markers") && e.to_string().contains("default"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn help_lists_every_parameter_with_its_range() {
+        let h = table().help();
+        assert!(
+            h.contains("max_markers (Integer in [0, 1000]; default 100)"),
+            "{h}"
+        );
+        assert!(
+            h.contains("model (String one of probe, arm, read-only; default \"probe\")"),
+            "{h}"
+        );
+        assert!(h.contains("scale (Double in [0, 1]; default 0.01)"), "{h}");
+        assert_eq!(h.lines().count(), 2 * table().specs().len());
     }
 
     #[test]
