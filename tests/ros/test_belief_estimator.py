@@ -125,16 +125,16 @@ class Peer:
                 return future.result()
         pytest.fail(f"no reply from {name}")
 
-    def stop(self):
-        """SIGINT, then the node must exit 0 (a clean shutdown)."""
+    def stop(self, sig=signal.SIGINT):
+        """SIGINT (or `sig`), then the node must exit 0 (a clean shutdown)."""
         if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
+            self.proc.send_signal(sig)
         try:
             out, err = self.proc.communicate(timeout=15)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             out, err = self.proc.communicate()
-            pytest.fail(f"the node ignored SIGINT: {err}")
+            pytest.fail(f"the node ignored {sig!r}: {err}")
         return self.proc.returncode, err
 
     def close(self):
@@ -295,7 +295,7 @@ def test_belief_follows_the_library_and_survives_bad_input(peer_factory, expecte
 
 
 def test_ros_tools_see_the_node_topics_and_parameters(peer_factory):
-    peer = peer_factory(["-p", "max_markers:=20"])
+    peer = peer_factory(["-p", "max_markers:=20", "-r", "/wrt/belief_markers:=/rviz/markers"])
     n = peer.node
     peer.spin_until(
         lambda: (NODE, "/") in n.get_node_names_and_namespaces(), "the node in the graph"
@@ -303,7 +303,7 @@ def test_ros_tools_see_the_node_topics_and_parameters(peer_factory):
     want_pubs = {
         "/wrt/belief": "wrt_msgs/msg/Belief",
         "/wrt/pose_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
-        "/wrt/belief_markers": "visualization_msgs/msg/MarkerArray",
+        "/rviz/markers": "visualization_msgs/msg/MarkerArray",  # remapped
     }
     want_subs = {
         "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
@@ -361,8 +361,9 @@ def test_ros_tools_see_the_node_topics_and_parameters(peer_factory):
     assert got.values[0].double_value == 0.02
     assert got.values[1].integer_value == 20
 
-    code, err = peer.stop()
+    code, err = peer.stop(signal.SIGTERM)
     assert code == 0, err
+    assert "Terminate: shutting down" in err
 
 
 def test_bad_command_line_is_a_clear_error(dds_domain):
