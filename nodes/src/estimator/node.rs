@@ -9,10 +9,10 @@ use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};
 use wrt_msgs::visualization_msgs::MarkerArray;
 
 use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
+use crate::ros::RosNode;
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
 use crate::ros::qos::{reliable_volatile, transient_local_latched};
 use crate::ros::shutdown::Signals;
-use crate::ros::{RosNode, wait_for_match};
 use crate::{Error, Result};
 
 /// Topic of the vision estimate the prior is made from.
@@ -242,8 +242,6 @@ async fn run_with<M: WrtModels + ContactReader>(
             }
         }
     }
-    // Give the last /rosout line a moment to leave before the participant goes.
-    wait_for_match(std::time::Duration::from_millis(50), || false).await;
     Ok(())
 }
 

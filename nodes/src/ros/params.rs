@@ -400,7 +400,11 @@ pub struct ParamSpec {
 }
 
 impl ParamSpec {
-    /// The ROS descriptor of this parameter (what `describe_parameters` would report).
+    /// The ROS descriptor of this parameter: type, description, range, read-only.
+    ///
+    /// ros2-client 0.12's built-in `describe_parameters` service answers from the values alone
+    /// (type only) and takes no descriptors, so this is not yet what `ros2 param describe` shows;
+    /// the ranges are enforced on every set all the same (see [`ParamTable::validate`]).
     pub fn descriptor(&self) -> ParameterDescriptor {
         ParameterDescriptor {
             name: self.name.to_owned(),

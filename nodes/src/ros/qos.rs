@@ -1,7 +1,5 @@
 //! The QoS profiles of the project, named, in one place.
 
-use std::time::Duration;
-
 use ros2_client::QosProfile;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 
@@ -33,6 +31,3 @@ pub fn sensor_data() -> QosProfile {
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth: 5 })
 }
-
-/// How long a reliable publisher may block when the window is full before `async_publish` gives up.
-pub const MAX_BLOCKING: Duration = Duration::from_millis(100);
