@@ -4,5 +4,6 @@
 pub mod arm;
 pub mod cache;
 pub mod relative;
+pub mod tables;
 
 pub use relative::{Placed, RelativeTable};

@@ -133,6 +133,8 @@ pub struct Robot {
     finger_paths: [Vec<usize>; 3],
     /// The palm link frame in the tool frame.
     palm_in_tool: Isometry3<f64>,
+    /// SHA-256 of the URDF text the model was read from: what off-line tables are keyed on.
+    urdf_digest: [u8; 32],
 }
 
 impl Robot {
@@ -320,7 +322,18 @@ impl Robot {
             finger_bodies,
             finger_paths,
             palm_in_tool,
+            urdf_digest: sha2::Digest::finalize(sha2::Digest::chain_update(
+                <sha2::Sha256 as sha2::Digest>::new(),
+                text.as_bytes(),
+            ))
+            .into(),
         })
+    }
+
+    /// SHA-256 of the URDF text this model was read from, so that whatever is computed from the
+    /// model (the off-line tables) can be keyed on it.
+    pub fn urdf_digest(&self) -> [u8; 32] {
+        self.urdf_digest
     }
 
     /// The URDF robot name.

@@ -198,3 +198,43 @@ fn a_corrupted_cache_is_detected_and_rebuilt() {
     assert!(matches!(miss, Some(Miss::Corrupt(_))), "{miss:?}");
     assert_eq!((builds, &rebuilt), (2, rel));
 }
+
+#[test]
+fn the_shipped_tables_config_is_valid_and_bad_ones_are_named() {
+    use wrt::model::tables::TablesConfig;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/tables.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cfg: TablesConfig = wrt::config::parse_toml(&text, "tables.toml").unwrap();
+    cfg.validate().unwrap();
+    assert_eq!(cfg.relative.grid().unwrap().len(), 31 * 31 * 31);
+    let edit = |from: &str, to: &str| {
+        assert!(text.contains(from), "{from}");
+        let t = text.replacen(from, to, 1);
+        match wrt::config::parse_toml::<TablesConfig>(&t, "tables.toml") {
+            Err(e) => e,
+            Ok(c) => c.validate().unwrap_err(),
+        }
+    };
+    for (from, to, needle) in [
+        (
+            "sigma = [0.004, 0.004, 0.004, 0.05, 0.05, 0.05]",
+            "sigma = [0.004, 0.05]",
+            "6 values",
+        ),
+        ("sensors = 10", "sensors = 9", "touched flags"),
+        (
+            "position_quantum = 0.001",
+            "position_quantum = 0.0",
+            "position_quantum",
+        ),
+        (
+            "x = { resolution = 0.005",
+            "x = { resolution = -0.005",
+            "relative",
+        ),
+        ("cutoff = 5.0", "cutoff = 5.0\nspeed = 1", "speed"),
+    ] {
+        let e = edit(from, to);
+        assert!(e.to_string().contains(needle), "{to}: {e}");
+    }
+}

@@ -3,6 +3,7 @@
 mod bench;
 mod demo;
 mod render;
+mod tables;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +25,8 @@ enum Command {
     Bench(bench::Args),
     /// Draw pictures: `wrt render scene` shows the arm, hand and object from above and the side.
     Render(render::Args),
+    /// Build (or load from the cache) the off-line Omega / R tables of an object's WRT library.
+    Tables(tables::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +35,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => demo::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Render(a) => render::run(&a),
+        Command::Tables(a) => tables::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

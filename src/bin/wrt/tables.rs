@@ -1,0 +1,133 @@
+//! `wrt tables`: build (or load from the cache) the off-line tables of an object's WRT library.
+
+use anyhow::Context;
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use wrt::model::tables::{self, TablesConfig};
+use wrt::policy::Outcome;
+use wrt::sim::Simulator;
+use wrt::world::{Object, Scene, SceneConfig};
+use wrt::wrt::WrtLibrary;
+
+const DEFAULT_TABLES: &str = include_str!("../../../config/tables.toml");
+const DEFAULT_SCENE: &str = include_str!("../../../config/scene.toml");
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
+    #[arg(long)]
+    object: String,
+    /// The WRT library (default: config/wrts/<object>.toml).
+    #[arg(long)]
+    wrts: Option<PathBuf>,
+    /// The table parameters (default: the shipped config/tables.toml).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Where cached tables live (default: $XDG_CACHE_HOME/wrt, else ~/.cache/wrt).
+    #[arg(long)]
+    cache: Option<PathBuf>,
+}
+
+pub fn cache_dir(explicit: Option<&PathBuf>) -> PathBuf {
+    if let Some(p) = explicit {
+        return p.clone();
+    }
+    std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(|| PathBuf::from(".cache"))
+        .join("wrt")
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let cfg: TablesConfig = match &args.config {
+        Some(p) => wrt::config::load_toml(p)?,
+        None => wrt::config::parse_toml(DEFAULT_TABLES, "config/tables.toml (built in)")?,
+    };
+    let lib_path = args
+        .wrts
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("config/wrts/{}.toml", args.object)));
+    let library = WrtLibrary::load(&lib_path)?;
+    let scene_cfg: SceneConfig =
+        wrt::config::parse_toml(DEFAULT_SCENE, "config/scene.toml (built in)")?;
+    let table = wrt::world::Table::try_from(scene_cfg.table)?;
+    let scene = Scene::new(table, Object::load(&args.object)?, cfg.reference)?;
+    let sim = Simulator::wam_bh8();
+    let cache = cache_dir(args.cache.as_ref());
+    let cells = cfg.relative.grid()?.len() as u64;
+
+    let multi = MultiProgress::new();
+    let style = ProgressStyle::with_template(
+        "{prefix:>22} [{bar:30}] {pos}/{len} cells {per_sec} eta {eta}",
+    )
+    .expect("a valid template")
+    .progress_chars("=> ");
+    let bars: Vec<ProgressBar> = library
+        .wrts
+        .iter()
+        .map(|w| {
+            let b = multi.add(ProgressBar::new(cells).with_style(style.clone()));
+            b.set_prefix(w.name.clone());
+            b
+        })
+        .collect();
+    let loaded = tables::load_or_build(&sim, &scene, &library, &cfg, &cache, &|i, n| {
+        bars[i].set_position(n)
+    })
+    .with_context(|| format!("building the tables of {}", lib_path.display()))?;
+    bars.iter().for_each(ProgressBar::finish_and_clear);
+
+    println!(
+        "tables of {} ({} relative transforms each), cache {}",
+        lib_path.display(),
+        cells,
+        cache.display()
+    );
+    println!(
+        "{:<22} {:<11} {:>9} {:>9} {:>8} {:>8} {:>9} {:>12} {:>10}",
+        "wrt", "role", "obs", "goal", "ended", "failed", "seconds", "exec/s", "source"
+    );
+    for (w, l) in library.wrts.iter().zip(&loaded) {
+        let t = &l.table;
+        let (mut goal, mut ended, mut failed) = (0, 0, 0);
+        for c in 0..t.grid().len() as u32 {
+            match t.lookup(&t.grid().center(c)).1 {
+                Outcome::Ended { goal: true } => goal += 1,
+                Outcome::Ended { goal: false } => ended += 1,
+                Outcome::Failed => failed += 1,
+            }
+        }
+        let (rate, source) = match &l.rebuilt {
+            Some(miss) => (
+                format!("{:.0}", cells as f64 / l.seconds),
+                format!("built ({miss:?})"),
+            ),
+            None => ("-".into(), "cache".into()),
+        };
+        println!(
+            "{:<22} {:<11} {:>9} {:>9} {:>8} {:>8} {:>9.2} {:>12} {:>10}",
+            w.name,
+            format!("{:?}", w.role).to_lowercase(),
+            t.observations().len(),
+            goal,
+            ended,
+            failed,
+            l.seconds,
+            rate,
+            source
+        );
+    }
+    if let Some(peak) = peak_rss_mb() {
+        println!("peak resident memory: {peak:.0} MB");
+    }
+    Ok(())
+}
+
+/// The process's peak resident set size (Linux `VmHWM`), megabytes.
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
