@@ -4,6 +4,7 @@
 pub mod arm;
 pub mod cache;
 pub mod relative;
+pub mod score;
 pub mod tables;
 
 pub use relative::{Placed, RelativeTable};

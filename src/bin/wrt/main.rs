@@ -4,6 +4,7 @@ mod bench;
 mod demo;
 mod render;
 mod tables;
+mod wrts;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -27,6 +28,8 @@ enum Command {
     Render(render::Args),
     /// Build (or load from the cache) the off-line Omega / R tables of an object's WRT library.
     Tables(tables::Args),
+    /// Generate an object's information grasps (Section 3.7) and score them: robustness, IG, FP.
+    Wrts(wrts::Args),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +39,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(&a),
         Command::Render(a) => render::run(&a),
         Command::Tables(a) => tables::run(&a),
+        Command::Wrts(a) => wrts::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
