@@ -1,11 +1,13 @@
 # Parameters of the bag recorder (nodes/src/bin/bag_recorder.rs), in the ROS 2 params-file form:
-#   bag_recorder --params-file config/bag_recorder.yaml --output BAG
-# Command-line flags override these.
+#   bag_recorder --output BAG --ros-args --params-file config/bag_recorder.yaml
+# `-p name:=value` overrides these; the flags --output and --topics win over them, --definitions
+# adds to them.
 bag_recorder:
   ros__parameters:
     # The bag folder; empty: rosbag2_<unix seconds> in the working directory.
     output: ""
-    # Recorded once a publisher of the topic is discovered (its type comes from discovery).
+    # Recorded once a publisher of the topic is discovered (its type comes from discovery);
+# relative names go under the node's namespace and -r remaps apply.
     topics:
       - /wrt/initial_estimate
       - /wrt/trajectory_command
@@ -17,7 +19,7 @@ bag_recorder:
       - /wam/joint_states
       - /wam/pose
       - /bhand/joint_states
-    # Extra .msg folders laid out as <pkg>/msg/<Type>.msg (a ROS install's share/ works).
+    # Extra .msg folders laid out as PKG/msg/TYPE.msg (a ROS install's share/ works).
     definitions: []
     # A chunk closes at whichever comes first; a SIGKILL loses at most the open chunk.
     chunk_bytes: 1048576

@@ -1,7 +1,9 @@
 //! The crate's one error type, in the style of the core library's: a stable [`ErrorKind`] to
-//! match on, the details (which argument, which file, which parameter) in the message.
+//! match on, the details (which argument, which file, which parameter, which topic) in the
+//! message. The node glue, the estimator and the bag recorder all return it.
 
 use std::fmt;
+use std::path::Path;
 
 /// What went wrong, without the details. Stable: match on this.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -17,10 +19,24 @@ pub enum ErrorKind {
     DomainId,
     /// A name (node, namespace, topic) is not a valid ROS 2 name.
     Name,
-    /// The ROS 2 middleware refused to create an entity (participant, node, topic, endpoint).
+    /// The ROS 2 middleware refused to create an entity (participant, node, topic, endpoint,
+    /// raw reader) or a signal handler could not be installed.
     Ros,
     /// The core library refused the models or their configuration.
     Model,
+    /// A file or folder could not be read or written.
+    Io,
+    /// The MCAP library refused a record or could not read a file.
+    Mcap,
+    /// No `.msg` definition is known for a message type (or one of its nested types).
+    UnknownType,
+    /// A `.msg` definition, a type name, a message's bytes, a bag folder or the bag writer's
+    /// options are malformed.
+    Invalid,
+    /// A bag's YAML (metadata, offered QoS) could not be parsed or written.
+    Yaml,
+    /// The bag writer was used after it failed or finished, or with a topic it does not have.
+    State,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -51,6 +67,26 @@ enum Repr {
         #[source]
         source: wrt::Error,
     },
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: MCAP: {source}")]
+    Mcap {
+        path: String,
+        #[source]
+        source: mcap::McapError,
+    },
+    #[error("no .msg definition for {type_name}{context}")]
+    UnknownType { type_name: String, context: String },
+    #[error("{what}: {reason}")]
+    Invalid { what: String, reason: String },
+    #[error("{path}: YAML: {reason}")]
+    Yaml { path: String, reason: String },
+    #[error("bag writer: {reason}")]
+    State { reason: String },
 }
 
 impl Error {
@@ -64,6 +100,12 @@ impl Error {
             Repr::Name { .. } => ErrorKind::Name,
             Repr::Ros { .. } => ErrorKind::Ros,
             Repr::Model { .. } => ErrorKind::Model,
+            Repr::Io { .. } => ErrorKind::Io,
+            Repr::Mcap { .. } => ErrorKind::Mcap,
+            Repr::UnknownType { .. } => ErrorKind::UnknownType,
+            Repr::Invalid { .. } => ErrorKind::Invalid,
+            Repr::Yaml { .. } => ErrorKind::Yaml,
+            Repr::State { .. } => ErrorKind::State,
         }
     }
 
@@ -119,6 +161,54 @@ impl Error {
         Repr::Model {
             what: what.into(),
             source,
+        }
+        .into()
+    }
+
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        Repr::Io {
+            path: path.display().to_string(),
+            source,
+        }
+        .into()
+    }
+
+    pub(crate) fn mcap(path: &Path, source: mcap::McapError) -> Self {
+        Repr::Mcap {
+            path: path.display().to_string(),
+            source,
+        }
+        .into()
+    }
+
+    /// `context` is appended as is, e.g. ` (nested in sensor_msgs/msg/JointState)`.
+    pub(crate) fn unknown_type(type_name: impl Into<String>, context: impl Into<String>) -> Self {
+        Repr::UnknownType {
+            type_name: type_name.into(),
+            context: context.into(),
+        }
+        .into()
+    }
+
+    pub(crate) fn invalid(what: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::Invalid {
+            what: what.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn yaml(path: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::Yaml {
+            path: path.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn state(reason: impl fmt::Display) -> Self {
+        Repr::State {
+            reason: reason.to_string(),
         }
         .into()
     }

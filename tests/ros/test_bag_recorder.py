@@ -201,7 +201,7 @@ def test_sigkill_keeps_the_closed_chunks_and_reindex_restores_the_bag(tmp_path, 
         # Chunks close only by count here, so the promise is exact: every full chunk of 10.
         rec = start_recorder(
             dds_domain, "--output", str(bag), "--topics", "/wam/joint_states",
-            "--chunk-messages", str(chunk), "--chunk-interval", "1000",
+            "--ros-args", "-p", f"chunk_messages:={chunk}", "-p", "chunk_interval:=1000.0",
         )
         try:
             pub = peer.publisher(type(joint_state(0)), "/wam/joint_states")

@@ -12,8 +12,8 @@ use ros2_client::dds::rustdds::{
     policy::{Durability, History, Liveliness, Reliability},
 };
 
-use super::error::{Error, Result};
 use super::metadata::{OfferedQos, QosTime};
+use crate::{Error, Result};
 
 /// One message's CDR bytes with the 4-byte encapsulation header in front.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -213,8 +213,8 @@ pub fn reader_qos(offered: &[OfferedQos], depth: i32) -> QosPolicies {
 /// Creates a raw reader of the ROS topic `topic` of type `type_name` (`pkg/msg/Type`).
 ///
 /// # Errors
-/// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) for a bad type name;
-/// [`ErrorKind::Dds`](super::ErrorKind::Dds) naming the topic when rustdds refuses.
+/// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) for a bad type name;
+/// [`ErrorKind::Ros`](crate::ErrorKind::Ros) naming the topic when rustdds refuses.
 pub fn raw_reader(
     dp: &rustdds::DomainParticipant,
     subscriber: &rustdds::Subscriber,
@@ -231,10 +231,10 @@ pub fn raw_reader(
     let dds_topic = format!("rt{topic}");
     let t = dp
         .create_topic(dds_topic, dds_type, qos, TopicKind::NoKey)
-        .map_err(|e| Error::dds(format!("topic {topic}"), format!("{e:?}")))?;
+        .map_err(|e| Error::ros(format!("DDS topic {topic}"), e))?;
     subscriber
         .create_simple_datareader_no_key::<RawCdr, RawCdrAdapter>(&t, Some(qos.clone()))
-        .map_err(|e| Error::dds(format!("reader of {topic}"), format!("{e:?}")))
+        .map_err(|e| Error::ros(format!("DDS reader of {topic}"), e))
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{Error, Result};
+use crate::{Error, Result};
 
 /// The bag format version written (rosbag2 Jazzy and later; QoS policies by name).
 pub const BAG_VERSION: u32 = 9;
@@ -83,7 +83,7 @@ impl OfferedQos {
 /// The profiles as the YAML string an MCAP channel's `offered_qos_profiles` metadata holds.
 ///
 /// # Errors
-/// [`ErrorKind::Yaml`](super::ErrorKind::Yaml) if serialisation fails (it does not for these
+/// [`ErrorKind::Yaml`](crate::ErrorKind::Yaml) if serialisation fails (it does not for these
 /// plain types).
 pub fn qos_yaml(profiles: &[OfferedQos]) -> Result<String> {
     if profiles.is_empty() {
@@ -182,7 +182,7 @@ impl BagInfo {
     /// The text of `metadata.yaml`.
     ///
     /// # Errors
-    /// [`ErrorKind::Yaml`](super::ErrorKind::Yaml) if serialisation fails.
+    /// [`ErrorKind::Yaml`](crate::ErrorKind::Yaml) if serialisation fails.
     pub fn to_metadata_yaml(&self) -> Result<String> {
         serde_saphyr::to_string(&MetadataFile {
             rosbag2_bagfile_information: self.clone(),
@@ -201,7 +201,7 @@ impl BagInfo {
     /// Parses the text of a `metadata.yaml`; `origin` names it in errors.
     ///
     /// # Errors
-    /// [`ErrorKind::Yaml`](super::ErrorKind::Yaml) naming `origin`.
+    /// [`ErrorKind::Yaml`](crate::ErrorKind::Yaml) naming `origin`.
     pub fn from_metadata_yaml(text: &str, origin: &str) -> Result<Self> {
         let f: MetadataFile = serde_saphyr::from_str(text).map_err(|e| Error::yaml(origin, e))?;
         Ok(f.rosbag2_bagfile_information)
@@ -286,7 +286,7 @@ mod tests {
 
         let e =
             BagInfo::from_metadata_yaml("rosbag2_bagfile_information: 3", "m.yaml").unwrap_err();
-        assert_eq!(e.kind(), crate::bag::ErrorKind::Yaml);
+        assert_eq!(e.kind(), crate::ErrorKind::Yaml);
         assert!(e.to_string().contains("m.yaml"), "{e}");
     }
 }

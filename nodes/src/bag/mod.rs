@@ -11,6 +11,8 @@
 //! - [`reindex`]: rebuilds the summary and `metadata.yaml` of a bag whose recorder was killed.
 //! - [`dds`]: raw (undecoded) DDS readers, so any type with a known definition is recorded.
 //!
+//! Errors are the crate's [`Error`](crate::Error).
+//!
 //! Messages are recorded as the CDR bytes that arrived, never decoded and re-encoded. Log time
 //! is the receive time; publish time is the `std_msgs/Header` stamp for types that start with
 //! one, else the receive time.
@@ -34,19 +36,17 @@
 //! ```
 
 pub mod dds;
-mod error;
 pub mod metadata;
 mod reindex;
 mod schema;
 mod writer;
 
-pub use error::{Error, ErrorKind, Result};
 pub use metadata::{BagInfo, OfferedQos};
 pub use reindex::{Reindexed, find_mcap, reindex};
 pub use schema::{AddedDefinitions, Definitions, SCHEMA_RULE, split_type_name};
 pub use writer::{
-    BagWriter, ROS_DISTRO, TopicId, TopicSpec, WriterOptions, cdr_endianness, check_topic_name,
-    header_stamp, mcap_file_name, write_atomically,
+    BagWriter, ROS_DISTRO, TopicId, TopicSpec, WriterOptions, cdr_endianness, header_stamp,
+    mcap_file_name, write_atomically,
 };
 
 #[cfg(test)]

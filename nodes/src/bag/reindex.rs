@@ -7,9 +7,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::error::{Error, Result};
 use super::metadata::{BagInfo, OfferedQos};
 use super::writer::{BagWriter, TopicId, TopicSpec, WriterOptions};
+use crate::{Error, Result};
 
 /// The outcome of [`reindex`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -24,8 +24,8 @@ pub struct Reindexed {
 /// Finds the bag's `.mcap` file: the only one in `dir`.
 ///
 /// # Errors
-/// [`ErrorKind::Io`](super::ErrorKind::Io) when `dir` cannot be listed;
-/// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) when it holds no `.mcap` or several.
+/// [`ErrorKind::Io`](crate::ErrorKind::Io) when `dir` cannot be listed;
+/// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) when it holds no `.mcap` or several.
 pub fn find_mcap(dir: &Path) -> Result<PathBuf> {
     let mut found = Vec::new();
     for e in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use wrt_msgs::idl::{self, Array, BaseType, MsgSpec, TypeRef};
 
-use super::error::{Error, Result};
+use crate::{Error, Result};
 
 /// The line between a schema's definitions: exactly 80 `=`.
 pub const SCHEMA_RULE: &str =
@@ -69,7 +69,7 @@ impl Definitions {
     /// Adds (or replaces) the definition of `type_name` with the `.msg` text `text`.
     ///
     /// # Errors
-    /// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) when `type_name` is not `pkg/msg/Type`
+    /// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) when `type_name` is not `pkg/msg/Type`
     /// or the text does not parse as a `.msg` (the message names the type and line).
     pub fn add(&mut self, type_name: &str, text: &str) -> Result<()> {
         let (pkg, name) = split_type_name(type_name)?;
@@ -86,7 +86,7 @@ impl Definitions {
     /// the others from being recorded.
     ///
     /// # Errors
-    /// [`ErrorKind::Io`](super::ErrorKind::Io) when `dir` or a `.msg` file cannot be read.
+    /// [`ErrorKind::Io`](crate::ErrorKind::Io) when `dir` or a `.msg` file cannot be read.
     pub fn add_dir(&mut self, dir: &Path) -> Result<AddedDefinitions> {
         let mut report = AddedDefinitions::default();
         let packages = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
@@ -130,7 +130,7 @@ impl Definitions {
     /// (depth first, each once), separated by [`SCHEMA_RULE`] and `MSG:` lines.
     ///
     /// # Errors
-    /// [`ErrorKind::UnknownType`](super::ErrorKind::UnknownType) naming the type (and the type
+    /// [`ErrorKind::UnknownType`](crate::ErrorKind::UnknownType) naming the type (and the type
     /// that nests it) when a definition is missing; `Invalid` when one does not parse.
     pub fn schema(&self, type_name: &str) -> Result<String> {
         if let Some(e) = wrt_msgs::type_entry(type_name) {
@@ -196,7 +196,7 @@ impl Definitions {
 /// `pkg/msg/Type` into (`pkg`, `Type`).
 ///
 /// # Errors
-/// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) for any other shape.
+/// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) for any other shape.
 pub fn split_type_name(type_name: &str) -> Result<(&str, &str)> {
     let mut parts = type_name.split('/');
     match (parts.next(), parts.next(), parts.next(), parts.next()) {
@@ -213,7 +213,7 @@ pub fn split_type_name(type_name: &str) -> Result<(&str, &str)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bag::ErrorKind;
+    use crate::ErrorKind;
 
     #[test]
     fn wrt_msgs_types_use_their_own_schema() {

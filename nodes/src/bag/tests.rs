@@ -8,6 +8,7 @@ use wrt_msgs::std_msgs::Header;
 use wrt_msgs::{RosType, to_cdr};
 
 use super::*;
+use crate::ErrorKind;
 
 fn joint_state(i: u32) -> Vec<u8> {
     let m = JointState {
@@ -267,7 +268,7 @@ fn bad_input_is_refused_by_name() {
         let e = w
             .add_topic(&defs, spec(bad, "std_msgs/msg/String"))
             .unwrap_err();
-        assert_eq!(e.kind(), ErrorKind::Invalid, "{bad}");
+        assert_eq!(e.kind(), ErrorKind::Name, "{bad}");
         assert!(e.to_string().contains(bad), "{e}");
     }
     let e = w

@@ -19,12 +19,13 @@ use std::time::{Duration, Instant};
 
 use mcap::records::{MessageHeader, Metadata};
 
-use super::error::{Error, Result};
 use super::metadata::{
     BAG_VERSION, BagInfo, FileInfo, Nanoseconds, OfferedQos, StartingTime, TopicMetadata,
     TopicWithCount, qos_yaml,
 };
 use super::schema::Definitions;
+use crate::ros::names::check_absolute;
+use crate::{Error, Result};
 
 /// The ROS distribution the recorder is built for (ros2-client's `kilted` feature).
 pub const ROS_DISTRO: &str = "kilted";
@@ -59,7 +60,7 @@ impl WriterOptions {
     /// Checks the bounds are usable.
     ///
     /// # Errors
-    /// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) naming the field that is zero.
+    /// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) naming the field that is zero.
     pub fn validate(&self) -> Result<()> {
         if self.chunk_bytes == 0 {
             return Err(Error::invalid("chunk_bytes", "must be at least 1"));
@@ -142,8 +143,8 @@ impl BagWriter {
     /// Creates the bag folder `dir` (it must not exist, or be empty) and its `.mcap` file.
     ///
     /// # Errors
-    /// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) for bad options or a non-empty `dir`;
-    /// [`ErrorKind::Io`](super::ErrorKind::Io) / [`ErrorKind::Mcap`](super::ErrorKind::Mcap)
+    /// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) for bad options or a non-empty `dir`;
+    /// [`ErrorKind::Io`](crate::ErrorKind::Io) / [`ErrorKind::Mcap`](crate::ErrorKind::Mcap)
     /// naming the path when it cannot be created.
     pub fn create(dir: &Path, options: WriterOptions) -> Result<Self> {
         options.validate()?;
@@ -208,8 +209,8 @@ impl BagWriter {
     /// Adds a topic, with its schema from `defs`.
     ///
     /// # Errors
-    /// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) for a topic name that is not absolute
-    /// or already added; [`ErrorKind::UnknownType`](super::ErrorKind::UnknownType) when `defs`
+    /// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) for a topic name that is not absolute
+    /// or already added; [`ErrorKind::UnknownType`](crate::ErrorKind::UnknownType) when `defs`
     /// lacks the type or a nested one.
     pub fn add_topic(&mut self, defs: &Definitions, spec: TopicSpec) -> Result<TopicId> {
         let schema = defs.schema(&spec.type_name)?;
@@ -223,7 +224,7 @@ impl BagWriter {
         schema: &str,
         has_header: bool,
     ) -> Result<TopicId> {
-        check_topic_name(&spec.name)?;
+        check_absolute(&spec.name)?;
         if self.topics.iter().any(|t| t.spec.name == spec.name) {
             return Err(Error::invalid(
                 format!("topic {}", spec.name),
@@ -257,8 +258,8 @@ impl BagWriter {
     /// header stamp for types that start with a `std_msgs/Header`, else `log_time`.
     ///
     /// # Errors
-    /// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) when `data` has no CDR encapsulation
-    /// header (nothing is written); [`ErrorKind::State`](super::ErrorKind::State) for an unknown
+    /// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) when `data` has no CDR encapsulation
+    /// header (nothing is written); [`ErrorKind::State`](crate::ErrorKind::State) for an unknown
     /// topic; `Mcap` naming the file when writing fails (the writer is then unusable).
     pub fn write(&mut self, topic: TopicId, log_time: u64, data: &[u8]) -> Result<()> {
         let t = self
@@ -456,7 +457,7 @@ impl BagWriter {
 /// reader never sees half a file.
 ///
 /// # Errors
-/// [`ErrorKind::Io`](super::ErrorKind::Io) naming `path`.
+/// [`ErrorKind::Io`](crate::ErrorKind::Io) naming `path`.
 pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
     use std::io::Write;
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -466,28 +467,6 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
         .map_err(|e| Error::io(path, e))?;
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
-}
-
-/// Checks a topic name is absolute and well formed (`/a/b`, no empty or trailing segment).
-///
-/// # Errors
-/// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) naming the topic.
-pub fn check_topic_name(name: &str) -> Result<()> {
-    let ok = name.len() > 1
-        && name.starts_with('/')
-        && !name.ends_with('/')
-        && !name.contains("//")
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/');
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            format!("topic {name:?}"),
-            "expected an absolute ROS name such as /wam/joint_states",
-        ))
-    }
 }
 
 /// Whether `data` starts with a plain CDR encapsulation header: `Some(true)` for little endian

@@ -1,8 +1,9 @@
 //! `bag_recorder`: records the node set's topics into a rosbag2 MCAP bag folder.
 //!
 //! ```text
-//! bag_recorder --output DIR [--topics /a,/b] [--definitions DIR]... [--params-file FILE]
-//!              [--chunk-bytes N] [--chunk-messages N] [--chunk-interval SECONDS]
+//! bag_recorder [--output DIR] [--topics /a,/b] [--definitions DIR]...
+//!              [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name] [-p name:=value]
+//!                          [--params-file file.yaml] [--log-level level]]
 //! bag_recorder --reindex DIR
 //! ```
 //!
@@ -10,23 +11,36 @@
 //! with that publisher's type and a QoS that matches it (transient-local when every publisher
 //! is latched). SIGINT or SIGTERM finishes the MCAP summary and writes `metadata.yaml`; a
 //! SIGKILL loses at most the open chunk (see `wrt_nodes::bag::BagWriter`), and
-//! `--reindex DIR` makes such a bag whole again. The domain is `ROS_DOMAIN_ID` (default 0).
+//! `--reindex DIR` makes such a bag whole again.
+//!
+//! The node glue is the shared one (`wrt_nodes::ros`): the domain is `ROS_DOMAIN_ID`, the
+//! parameters (`output`, `topics`, `definitions`, `chunk_bytes`, `chunk_messages`,
+//! `chunk_interval`) come from `--params-file` (e.g. `config/bag_recorder.yaml`) and `-p`, the
+//! topic names are resolved with the node's namespace and `-r` remaps, and progress goes to
+//! `/rosout` and the console. The plain flags `--output`, `--topics` and `--definitions` are
+//! shorthands that win over (for `--definitions`: add to) the parameters.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
-use std::sync::mpsc;
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context as _, Result, bail};
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches, Parser};
 use futures::StreamExt;
-use serde::Deserialize;
+use ros2_client::{Context, ParameterValue};
+use wrt_nodes::ErrorKind;
 use wrt_nodes::bag::dds::{self, RawReader};
-use wrt_nodes::bag::{
-    BagInfo, BagWriter, Definitions, ErrorKind, TopicId, TopicSpec, WriterOptions, reindex,
-};
+use wrt_nodes::bag::{BagInfo, BagWriter, Definitions, TopicId, TopicSpec, WriterOptions, reindex};
+use wrt_nodes::ros::log::Logger;
+use wrt_nodes::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
+use wrt_nodes::ros::shutdown::Signals;
+use wrt_nodes::ros::{NodeSetup, RosNode, args, participant};
 
-/// The node set's topics, recorded when no `--topics` / `topics` parameter is given.
+/// The node's default name (`-r __node:=...` changes it).
+const NODE_NAME: &str = "bag_recorder";
+
+/// The node set's topics, recorded when neither `--topics` nor the `topics` parameter is given.
 const DEFAULT_TOPICS: &[&str] = &[
     "/wrt/initial_estimate",
     "/wrt/trajectory_command",
@@ -48,88 +62,102 @@ const READER_DEPTH: i32 = 1000;
 #[derive(Debug, Parser)]
 #[command(
     name = "bag_recorder",
-    about = "Record ROS 2 topics into a rosbag2 MCAP bag folder"
+    about = "Record ROS 2 topics into a rosbag2 MCAP bag folder",
+    override_usage = "bag_recorder [OPTIONS] [--ros-args [-r from:=to] [-r __ns:=/ns] \
+                      [-r __node:=name] [-p name:=value] [--params-file FILE] [--log-level LEVEL]]"
 )]
 struct Cli {
-    /// The bag folder to create (must not exist, or be empty).
+    /// The bag folder to create (must not exist, or be empty); wins over the `output` parameter.
     #[arg(long, short)]
     output: Option<PathBuf>,
-    /// Comma-separated absolute topic names (default: the node set's topics).
+    /// Comma-separated topic names; wins over the `topics` parameter.
     #[arg(long, value_delimiter = ',')]
     topics: Option<Vec<String>>,
-    /// Folders of extra .msg definitions laid out as PKG/msg/TYPE.msg (e.g. a ROS share/ folder).
+    /// Folders of extra .msg definitions laid out as PKG/msg/TYPE.msg (e.g. a ROS share/ folder),
+    /// added to the `definitions` parameter.
     #[arg(long)]
     definitions: Vec<PathBuf>,
-    /// ROS 2 params file (`bag_recorder: ros__parameters: {...}`); flags override it.
-    #[arg(long)]
-    params_file: Option<PathBuf>,
-    /// A chunk closes at this many bytes.
-    #[arg(long)]
-    chunk_bytes: Option<u64>,
-    /// A chunk closes at this many messages.
-    #[arg(long)]
-    chunk_messages: Option<u64>,
-    /// A chunk closes when its first message is this many seconds old.
-    #[arg(long)]
-    chunk_interval: Option<f64>,
     /// Rebuild the summary and metadata.yaml of a bag whose recorder was killed, then exit.
     #[arg(long, conflicts_with_all = ["output", "topics"])]
     reindex: Option<PathBuf>,
 }
 
-/// The `ros__parameters` of the params file; every field optional.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Params {
-    output: Option<String>,
-    topics: Option<Vec<String>>,
-    definitions: Option<Vec<String>>,
-    chunk_bytes: Option<u64>,
-    chunk_messages: Option<u64>,
-    chunk_interval: Option<f64>,
-}
-
-#[derive(Debug, Deserialize)]
-struct NodeParams {
-    #[serde(rename = "ros__parameters")]
-    ros_parameters: Params,
-}
-
-// To be replaced by the shared node glue (nodes/src/ros/) when the branches merge: this splits
-// off `--ros-args ... [--]` and understands only `--params-file FILE` inside it.
-fn split_ros_args(args: Vec<String>) -> (Vec<String>, Option<PathBuf>) {
-    let mut own = Vec::new();
-    let mut params = None;
-    let mut it = args.into_iter();
-    while let Some(a) = it.next() {
-        if a == "--ros-args" {
-            while let Some(r) = it.next() {
-                match r.as_str() {
-                    "--" => break,
-                    "--params-file" => params = it.next().map(PathBuf::from),
-                    _ => {}
-                }
-            }
-        } else {
-            own.push(a);
-        }
+impl Cli {
+    /// The user arguments (outside `--ros-args`) parsed, with the parameter table in `--help`;
+    /// clap prints the help or the error and exits, as for any command-line tool.
+    fn parse_user(user: &[String]) -> Cli {
+        let command = Cli::command().after_help(format!(
+            "Parameters (--ros-args -p name:=value or --params-file FILE):\n{}",
+            params_table().help()
+        ));
+        let matches = command
+            .get_matches_from(std::iter::once(NODE_NAME.to_owned()).chain(user.iter().cloned()));
+        Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
     }
-    (own, params)
 }
 
-fn read_params(path: &Path) -> Result<Params> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let mut nodes: BTreeMap<String, NodeParams> =
-        serde_saphyr::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    for key in ["bag_recorder", "/bag_recorder", "/**"] {
-        if let Some(p) = nodes.remove(key) {
-            return Ok(p.ros_parameters);
-        }
-    }
-    bail!("{}: no `bag_recorder:` (or `/**:`) section", path.display())
+/// The recorder's parameter declarations (the one place that lists them). The chunk defaults
+/// are the writer's.
+///
+/// # Panics
+/// Never: the table is checked by a unit test.
+fn params_table() -> ParamTable {
+    use ParameterValue as V;
+    let d = WriterOptions::default();
+    ParamTable::new(vec![
+        ParamSpec {
+            name: "output",
+            kind: ParamKind::String,
+            default: V::String(String::new()),
+            range: ParamRange::Any,
+            description: "the bag folder (must not exist, or be empty); empty: rosbag2_ and the Unix time in seconds",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "topics",
+            kind: ParamKind::StringArray,
+            default: V::StringArray(DEFAULT_TOPICS.iter().map(|t| (*t).to_owned()).collect()),
+            range: ParamRange::NonEmpty,
+            description: "the topics to record, each once a publisher is discovered; relative names go under the namespace, -r remaps apply",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "definitions",
+            kind: ParamKind::StringArray,
+            default: V::StringArray(vec![]),
+            range: ParamRange::Any,
+            description: "folders of extra .msg definitions laid out as PKG/msg/TYPE.msg",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "chunk_bytes",
+            kind: ParamKind::Integer,
+            default: V::Integer(i64::try_from(d.chunk_bytes).unwrap_or(i64::MAX)),
+            range: ParamRange::Integer { from: 1, to: 1 << 40 },
+            description: "a chunk closes at this many bytes",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "chunk_messages",
+            kind: ParamKind::Integer,
+            default: V::Integer(i64::try_from(d.chunk_messages).unwrap_or(i64::MAX)),
+            range: ParamRange::Integer { from: 1, to: 1 << 40 },
+            description: "a chunk closes at this many messages",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "chunk_interval",
+            kind: ParamKind::Double,
+            default: V::Double(d.chunk_interval.as_secs_f64()),
+            range: ParamRange::Double { from: 1e-3, to: 1e6 },
+            description: "a chunk closes when its first message is this old (s)",
+            read_only: true,
+        },
+    ])
+    .expect("the bag_recorder's table is valid")
 }
 
-/// Everything the recorder runs with, after flags, params file and defaults.
+/// Everything the recorder runs with, after flags, parameters and defaults.
 #[derive(Debug)]
 struct Config {
     output: PathBuf,
@@ -138,57 +166,40 @@ struct Config {
     writer: WriterOptions,
 }
 
-fn config(cli: Cli, ros_params: Option<PathBuf>) -> Result<Config> {
-    let params = match cli.params_file.or(ros_params) {
-        Some(p) => read_params(&p)?,
-        None => Params::default(),
+fn config(cli: &Cli, setup: &NodeSetup) -> Result<Config> {
+    let params = &setup.params;
+    let output = match &cli.output {
+        Some(o) => o.clone(),
+        None => match params.str("output")? {
+            "" => {
+                let t = SystemTime::now()
+                    .duration_since(UNIX_EPOCH)
+                    .unwrap_or_default();
+                PathBuf::from(format!("rosbag2_{}", t.as_secs()))
+            }
+            o => PathBuf::from(o),
+        },
     };
-    let output = cli
-        .output
-        .or(params.output.filter(|s| !s.is_empty()).map(PathBuf::from))
-        .unwrap_or_else(|| {
-            let t = SystemTime::now()
-                .duration_since(UNIX_EPOCH)
-                .unwrap_or_default();
-            PathBuf::from(format!("rosbag2_{}", t.as_secs()))
-        });
-    let topics: BTreeSet<String> = cli
-        .topics
-        .or(params.topics)
-        .unwrap_or_else(|| DEFAULT_TOPICS.iter().map(|s| (*s).to_owned()).collect())
-        .into_iter()
-        .filter(|t| !t.is_empty())
-        .collect();
-    for t in &topics {
-        wrt_nodes::bag::check_topic_name(t)?;
-    }
-    if topics.is_empty() {
-        bail!("topics: the list is empty");
-    }
+    let names: Vec<String> = match &cli.topics {
+        Some(t) => t.clone(),
+        None => params.strings("topics")?.to_vec(),
+    };
+    let topics = names
+        .iter()
+        .map(|t| setup.names.resolve(t).with_context(|| "topics"))
+        .collect::<Result<BTreeSet<String>>>()?;
     let mut definitions: Vec<PathBuf> = params
-        .definitions
-        .unwrap_or_default()
-        .into_iter()
+        .strings("definitions")?
+        .iter()
         .map(PathBuf::from)
         .collect();
-    definitions.extend(cli.definitions);
-    let d = WriterOptions::default();
-    let interval = cli.chunk_interval.or(params.chunk_interval);
-    let chunk_interval = match interval {
-        None => d.chunk_interval,
-        Some(s) if s.is_finite() && s > 0.0 && s < 1e6 => Duration::from_secs_f64(s),
-        Some(s) => bail!("chunk_interval: {s} is not a positive number of seconds"),
-    };
+    definitions.extend(cli.definitions.iter().cloned());
+    // The table's ranges keep the counts at 1 or more, so the conversions cannot fail.
+    let count = |name: &str| -> Result<u64> { Ok(u64::try_from(params.i64(name)?)?) };
     let writer = WriterOptions {
-        chunk_bytes: cli
-            .chunk_bytes
-            .or(params.chunk_bytes)
-            .unwrap_or(d.chunk_bytes),
-        chunk_messages: cli
-            .chunk_messages
-            .or(params.chunk_messages)
-            .unwrap_or(d.chunk_messages),
-        chunk_interval,
+        chunk_bytes: count("chunk_bytes")?,
+        chunk_messages: count("chunk_messages")?,
+        chunk_interval: Duration::from_secs_f64(params.f64("chunk_interval")?),
     };
     writer.validate()?;
     Ok(Config {
@@ -202,14 +213,20 @@ fn config(cli: Cli, ros_params: Option<PathBuf>) -> Result<Config> {
 enum Cmd {
     Add(
         TopicSpec,
-        tokio::sync::oneshot::Sender<wrt_nodes::bag::Result<TopicId>>,
+        tokio::sync::oneshot::Sender<wrt_nodes::Result<TopicId>>,
     ),
     Write(TopicId, u64, Vec<u8>),
-    Stop(tokio::sync::oneshot::Sender<wrt_nodes::bag::Result<BagInfo>>),
+    Stop(tokio::sync::oneshot::Sender<wrt_nodes::Result<BagInfo>>),
 }
 
 /// The writer thread: owns the bag, closes chunks on time, finishes on `Stop`.
-fn writer_thread(mut w: BagWriter, defs: Definitions, rx: mpsc::Receiver<Cmd>, tick: Duration) {
+fn writer_thread(
+    mut w: BagWriter,
+    defs: Definitions,
+    rx: mpsc::Receiver<Cmd>,
+    tick: Duration,
+    log: Arc<Logger>,
+) {
     let mut warned = false;
     loop {
         match rx.recv_timeout(tick) {
@@ -219,11 +236,11 @@ fn writer_thread(mut w: BagWriter, defs: Definitions, rx: mpsc::Receiver<Cmd>, t
             Ok(Cmd::Write(t, log_time, data)) => {
                 if let Err(e) = w.write(t, log_time, &data) {
                     if e.kind() != ErrorKind::Invalid {
-                        eprintln!("bag_recorder: {e}; stopping");
+                        log.error(&format!("{e}; stopping"));
                         return;
                     }
                     if !warned {
-                        eprintln!("bag_recorder: skipped a message: {e}");
+                        log.warn(&format!("skipped a message: {e}"));
                         warned = true;
                     }
                 }
@@ -239,7 +256,7 @@ fn writer_thread(mut w: BagWriter, defs: Definitions, rx: mpsc::Receiver<Cmd>, t
             }
         }
         if let Err(e) = w.flush_due(Instant::now()) {
-            eprintln!("bag_recorder: {e}; stopping");
+            log.error(&format!("{e}; stopping"));
             return;
         }
     }
@@ -252,7 +269,7 @@ fn now_ns() -> u64 {
         .unwrap_or(0)
 }
 
-async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>) {
+async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>, log: Arc<Logger>) {
     let stream = reader.as_async_stream();
     futures::pin_mut!(stream);
     while let Some(r) = stream.next().await {
@@ -265,68 +282,43 @@ async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>) {
                     return;
                 }
             }
-            Err(e) => eprintln!("bag_recorder: read: {e:?}"),
+            Err(e) => log.warn(&format!("read: {e:?}")),
         }
     }
 }
 
-fn domain_id() -> Result<u16> {
-    match std::env::var("ROS_DOMAIN_ID") {
-        Err(_) => Ok(0),
-        Ok(s) if s.trim().is_empty() => Ok(0),
-        Ok(s) => match s.trim().parse::<u16>() {
-            Ok(d) if d <= 232 => Ok(d),
-            _ => bail!("ROS_DOMAIN_ID={s:?} is not a domain id (0..232)"),
-        },
-    }
-}
-
-async fn record(cfg: Config) -> Result<()> {
+async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
+    let RosNode { node, log, .. } = node;
+    let log = Arc::new(log);
     let mut defs = Definitions::new();
     for d in &cfg.definitions {
         let r = defs.add_dir(d)?;
-        eprintln!("bag_recorder: {} definitions from {}", r.added, d.display());
+        log.info(&format!("{} definitions from {}", r.added, d.display()));
         for e in r.skipped {
-            eprintln!("bag_recorder: skipped {e}");
+            log.warn(&format!("skipped {e}"));
         }
     }
-    let domain = domain_id()?;
     let writer = BagWriter::create(&cfg.output, cfg.writer)?;
-    eprintln!("bag_recorder: writing {}", writer.path().display());
+    log.info(&format!("writing {}", writer.path().display()));
 
-    // To be replaced by the shared participant glue (nodes/src/ros/) when the branches merge.
-    let ctx =
-        ros2_client::Context::with_options(ros2_client::ContextOptions::new().domain_id(domain))
-            .map_err(|e| anyhow::anyhow!("DDS participant on domain {domain}: {e:?}"))?;
-    let mut node = ctx
-        .new_node(
-            ros2_client::NodeName::new("/", "bag_recorder")
-                .map_err(|e| anyhow::anyhow!("node name: {e:?}"))?,
-            ros2_client::NodeOptions::new().enable_rosout(false),
-        )
-        .map_err(|e| anyhow::anyhow!("node: {e:?}"))?;
-    let spinner = node
-        .spinner()
-        .map_err(|e| anyhow::anyhow!("spinner: {e:?}"))?;
-    tokio::spawn(spinner.spin());
     let dp = ctx.domain_participant();
+    // Only a default for the readers: each gets the QoS its publishers offer (dds::reader_qos).
     let subscriber = dp
         .create_subscriber(&dds::reader_qos(&[], READER_DEPTH))
-        .map_err(|e| anyhow::anyhow!("subscriber: {e:?}"))?;
+        .map_err(|e| anyhow::anyhow!("DDS subscriber: {e:?}"))?;
 
     let (tx, rx) = mpsc::channel();
     let tick = (cfg.writer.chunk_interval / 4).max(Duration::from_millis(5));
-    let thread = std::thread::spawn(move || writer_thread(writer, defs, rx, tick));
+    let thread_log = log.clone();
+    let thread = std::thread::spawn(move || writer_thread(writer, defs, rx, tick, thread_log));
 
-    let mut sigint = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())?;
-    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    let mut signals = Signals::install()?;
     let mut done: BTreeSet<String> = BTreeSet::new();
     let mut tasks = Vec::new();
     let mut poll = tokio::time::interval(DISCOVERY_PERIOD);
     loop {
         tokio::select! {
-            _ = sigint.recv() => break,
-            _ = sigterm.recv() => break,
+            _ = signals.recv() => break,
             _ = poll.tick() => {}
         }
         let found = dds::discovered_publishers(&dp);
@@ -350,7 +342,7 @@ async fn record(cfg: Config) -> Result<()> {
             let id = match answer.await {
                 Ok(Ok(id)) => id,
                 Ok(Err(e)) => {
-                    eprintln!("bag_recorder: not recording {topic}: {e}");
+                    log.warn(&format!("not recording {topic}: {e}"));
                     continue;
                 }
                 Err(_) => bail!("the bag writer stopped"),
@@ -359,12 +351,17 @@ async fn record(cfg: Config) -> Result<()> {
             let reader = match dds::raw_reader(&dp, &subscriber, topic, &type_name, &qos) {
                 Ok(r) => r,
                 Err(e) => {
-                    eprintln!("bag_recorder: not recording {topic}: {e}");
+                    log.warn(&format!("not recording {topic}: {e}"));
                     continue;
                 }
             };
-            eprintln!("bag_recorder: recording {topic} ({type_name})");
-            tasks.push(tokio::spawn(read_topic(reader, id, tx.clone())));
+            log.info(&format!("recording {topic} ({type_name})"));
+            tasks.push(tokio::spawn(read_topic(
+                reader,
+                id,
+                tx.clone(),
+                log.clone(),
+            )));
         }
         if thread.is_finished() {
             bail!("the bag writer stopped");
@@ -377,6 +374,7 @@ async fn record(cfg: Config) -> Result<()> {
     tx.send(Cmd::Stop(reply)).ok();
     let info = answer.await.context("the bag writer stopped")??;
     let _ = thread.join();
+    // The result on stdout, for the user and scripts; progress went to the log.
     println!(
         "bag_recorder: {} messages in {}",
         info.message_count,
@@ -392,30 +390,37 @@ async fn record(cfg: Config) -> Result<()> {
     Ok(())
 }
 
+fn run() -> Result<()> {
+    let line = args::parse(std::env::args().skip(1)).context("command line")?;
+    let cli = Cli::parse_user(&line.user);
+    if let Some(dir) = &cli.reindex {
+        let r = reindex(dir)?;
+        if let Some(why) = &r.stopped_at {
+            eprintln!("bag_recorder: read up to: {why}");
+        }
+        println!(
+            "bag_recorder: reindexed {} messages in {}",
+            r.info.message_count,
+            dir.display()
+        );
+        return Ok(());
+    }
+    let setup = NodeSetup::new(NODE_NAME, params_table(), &line).context("bag_recorder set-up")?;
+    let cfg = config(&cli, &setup)?;
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("tokio runtime")?
+        .block_on(async {
+            let ctx = participant::context_from_env()?;
+            let node = setup.create(&ctx)?;
+            record(cfg, &ctx, node).await
+        })
+}
+
 fn main() -> std::process::ExitCode {
-    let (args, ros_params) = split_ros_args(std::env::args().collect());
-    let cli = Cli::parse_from(args);
-    let result = if let Some(dir) = cli.reindex.clone() {
-        reindex(&dir).map_err(anyhow::Error::from).map(|r| {
-            if let Some(why) = &r.stopped_at {
-                eprintln!("bag_recorder: read up to: {why}");
-            }
-            println!(
-                "bag_recorder: reindexed {} messages in {}",
-                r.info.message_count,
-                dir.display()
-            );
-        })
-    } else {
-        config(cli, ros_params).and_then(|cfg| {
-            tokio::runtime::Builder::new_multi_thread()
-                .worker_threads(2)
-                .enable_all()
-                .build()?
-                .block_on(record(cfg))
-        })
-    };
-    match result {
+    match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("bag_recorder: {e:#}");
@@ -427,29 +432,30 @@ fn main() -> std::process::ExitCode {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
-    fn cli(args: &[&str]) -> Cli {
-        Cli::parse_from(std::iter::once("bag_recorder").chain(args.iter().copied()))
+    /// The configuration of a full command line (program name excluded).
+    fn config_of(line: &[&str]) -> Result<Config> {
+        let line = args::parse(line.iter().map(|s| s.to_string()))?;
+        let cli =
+            Cli::try_parse_from(std::iter::once(NODE_NAME.to_owned()).chain(line.user.clone()))?;
+        let setup = NodeSetup::new(NODE_NAME, params_table(), &line)?;
+        config(&cli, &setup)
     }
 
     #[test]
-    fn ros_args_are_split_off() {
-        let args = [
-            "x",
-            "--output",
-            "b",
-            "--ros-args",
-            "-r",
-            "__node:=r",
-            "--params-file",
-            "p.yaml",
-            "--",
-            "--topics",
-            "/a",
-        ];
-        let (own, p) = split_ros_args(args.iter().map(|s| s.to_string()).collect());
-        assert_eq!(own, ["x", "--output", "b", "--topics", "/a"]);
-        assert_eq!(p, Some(PathBuf::from("p.yaml")));
+    fn the_table_is_valid_and_listed_in_help() {
+        let h = params_table().help();
+        for name in [
+            "output",
+            "topics",
+            "definitions",
+            "chunk_bytes",
+            "chunk_messages",
+            "chunk_interval",
+        ] {
+            assert!(h.contains(&format!("  {name} (")), "{name}: {h}");
+        }
     }
 
     #[test]
@@ -458,47 +464,88 @@ mod tests {
         let p = dir.path().join("p.yaml");
         std::fs::write(
             &p,
-            "bag_recorder:\n  ros__parameters:\n    topics: [/x, /y]\n    chunk_messages: 7\n    chunk_interval: 0.25\n",
+            "bag_recorder:\n  ros__parameters:\n    topics: [/x, /y]\n    chunk_messages: 7\n    chunk_interval: 0.25\n    output: from_file\n",
         )
         .unwrap();
-        let c = config(
-            cli(&["--output", "o", "--chunk-messages", "3"]),
-            Some(p.clone()),
-        )
+        let p = p.to_str().unwrap();
+        let c = config_of(&[
+            "--output",
+            "o",
+            "--ros-args",
+            "--params-file",
+            p,
+            "-p",
+            "chunk_messages:=3",
+        ])
         .unwrap();
         assert_eq!(c.output, PathBuf::from("o"));
         assert_eq!(c.topics, BTreeSet::from(["/x".to_owned(), "/y".to_owned()]));
         assert_eq!(c.writer.chunk_messages, 3);
         assert_eq!(c.writer.chunk_interval, Duration::from_millis(250));
         assert_eq!(c.writer.chunk_bytes, WriterOptions::default().chunk_bytes);
-        let c = config(cli(&["--output", "o"]), None).unwrap();
+        let c = config_of(&["--topics", "/a", "--ros-args", "--params-file", p]).unwrap();
+        assert_eq!(c.output, PathBuf::from("from_file"));
+        assert_eq!(c.topics, BTreeSet::from(["/a".to_owned()]));
+        let c = config_of(&["--output", "o"]).unwrap();
         assert_eq!(c.topics.len(), DEFAULT_TOPICS.len());
+        assert!(c.output.to_str().unwrap() == "o");
+        let c = config_of(&[]).unwrap();
+        assert!(c.output.to_str().unwrap().starts_with("rosbag2_"), "{c:?}");
+    }
+
+    #[test]
+    fn topics_follow_the_namespace_and_remaps() {
+        let c = config_of(&[
+            "--topics",
+            "joint_states,/wrt/belief",
+            "--ros-args",
+            "-r",
+            "__ns:=/robot",
+            "-r",
+            "/wrt/belief:=/other/belief",
+        ])
+        .unwrap();
+        assert_eq!(
+            c.topics,
+            BTreeSet::from(["/robot/joint_states".to_owned(), "/other/belief".to_owned()])
+        );
     }
 
     #[test]
     fn the_shipped_params_file_parses() {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/bag_recorder.yaml");
-        let c = config(cli(&["--output", "o"]), Some(p)).unwrap();
+        let c = config_of(&["--ros-args", "--params-file", p.to_str().unwrap()]).unwrap();
         assert!(c.topics.contains("/wam/joint_states"));
+        assert_eq!(c.topics.len(), DEFAULT_TOPICS.len());
+        assert!(c.output.to_str().unwrap().starts_with("rosbag2_"), "{c:?}");
     }
 
     #[test]
     fn bad_configuration_is_refused_by_name() {
         let dir = tempfile::tempdir().unwrap();
-        let e = config(cli(&["--topics", "/a,b"]), None).unwrap_err();
-        assert!(e.to_string().contains("\"b\""), "{e}");
-        let e = config(cli(&["--chunk-interval=-1"]), None).unwrap_err();
-        assert!(e.to_string().contains("chunk_interval"), "{e}");
-        let e = config(cli(&["--chunk-messages", "0"]), None).unwrap_err();
-        assert!(e.to_string().contains("chunk_messages"), "{e}");
+        let e = config_of(&["--topics", "/a,b c"]).unwrap_err();
+        assert!(format!("{e:#}").contains("\"b c\""), "{e:#}");
+        for (arg, name) in [
+            ("chunk_interval:=-1.0", "chunk_interval"),
+            ("chunk_interval:=0", "chunk_interval"),
+            ("chunk_messages:=0", "chunk_messages"),
+            ("chunk_bytes:=0", "chunk_bytes"),
+            ("topics:=[]", "topics"),
+            ("chunk_size:=3", "chunk_size"),
+        ] {
+            let e = config_of(&["--ros-args", "-p", arg]).unwrap_err();
+            let e = e.downcast::<wrt_nodes::Error>().unwrap();
+            assert_eq!(e.kind(), ErrorKind::Parameter, "{e}");
+            assert!(e.to_string().contains(name), "{e}");
+        }
         let p = dir.path().join("p.yaml");
-        std::fs::write(&p, "other_node:\n  ros__parameters: {}\n").unwrap();
-        let e = config(cli(&[]), Some(p.clone())).unwrap_err();
-        assert!(e.to_string().contains("bag_recorder"), "{e}");
         std::fs::write(&p, "bag_recorder:\n  ros__parameters:\n    chunk_size: 3\n").unwrap();
-        let e = config(cli(&[]), Some(p.clone())).unwrap_err();
-        assert!(e.to_string().contains("chunk_size"), "{e}");
-        let e = config(cli(&[]), Some(dir.path().join("missing.yaml"))).unwrap_err();
-        assert!(e.to_string().contains("missing.yaml"), "{e}");
+        let e = config_of(&["--ros-args", "--params-file", p.to_str().unwrap()]).unwrap_err();
+        assert!(format!("{e:#}").contains("chunk_size"), "{e:#}");
+        let missing = dir.path().join("missing.yaml");
+        let e = config_of(&["--ros-args", "--params-file", missing.to_str().unwrap()]).unwrap_err();
+        assert!(format!("{e:#}").contains("missing.yaml"), "{e:#}");
+        let e = config_of(&["--chunk-messages", "3"]).unwrap_err();
+        assert!(format!("{e:#}").contains("--chunk-messages"), "{e:#}");
     }
 }

@@ -29,6 +29,39 @@ fn check_segments(whole: &str, body: &str) -> Result<()> {
     Ok(())
 }
 
+/// Checks that `name` is an absolute, fully expanded topic name such as `/wam/joint_states`:
+/// a leading `/`, no empty or trailing segment, each segment as [`Names::expand`] requires.
+///
+/// # Errors
+/// [`ErrorKind::Name`](crate::ErrorKind::Name) naming `name`.
+///
+/// # Example
+/// ```
+/// use wrt_nodes::ros::names::check_absolute;
+/// assert!(check_absolute("/wam/joint_states").is_ok());
+/// assert!(check_absolute("wam/joint_states").is_err());
+/// ```
+pub fn check_absolute(name: &str) -> Result<()> {
+    let Some(body) = name.strip_prefix('/') else {
+        return Err(Error::name(
+            name,
+            "expected an absolute name such as /wam/joint_states",
+        ));
+    };
+    check_body(name, body)
+}
+
+/// The part after the leading `/` of an absolute name: something, no trailing `/`, good segments.
+fn check_body(whole: &str, body: &str) -> Result<()> {
+    if body.is_empty() || body.ends_with('/') {
+        return Err(Error::name(
+            whole,
+            "must name something (no empty or trailing segment)",
+        ));
+    }
+    check_segments(whole, body)
+}
+
 impl Names {
     /// The names of node `node` in `namespace` (a namespace without a leading `/` is taken as
     /// absolute), with the remap rules of the command line that concern it.
@@ -92,14 +125,7 @@ impl Names {
         } else {
             join(&self.namespace, name)
         };
-        let body = full.trim_start_matches('/');
-        if body.is_empty() || full.ends_with('/') {
-            return Err(Error::name(
-                name,
-                "must name something (no empty or trailing segment)",
-            ));
-        }
-        check_segments(name, body)?;
+        check_body(name, full.trim_start_matches('/'))?;
         Ok(full)
     }
 
@@ -193,6 +219,11 @@ mod tests {
         let n = Names::new("/", "e", &[]).unwrap();
         for bad in ["", "/", "a/", "a//b", "a-b", "~x"] {
             let e = n.expand(bad).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::Name, "{bad}");
+            assert!(e.to_string().contains(&format!("{bad:?}")), "{e}");
+        }
+        for bad in ["chatter", "/", "/a/", "/a//b", "/a b", "/1a"] {
+            let e = check_absolute(bad).unwrap_err();
             assert_eq!(e.kind(), ErrorKind::Name, "{bad}");
             assert!(e.to_string().contains(&format!("{bad:?}")), "{e}");
         }

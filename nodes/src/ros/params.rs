@@ -344,6 +344,8 @@ pub enum ParamKind {
     Double,
     /// `string`.
     String,
+    /// `string[]`.
+    StringArray,
 }
 
 impl ParamKind {
@@ -353,6 +355,7 @@ impl ParamKind {
             ParamKind::Integer => ParameterType::Integer,
             ParamKind::Double => ParameterType::Double,
             ParamKind::String => ParameterType::String,
+            ParamKind::StringArray => ParameterType::StringArray,
         }
     }
 }
@@ -376,7 +379,7 @@ pub enum ParamRange {
         /// Largest allowed value.
         to: f64,
     },
-    /// A non-empty string.
+    /// A non-empty string, or a non-empty array of non-empty strings.
     NonEmpty,
     /// One of these strings.
     OneOf(&'static [&'static str]),
@@ -491,6 +494,7 @@ impl ParamTable {
                 ParameterValue::Integer(v) => v.to_string(),
                 ParameterValue::Double(v) => format!("{v:?}"),
                 ParameterValue::Boolean(v) => v.to_string(),
+                ParameterValue::StringArray(v) => format!("[{}]", v.join(", ")),
                 other => format!("{other:?}"),
             };
             let ro = if s.read_only { ", read-only" } else { "" };
@@ -548,6 +552,16 @@ impl ParamTable {
                 }
             }
             (ParamKind::String, V::String(_), _) => Ok(()),
+            (ParamKind::StringArray, V::StringArray(items), ParamRange::NonEmpty) => {
+                if items.is_empty() {
+                    Err("must not be an empty list".into())
+                } else if let Some(i) = items.iter().position(String::is_empty) {
+                    Err(format!("item {i} must not be empty"))
+                } else {
+                    Ok(())
+                }
+            }
+            (ParamKind::StringArray, V::StringArray(_), _) => Ok(()),
             (kind, v, _) => Err(format!(
                 "must be of type {kind:?}, got {:?}",
                 v.to_parameter_type()
@@ -654,6 +668,21 @@ impl Params {
             other => Err(Error::parameter(
                 name,
                 format!("is not a string: {other:?}"),
+            )),
+        }
+    }
+
+    /// The string-array parameter `name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a string
+    /// array.
+    pub fn strings(&self, name: &str) -> Result<&[String]> {
+        match self.get(name) {
+            Some(ParameterValue::StringArray(v)) => Ok(v),
+            other => Err(Error::parameter(
+                name,
+                format!("is not a string array: {other:?}"),
             )),
         }
     }
@@ -839,6 +868,45 @@ wrt:
         assert!(e.contains("read-only"), "{e}");
         assert!(t.validate("scale", &V::Double(0.5), false).is_ok());
         assert!(t.validate("use_sim_time", &V::Boolean(true), false).is_ok());
+    }
+
+    #[test]
+    fn string_arrays_are_typed_and_non_empty_when_declared_so() {
+        let spec = |name, range| ParamSpec {
+            name,
+            kind: ParamKind::StringArray,
+            default: V::StringArray(vec!["/a".into()]),
+            range,
+            description: "names",
+            read_only: true,
+        };
+        let t = ParamTable::new(vec![
+            spec("topics", ParamRange::NonEmpty),
+            spec("extra", ParamRange::Any),
+        ])
+        .unwrap();
+        let p = t
+            .resolve([("extra".to_owned(), V::StringArray(vec![]))])
+            .unwrap();
+        assert_eq!(p.strings("topics").unwrap(), ["/a"]);
+        assert!(p.strings("extra").unwrap().is_empty());
+        assert_eq!(p.str("topics").unwrap_err().kind(), ErrorKind::Parameter);
+        for (v, why) in [
+            (V::StringArray(vec![]), "empty list"),
+            (V::StringArray(vec!["/b".into(), String::new()]), "item 1"),
+            (V::String("/b".into()), "StringArray"),
+        ] {
+            let e = t.resolve([("topics".to_owned(), v)]).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::Parameter);
+            assert!(
+                e.to_string().contains("topics") && e.to_string().contains(why),
+                "{e}"
+            );
+        }
+        assert!(
+            t.help()
+                .contains("topics (StringArray non-empty, read-only; default [/a])")
+        );
     }
 
     #[test]
