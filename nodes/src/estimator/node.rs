@@ -95,24 +95,16 @@ pub fn params_table() -> ParamTable {
     .expect("the belief_estimator's table is valid")
 }
 
-fn settings(node: &RosNode) -> OutputSettings {
-    let str_param = |n: &str, d: &str| match node.param(n) {
-        Some(ParameterValue::String(s)) => s,
-        _ => d.to_owned(),
-    };
-    let f64_param = |n: &str, d: f64| match node.param(n) {
-        Some(ParameterValue::Double(v)) => v,
-        _ => d,
-    };
-    OutputSettings {
-        frame_id: str_param("frame_id", "wam/base_link"),
-        max_markers: match node.param("max_markers") {
-            Some(ParameterValue::Integer(n)) => usize::try_from(n).unwrap_or(0),
-            _ => 500,
-        },
-        marker_diameter: f64_param("marker_diameter", 0.01),
-        marker_theta_height: f64_param("marker_theta_height", 0.1),
-    }
+/// The output settings as the parameters say now (they can change while the node runs).
+fn settings(node: &RosNode) -> Result<OutputSettings> {
+    let p = node.params();
+    Ok(OutputSettings {
+        frame_id: p.str("frame_id")?.to_owned(),
+        // The table's range keeps it at 0 or more.
+        max_markers: usize::try_from(p.i64("max_markers")?).unwrap_or(0),
+        marker_diameter: p.f64("marker_diameter")?,
+        marker_theta_height: p.f64("marker_theta_height")?,
+    })
 }
 
 /// Runs the node on `backend` until SIGINT or SIGTERM.
@@ -128,11 +120,9 @@ fn settings(node: &RosNode) -> OutputSettings {
 /// handlers cannot be installed; [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a bad
 /// start-up parameter.
 pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
-    let max_commands = match node.param("max_pending_commands") {
-        Some(ParameterValue::Integer(n)) => usize::try_from(n)
-            .map_err(|_| Error::parameter("max_pending_commands", format!("{n} is negative")))?,
-        _ => 1000,
-    };
+    let n = node.params().i64("max_pending_commands")?;
+    let max_commands = usize::try_from(n)
+        .map_err(|_| Error::parameter("max_pending_commands", format!("{n} is negative")))?;
     match backend {
         Backend::Probe {
             models,
@@ -233,7 +223,14 @@ async fn run_with<M: WrtModels + ContactReader>(
         };
         if changed {
             let stamp = crate::ros::stamp_now();
-            if let Some(out) = est.outputs(stamp, &settings(&node)) {
+            let out = match settings(&node) {
+                Ok(settings) => est.outputs(stamp, &settings),
+                Err(e) => {
+                    node.log.error(&format!("output settings: {e}"));
+                    None
+                }
+            };
+            if let Some(out) = out {
                 publish(&node, &belief_pub, BELIEF, out.belief).await;
                 if let Some(p) = out.pose {
                     publish(&node, &pose_pub, POSE_ESTIMATE, p).await;

@@ -175,6 +175,11 @@ impl RosNode {
     pub fn param(&self, name: &str) -> Option<ParameterValue> {
         self.node.get_parameter(name)
     }
+
+    /// The current values of every declared parameter, typed (see [`ParamTable::current`]).
+    pub fn params(&self) -> Params {
+        self.table.current(|name| self.param(name))
+    }
 }
 
 /// The wall-clock time now as a message stamp (this node set has no simulated time).

@@ -595,6 +595,22 @@ impl ParamTable {
             .map_err(|e| format!("parameter {name:?}: {e}"))
     }
 
+    /// The values now: what `get` says for each declared parameter (e.g. the node's store, which
+    /// the parameter services change), its default where `get` has none.
+    pub fn current(&self, get: impl Fn(&str) -> Option<ParameterValue>) -> Params {
+        let values = self
+            .specs
+            .iter()
+            .map(|s| {
+                (
+                    s.name.to_owned(),
+                    get(s.name).unwrap_or_else(|| s.default.clone()),
+                )
+            })
+            .collect();
+        Params { values }
+    }
+
     /// The start-up values: defaults, then the params files' values, then `-p` values.
     ///
     /// # Errors
@@ -630,18 +646,28 @@ impl Params {
         self.values.get(name)
     }
 
+    /// The value of `name` as `pick` reads it; `what` names the expected type in the error.
+    fn typed<'a, T>(
+        &'a self,
+        name: &str,
+        what: &str,
+        pick: impl FnOnce(&'a ParameterValue) -> Option<T>,
+    ) -> Result<T> {
+        let value = self.get(name);
+        value
+            .and_then(pick)
+            .ok_or_else(|| Error::parameter(name, format!("is not {what}: {value:?}")))
+    }
+
     /// The double parameter `name`.
     ///
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a double.
     pub fn f64(&self, name: &str) -> Result<f64> {
-        match self.get(name) {
-            Some(ParameterValue::Double(v)) => Ok(*v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a double: {other:?}"),
-            )),
-        }
+        self.typed(name, "a double", |v| match v {
+            ParameterValue::Double(v) => Some(*v),
+            _ => None,
+        })
     }
 
     /// The integer parameter `name`.
@@ -649,13 +675,10 @@ impl Params {
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not an integer.
     pub fn i64(&self, name: &str) -> Result<i64> {
-        match self.get(name) {
-            Some(ParameterValue::Integer(v)) => Ok(*v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not an integer: {other:?}"),
-            )),
-        }
+        self.typed(name, "an integer", |v| match v {
+            ParameterValue::Integer(v) => Some(*v),
+            _ => None,
+        })
     }
 
     /// The string parameter `name`.
@@ -663,13 +686,10 @@ impl Params {
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a string.
     pub fn str(&self, name: &str) -> Result<&str> {
-        match self.get(name) {
-            Some(ParameterValue::String(v)) => Ok(v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a string: {other:?}"),
-            )),
-        }
+        self.typed(name, "a string", |v| match v {
+            ParameterValue::String(v) => Some(v.as_str()),
+            _ => None,
+        })
     }
 
     /// The string-array parameter `name`.
@@ -678,13 +698,10 @@ impl Params {
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a string
     /// array.
     pub fn strings(&self, name: &str) -> Result<&[String]> {
-        match self.get(name) {
-            Some(ParameterValue::StringArray(v)) => Ok(v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a string array: {other:?}"),
-            )),
-        }
+        self.typed(name, "a string array", |v| match v {
+            ParameterValue::StringArray(v) => Some(v.as_slice()),
+            _ => None,
+        })
     }
 
     /// The boolean parameter `name`.
@@ -692,13 +709,10 @@ impl Params {
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a boolean.
     pub fn bool(&self, name: &str) -> Result<bool> {
-        match self.get(name) {
-            Some(ParameterValue::Boolean(v)) => Ok(*v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a boolean: {other:?}"),
-            )),
-        }
+        self.typed(name, "a boolean", |v| match v {
+            ParameterValue::Boolean(v) => Some(*v),
+            _ => None,
+        })
     }
 }
 
@@ -844,6 +858,10 @@ wrt:
         assert_eq!(p.str("model").unwrap(), "arm");
         assert_eq!(p.bool("frame_id").unwrap_err().kind(), ErrorKind::Parameter);
         assert_eq!(p.f64("nope").unwrap_err().kind(), ErrorKind::Parameter);
+        let now = t.current(|n| (n == "max_markers").then_some(V::Integer(9)));
+        assert_eq!(now.i64("max_markers").unwrap(), 9);
+        assert_eq!(now.str("frame_id").unwrap(), "base");
+        assert_eq!(now.values().len(), t.specs().len());
     }
 
     #[test]
