@@ -135,42 +135,26 @@ pub fn to_parameter(v: &Yaml) -> std::result::Result<ParameterValue, String> {
             if items.is_empty() {
                 return Ok(ParameterValue::StringArray(vec![]));
             }
-            if let Some(b) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Bool(b) => Some(*b),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            if let Some(b) = all(items, |i| match i {
+                Yaml::Bool(b) => Some(*b),
+                _ => None,
+            }) {
                 ParameterValue::BooleanArray(b)
-            } else if let Some(s) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Str(s) => Some(s.clone()),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            } else if let Some(s) = all(items, |i| match i {
+                Yaml::Str(s) => Some(s.clone()),
+                _ => None,
+            }) {
                 ParameterValue::StringArray(s)
-            } else if let Some(n) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Int(n) => Some(*n),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            } else if let Some(n) = all(items, |i| match i {
+                Yaml::Int(n) => Some(*n),
+                _ => None,
+            }) {
                 ParameterValue::IntegerArray(n)
-            } else if let Some(f) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Int(n) => Some(*n as f64),
-                    Yaml::Float(f) => Some(*f),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            } else if let Some(f) = all(items, |i| match i {
+                Yaml::Int(n) => Some(*n as f64),
+                Yaml::Float(f) => Some(*f),
+                _ => None,
+            }) {
                 ParameterValue::DoubleArray(f)
             } else {
                 return Err(format!(
@@ -179,6 +163,11 @@ pub fn to_parameter(v: &Yaml) -> std::result::Result<ParameterValue, String> {
             }
         }
     })
+}
+
+/// Every item as `pick` reads it, or `None` if one is of another type.
+fn all<T>(items: &[Yaml], pick: impl Fn(&Yaml) -> Option<T>) -> Option<Vec<T>> {
+    items.iter().map(pick).collect()
 }
 
 /// Parses the value of `-p name:=value` as YAML, as rcl does.
