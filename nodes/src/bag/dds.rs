@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 
 use ros2_client::dds::rustdds::{
-    self, QosPolicies, QosPolicyBuilder, RepresentationIdentifier, TopicKind, no_key,
+    self, QosPolicies, QosPolicyBuilder, RTPSEntity, RepresentationIdentifier, TopicKind, no_key,
     policy::{Durability, History, Liveliness, Reliability},
 };
 
@@ -164,12 +164,18 @@ pub fn offered_qos(data: &rustdds::discovery::PublicationBuiltinTopicData) -> Of
     q
 }
 
-/// Every publisher of a ROS topic the participant has discovered, by topic.
+/// Every publisher of a ROS topic the participant has discovered, by topic, except the
+/// participant's own: a recorder that logs to `/rosout` would otherwise subscribe to it on
+/// seeing itself, before it has discovered (and matched) the other nodes' publishers.
 pub fn discovered_publishers(
     dp: &rustdds::DomainParticipant,
 ) -> BTreeMap<String, Vec<DiscoveredPublisher>> {
+    let own = dp.guid().prefix;
     let mut out: BTreeMap<String, Vec<DiscoveredPublisher>> = BTreeMap::new();
     for w in dp.discovered_writers() {
+        if w.writer_proxy.remote_writer_guid.prefix == own {
+            continue;
+        }
         let p = &w.publication_topic_data;
         let (Some(topic), Some(type_name)) =
             (ros_topic_name(&p.topic_name), ros_type_name(&p.type_name))

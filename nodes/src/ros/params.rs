@@ -569,19 +569,27 @@ impl ParamTable {
         value: &ParameterValue,
         at_start: bool,
     ) -> std::result::Result<(), String> {
+        self.refusal(name, value, at_start)
+            .map_err(|e| format!("parameter {name:?}: {e}"))
+    }
+
+    /// Why [`ParamTable::validate`] refuses, without the parameter's name.
+    fn refusal(
+        &self,
+        name: &str,
+        value: &ParameterValue,
+        at_start: bool,
+    ) -> std::result::Result<(), String> {
         if name == "use_sim_time" {
             return Ok(());
         }
         let spec = self
             .spec(name)
-            .ok_or_else(|| format!("parameter {name:?} is not declared by this node"))?;
+            .ok_or_else(|| "is not declared by this node".to_owned())?;
         if spec.read_only && !at_start {
-            return Err(format!(
-                "parameter {name:?} is read-only: set it on the command line or in a params file"
-            ));
+            return Err("is read-only: set it on the command line or in a params file".to_owned());
         }
         self.check(spec, value)
-            .map_err(|e| format!("parameter {name:?}: {e}"))
     }
 
     /// The values now: what `get` says for each declared parameter (e.g. the node's store, which
@@ -616,7 +624,7 @@ impl ParamTable {
             .collect();
         for (name, value) in layers {
             let value = self.coerce(&name, value);
-            self.validate(&name, &value, true)
+            self.refusal(&name, &value, true)
                 .map_err(|e| Error::parameter(&name, e))?;
             values.insert(name, value);
         }
@@ -867,7 +875,7 @@ wrt:
         ] {
             let e = t.resolve([(name.to_owned(), v.clone())]).unwrap_err();
             assert_eq!(e.kind(), ErrorKind::Parameter);
-            assert!(e.to_string().contains(name), "{e}");
+            assert_eq!(e.to_string().matches(name).count(), 1, "{e}");
         }
         let e = t
             .validate("model", &V::String("arm".into()), false)
