@@ -8,12 +8,12 @@
 use std::collections::BTreeMap;
 
 use ros2_client::dds::rustdds::{
-    self, QosPolicies, QosPolicyBuilder, RepresentationIdentifier, TopicKind, no_key,
+    self, QosPolicies, QosPolicyBuilder, RTPSEntity, RepresentationIdentifier, TopicKind, no_key,
     policy::{Durability, History, Liveliness, Reliability},
 };
 
-use super::error::{Error, Result};
 use super::metadata::{OfferedQos, QosTime};
+use crate::{Error, Result};
 
 /// One message's CDR bytes with the 4-byte encapsulation header in front.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -164,12 +164,18 @@ pub fn offered_qos(data: &rustdds::discovery::PublicationBuiltinTopicData) -> Of
     q
 }
 
-/// Every publisher of a ROS topic the participant has discovered, by topic.
+/// Every publisher of a ROS topic the participant has discovered, by topic, except the
+/// participant's own: a recorder that logs to `/rosout` would otherwise subscribe to it on
+/// seeing itself, before it has discovered (and matched) the other nodes' publishers.
 pub fn discovered_publishers(
     dp: &rustdds::DomainParticipant,
 ) -> BTreeMap<String, Vec<DiscoveredPublisher>> {
+    let own = dp.guid().prefix;
     let mut out: BTreeMap<String, Vec<DiscoveredPublisher>> = BTreeMap::new();
     for w in dp.discovered_writers() {
+        if w.writer_proxy.remote_writer_guid.prefix == own {
+            continue;
+        }
         let p = &w.publication_topic_data;
         let (Some(topic), Some(type_name)) =
             (ros_topic_name(&p.topic_name), ros_type_name(&p.type_name))
@@ -213,8 +219,8 @@ pub fn reader_qos(offered: &[OfferedQos], depth: i32) -> QosPolicies {
 /// Creates a raw reader of the ROS topic `topic` of type `type_name` (`pkg/msg/Type`).
 ///
 /// # Errors
-/// [`ErrorKind::Invalid`](super::ErrorKind::Invalid) for a bad type name;
-/// [`ErrorKind::Dds`](super::ErrorKind::Dds) naming the topic when rustdds refuses.
+/// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) for a bad type name;
+/// [`ErrorKind::Ros`](crate::ErrorKind::Ros) naming the topic when rustdds refuses.
 pub fn raw_reader(
     dp: &rustdds::DomainParticipant,
     subscriber: &rustdds::Subscriber,
@@ -231,10 +237,10 @@ pub fn raw_reader(
     let dds_topic = format!("rt{topic}");
     let t = dp
         .create_topic(dds_topic, dds_type, qos, TopicKind::NoKey)
-        .map_err(|e| Error::dds(format!("topic {topic}"), format!("{e:?}")))?;
+        .map_err(|e| Error::ros(format!("DDS topic {topic}"), e))?;
     subscriber
         .create_simple_datareader_no_key::<RawCdr, RawCdrAdapter>(&t, Some(qos.clone()))
-        .map_err(|e| Error::dds(format!("reader of {topic}"), format!("{e:?}")))
+        .map_err(|e| Error::ros(format!("DDS reader of {topic}"), e))
 }
 
 #[cfg(test)]

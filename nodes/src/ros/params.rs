@@ -135,42 +135,26 @@ pub fn to_parameter(v: &Yaml) -> std::result::Result<ParameterValue, String> {
             if items.is_empty() {
                 return Ok(ParameterValue::StringArray(vec![]));
             }
-            if let Some(b) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Bool(b) => Some(*b),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            if let Some(b) = all(items, |i| match i {
+                Yaml::Bool(b) => Some(*b),
+                _ => None,
+            }) {
                 ParameterValue::BooleanArray(b)
-            } else if let Some(s) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Str(s) => Some(s.clone()),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            } else if let Some(s) = all(items, |i| match i {
+                Yaml::Str(s) => Some(s.clone()),
+                _ => None,
+            }) {
                 ParameterValue::StringArray(s)
-            } else if let Some(n) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Int(n) => Some(*n),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            } else if let Some(n) = all(items, |i| match i {
+                Yaml::Int(n) => Some(*n),
+                _ => None,
+            }) {
                 ParameterValue::IntegerArray(n)
-            } else if let Some(f) = items
-                .iter()
-                .map(|i| match i {
-                    Yaml::Int(n) => Some(*n as f64),
-                    Yaml::Float(f) => Some(*f),
-                    _ => None,
-                })
-                .collect::<Option<Vec<_>>>()
-            {
+            } else if let Some(f) = all(items, |i| match i {
+                Yaml::Int(n) => Some(*n as f64),
+                Yaml::Float(f) => Some(*f),
+                _ => None,
+            }) {
                 ParameterValue::DoubleArray(f)
             } else {
                 return Err(format!(
@@ -179,6 +163,11 @@ pub fn to_parameter(v: &Yaml) -> std::result::Result<ParameterValue, String> {
             }
         }
     })
+}
+
+/// Every item as `pick` reads it, or `None` if one is of another type.
+fn all<T>(items: &[Yaml], pick: impl Fn(&Yaml) -> Option<T>) -> Option<Vec<T>> {
+    items.iter().map(pick).collect()
 }
 
 /// Parses the value of `-p name:=value` as YAML, as rcl does.
@@ -344,6 +333,8 @@ pub enum ParamKind {
     Double,
     /// `string`.
     String,
+    /// `string[]`.
+    StringArray,
 }
 
 impl ParamKind {
@@ -353,6 +344,7 @@ impl ParamKind {
             ParamKind::Integer => ParameterType::Integer,
             ParamKind::Double => ParameterType::Double,
             ParamKind::String => ParameterType::String,
+            ParamKind::StringArray => ParameterType::StringArray,
         }
     }
 }
@@ -376,7 +368,7 @@ pub enum ParamRange {
         /// Largest allowed value.
         to: f64,
     },
-    /// A non-empty string.
+    /// A non-empty string, or a non-empty array of non-empty strings.
     NonEmpty,
     /// One of these strings.
     OneOf(&'static [&'static str]),
@@ -491,6 +483,7 @@ impl ParamTable {
                 ParameterValue::Integer(v) => v.to_string(),
                 ParameterValue::Double(v) => format!("{v:?}"),
                 ParameterValue::Boolean(v) => v.to_string(),
+                ParameterValue::StringArray(v) => format!("[{}]", v.join(", ")),
                 other => format!("{other:?}"),
             };
             let ro = if s.read_only { ", read-only" } else { "" };
@@ -548,6 +541,16 @@ impl ParamTable {
                 }
             }
             (ParamKind::String, V::String(_), _) => Ok(()),
+            (ParamKind::StringArray, V::StringArray(items), ParamRange::NonEmpty) => {
+                if items.is_empty() {
+                    Err("must not be an empty list".into())
+                } else if let Some(i) = items.iter().position(String::is_empty) {
+                    Err(format!("item {i} must not be empty"))
+                } else {
+                    Ok(())
+                }
+            }
+            (ParamKind::StringArray, V::StringArray(_), _) => Ok(()),
             (kind, v, _) => Err(format!(
                 "must be of type {kind:?}, got {:?}",
                 v.to_parameter_type()
@@ -566,19 +569,43 @@ impl ParamTable {
         value: &ParameterValue,
         at_start: bool,
     ) -> std::result::Result<(), String> {
+        self.refusal(name, value, at_start)
+            .map_err(|e| format!("parameter {name:?}: {e}"))
+    }
+
+    /// Why [`ParamTable::validate`] refuses, without the parameter's name.
+    fn refusal(
+        &self,
+        name: &str,
+        value: &ParameterValue,
+        at_start: bool,
+    ) -> std::result::Result<(), String> {
         if name == "use_sim_time" {
             return Ok(());
         }
         let spec = self
             .spec(name)
-            .ok_or_else(|| format!("parameter {name:?} is not declared by this node"))?;
+            .ok_or_else(|| "is not declared by this node".to_owned())?;
         if spec.read_only && !at_start {
-            return Err(format!(
-                "parameter {name:?} is read-only: set it on the command line or in a params file"
-            ));
+            return Err("is read-only: set it on the command line or in a params file".to_owned());
         }
         self.check(spec, value)
-            .map_err(|e| format!("parameter {name:?}: {e}"))
+    }
+
+    /// The values now: what `get` says for each declared parameter (e.g. the node's store, which
+    /// the parameter services change), its default where `get` has none.
+    pub fn current(&self, get: impl Fn(&str) -> Option<ParameterValue>) -> Params {
+        let values = self
+            .specs
+            .iter()
+            .map(|s| {
+                (
+                    s.name.to_owned(),
+                    get(s.name).unwrap_or_else(|| s.default.clone()),
+                )
+            })
+            .collect();
+        Params { values }
     }
 
     /// The start-up values: defaults, then the params files' values, then `-p` values.
@@ -597,7 +624,7 @@ impl ParamTable {
             .collect();
         for (name, value) in layers {
             let value = self.coerce(&name, value);
-            self.validate(&name, &value, true)
+            self.refusal(&name, &value, true)
                 .map_err(|e| Error::parameter(&name, e))?;
             values.insert(name, value);
         }
@@ -616,18 +643,28 @@ impl Params {
         self.values.get(name)
     }
 
+    /// The value of `name` as `pick` reads it; `what` names the expected type in the error.
+    fn typed<'a, T>(
+        &'a self,
+        name: &str,
+        what: &str,
+        pick: impl FnOnce(&'a ParameterValue) -> Option<T>,
+    ) -> Result<T> {
+        let value = self.get(name);
+        value
+            .and_then(pick)
+            .ok_or_else(|| Error::parameter(name, format!("is not {what}: {value:?}")))
+    }
+
     /// The double parameter `name`.
     ///
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a double.
     pub fn f64(&self, name: &str) -> Result<f64> {
-        match self.get(name) {
-            Some(ParameterValue::Double(v)) => Ok(*v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a double: {other:?}"),
-            )),
-        }
+        self.typed(name, "a double", |v| match v {
+            ParameterValue::Double(v) => Some(*v),
+            _ => None,
+        })
     }
 
     /// The integer parameter `name`.
@@ -635,13 +672,10 @@ impl Params {
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not an integer.
     pub fn i64(&self, name: &str) -> Result<i64> {
-        match self.get(name) {
-            Some(ParameterValue::Integer(v)) => Ok(*v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not an integer: {other:?}"),
-            )),
-        }
+        self.typed(name, "an integer", |v| match v {
+            ParameterValue::Integer(v) => Some(*v),
+            _ => None,
+        })
     }
 
     /// The string parameter `name`.
@@ -649,13 +683,22 @@ impl Params {
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a string.
     pub fn str(&self, name: &str) -> Result<&str> {
-        match self.get(name) {
-            Some(ParameterValue::String(v)) => Ok(v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a string: {other:?}"),
-            )),
-        }
+        self.typed(name, "a string", |v| match v {
+            ParameterValue::String(v) => Some(v.as_str()),
+            _ => None,
+        })
+    }
+
+    /// The string-array parameter `name`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a string
+    /// array.
+    pub fn strings(&self, name: &str) -> Result<&[String]> {
+        self.typed(name, "a string array", |v| match v {
+            ParameterValue::StringArray(v) => Some(v.as_slice()),
+            _ => None,
+        })
     }
 
     /// The boolean parameter `name`.
@@ -663,13 +706,10 @@ impl Params {
     /// # Errors
     /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or not a boolean.
     pub fn bool(&self, name: &str) -> Result<bool> {
-        match self.get(name) {
-            Some(ParameterValue::Boolean(v)) => Ok(*v),
-            other => Err(Error::parameter(
-                name,
-                format!("is not a boolean: {other:?}"),
-            )),
-        }
+        self.typed(name, "a boolean", |v| match v {
+            ParameterValue::Boolean(v) => Some(*v),
+            _ => None,
+        })
     }
 }
 
@@ -815,6 +855,10 @@ wrt:
         assert_eq!(p.str("model").unwrap(), "arm");
         assert_eq!(p.bool("frame_id").unwrap_err().kind(), ErrorKind::Parameter);
         assert_eq!(p.f64("nope").unwrap_err().kind(), ErrorKind::Parameter);
+        let now = t.current(|n| (n == "max_markers").then_some(V::Integer(9)));
+        assert_eq!(now.i64("max_markers").unwrap(), 9);
+        assert_eq!(now.str("frame_id").unwrap(), "base");
+        assert_eq!(now.values().len(), t.specs().len());
     }
 
     #[test]
@@ -831,7 +875,7 @@ wrt:
         ] {
             let e = t.resolve([(name.to_owned(), v.clone())]).unwrap_err();
             assert_eq!(e.kind(), ErrorKind::Parameter);
-            assert!(e.to_string().contains(name), "{e}");
+            assert_eq!(e.to_string().matches(name).count(), 1, "{e}");
         }
         let e = t
             .validate("model", &V::String("arm".into()), false)
@@ -839,6 +883,45 @@ wrt:
         assert!(e.contains("read-only"), "{e}");
         assert!(t.validate("scale", &V::Double(0.5), false).is_ok());
         assert!(t.validate("use_sim_time", &V::Boolean(true), false).is_ok());
+    }
+
+    #[test]
+    fn string_arrays_are_typed_and_non_empty_when_declared_so() {
+        let spec = |name, range| ParamSpec {
+            name,
+            kind: ParamKind::StringArray,
+            default: V::StringArray(vec!["/a".into()]),
+            range,
+            description: "names",
+            read_only: true,
+        };
+        let t = ParamTable::new(vec![
+            spec("topics", ParamRange::NonEmpty),
+            spec("extra", ParamRange::Any),
+        ])
+        .unwrap();
+        let p = t
+            .resolve([("extra".to_owned(), V::StringArray(vec![]))])
+            .unwrap();
+        assert_eq!(p.strings("topics").unwrap(), ["/a"]);
+        assert!(p.strings("extra").unwrap().is_empty());
+        assert_eq!(p.str("topics").unwrap_err().kind(), ErrorKind::Parameter);
+        for (v, why) in [
+            (V::StringArray(vec![]), "empty list"),
+            (V::StringArray(vec!["/b".into(), String::new()]), "item 1"),
+            (V::String("/b".into()), "StringArray"),
+        ] {
+            let e = t.resolve([("topics".to_owned(), v)]).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::Parameter);
+            assert!(
+                e.to_string().contains("topics") && e.to_string().contains(why),
+                "{e}"
+            );
+        }
+        assert!(
+            t.help()
+                .contains("topics (StringArray non-empty, read-only; default [/a])")
+        );
     }
 
     #[test]
