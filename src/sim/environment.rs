@@ -2,31 +2,9 @@
 
 use crate::error::{Error, Result};
 use crate::world::{Pose2, Scene, WorldBody};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::Point3;
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::SharedShape;
-
-/// One fixed collision body of the world (the table, the object).
-#[derive(Clone)]
-pub struct Obstacle {
-    /// A name for outcomes and errors (`"table"`, `"pitcher"`).
-    pub name: String,
-    /// The shape's frame in the robot base frame.
-    pub isometry: Isometry3<f64>,
-    /// The shape in its own frame (convex, or a parry compound of convex parts).
-    pub shape: SharedShape,
-}
-
-impl std::fmt::Debug for Obstacle {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Obstacle")
-            .field("name", &self.name)
-            .field("isometry", &self.isometry)
-            .field("shape", &self.shape.shape_type())
-            .finish()
-    }
-}
 
 /// The obstacles of one simulated world, built once and shared by every execution in it.
 ///
@@ -35,19 +13,20 @@ impl std::fmt::Debug for Obstacle {
 /// and distant parts are culled by their boxes.
 #[derive(Debug, Clone)]
 pub struct Environment {
-    obstacles: Vec<Obstacle>,
-    /// The convex (or otherwise non-compound) parts, named after their obstacle.
-    parts: Vec<Obstacle>,
+    bodies: Vec<WorldBody>,
+    /// The convex (or otherwise non-compound) parts, named and kinded after their body.
+    parts: Vec<WorldBody>,
     aabbs: Vec<Aabb>,
 }
 
 impl Environment {
-    /// An environment of `obstacles`.
+    /// An environment of the placed world `bodies` (the obstacles every hand and arm body is
+    /// checked against).
     ///
     /// # Errors
-    /// `InvalidConfig` naming the obstacle if its pose is not finite or its name is empty.
-    pub fn new(obstacles: Vec<Obstacle>) -> Result<Environment> {
-        for (k, o) in obstacles.iter().enumerate() {
+    /// `InvalidConfig` naming the body if its pose is not finite or its name is empty.
+    pub fn new(bodies: Vec<WorldBody>) -> Result<Environment> {
+        for (k, o) in bodies.iter().enumerate() {
             let t = o.isometry.translation.vector;
             let r = o.isometry.rotation.coords;
             if !t.iter().chain(r.iter()).all(|v| v.is_finite()) {
@@ -64,10 +43,11 @@ impl Environment {
             }
         }
         let mut parts = Vec::new();
-        for o in &obstacles {
+        for o in &bodies {
             match o.shape.as_compound() {
-                Some(c) => parts.extend(c.shapes().iter().map(|(iso, shape)| Obstacle {
+                Some(c) => parts.extend(c.shapes().iter().map(|(iso, shape)| WorldBody {
                     name: o.name.clone(),
+                    kind: o.kind,
                     isometry: o.isometry * iso,
                     shape: shape.clone(),
                 })),
@@ -79,7 +59,7 @@ impl Environment {
             .map(|o| o.shape.compute_aabb(&o.isometry))
             .collect();
         Ok(Environment {
-            obstacles,
+            bodies,
             parts,
             aabbs,
         })
@@ -90,7 +70,7 @@ impl Environment {
     /// # Errors
     /// As [`Environment::new`] (a scene's bodies are always valid).
     pub fn from_scene(scene: &Scene) -> Result<Environment> {
-        Environment::from_bodies(&scene.bodies())
+        Environment::new(scene.bodies())
     }
 
     /// The scene's table with the object placed at `w` instead of its true pose (a belief
@@ -99,33 +79,16 @@ impl Environment {
     /// # Errors
     /// `InvalidConfig` if `w` is not finite.
     pub fn from_scene_at(scene: &Scene, w: &Pose2) -> Result<Environment> {
-        Environment::from_bodies(&scene.bodies_at(w))
+        Environment::new(scene.bodies_at(w))
     }
 
-    /// Obstacles made from placed world bodies.
-    ///
-    /// # Errors
-    /// As [`Environment::new`].
-    pub fn from_bodies(bodies: &[WorldBody]) -> Result<Environment> {
-        Environment::new(
-            bodies
-                .iter()
-                .map(|b| Obstacle {
-                    name: b.name.clone(),
-                    isometry: b.isometry,
-                    shape: b.shape.clone(),
-                })
-                .collect(),
-        )
+    /// The bodies, in the order given.
+    pub fn bodies(&self) -> &[WorldBody] {
+        &self.bodies
     }
 
-    /// The obstacles, in the order given.
-    pub fn obstacles(&self) -> &[Obstacle] {
-        &self.obstacles
-    }
-
-    /// The non-compound parts every query runs against, named after their obstacles.
-    pub(crate) fn parts(&self) -> &[Obstacle] {
+    /// The non-compound parts every query runs against, named after their bodies.
+    pub(crate) fn parts(&self) -> &[WorldBody] {
         &self.parts
     }
 

@@ -185,11 +185,13 @@ pub struct Execution {
 /// use nalgebra::{Isometry3, Vector3};
 /// use parry3d_f64::shape::SharedShape;
 /// use wrt::robot::{HandConfig, home};
-/// use wrt::sim::{Environment, Obstacle, Outcome, Simulator, Trajectory};
+/// use wrt::sim::{Environment, Outcome, Simulator, Trajectory};
+/// use wrt::world::{BodyKind, WorldBody};
 ///
 /// let sim = Simulator::wam_bh8();
-/// let table = Obstacle {
+/// let table = WorldBody {
 ///     name: "table".into(),
+///     kind: BodyKind::Table,
 ///     isometry: Isometry3::translation(0.6, 0.0, -0.37),
 ///     shape: SharedShape::cuboid(0.4, 0.6, 0.02),
 /// };

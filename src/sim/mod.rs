@@ -22,7 +22,7 @@ mod reading;
 pub mod sweep;
 mod trajectory;
 
-pub use environment::{Environment, Obstacle};
+pub use environment::Environment;
 pub use execute::{Execution, FingerClosing, Outcome, Phase, SimConfig, Simulator};
 pub use noise::SensorNoise;
 pub use reading::SensorReading;

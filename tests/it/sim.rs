@@ -6,27 +6,28 @@ use parry3d_f64::shape::SharedShape;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use wrt::ErrorKind;
 use wrt::robot::{Finger, FingerStop, HandConfig, Robot, SensorId, home};
-use wrt::sim::{
-    Environment, Obstacle, Outcome, Phase, SensorNoise, SimConfig, Simulator, Trajectory,
-};
+use wrt::sim::{Environment, Outcome, Phase, SensorNoise, SimConfig, Simulator, Trajectory};
+use wrt::world::{BodyKind, WorldBody};
 
 /// Table top height used by these scenes (the world's default scene uses the same).
 const TABLE_TOP: f64 = -0.35;
 /// The box of the shipped `box` object: 0.06 x 0.20 x 0.12 m.
 const BOX: [f64; 3] = [0.06, 0.20, 0.12];
 
-fn table() -> Obstacle {
-    Obstacle {
+fn table() -> WorldBody {
+    WorldBody {
         name: "table".into(),
+        kind: BodyKind::Table,
         isometry: Isometry3::translation(0.6, 0.0, TABLE_TOP - 0.02),
         shape: SharedShape::cuboid(0.4, 0.6, 0.02),
     }
 }
 
 /// A cuboid resting on the table, centred at (x, y), turned by `theta` about z.
-fn resting_box(name: &str, x: f64, y: f64, theta: f64, size: [f64; 3]) -> Obstacle {
-    Obstacle {
+fn resting_box(name: &str, x: f64, y: f64, theta: f64, size: [f64; 3]) -> WorldBody {
+    WorldBody {
         name: name.into(),
+        kind: BodyKind::Object,
         isometry: Isometry3::new(
             Vector3::new(x, y, TABLE_TOP + size[2] / 2.0),
             Vector3::z() * theta,
@@ -308,9 +309,10 @@ const PALM_OVER_BAR: f64 = 0.01;
 /// A stand-in for the pitcher's handle: a vertical bar 0.025 m thick along world x (the
 /// hand's finger-to-finger axis with the palm down), 0.07 m wide, 0.18 m tall, which the
 /// fingers close around from above.
-fn handle_bar() -> Obstacle {
-    Obstacle {
+fn handle_bar() -> WorldBody {
+    WorldBody {
         name: "handle".into(),
+        kind: BodyKind::Object,
         isometry: Isometry3::translation(BAR_X, 0.0, BAR_TOP - 0.09),
         shape: SharedShape::cuboid(0.0125, 0.035, 0.09),
     }
@@ -459,8 +461,9 @@ fn trace_back_reports_an_obstacle_that_appeared_on_the_path() {
     // something was put on the way back (above the hand's final pose).
     let blocked = Environment::new(vec![
         table(),
-        Obstacle {
+        WorldBody {
             name: "lid".into(),
+            kind: BodyKind::Object,
             isometry: Isometry3::translation(0.55, 0.0, -0.12),
             shape: SharedShape::cuboid(0.1, 0.1, 0.005),
         },
@@ -485,8 +488,9 @@ fn an_arm_link_touching_fails_naming_the_link() {
         .unwrap()
         .translation
         .vector;
-    let post = Obstacle {
+    let post = WorldBody {
         name: "post".into(),
+        kind: BodyKind::Object,
         // the elbow housing (radius 0.05) overlaps the post (half width 0.03) at the end.
         isometry: Isometry3::translation(elbow.x, elbow.y + 0.07, elbow.z),
         shape: SharedShape::cuboid(0.03, 0.03, 0.3),
@@ -520,8 +524,8 @@ fn an_arm_link_touching_fails_naming_the_link() {
             parry3d_f64::query::distance(
                 pose,
                 b.shape.as_ref(),
-                &env.obstacles()[1].isometry,
-                env.obstacles()[1].shape.as_ref(),
+                &env.bodies()[1].isometry,
+                env.bodies()[1].shape.as_ref(),
             )
             .unwrap()
         })
@@ -566,8 +570,9 @@ fn arm_sampling_misses_no_contact_that_dense_sampling_finds() {
     // a clearance c from the forearm at its closest (dense) approach.
     let mid = sim.robot().body_poses(&configs[200], &hand)[forearm];
     for (offset, touch) in [(0.1, false), (0.0, true)] {
-        let post = Obstacle {
+        let post = WorldBody {
             name: "post".into(),
+            kind: BodyKind::Object,
             isometry: Isometry3::translation(
                 mid.translation.x,
                 mid.translation.y + 0.04 + 0.005 + offset,
@@ -800,8 +805,9 @@ fn placed_trajectories_move_with_the_object_frame() {
         let frame = Isometry3::new(Vector3::new(x, y, TABLE_TOP), Vector3::z() * theta);
         let env = Environment::new(vec![
             table(),
-            Obstacle {
+            WorldBody {
                 name: "box".into(),
+                kind: BodyKind::Object,
                 isometry: frame * Isometry3::translation(0.0, 0.0, BOX[2] / 2.0),
                 shape: SharedShape::cuboid(BOX[0] / 2.0, BOX[1] / 2.0, BOX[2] / 2.0),
             },
