@@ -16,11 +16,11 @@
 //! [`super::SimConfig::max_rotation_step`] of tool rotation, and far finer near obstacles).
 
 use super::environment::Environment;
-use super::exact::distance;
 use super::sweep::Segment;
 use crate::error::{Error, Result};
 use crate::robot::{ArmConfig, HandConfig, Robot};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::Isometry3;
+use parry3d_f64::bounding_volume::BoundingSphere;
 
 /// Beyond this bounding-box lower bound (metres) the exact distance is not computed: the bound
 /// is a valid (smaller) clearance, and already proves most intervals free.
@@ -33,9 +33,8 @@ const MAX_DEPTH: usize = 40;
 pub(crate) struct ArmBody {
     pub body: usize,
     pub link: usize,
-    /// Bounding-sphere centre in the body frame, and radius.
-    pub center: Point3<f64>,
-    pub radius: f64,
+    /// Bounding sphere in the body frame.
+    pub sphere: BoundingSphere,
 }
 
 /// One inverse-kinematics sample of a segment.
@@ -126,19 +125,12 @@ impl<'a> ArmWalker<'a> {
         for b in self.bodies {
             let body = &all[b.body];
             let pose = self.links[b.link] * body.local;
-            let center = pose * b.center;
+            let center = pose * b.sphere.center;
             let mut best = (f64::INFINITY, 0);
-            for (j, o) in self.env.parts().iter().enumerate() {
-                let mut d = self.env.sphere_lower_bound(j, &center, b.radius);
+            for j in 0..self.env.parts().len() {
+                let mut d = self.env.sphere_lower_bound(j, &center, b.sphere.radius);
                 if d <= EXACT_WITHIN {
-                    d = distance(&pose, body.shape.as_ref(), &o.isometry, o.shape.as_ref())
-                        .map_err(|_| {
-                            Error::invalid_config(
-                                format!("collision `{}` against obstacle `{}`", body.name, o.name),
-                                "parry cannot compute the distance of this pair of shapes",
-                            )
-                        })?
-                        .max(0.0);
+                    d = self.env.part_distance(j, body, &pose)?;
                 }
                 if d < best.0 {
                     best = (d, j);
@@ -206,8 +198,8 @@ impl<'a> ArmWalker<'a> {
         let mut worst: Option<(f64, usize)> = None;
         for (k, b) in self.bodies.iter().enumerate() {
             let (p1, p2) = (&left.poses[k], &right.poses[k]);
-            let moved = (p2 * b.center - p1 * b.center).norm()
-                + p2.rotation.angle_to(&p1.rotation) * b.radius;
+            let moved = (p2 * b.sphere.center - p1 * b.sphere.center).norm()
+                + p2.rotation.angle_to(&p1.rotation) * b.sphere.radius;
             if left.clearance[k].0 + right.clearance[k].0 <= moved {
                 worst =
                     Some(worst.map_or((moved, k), |w| if moved > w.0 { (moved, k) } else { w }));

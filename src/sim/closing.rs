@@ -11,10 +11,10 @@
 //! [`CONTACT_DISTANCE`] (the contact) or it reaches its limit (free).
 
 use super::environment::Environment;
-use super::exact::distance;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::robot::{Body, Finger, FingerLinkPoses, Robot};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Vector3};
+use parry3d_f64::bounding_volume::BoundingSphere;
 use parry3d_f64::shape::Shape;
 
 /// A finger has touched when its clearance is below this, metres.
@@ -31,15 +31,19 @@ const MAX_STEPS: usize = 2000;
 pub(crate) struct FingerBody {
     pub body: usize,
     pub distal: bool,
-    /// Bounding-sphere centre in the body frame, and radius.
-    pub center: Point3<f64>,
-    pub radius: f64,
+    /// Bounding sphere in the body frame.
+    pub sphere: BoundingSphere,
     /// Upper bound on any point's speed per radian of proximal angle, metres per radian.
     pub rho: f64,
 }
 
-/// Precomputes `finger`'s bodies and their speed bounds.
-pub(crate) fn finger_bodies(robot: &Robot, finger: Finger) -> Vec<FingerBody> {
+/// Precomputes `finger`'s bodies and their speed bounds, given the bounding sphere of every
+/// robot body.
+pub(crate) fn finger_bodies(
+    robot: &Robot,
+    finger: Finger,
+    spheres: &[BoundingSphere],
+) -> Vec<FingerBody> {
     let links = robot.finger_link_poses(finger, 0.0, 0.0);
     let gap = (links.distal.translation.vector - links.proximal.translation.vector).norm();
     let m = robot.hand().coupling(finger).0.abs();
@@ -49,18 +53,15 @@ pub(crate) fn finger_bodies(robot: &Robot, finger: Finger) -> Vec<FingerBody> {
         .iter()
         .map(|&b| {
             let body = &robot.bodies()[b];
-            let sphere = body.shape.compute_local_bounding_sphere();
-            let center = *sphere.center();
-            let radius = sphere.radius();
+            let sphere = spheres[b];
             let distal = body.link == distal_link;
             // distance bound of the body's points from its link's origin (on its axis).
-            let r = (body.local * center).coords.norm() + radius;
+            let r = (body.local * sphere.center).coords.norm() + sphere.radius;
             let rho = if distal { gap + r + m * r } else { r };
             FingerBody {
                 body: b,
                 distal,
-                center,
-                radius,
+                sphere,
                 rho,
             }
         })
@@ -158,10 +159,10 @@ pub(crate) fn sweep_finger(
             .collect();
         pairs.clear();
         for (k, fb) in fingers.iter().enumerate() {
-            let center = poses[k] * fb.center;
+            let center = poses[k] * fb.sphere.center;
             clear[k] = (f64::INFINITY, 0);
             for &j in &reachable[k] {
-                let lb = env.sphere_lower_bound(j, &center, fb.radius);
+                let lb = env.sphere_lower_bound(j, &center, fb.sphere.radius);
                 if lb < clear[k].0 {
                     clear[k] = (lb, j);
                 }
@@ -179,21 +180,7 @@ pub(crate) fn sweep_finger(
             if bound >= step && bound * fb.rho > NEAR {
                 continue;
             }
-            let body = &bodies[fb.body];
-            let o = &env.parts()[j];
-            let d = distance(
-                &poses[k],
-                body.shape.as_ref(),
-                &o.isometry,
-                o.shape.as_ref(),
-            )
-            .map_err(|_| {
-                Error::invalid_config(
-                    format!("collision `{}` against obstacle `{}`", body.name, o.name),
-                    "parry cannot compute the distance of this pair of shapes",
-                )
-            })?
-            .max(0.0);
+            let d = env.part_distance(j, &bodies[fb.body], &poses[k])?;
             if !exact[k] || d < clear[k].0 {
                 clear[k] = (d, j);
                 exact[k] = true;

@@ -1,8 +1,10 @@
 //! The true world as the simulator sees it: fixed collision bodies with precomputed bounds.
 
+use super::exact::distance;
 use crate::error::{Error, Result};
+use crate::robot::Body;
 use crate::world::{Pose2, Scene, WorldBody};
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query::PointQuery;
 
@@ -95,6 +97,28 @@ impl Environment {
     /// A lower bound on the distance from a sphere to part `k` (0 if they may touch).
     pub(crate) fn sphere_lower_bound(&self, k: usize, center: &Point3<f64>, radius: f64) -> f64 {
         (self.aabbs[k].distance_to_local_point(center, true) - radius).max(0.0)
+    }
+
+    /// Exact distance (0 when touching) from the robot `body` placed at `pose` to part `k`.
+    ///
+    /// # Errors
+    /// `InvalidConfig` naming the body and the part if parry cannot compute the distance of
+    /// their shapes.
+    pub(crate) fn part_distance(
+        &self,
+        k: usize,
+        body: &Body,
+        pose: &Isometry3<f64>,
+    ) -> Result<f64> {
+        let o = &self.parts[k];
+        distance(pose, body.shape.as_ref(), &o.isometry, o.shape.as_ref())
+            .map(|d| d.max(0.0))
+            .map_err(|_| {
+                Error::invalid_config(
+                    format!("collision `{}` against obstacle `{}`", body.name, o.name),
+                    "parry cannot compute the distance of this pair of shapes",
+                )
+            })
     }
 
     /// Whether a box may touch part `k`.

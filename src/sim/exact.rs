@@ -17,7 +17,29 @@ use parry3d_f64::query::{
     ClosestPoints, Contact, DefaultQueryDispatcher, NonlinearRigidMotion, QueryDispatcher,
     ShapeCastHit, ShapeCastOptions, Unsupported,
 };
-use parry3d_f64::shape::Shape;
+use parry3d_f64::shape::{CompositeShape, Shape, SupportMap};
+
+/// Which way [`Exact`] answers a pair of shapes: both convex (GJK), a composite on the first
+/// or the second side (recursing through [`Exact`] so that its convex parts do too), or
+/// parry's default dispatcher.
+enum Route<'a> {
+    Convex(&'a dyn SupportMap, &'a dyn SupportMap),
+    FirstComposite(&'a dyn CompositeShape),
+    SecondComposite(&'a dyn CompositeShape),
+    Default,
+}
+
+fn route<'a>(g1: &'a dyn Shape, g2: &'a dyn Shape) -> Route<'a> {
+    if let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) {
+        Route::Convex(s1, s2)
+    } else if let Some(c1) = g1.as_composite_shape() {
+        Route::FirstComposite(c1)
+    } else if let Some(c2) = g2.as_composite_shape() {
+        Route::SecondComposite(c2)
+    } else {
+        Route::Default
+    }
+}
 
 /// The exact-distance dispatcher (see the module docs).
 #[derive(Debug, Clone, Copy, Default)]
@@ -39,14 +61,15 @@ impl QueryDispatcher for Exact {
         g1: &dyn Shape,
         g2: &dyn Shape,
     ) -> Result<f64, Unsupported> {
-        if let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) {
-            Ok(details::distance_support_map_support_map(pos12, s1, s2))
-        } else if let Some(c1) = g1.as_composite_shape() {
-            Ok(details::distance_composite_shape_shape(self, pos12, c1, g2))
-        } else if let Some(c2) = g2.as_composite_shape() {
-            Ok(details::distance_shape_composite_shape(self, pos12, g1, c2))
-        } else {
-            DefaultQueryDispatcher.distance(pos12, g1, g2)
+        match route(g1, g2) {
+            Route::Convex(s1, s2) => Ok(details::distance_support_map_support_map(pos12, s1, s2)),
+            Route::FirstComposite(c1) => {
+                Ok(details::distance_composite_shape_shape(self, pos12, c1, g2))
+            }
+            Route::SecondComposite(c2) => {
+                Ok(details::distance_shape_composite_shape(self, pos12, g1, c2))
+            }
+            Route::Default => DefaultQueryDispatcher.distance(pos12, g1, g2),
         }
     }
 
@@ -67,20 +90,17 @@ impl QueryDispatcher for Exact {
         g2: &dyn Shape,
         max_dist: f64,
     ) -> Result<ClosestPoints, Unsupported> {
-        if let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) {
-            Ok(details::closest_points_support_map_support_map(
+        match route(g1, g2) {
+            Route::Convex(s1, s2) => Ok(details::closest_points_support_map_support_map(
                 pos12, s1, s2, max_dist,
-            ))
-        } else if let Some(c1) = g1.as_composite_shape() {
-            Ok(details::closest_points_composite_shape_shape(
+            )),
+            Route::FirstComposite(c1) => Ok(details::closest_points_composite_shape_shape(
                 self, pos12, c1, g2, max_dist,
-            ))
-        } else if let Some(c2) = g2.as_composite_shape() {
-            Ok(details::closest_points_shape_composite_shape(
+            )),
+            Route::SecondComposite(c2) => Ok(details::closest_points_shape_composite_shape(
                 self, pos12, g1, c2, max_dist,
-            ))
-        } else {
-            DefaultQueryDispatcher.closest_points(pos12, g1, g2, max_dist)
+            )),
+            Route::Default => DefaultQueryDispatcher.closest_points(pos12, g1, g2, max_dist),
         }
     }
 
@@ -105,17 +125,18 @@ impl QueryDispatcher for Exact {
         end_time: f64,
         stop_at_penetration: bool,
     ) -> Result<Option<ShapeCastHit>, Unsupported> {
-        if let (Some(s1), Some(s2)) = (g1.as_support_map(), g2.as_support_map()) {
-            let mode = if stop_at_penetration {
-                NonlinearShapeCastMode::StopAtPenetration
-            } else {
-                NonlinearShapeCastMode::directional_toi(g1, g2)
-            };
-            Ok(cast_shapes_nonlinear_support_map_support_map(
-                self, motion1, s1, g1, motion2, s2, g2, start_time, end_time, mode,
-            ))
-        } else if let Some(c1) = g1.as_composite_shape() {
-            Ok(details::cast_shapes_nonlinear_composite_shape_shape(
+        match route(g1, g2) {
+            Route::Convex(s1, s2) => {
+                let mode = if stop_at_penetration {
+                    NonlinearShapeCastMode::StopAtPenetration
+                } else {
+                    NonlinearShapeCastMode::directional_toi(g1, g2)
+                };
+                Ok(cast_shapes_nonlinear_support_map_support_map(
+                    self, motion1, s1, g1, motion2, s2, g2, start_time, end_time, mode,
+                ))
+            }
+            Route::FirstComposite(c1) => Ok(details::cast_shapes_nonlinear_composite_shape_shape(
                 self,
                 motion1,
                 c1,
@@ -124,9 +145,8 @@ impl QueryDispatcher for Exact {
                 start_time,
                 end_time,
                 stop_at_penetration,
-            ))
-        } else if let Some(c2) = g2.as_composite_shape() {
-            Ok(details::cast_shapes_nonlinear_shape_composite_shape(
+            )),
+            Route::SecondComposite(c2) => Ok(details::cast_shapes_nonlinear_shape_composite_shape(
                 self,
                 motion1,
                 g1,
@@ -135,9 +155,8 @@ impl QueryDispatcher for Exact {
                 start_time,
                 end_time,
                 stop_at_penetration,
-            ))
-        } else {
-            DefaultQueryDispatcher.cast_shapes_nonlinear(
+            )),
+            Route::Default => DefaultQueryDispatcher.cast_shapes_nonlinear(
                 motion1,
                 g1,
                 motion2,
@@ -145,7 +164,7 @@ impl QueryDispatcher for Exact {
                 start_time,
                 end_time,
                 stop_at_penetration,
-            )
+            ),
         }
     }
 }

@@ -9,6 +9,7 @@ use super::trajectory::Trajectory;
 use crate::error::{Error, Result};
 use crate::robot::{ArmConfig, Finger, FingerStop, HandConfig, Robot, SensorId, Surface};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
+use parry3d_f64::bounding_volume::BoundingSphere;
 use parry3d_f64::query::contact;
 use serde::{Deserialize, Serialize};
 
@@ -211,8 +212,8 @@ pub struct Simulator {
     home: ArmConfig,
     arm_bodies: Vec<ArmBody>,
     fingers: [Vec<FingerBody>; 3],
-    /// Bounding sphere (centre in the body frame, radius) of every robot body.
-    spheres: Vec<(Point3<f64>, f64)>,
+    /// Bounding sphere (in the body frame) of every robot body.
+    spheres: Vec<BoundingSphere>,
 }
 
 impl Simulator {
@@ -235,13 +236,10 @@ impl Simulator {
         let tree = robot.tree();
         let first_moving = tree.joints[robot.arm().joints[0]].child;
         let palm = robot.palm_link();
-        let spheres: Vec<(Point3<f64>, f64)> = robot
+        let spheres: Vec<BoundingSphere> = robot
             .bodies()
             .iter()
-            .map(|b| {
-                let s = b.shape.compute_local_bounding_sphere();
-                (*s.center(), s.radius())
-            })
+            .map(|b| b.shape.compute_local_bounding_sphere())
             .collect();
         let arm_bodies = robot
             .bodies()
@@ -253,11 +251,10 @@ impl Simulator {
             .map(|(k, b)| ArmBody {
                 body: k,
                 link: b.link,
-                center: spheres[k].0,
-                radius: spheres[k].1,
+                sphere: spheres[k],
             })
             .collect();
-        let fingers = Finger::ALL.map(|f| closing::finger_bodies(&robot, f));
+        let fingers = Finger::ALL.map(|f| closing::finger_bodies(&robot, f, &spheres));
         Ok(Simulator {
             home: crate::robot::home(),
             robot,
@@ -323,20 +320,22 @@ impl Simulator {
         let mut sample = walker.sample(0.0, *start)?;
         let mut path = vec![tool];
         let mut travelled = 0.0;
+        let ended = |outcome, joints, tool_pose, segment, travelled, path| Execution {
+            outcome,
+            joints,
+            hand: preshape,
+            tool_pose,
+            segment,
+            travelled,
+            closing: None,
+            path,
+            start: *start,
+            preshape,
+        };
+        // a stop between via-points adds the stop to the path passed.
         let stop = |outcome, joints, tool_pose, segment, travelled, mut path: Vec<_>| {
             path.push(tool_pose);
-            Execution {
-                outcome,
-                joints,
-                hand: preshape,
-                tool_pose,
-                segment,
-                travelled,
-                closing: None,
-                path,
-                start: *start,
-                preshape,
-            }
+            ended(outcome, joints, tool_pose, segment, travelled, path)
         };
         for (k, target) in trajectory.via_points().iter().enumerate() {
             let seg = Segment::new(&tool, target);
@@ -395,18 +394,7 @@ impl Simulator {
             }
         }
         let segment = trajectory.via_points().len() - 1;
-        let mut run = Execution {
-            outcome: Outcome::Completed,
-            joints: sample.q,
-            hand: preshape,
-            tool_pose: tool,
-            segment,
-            travelled,
-            closing: None,
-            path,
-            start: *start,
-            preshape,
-        };
+        let mut run = ended(Outcome::Completed, sample.q, tool, segment, travelled, path);
         if trajectory.closes() {
             self.close(&mut run, env)?;
         }
@@ -490,8 +478,7 @@ impl Simulator {
             .map(|(body, local)| HandBody {
                 body,
                 local,
-                center: local * self.spheres[body].0,
-                radius: self.spheres[body].1,
+                sphere: self.spheres[body].transform_by(&local),
             })
             .collect()
     }
@@ -637,7 +624,12 @@ impl Simulator {
                 })
                 // parry always finds the touch it just measured; should it not, report the
                 // body's centre and its inner-face normal (link x), what a pad would feel.
-                .unwrap_or_else(|| (in_tool * fb.center, in_tool.rotation * Vector3::x_axis()));
+                .unwrap_or_else(|| {
+                    (
+                        in_tool * fb.sphere.center,
+                        in_tool.rotation * Vector3::x_axis(),
+                    )
+                });
                 readings.push(self.reading(
                     sensor,
                     &body.name,

@@ -12,7 +12,7 @@ use super::exact::cast_shapes_nonlinear;
 use crate::error::{Error, Result};
 use crate::robot::Body;
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
-use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::bounding_volume::{Aabb, BoundingSphere, BoundingVolume};
 use parry3d_f64::query::{NonlinearRigidMotion, ShapeCastHit, ShapeCastOptions, cast_shapes};
 
 /// Hits whose contact lies within this distance (metres of the fastest hand point's travel)
@@ -30,9 +30,8 @@ pub(crate) struct HandBody {
     pub body: usize,
     /// The body's pose in the tool frame.
     pub local: Isometry3<f64>,
-    /// Its bounding sphere centre in the tool frame, and radius.
-    pub center: Point3<f64>,
-    pub radius: f64,
+    /// Its bounding sphere in the tool frame.
+    pub sphere: BoundingSphere,
 }
 
 /// One body-obstacle time of impact.
@@ -108,7 +107,7 @@ pub(crate) fn first_hits(
     let b = seg.at(t_max);
     let reach = hand
         .iter()
-        .map(|h| h.center.coords.norm() + h.radius)
+        .map(|h| h.sphere.center.coords.norm() + h.sphere.radius)
         .fold(0.0, f64::max);
     let speed = seg.length() + angle * reach;
     if speed == 0.0 {
@@ -118,8 +117,8 @@ pub(crate) fn first_hits(
     let mut limit = t_max;
     for (k, h) in hand.iter().enumerate() {
         let start = seg.a * h.local;
-        let (ca, cb) = (seg.a * h.center, b * h.center);
-        let bulge = h.radius + sagitta(h.center.coords.norm(), angle * t_max);
+        let (ca, cb) = (seg.a * h.sphere.center, b * h.sphere.center);
+        let bulge = h.sphere.radius + sagitta(h.sphere.center.coords.norm(), angle * t_max);
         let swept = Aabb::new(ca.inf(&cb), ca.sup(&cb)).loosened(bulge);
         let shape = bodies[h.body].shape.as_ref();
         for (j, obstacle) in env.parts().iter().enumerate() {
