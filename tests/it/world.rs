@@ -187,6 +187,45 @@ fn pitcher_collision_is_a_compound_that_shape_casts() {
 }
 
 #[test]
+fn cube_is_valid_with_six_square_faces() {
+    let (v, t) = cube();
+    let m = mesh_of(&v, &t).unwrap();
+    assert!((m.volume() - 1.0).abs() < 1e-12);
+    assert!((m.area() - 6.0).abs() < 1e-12);
+    let faces = m.faces();
+    assert_eq!(faces.len(), 6);
+    for f in &faces {
+        assert!((f.area - 1.0).abs() < 1e-12);
+        assert_eq!(f.triangles.len(), 2);
+        assert_eq!(f.boundary.len(), 1);
+        assert_eq!(f.boundary[0].len(), 4);
+        // The centroid of a unit-cube face is half a unit from the cube's centre.
+        let c = Point3::new(0.5, 0.5, 0.5);
+        assert!(((f.centroid - c).dot(&f.normal) - 0.5).abs() < 1e-12);
+        assert!((f.normal.dot(&f.centroid.coords) - f.offset).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn out_of_range_index_is_rejected() {
+    let (v, mut t) = cube();
+    t[3] = [5, 7, 99];
+    let e = mesh_of(&v, &t).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::InvalidMesh);
+    assert!(e.to_string().contains("triangle 3 uses vertex 99"), "{e}");
+}
+
+#[test]
+fn degenerate_triangle_is_rejected() {
+    let (mut v, mut t) = cube();
+    v.push([2.0, 0.0, 0.0]);
+    t.push([0, 1, 8]);
+    let e = mesh_of(&v, &t).unwrap_err();
+    assert!(e.to_string().contains("triangle 12"), "{e}");
+    assert!(e.to_string().contains("degenerate"), "{e}");
+}
+
+#[test]
 fn missing_triangle_is_not_watertight() {
     let (v, mut t) = cube();
     t.remove(5);
