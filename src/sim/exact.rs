@@ -178,25 +178,3 @@ pub(crate) fn distance(
 ) -> Result<f64, Unsupported> {
     Exact.distance(&pos1.inv_mul(pos2), g1, g2)
 }
-
-/// Nonlinear shape cast through [`Exact`].
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn cast_shapes_nonlinear(
-    motion1: &NonlinearRigidMotion,
-    g1: &dyn Shape,
-    motion2: &NonlinearRigidMotion,
-    g2: &dyn Shape,
-    start_time: f64,
-    end_time: f64,
-    stop_at_penetration: bool,
-) -> Result<Option<ShapeCastHit>, Unsupported> {
-    Exact.cast_shapes_nonlinear(
-        motion1,
-        g1,
-        motion2,
-        g2,
-        start_time,
-        end_time,
-        stop_at_penetration,
-    )
-}

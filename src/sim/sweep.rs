@@ -8,12 +8,14 @@
 //! against each obstacle.
 
 use super::environment::Environment;
-use super::exact::cast_shapes_nonlinear;
+use super::exact::Exact;
 use crate::error::{Error, Result};
 use crate::robot::Body;
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingSphere, BoundingVolume};
-use parry3d_f64::query::{NonlinearRigidMotion, ShapeCastHit, ShapeCastOptions, cast_shapes};
+use parry3d_f64::query::{
+    NonlinearRigidMotion, QueryDispatcher, ShapeCastHit, ShapeCastOptions, cast_shapes,
+};
 
 /// Hits whose contact lies within this distance (metres of the fastest hand point's travel)
 /// of the first one happen "at the same time": e.g. a finger's side face touching with its pad
@@ -148,7 +150,7 @@ pub(crate) fn first_hits(
                     seg.v,
                     seg.w,
                 );
-                cast_shapes_nonlinear(
+                Exact.cast_shapes_nonlinear(
                     &motion,
                     shape,
                     &NonlinearRigidMotion::constant_position(obstacle.isometry),
