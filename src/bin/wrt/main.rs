@@ -3,6 +3,7 @@
 mod bench;
 mod demo;
 mod render;
+mod shipped;
 mod tables;
 mod wrts;
 

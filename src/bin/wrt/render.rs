@@ -1,15 +1,12 @@
 //! `wrt render scene`: a picture of the arm, the hand and the object, from above and the side.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args as ClapArgs, Subcommand};
 use nalgebra::Point3;
 use std::path::PathBuf;
 use wrt::render::{self, Item, RenderOptions, Role};
 use wrt::robot::{ARM_DOF, HandConfig, Robot, Surface};
-use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
-
-/// The default scene (table and object pose), shared with the library's config.
-const DEFAULT_SCENE: &str = include_str!("../../../config/scene.toml");
+use wrt::world::{Object, Pose2, Scene, Table};
 
 /// What to render.
 #[derive(Subcommand)]
@@ -100,14 +97,7 @@ fn scene(a: &SceneArgs) -> Result<()> {
         }
         None => HandConfig::OPEN,
     };
-    let config: SceneConfig = match &a.scene {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
-            toml::from_str(&text).with_context(|| format!("{}", path.display()))?
-        }
-        None => toml::from_str(DEFAULT_SCENE).context("the shipped config/scene.toml")?,
-    };
+    let config = crate::shipped::scene_config(a.scene.as_deref())?;
     let pose = match &a.pose {
         Some(v) => {
             let [x, y, theta] = fixed::<3>("pose", v)?;

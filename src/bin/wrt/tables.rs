@@ -3,14 +3,11 @@
 use anyhow::Context;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-use wrt::model::tables::{self, TablesConfig};
+use wrt::model::tables;
 use wrt::policy::Outcome;
 use wrt::sim::Simulator;
-use wrt::world::{Object, Scene, SceneConfig};
+use wrt::world::{Object, Scene};
 use wrt::wrt::WrtLibrary;
-
-const DEFAULT_TABLES: &str = include_str!("../../../config/tables.toml");
-const DEFAULT_SCENE: &str = include_str!("../../../config/scene.toml");
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -40,18 +37,13 @@ pub fn cache_dir(explicit: Option<&PathBuf>) -> PathBuf {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let cfg: TablesConfig = match &args.config {
-        Some(p) => wrt::config::load_toml(p)?,
-        None => wrt::config::parse_toml(DEFAULT_TABLES, "config/tables.toml (built in)")?,
-    };
+    let cfg = crate::shipped::tables_config(args.config.as_deref())?;
     let lib_path = args
         .wrts
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("config/wrts/{}.toml", args.object)));
     let library = WrtLibrary::load(&lib_path)?;
-    let scene_cfg: SceneConfig =
-        wrt::config::parse_toml(DEFAULT_SCENE, "config/scene.toml (built in)")?;
-    let table = wrt::world::Table::try_from(scene_cfg.table)?;
+    let table = crate::shipped::table()?;
     let scene = Scene::new(table, Object::load(&args.object)?, cfg.reference)?;
     let sim = Simulator::wam_bh8();
     let cache = cache_dir(args.cache.as_ref());

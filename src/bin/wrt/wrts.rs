@@ -4,15 +4,12 @@ use anyhow::Context;
 use std::path::PathBuf;
 use wrt::belief::{AxisConfig, Grid, GridConfig};
 use wrt::model::score::{self, Scores};
-use wrt::model::tables::TablesConfig;
 use wrt::robot::Robot;
 use wrt::sim::Simulator;
-use wrt::world::{Object, Pose2, Scene, SceneConfig};
+use wrt::world::{Object, Pose2, Scene};
 use wrt::wrt::generate::{self, GenerateConfig};
 
 const DEFAULT_GENERATE: &str = include_str!("../../../config/generate.toml");
-const DEFAULT_TABLES: &str = include_str!("../../../config/tables.toml");
-const DEFAULT_SCENE: &str = include_str!("../../../config/scene.toml");
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -38,12 +35,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         Some(p) => GenerateConfig::load(p)?,
         None => GenerateConfig::parse(DEFAULT_GENERATE, "config/generate.toml (built in)")?,
     };
-    let tables: TablesConfig =
-        wrt::config::parse_toml(DEFAULT_TABLES, "config/tables.toml (built in)")?;
-    tables.validate()?;
-    let scene_cfg: SceneConfig =
-        wrt::config::parse_toml(DEFAULT_SCENE, "config/scene.toml (built in)")?;
-    let table = wrt::world::Table::try_from(scene_cfg.table)?;
+    let tables = crate::shipped::tables_config(None)?;
+    let table = crate::shipped::table()?;
     let object = Object::load(&args.object)?;
     let robot = Robot::wam_bh8();
     let generated = generate::generate(&object, &robot, &table, &cfg)
