@@ -12,5 +12,6 @@ mod robot;
 mod sim;
 mod support;
 mod tables;
+mod tables_cli;
 mod world;
 mod wrt;
