@@ -119,3 +119,41 @@ fn placement_is_the_object_frame_pose_carried_by_the_estimate() {
     let back = e.to_isometry(-0.3).inverse() * placed[1];
     assert!((back.translation.vector - nalgebra::Vector3::new(0.0, 0.0, 0.2)).norm() < 1e-12);
 }
+
+#[test]
+fn the_shipped_libraries_load_and_their_goal_grasps_work_at_the_nominal_pose() {
+    use wrt::sim::{Environment, Simulator, Trajectory};
+    use wrt::world::{Object, Scene, Table};
+    let sim = Simulator::wam_bh8();
+    for (object, goals, infos) in [("box", 1, 2), ("pitcher", 1, 0)] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("config/wrts/{object}.toml"));
+        let lib = WrtLibrary::load(&path).unwrap();
+        assert_eq!(lib.object, object);
+        assert_eq!(lib.goals().count(), goals, "{object}");
+        assert_eq!(
+            lib.wrts
+                .iter()
+                .filter(|w| w.role == Role::Information)
+                .count(),
+            infos,
+            "{object}"
+        );
+        let nominal = Pose2::new(0.55, 0.0, 0.0);
+        let table = Table::new(-0.35, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
+        let scene = Scene::new(table, Object::load(object).unwrap(), nominal).unwrap();
+        let env = Environment::from_scene(&scene).unwrap();
+        for g in lib.goals() {
+            let exec = sim
+                .execute(&Trajectory::from_wrt(g, &nominal, -0.35).unwrap(), &env)
+                .unwrap();
+            let outcome = wrt::model::arm::outcome(&exec, g, &nominal.to_isometry(-0.35));
+            assert_eq!(
+                outcome,
+                wrt::policy::Outcome::Ended { goal: true },
+                "{object}: {}",
+                g.name
+            );
+        }
+    }
+}
