@@ -12,9 +12,9 @@
 //! # Where the relative-transform assumption fails
 //! The table is simulated with the trajectory placed at one reference estimate (the nominal
 //! pose). The hand's motion relative to the object is then exact for every placement, but the
-//! arm's posture is not: kinematic feasibility is checked on line for each placement with
-//! inverse kinematics ([`ArmModels::feasible`]), and arm-link contacts are modelled only as they
-//! occur at the reference placement. The true world (the simulator) models them everywhere.
+//! arm's posture is not: kinematic feasibility is checked on line for each placement by running
+//! its path in an empty world (`ArmModels`' `feasible`), and arm-link contacts are modelled only
+//! as they occur at the reference placement. The true world (the simulator) models them everywhere.
 
 use super::RelativeTable;
 use crate::belief::{Grid, Observation, SensorModel};
@@ -215,6 +215,7 @@ pub struct ArmModels {
     cells: std::sync::Arc<Grid>,
     table_height: f64,
     sensor: SensorModel,
+    empty: Environment,
 }
 
 impl ArmModels {
@@ -247,6 +248,7 @@ impl ArmModels {
             cells,
             table_height,
             sensor,
+            empty: Environment::new(vec![])?,
         })
     }
 
@@ -272,16 +274,17 @@ impl crate::policy::controller::WrtModels for ArmModels {
         self.tables[wrt].placed(&self.cells, *e)
     }
 
+    /// `F_tau(e)`: whether the arm can follow `tau(e)`'s Cartesian path from home, checked by
+    /// running it in an empty world (the same inverse kinematics and branch-flip bound as any
+    /// execution; contacts are not feasibility's business).
     fn feasible(&self, wrt: usize, e: &Pose2) -> bool {
-        self.wrts[wrt]
-            .joint_path(
-                self.sim.robot(),
-                e,
-                self.table_height,
-                self.sim.home(),
-                self.sim.config().max_joint_step,
-            )
-            .is_ok()
+        let Ok(t) = Trajectory::from_wrt(&self.wrts[wrt], e, self.table_height) else {
+            return false;
+        };
+        match self.sim.execute(&t, &self.empty) {
+            Ok(exec) => !matches!(exec.outcome, Outcome::Infeasible { .. }),
+            Err(_) => false,
+        }
     }
 
     fn sensor(&self) -> &SensorModel {
@@ -339,5 +342,54 @@ impl crate::policy::controller::TrueWorld for ArmTrueWorld<'_> {
             observation: self.spec.observe(&reported, &tool, &e.to_isometry(height)),
             outcome: outcome(&exec, w, &self.true_pose.to_isometry(height)),
         })
+    }
+}
+
+/// The simulated arm as an experiment setup: the models of a library, the scene, the belief grid,
+/// the vision estimate and the simulator's reporting noise.
+pub struct ArmSetup {
+    /// The models.
+    pub models: ArmModels,
+    /// The scene (its object's pose is ignored: each trial places it at its true pose).
+    pub scene: Scene,
+    /// The belief grid (the models place their tables on it).
+    pub grid: std::sync::Arc<Grid>,
+    /// The vision estimate.
+    pub estimate: Pose2,
+    /// Cells below this probability are pruned.
+    pub prune_below: f64,
+    /// How executions become observations.
+    pub spec: ObservationSpec,
+    /// Noise on what the arm reports (its seed is replaced per trial).
+    pub noise: crate::sim::SensorNoise,
+}
+
+impl<'a> crate::experiment::Setup for &'a ArmSetup {
+    type Models = ArmModels;
+    type World = ArmTrueWorld<'a>;
+
+    fn models(&self) -> &ArmModels {
+        &self.models
+    }
+
+    fn grid(&self) -> &std::sync::Arc<Grid> {
+        &self.grid
+    }
+
+    fn estimate(&self) -> Pose2 {
+        self.estimate
+    }
+
+    fn prune_below(&self) -> f64 {
+        self.prune_below
+    }
+
+    fn world(&self, true_pose: Pose2, seed: u64) -> Result<ArmTrueWorld<'a>> {
+        let setup: &'a ArmSetup = self;
+        let noise = crate::sim::SensorNoise {
+            seed,
+            ..setup.noise
+        };
+        ArmTrueWorld::new(&setup.models, &setup.scene, true_pose, setup.spec, noise)
     }
 }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod demo;
+mod experiment;
 mod render;
 mod shipped;
 mod tables;
@@ -29,6 +30,8 @@ enum Command {
     Render(render::Args),
     /// Build (or load from the cache) the off-line Omega / R tables of an object's WRT library.
     Tables(tables::Args),
+    /// Run the paper's comparison of controllers at four uncertainty levels on the simulated arm.
+    Experiment(experiment::Args),
     /// Generate an object's information grasps (Section 3.7) and score them: robustness, IG, FP.
     Wrts(wrts::Args),
 }
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(&a),
         Command::Render(a) => render::run(&a),
         Command::Tables(a) => tables::run(&a),
+        Command::Experiment(a) => experiment::run(&a),
         Command::Wrts(a) => wrts::run(&a),
     };
     match result {
