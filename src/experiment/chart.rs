@@ -46,7 +46,7 @@ pub fn bar_chart_png(
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(55)
-            .build_cartesian_2d(0.0..groups, 0.0..105.0)?;
+            .build_cartesian_2d(0.0..groups, 0.0..125.0)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
@@ -88,7 +88,7 @@ pub fn bar_chart_png(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
+            .position(SeriesLabelPosition::UpperMiddle)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()?;
