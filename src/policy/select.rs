@@ -35,6 +35,11 @@ pub struct SelectionParams {
     /// Weight `c` of the failure probability against information gain (nats per unit of
     /// probability); the system's risk aversion. Non-negative.
     pub failure_penalty: f64,
+    /// When no goal trajectory has the belief in its pre-image, whether goal trajectories compete
+    /// with the information ones on `IG - c * FP`, as in the paper's pseudo-code (`argmax` over
+    /// every trajectory). Off by default: only information trajectories compete.
+    #[serde(default)]
+    pub goals_inform: bool,
 }
 
 /// How the selection rule scored one candidate.
@@ -56,7 +61,8 @@ pub struct Score {
 pub enum Choice {
     /// A goal trajectory with `b` in its pre-image (the one with the lowest failure probability).
     Goal(usize),
-    /// The information trajectory maximising `IG - c * FP`.
+    /// The trajectory maximising `IG - c * FP`: an information one, or with `goals_inform`
+    /// possibly a goal one, run for what its contacts tell.
     Information(usize),
 }
 
@@ -75,7 +81,8 @@ pub struct Selection {
 /// # Behaviour
 /// If some goal candidate has `b` in its belief pre-image, choose the one among them with the
 /// lowest failure probability (then the highest goal probability, then the first). Otherwise
-/// choose the information candidate with the largest `IG - c * FP` (ties to the first).
+/// choose the information candidate (or, with `goals_inform`, any candidate) with the largest
+/// `IG - c * FP` (ties to the first).
 ///
 /// # Errors
 /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a negative or non-finite
@@ -126,7 +133,7 @@ pub fn select(
 
     let mut best: Option<(usize, f64)> = None;
     for (i, cand) in candidates.iter().enumerate() {
-        if cand.role != Role::Information {
+        if cand.role != Role::Information && !params.goals_inform {
             continue;
         }
         let ig = info_gain(b, cand.omega, sensor, transition, &FailuresOf(cand.result))?;

@@ -167,6 +167,7 @@ fn selection_prefers_a_goal_in_its_preimage_with_the_lowest_failure_probability(
     let params = SelectionParams {
         delta: Delta::new(0.2).unwrap(),
         failure_penalty: 1.0,
+        goals_inform: false,
     };
     let s = select(&b, &cands, &exact(), &Transition::IDENTITY, &params).unwrap();
     // both goals: P(goal) 0.96 and 0.9 > 0.8; FP 0.04 and 0.06: the first goal wins
@@ -216,6 +217,7 @@ fn selection_falls_back_to_the_best_information_gain_minus_penalty() {
         let params = SelectionParams {
             delta: Delta::new(0.1).unwrap(),
             failure_penalty: c,
+            goals_inform: false,
         };
         select(&b, &cands, &s, &Transition::IDENTITY, &params).unwrap()
     };
@@ -250,6 +252,7 @@ fn selection_ties_go_to_the_first_candidate_and_a_negative_penalty_is_refused() 
     let params = SelectionParams {
         delta: Delta::new(0.1).unwrap(),
         failure_penalty: 0.0,
+        goals_inform: false,
     };
     let sel = select(&b, &cands, &exact(), &Transition::IDENTITY, &params).unwrap();
     assert_eq!(sel.choice, Some(Choice::Information(0)));
@@ -268,4 +271,43 @@ fn selection_ties_go_to_the_first_candidate_and_a_negative_penalty_is_refused() 
     }];
     let sel = select(&b, &only_goal, &exact(), &Transition::IDENTITY, &params).unwrap();
     assert_eq!(sel.choice, None);
+}
+
+#[test]
+fn with_goals_inform_a_goal_trajectory_can_win_on_information() {
+    use Outcome::*;
+    let b = belief(&[0.5, 0.5]);
+    let tells = omega(&[0.0, 1.0], &[0, 1], 3);
+    let blind = omega(&[0.0], &[0], 3);
+    let goal = results(&[
+        Ended { goal: true },
+        Ended { goal: false },
+        Ended { goal: false },
+    ]);
+    let harmless = results(&[Ended { goal: false }; 3]);
+    // the goal trajectory is not in its pre-image (P = 0.5) but its contacts tell the states apart
+    let cands = [
+        Candidate {
+            role: Role::Information,
+            omega: &blind,
+            result: &harmless,
+        },
+        Candidate {
+            role: Role::Goal,
+            omega: &tells,
+            result: &goal,
+        },
+    ];
+    let pick = |goals_inform| {
+        let params = SelectionParams {
+            delta: Delta::new(0.1).unwrap(),
+            failure_penalty: 1.0,
+            goals_inform,
+        };
+        select(&b, &cands, &exact(), &Transition::IDENTITY, &params).unwrap()
+    };
+    assert_eq!(pick(false).choice, Some(Choice::Information(0)));
+    let sel = pick(true);
+    assert_eq!(sel.choice, Some(Choice::Information(1)));
+    assert!((sel.scores[1].info_gain.unwrap() - LN2).abs() < 1e-15);
 }

@@ -47,6 +47,7 @@ fn params(seed: u64) -> ExperimentParams {
             selection: wrt::policy::SelectionParams {
                 delta: wrt::belief::Delta::new(0.1).unwrap(),
                 failure_penalty: 1.0,
+                goals_inform: false,
             },
             max_attempts: 6,
         },
