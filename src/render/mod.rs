@@ -10,6 +10,7 @@
 //! Text needs a font found through fontconfig (`fonts-dejavu-core` on Debian/Ubuntu).
 
 mod geometry;
+pub mod omega;
 
 use crate::error::{Error, Result};
 use crate::world::{BodyKind, Mesh, WorldBody};

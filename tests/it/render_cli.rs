@@ -55,3 +55,46 @@ fn render_scene_refuses_bad_arguments_naming_them() {
         assert!(!std::path::Path::new(out).exists());
     }
 }
+
+#[test]
+fn render_omega_draws_the_matrix_and_names_an_unknown_wrt() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("omega.png");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_wrt"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(args)
+            .output()
+            .expect("the wrt binary runs")
+    };
+    let o = run(&[
+        "render",
+        "omega",
+        "--object",
+        "box",
+        "--wrt",
+        "top_grasp",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+    let info = decoder.read_info().unwrap().info().clone();
+    assert_eq!((info.width, info.height), (960, 990));
+    let o = run(&[
+        "render",
+        "omega",
+        "--object",
+        "box",
+        "--wrt",
+        "no_such",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no_such") && err.contains("top_grasp"),
+        "{err}"
+    );
+}

@@ -13,6 +13,26 @@ use wrt::world::{Object, Pose2, Scene, Table};
 pub enum Command {
     /// The WAM and Barrett Hand at given joint angles next to an object on the table.
     Scene(SceneArgs),
+    /// The observation function of one WRT as a matrix (the paper's Figure 1): rows true poses,
+    /// columns estimated poses, with each run's tool path and where it stopped.
+    Omega(OmegaArgs),
+}
+
+/// Arguments of `wrt render omega`.
+#[derive(ClapArgs)]
+pub struct OmegaArgs {
+    /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
+    #[arg(long)]
+    object: String,
+    /// The WRT of the library to draw.
+    #[arg(long)]
+    wrt: String,
+    /// The poses compared are the nominal one and this far to either side along x, metres.
+    #[arg(long, default_value_t = 0.03)]
+    offset: f64,
+    /// The PNG to write.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 /// Arguments of `wrt render scene`.
@@ -52,6 +72,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<()> {
     match &args.command {
         Command::Scene(a) => scene(a),
+        Command::Omega(a) => omega(a),
     }
 }
 
@@ -139,6 +160,32 @@ fn scene(a: &SceneArgs) -> Result<()> {
         ..RenderOptions::default()
     };
     render::scene_png(&a.out, &items, &options)?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+fn omega(a: &OmegaArgs) -> Result<()> {
+    if !(a.offset.is_finite() && a.offset > 0.0 && a.offset <= 0.2) {
+        bail!("--offset: {} is not in (0, 0.2] metres", a.offset);
+    }
+    let path = PathBuf::from(format!("config/wrts/{}.toml", a.object));
+    let library = wrt::wrt::WrtLibrary::load(&path)?;
+    let Some(w) = library.get(&a.wrt) else {
+        let names: Vec<&str> = library.wrts.iter().map(|w| w.name.as_str()).collect();
+        bail!(
+            "{}: no WRT named {:?} (it has {})",
+            path.display(),
+            a.wrt,
+            names.join(", ")
+        );
+    };
+    let nominal = crate::shipped::tables_config(None)?.reference;
+    let scene = Scene::new(crate::shipped::table()?, Object::load(&a.object)?, nominal)?;
+    let poses: Vec<Pose2> = [-a.offset, 0.0, a.offset]
+        .iter()
+        .map(|d| Pose2::new(nominal.x + d, nominal.y, nominal.theta))
+        .collect();
+    render::omega::omega_png(&a.out, &wrt::sim::Simulator::wam_bh8(), &scene, w, &poses)?;
     println!("wrote {}", a.out.display());
     Ok(())
 }
