@@ -47,10 +47,7 @@ pub fn write_decisions_csv(path: &Path, records: &[TrialRecord]) -> Result<()> {
         writeln!(w, "controller,level,trial,decision,seconds").map_err(io)?;
         for r in records {
             for (i, s) in r.decide_seconds.iter().enumerate() {
-                let c = serde_json::to_value(r.controller)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_owned))
-                    .unwrap_or_default();
+                let c = r.controller.name();
                 writeln!(w, "{c},{},{},{i},{s:.9}", r.level, r.trial).map_err(io)?;
             }
         }

@@ -77,6 +77,19 @@ pub enum ControllerKind {
     RobustIg,
 }
 
+impl ControllerKind {
+    /// The name used in config files, CSV files and on the command line (`robust-ig`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::PerfectInfo => "perfect-info",
+            ControllerKind::OpenLoop => "open-loop",
+            ControllerKind::GuardedScript => "guarded-script",
+            ControllerKind::Robust => "robust",
+            ControllerKind::RobustIg => "robust-ig",
+        }
+    }
+}
+
 /// Parameters shared by the belief-based controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -75,16 +75,27 @@ pub fn info_gain(
     let observations = omega.observations();
     let mut slot = vec![usize::MAX; observations.len()];
     let mut classes = Classes::default();
+    let mut predicted_class = Vec::with_capacity(cells.len());
     for (&c, &m) in cells.iter().zip(&mass) {
         let k = classes.slot(&mut slot, omega.nominal_index(c));
+        predicted_class.push(k);
         classes.mass[k] += m;
         if m > 0.0 {
             classes.mlnm[k] += m * m.ln();
         }
     }
-    for (&c, &m) in b.cells().iter().zip(b.masses()) {
-        let k = classes.slot(&mut slot, omega.nominal_index(c));
-        classes.weight[k] += m;
+    // Without diffusion the predicted cells are the belief's own: their classes are known already,
+    // and looking them up again (a relative transform and a table lookup per cell for placed
+    // tables) would double the cost of this pass.
+    if cells.as_slice() == b.cells() {
+        for (&k, &m) in predicted_class.iter().zip(b.masses()) {
+            classes.weight[k] += m;
+        }
+    } else {
+        for (&c, &m) in b.cells().iter().zip(b.masses()) {
+            let k = classes.slot(&mut slot, omega.nominal_index(c));
+            classes.weight[k] += m;
+        }
     }
     for &o in &classes.index {
         sensor.check(&observations[o])?;

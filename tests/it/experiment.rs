@@ -143,3 +143,12 @@ fn bad_parameters_are_refused() {
     let e = experiment::run(&s, &p, &|_| {}).unwrap_err();
     assert!(e.to_string().contains("std_xy"), "{e}");
 }
+
+#[test]
+fn controller_names_agree_with_config_and_command_line_spellings() {
+    use clap::ValueEnum;
+    for k in ControllerKind::value_variants() {
+        assert_eq!(serde_json::to_value(k).unwrap(), k.name());
+        assert_eq!(k.to_possible_value().unwrap().get_name(), k.name());
+    }
+}

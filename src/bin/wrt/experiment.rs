@@ -148,10 +148,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     println!();
     for c in &params.controllers {
-        print!(
-            "{:<14}",
-            serde_json::to_value(c)?.as_str().unwrap_or_default()
-        );
+        print!("{:<14}", c.name());
         for (li, _) in params.levels.iter().enumerate() {
             let s = summaries
                 .iter()
