@@ -177,8 +177,9 @@ fn nominal_goal(models: &impl WrtModels) -> Option<usize> {
     models.roles().iter().position(|r| *r == Role::Goal)
 }
 
-/// Best WRT open loop: the nominal goal WRT placed once at `e` (the true pose for perfect
-/// information, the initial most likely pose otherwise), no belief update.
+/// Best WRT open loop: the first goal WRT feasible at `e`, in library order (the intended grasp
+/// first, then those that cover the poses where it is infeasible), placed once at `e` (the true
+/// pose for perfect information, the initial most likely pose otherwise), no belief update.
 ///
 /// # Errors
 /// Errors of the world.
@@ -188,20 +189,24 @@ pub fn run_open_loop(
     b: Belief,
     e: &Pose2,
 ) -> Result<Episode> {
-    let Some(g) = nominal_goal(models) else {
+    let mut goals = (0..models.roles().len()).filter(|&i| models.roles()[i] == Role::Goal);
+    let Some(first) = goals.next() else {
         return Ok(Episode {
             decisions: vec![],
             ending: Ending::GaveUp,
             belief: b,
         });
     };
-    if !models.feasible(g, e) {
+    let Some(g) = std::iter::once(first)
+        .chain(goals)
+        .find(|&i| models.feasible(i, e))
+    else {
         return Ok(Episode {
             decisions: vec![],
             ending: Ending::Infeasible,
             belief: b,
         });
-    }
+    };
     let start = Instant::now();
     let placed = models.placed(g, e);
     let (p_goal, fp) = (

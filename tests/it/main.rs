@@ -5,6 +5,7 @@ mod decision_rules;
 mod demo;
 mod experiment;
 mod generate;
+mod open_loop;
 mod properties;
 mod render;
 mod render_cli;
