@@ -19,6 +19,7 @@ use crate::policy::controller::{
     ControllerKind, ControllerParams, Ending, Episode, TrueWorld, WrtModels, run_open_loop,
     run_robust,
 };
+use crate::policy::script::{GuardedScript, run_guarded_script};
 use crate::world::Pose2;
 use crate::{Error, Result};
 use rand::SeedableRng;
@@ -98,6 +99,9 @@ pub struct ExperimentParams {
     pub seed: u64,
     /// Parameters of the belief-based controllers.
     pub controller: ControllerParams,
+    /// The script of the guarded-script controller (needed only when it runs).
+    #[serde(default)]
+    pub guarded_script: Option<GuardedScript>,
 }
 
 /// One trial's record.
@@ -218,6 +222,14 @@ pub fn run(
             format!("this setup cannot run the {c:?} controller"),
         ));
     }
+    if params.guarded_script.is_none()
+        && params.controllers.contains(&ControllerKind::GuardedScript)
+    {
+        return Err(Error::invalid_config(
+            "guarded_script",
+            "the guarded-script controller is listed but no script is given for this object",
+        ));
+    }
     let mut jobs = Vec::new();
     for l in 0..params.levels.len() {
         for &c in &params.controllers {
@@ -278,10 +290,14 @@ pub fn run_trial(
             run_open_loop(models, &mut world, prior, &e)?
         }
         ControllerKind::GuardedScript => {
-            return Err(Error::invalid_config(
-                "controllers",
-                "the guarded script runs only on the arm simulator",
-            ));
+            let script = params.guarded_script.as_ref().ok_or_else(|| {
+                Error::invalid_config(
+                    "guarded_script",
+                    "no script for the guarded-script controller",
+                )
+            })?;
+            let e = prior.most_likely_pose().unwrap_or(estimate);
+            run_guarded_script(models, &mut world, script, prior, &e)?
         }
         ControllerKind::Robust => run_robust(models, &mut world, prior, &params.controller, false)?,
         ControllerKind::RobustIg => {

@@ -343,6 +343,26 @@ impl crate::policy::controller::TrueWorld for ArmTrueWorld<'_> {
             outcome: outcome(&exec, w, &self.true_pose.to_isometry(height)),
         })
     }
+
+    /// Runs the script on the simulator (see [`super::script::run_script`]); reporting noise
+    /// plays no part, since the script reads no measurement.
+    fn execute_script(
+        &mut self,
+        script: &crate::policy::script::GuardedScript,
+        goal: usize,
+        e: &Pose2,
+    ) -> Result<crate::policy::script::ScriptRun> {
+        let height = self.scene.table().height();
+        super::script::run_script(
+            &self.models.sim,
+            &self.env,
+            &self.models.wrts[goal],
+            script,
+            e,
+            height,
+            &self.true_pose.to_isometry(height),
+        )
+    }
 }
 
 /// The simulated arm as an experiment setup: the models of a library, the scene, the belief grid,
@@ -391,5 +411,10 @@ impl<'a> crate::experiment::Setup for &'a ArmSetup {
             ..setup.noise
         };
         ArmTrueWorld::new(&setup.models, &setup.scene, true_pose, setup.spec, noise)
+    }
+
+    /// Every controller, the guarded script included.
+    fn supports(&self, _controller: crate::policy::controller::ControllerKind) -> bool {
+        true
     }
 }

@@ -5,6 +5,7 @@ pub mod arm;
 pub mod cache;
 pub mod relative;
 pub mod score;
+pub mod script;
 pub mod tables;
 
 pub use relative::{Placed, RelativeTable};

@@ -34,6 +34,25 @@ pub trait TrueWorld {
     /// # Errors
     /// Whatever stops the world from executing (a driver fault, an infeasible path).
     fn execute(&mut self, wrt: usize, e: &Pose2) -> Result<Executed>;
+
+    /// Runs a guarded script (controller 3) from the pre-grasp pose of goal WRT `goal` placed
+    /// at `e`, scored by that WRT's goal predicate; see [`super::script`].
+    ///
+    /// # Errors
+    /// By default [`ErrorKind::InvalidConfig`]: the world cannot run scripts. Implementations:
+    /// whatever stops the world from executing.
+    fn execute_script(
+        &mut self,
+        script: &super::script::GuardedScript,
+        goal: usize,
+        e: &Pose2,
+    ) -> Result<super::script::ScriptRun> {
+        let _ = (script, goal, e);
+        Err(crate::Error::invalid_config(
+            "controllers",
+            "this world cannot run a guarded script",
+        ))
+    }
 }
 
 /// The off-line models of a set of WRTs.
@@ -113,7 +132,8 @@ pub enum Ending {
     Knocked,
     /// No trajectory was feasible at the most likely pose.
     Infeasible,
-    /// The attempt budget ran out, or nothing could be chosen.
+    /// The attempt budget ran out, nothing could be chosen, or a guarded script met a touch
+    /// where it expected none.
     GaveUp,
     /// A reading had zero likelihood under the belief (the model did not cover what happened).
     ImpossibleObservation,

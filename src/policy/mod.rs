@@ -13,6 +13,7 @@ pub mod controller;
 mod info_gain;
 mod preimage;
 mod result;
+pub mod script;
 mod select;
 
 pub use info_gain::{info_gain, info_gain_naive};

@@ -51,6 +51,7 @@ fn params(seed: u64) -> ExperimentParams {
             },
             max_attempts: 6,
         },
+        guarded_script: None,
     }
 }
 

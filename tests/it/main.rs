@@ -9,6 +9,7 @@ mod properties;
 mod render;
 mod render_cli;
 mod robot;
+mod script;
 mod sim;
 mod support;
 mod tables;

@@ -4,13 +4,15 @@
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use wrt::belief::{Grid, GridConfig};
 use wrt::experiment::{self, ExperimentParams, Level};
 use wrt::model::arm::{ArmModels, ArmSetup};
 use wrt::model::tables;
 use wrt::policy::controller::{ControllerKind, ControllerParams};
+use wrt::policy::script::{GuardedScript, ScriptConfig};
 use wrt::sim::{SensorNoise, Simulator};
 use wrt::world::{Object, Pose2, Scene};
 use wrt::wrt::WrtLibrary;
@@ -29,13 +31,16 @@ struct ExperimentConfig {
     grid: GridConfig,
     controller: ControllerParams,
     noise: SensorNoise,
+    /// Controller 3's script per object name.
+    #[serde(default)]
+    guarded_script: BTreeMap<String, ScriptConfig>,
 }
 
 #[derive(clap::Args)]
 pub struct Args {
     /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
-    #[arg(long)]
-    object: String,
+    #[arg(long, required_unless_present = "bench")]
+    object: Option<String>,
     /// Trials per controller and level (default: the config's).
     #[arg(long)]
     trials: Option<usize>,
@@ -54,12 +59,28 @@ pub struct Args {
     /// Where cached tables live (default: $XDG_CACHE_HOME/wrt, else ~/.cache/wrt).
     #[arg(long)]
     cache: Option<PathBuf>,
+    /// The table parameters (default: the shipped config/tables.toml).
+    #[arg(long)]
+    tables_config: Option<PathBuf>,
+    /// Benchmark the full run instead (both objects, every controller and level of the config,
+    /// its trials; tables loaded or built first, untimed) and print one JSON object.
+    #[arg(long, conflicts_with_all = ["object", "quick"])]
+    bench: bool,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
-    let mut cfg: ExperimentConfig = match &args.config {
-        Some(p) => wrt::config::load_toml(p)?,
-        None => wrt::config::parse_toml(DEFAULT_EXPERIMENT, "config/experiment.toml (built in)")?,
+/// An object's experiment, ready to run.
+struct Prepared {
+    setup: ArmSetup,
+    params: ExperimentParams,
+}
+
+fn load_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
+    let (mut cfg, origin): (ExperimentConfig, String) = match &args.config {
+        Some(p) => (wrt::config::load_toml(p)?, p.display().to_string()),
+        None => (
+            wrt::config::parse_toml(DEFAULT_EXPERIMENT, "config/experiment.toml (built in)")?,
+            "config/experiment.toml".to_owned(),
+        ),
     };
     if args.quick {
         cfg.trials = 10;
@@ -71,17 +92,26 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(s) = args.seed {
         cfg.seed = s;
     }
-    let tables_cfg = crate::shipped::tables_config(None)?;
-    let lib_path = PathBuf::from(format!("config/wrts/{}.toml", args.object));
+    Ok((cfg, origin))
+}
+
+fn prepare(
+    object: &str,
+    cfg: &ExperimentConfig,
+    origin: &str,
+    tables_config: Option<&Path>,
+    cache: &Path,
+) -> anyhow::Result<Prepared> {
+    let tables_cfg = crate::shipped::tables_config(tables_config)?;
+    let lib_path = PathBuf::from(format!("config/wrts/{object}.toml"));
     let library = WrtLibrary::load(&lib_path)?;
     let scene = Scene::new(
         crate::shipped::table()?,
-        Object::load(&args.object)?,
+        Object::load(object)?,
         tables_cfg.reference,
     )?;
     let sim = Simulator::wam_bh8();
-    let cache = crate::tables::cache_dir(args.cache.as_ref());
-    let loaded = tables::load_or_build(&sim, &scene, &library, &tables_cfg, &cache, &|_, _| {})
+    let loaded = tables::load_or_build(&sim, &scene, &library, &tables_cfg, cache, &|_, _| {})
         .with_context(|| format!("the tables of {}", lib_path.display()))?;
     let grid = Arc::new(Grid::new(&cfg.grid)?);
     let models = ArmModels::new(
@@ -92,22 +122,44 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         scene.table().height(),
         tables_cfg.sensor.clone(),
     )?;
-    let setup = ArmSetup {
-        models,
-        scene,
-        grid,
-        estimate: cfg.estimate,
-        prune_below: cfg.prune_below,
-        spec: tables_cfg.observation,
-        noise: cfg.noise,
-    };
-    let params = ExperimentParams {
-        levels: cfg.levels.clone(),
-        controllers: cfg.controllers.clone(),
-        trials: cfg.trials,
-        seed: cfg.seed,
-        controller: cfg.controller,
-    };
+    let guarded_script = cfg
+        .guarded_script
+        .get(object)
+        .map(|s| GuardedScript::new(s, &format!("{origin}: guarded_script.{object}")))
+        .transpose()?;
+    Ok(Prepared {
+        setup: ArmSetup {
+            models,
+            scene,
+            grid,
+            estimate: cfg.estimate,
+            prune_below: cfg.prune_below,
+            spec: tables_cfg.observation,
+            noise: cfg.noise,
+        },
+        params: ExperimentParams {
+            levels: cfg.levels.clone(),
+            controllers: cfg.controllers.clone(),
+            trials: cfg.trials,
+            seed: cfg.seed,
+            controller: cfg.controller,
+            guarded_script,
+        },
+    })
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let (cfg, origin) = load_config(args)?;
+    let cache = crate::tables::cache_dir(args.cache.as_ref());
+    if args.bench {
+        return bench(&cfg, &origin, args.tables_config.as_deref(), &cache);
+    }
+    let object = args
+        .object
+        .as_deref()
+        .expect("clap requires --object without --bench");
+    let Prepared { setup, params } =
+        prepare(object, &cfg, &origin, args.tables_config.as_deref(), &cache)?;
     let total = (params.levels.len() * params.controllers.len() * params.trials) as u64;
     let bar = ProgressBar::new(total).with_style(
         ProgressStyle::with_template("trials [{bar:40}] {pos}/{len} {per_sec} eta {eta}")
@@ -121,22 +173,22 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let trials_csv = args.out.join(format!("{}-trials.csv", args.object));
-    let decisions_csv = args.out.join(format!("{}-decisions.csv", args.object));
-    let chart = args.out.join(format!("{}-success.png", args.object));
+    let trials_csv = args.out.join(format!("{}-trials.csv", object));
+    let decisions_csv = args.out.join(format!("{}-decisions.csv", object));
+    let chart = args.out.join(format!("{}-success.png", object));
     experiment::write_trials_csv(&trials_csv, &records)?;
     experiment::write_decisions_csv(&decisions_csv, &records)?;
     let summaries = experiment::summarise(&records);
     experiment::bar_chart_png(
         &chart,
-        &format!("{}: success rate by controller", args.object),
+        &format!("{}: success rate by controller", object),
         &params.levels,
         &summaries,
     )?;
 
     println!(
         "{}: {} trials per cell, seed {}, {:.1} s ({:.0} trials/s)",
-        args.object,
+        object,
         params.trials,
         params.seed,
         seconds,
@@ -169,18 +221,22 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "true-pose draws outside the belief grid (redrawn): {truncated} over {} trials",
         records.len()
     );
-    let mut decide: Vec<f64> = records
-        .iter()
-        .filter(|r| r.controller == ControllerKind::RobustIg)
-        .flat_map(|r| r.decide_seconds.iter().copied())
-        .collect();
+    for c in &params.controllers {
+        let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
+        for r in records.iter().filter(|r| r.controller == *c && !r.success) {
+            *causes.entry(ending_name(r.ending)).or_default() += 1;
+        }
+        let listed: Vec<String> = causes.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        if !listed.is_empty() {
+            println!("{:<14} failures: {}", c.name(), listed.join(", "));
+        }
+    }
+    let decide = decision_seconds(&records);
     if !decide.is_empty() {
-        decide.sort_by(f64::total_cmp);
-        let q = |p: f64| decide[((decide.len() - 1) as f64 * p).round() as usize] * 1e3;
         println!(
             "robust-ig decision time: median {:.3} ms, p99 {:.3} ms over {} decisions",
-            q(0.5),
-            q(0.99),
+            quantile(&decide, 0.5) * 1e3,
+            quantile(&decide, 0.99) * 1e3,
             decide.len()
         );
     }
@@ -190,5 +246,106 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         decisions_csv.display(),
         chart.display()
     );
+    Ok(())
+}
+
+/// The CSV spelling of an ending (`wrong-grasp`, ...).
+fn ending_name(e: wrt::policy::controller::Ending) -> &'static str {
+    use wrt::policy::controller::Ending;
+    match e {
+        Ending::Success => "success",
+        Ending::WrongGrasp => "wrong-grasp",
+        Ending::Knocked => "knocked",
+        Ending::Infeasible => "infeasible",
+        Ending::GaveUp => "gave-up",
+        Ending::ImpossibleObservation => "impossible-observation",
+    }
+}
+
+/// Controller 5's decision wall times, sorted.
+fn decision_seconds(records: &[experiment::TrialRecord]) -> Vec<f64> {
+    let mut d: Vec<f64> = records
+        .iter()
+        .filter(|r| r.controller == ControllerKind::RobustIg)
+        .flat_map(|r| r.decide_seconds.iter().copied())
+        .collect();
+    d.sort_by(f64::total_cmp);
+    d
+}
+
+/// The `p` quantile of sorted, non-empty `v` (nearest rank).
+fn quantile(v: &[f64], p: f64) -> f64 {
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// The objects of the paper's full run.
+const BENCH_OBJECTS: [&str; 2] = ["box", "pitcher"];
+
+/// `wrt experiment --bench`: the full run of both objects after their tables are loaded, and
+/// as a baseline the open-loop controller alone over the same levels and trials; one JSON line.
+fn bench(
+    cfg: &ExperimentConfig,
+    origin: &str,
+    tables_config: Option<&Path>,
+    cache: &Path,
+) -> anyhow::Result<()> {
+    let mut prepared = Vec::new();
+    for object in BENCH_OBJECTS {
+        prepared.push(prepare(object, cfg, origin, tables_config, cache)?);
+    }
+    let (mut trials, mut seconds, mut decide) = (0usize, 0.0, Vec::new());
+    let (mut base_trials, mut base_seconds) = (0usize, 0.0);
+    let mut per_object = Vec::new();
+    for (object, p) in BENCH_OBJECTS.iter().zip(&prepared) {
+        let start = std::time::Instant::now();
+        let records = experiment::run(&&p.setup, &p.params, &|_| {})?;
+        let s = start.elapsed().as_secs_f64();
+        let baseline = ExperimentParams {
+            controllers: vec![ControllerKind::OpenLoop],
+            ..p.params.clone()
+        };
+        let start = std::time::Instant::now();
+        let base = experiment::run(&&p.setup, &baseline, &|_| {})?;
+        let b = start.elapsed().as_secs_f64();
+        per_object.push(serde_json::json!({
+            "object": object,
+            "trials": records.len(),
+            "seconds": s,
+            "trials_per_second": records.len() as f64 / s,
+            "open_loop_trials_per_second": base.len() as f64 / b,
+        }));
+        trials += records.len();
+        seconds += s;
+        base_trials += base.len();
+        base_seconds += b;
+        decide.extend(decision_seconds(&records));
+    }
+    decide.sort_by(f64::total_cmp);
+    let ms = |p: f64| {
+        if decide.is_empty() {
+            f64::NAN
+        } else {
+            quantile(&decide, p) * 1e3
+        }
+    };
+    let rate = trials as f64 / seconds;
+    let base_rate = base_trials as f64 / base_seconds;
+    let report = serde_json::json!({
+        "objects": BENCH_OBJECTS,
+        "controllers": cfg.controllers.iter().map(|c| c.name()).collect::<Vec<_>>(),
+        "levels": cfg.levels.len(),
+        "trials_per_cell": cfg.trials,
+        "threads": rayon::current_num_threads(),
+        "trials": trials,
+        "seconds": seconds,
+        "trials_per_second": rate,
+        "robust_ig_decisions": decide.len(),
+        "robust_ig_decision_median_ms": ms(0.5),
+        "robust_ig_decision_p99_ms": ms(0.99),
+        "open_loop_trials_per_second": base_rate,
+        "open_loop_over_full_rate": base_rate / rate,
+        "per_object": per_object,
+    });
+    println!("{report}");
     Ok(())
 }
