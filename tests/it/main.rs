@@ -4,6 +4,7 @@ mod belief_update;
 mod decision_rules;
 mod demo;
 mod experiment;
+mod experiment_cli;
 mod generate;
 mod properties;
 mod render;

@@ -102,6 +102,11 @@ fn prepare(
     tables_config: Option<&Path>,
     cache: &Path,
 ) -> anyhow::Result<Prepared> {
+    let guarded_script = cfg
+        .guarded_script
+        .get(object)
+        .map(|s| GuardedScript::new(s, &format!("{origin}: guarded_script.{object}")))
+        .transpose()?;
     let tables_cfg = crate::shipped::tables_config(tables_config)?;
     let lib_path = PathBuf::from(format!("config/wrts/{object}.toml"));
     let library = WrtLibrary::load(&lib_path)?;
@@ -122,11 +127,6 @@ fn prepare(
         scene.table().height(),
         tables_cfg.sensor.clone(),
     )?;
-    let guarded_script = cfg
-        .guarded_script
-        .get(object)
-        .map(|s| GuardedScript::new(s, &format!("{origin}: guarded_script.{object}")))
-        .transpose()?;
     Ok(Prepared {
         setup: ArmSetup {
             models,

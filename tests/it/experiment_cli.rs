@@ -1,0 +1,245 @@
+//! `wrt experiment --quick` on the simulated arm: same seed, same CSV; the CSV and the chart are
+//! valid; every failure has a cause; `--bench` reports its figures; a bad script is named.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn wrt(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wrt"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("the wrt binary runs")
+}
+
+fn shipped(name: &str) -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("config")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// Replaces `from` (which must occur) by `to`.
+fn edit(text: String, from: &str, to: &str) -> String {
+    assert!(
+        text.contains(from),
+        "the shipped config no longer has {from:?}"
+    );
+    text.replace(from, to)
+}
+
+/// The shipped configs made small enough for a debug build: a 3 x 3 x 3 relative table grid,
+/// a 7 x 7 x 7 belief grid and the two smallest levels. Returns (experiment, tables) paths.
+fn small_configs(dir: &Path) -> (String, String) {
+    let tables = edit(
+        edit(
+            shipped("tables.toml"),
+            "resolution = 0.005, half_extent = 0.075",
+            "resolution = 0.02, half_extent = 0.02",
+        ),
+        "resolution = 0.034907, half_extent = 0.5236",
+        "resolution = 0.1, half_extent = 0.1",
+    );
+    let mut experiment = shipped("experiment.toml");
+    for (from, to) in [
+        (
+            "x = { resolution = 0.01, half_extent = 0.12 }",
+            "x = { resolution = 0.02, half_extent = 0.06 }",
+        ),
+        (
+            "y = { resolution = 0.01, half_extent = 0.12 }",
+            "y = { resolution = 0.02, half_extent = 0.06 }",
+        ),
+        (
+            "theta = { resolution = 0.05236, half_extent = 0.7854 }",
+            "theta = { resolution = 0.1, half_extent = 0.3 }",
+        ),
+        (
+            "  { std_xy = 0.05, std_theta = 0.26180 },   # 5 cm, 15 degrees\n",
+            "",
+        ),
+        (
+            "  { std_xy = 0.05, std_theta = 0.52360 },   # 5 cm, 30 degrees\n",
+            "",
+        ),
+    ] {
+        experiment = edit(experiment, from, to);
+    }
+    let path = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    (
+        path("experiment.toml", &experiment),
+        path("tables.toml", &tables),
+    )
+}
+
+fn ok(o: Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+const CONTROLLERS: [&str; 5] = [
+    "perfect-info",
+    "open-loop",
+    "guarded-script",
+    "robust",
+    "robust-ig",
+];
+const CAUSES: [&str; 5] = [
+    "wrong-grasp",
+    "knocked",
+    "infeasible",
+    "gave-up",
+    "impossible-observation",
+];
+
+#[test]
+fn quick_runs_are_reproducible_and_write_valid_csv_and_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let (config, tables) = small_configs(dir.path());
+    let cache = dir.path().join("cache");
+    let run = |out: &PathBuf| {
+        ok(wrt(&[
+            "experiment",
+            "--object",
+            "pitcher",
+            "--quick",
+            "--trials",
+            "3",
+            "--seed",
+            "7",
+            "--config",
+            &config,
+            "--tables-config",
+            &tables,
+            "--cache",
+            cache.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]))
+    };
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let stdout = run(&a);
+    run(&b);
+    let csv_a = std::fs::read(a.join("pitcher-trials.csv")).unwrap();
+    assert_eq!(
+        csv_a,
+        std::fs::read(b.join("pitcher-trials.csv")).unwrap(),
+        "same seed, different CSV"
+    );
+    for c in CONTROLLERS {
+        assert!(stdout.contains(c), "the table lacks {c}:\n{stdout}");
+    }
+
+    let mut reader = csv::Reader::from_reader(csv_a.as_slice());
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (controller, level, success, ending) = (
+        col("controller"),
+        col("level"),
+        col("success"),
+        col("ending"),
+    );
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2 * CONTROLLERS.len() * 3);
+    for c in CONTROLLERS {
+        for l in ["0", "1"] {
+            let n = rows
+                .iter()
+                .filter(|r| &r[controller] == c && &r[level] == l)
+                .count();
+            assert_eq!(n, 3, "{c} at level {l}");
+        }
+    }
+    for r in &rows {
+        match &r[success] {
+            "true" => assert_eq!(&r[ending], "success", "{r:?}"),
+            "false" => assert!(CAUSES.contains(&&r[ending]), "no cause: {r:?}"),
+            other => panic!("success is {other:?}"),
+        }
+    }
+
+    let png = std::fs::read(a.join("pitcher-success.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(&png))
+        .read_info()
+        .unwrap();
+    let mut pixels = vec![0; decoder.output_buffer_size()];
+    let frame = decoder.next_frame(&mut pixels).unwrap();
+    assert!(frame.width > 0 && frame.height > 0);
+    // not a blank canvas: the bars and text differ from the background
+    let first = &pixels[..3];
+    assert!(pixels[..frame.buffer_size()].chunks(3).any(|p| p != first));
+}
+
+#[test]
+fn bench_reports_rates_and_decision_times_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let (config, tables) = small_configs(dir.path());
+    let cache = dir.path().join("cache");
+    let stdout = ok(wrt(&[
+        "experiment",
+        "--bench",
+        "--trials",
+        "1",
+        "--config",
+        &config,
+        "--tables-config",
+        &tables,
+        "--cache",
+        cache.to_str().unwrap(),
+    ]));
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(v["trials"], 2 * 2 * CONTROLLERS.len());
+    for k in [
+        "trials_per_second",
+        "open_loop_trials_per_second",
+        "robust_ig_decision_median_ms",
+        "robust_ig_decision_p99_ms",
+    ] {
+        let x = v[k].as_f64().unwrap_or(f64::NAN);
+        assert!(x.is_finite() && x > 0.0, "{k} = {}", v[k]);
+    }
+    assert!(v["robust_ig_decision_p99_ms"].as_f64() >= v["robust_ig_decision_median_ms"].as_f64());
+}
+
+#[test]
+fn a_script_in_millimetres_is_named_before_any_table_is_built() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("experiment.toml");
+    std::fs::write(
+        &config,
+        edit(
+            shipped("experiment.toml"),
+            "{ move = [0.0, 0.07, 0.0], until_touch = true }",
+            "{ move = [0.0, 70.0, 0.0], until_touch = true }",
+        ),
+    )
+    .unwrap();
+    let o = wrt(&[
+        "experiment",
+        "--object",
+        "pitcher",
+        "--quick",
+        "--config",
+        config.to_str().unwrap(),
+        "--cache",
+        dir.path().join("cache").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("experiment.toml: guarded_script.pitcher: steps[1].move")
+            && err.contains("millimetres"),
+        "{err}"
+    );
+    assert!(
+        !dir.path().join("cache").exists(),
+        "tables were built first"
+    );
+}
