@@ -153,3 +153,48 @@ fn controller_names_agree_with_config_and_command_line_spellings() {
         assert_eq!(k.to_possible_value().unwrap().get_name(), k.name());
     }
 }
+
+/// The point-robot setup claiming to support every controller, to reach the checks behind
+/// `supports`.
+struct EveryController(ProbeSetup);
+
+impl experiment::Setup for EveryController {
+    type Models = ProbeModels;
+    type World = wrt::probe::models::ProbeTrueWorld;
+
+    fn models(&self) -> &ProbeModels {
+        self.0.models()
+    }
+    fn grid(&self) -> &Arc<Grid> {
+        self.0.grid()
+    }
+    fn estimate(&self) -> wrt::world::Pose2 {
+        self.0.estimate()
+    }
+    fn prune_below(&self) -> f64 {
+        self.0.prune_below()
+    }
+    fn world(&self, p: wrt::world::Pose2, seed: u64) -> wrt::Result<Self::World> {
+        self.0.world(p, seed)
+    }
+    fn supports(&self, _: ControllerKind) -> bool {
+        true
+    }
+}
+
+#[test]
+fn the_guarded_script_needs_a_script_and_a_world_that_runs_it() {
+    use wrt::policy::script::{GuardedScript, ScriptConfig};
+    let s = EveryController(setup());
+    let mut p = params(1);
+    p.controllers = vec![ControllerKind::GuardedScript];
+    let e = experiment::run(&s, &p, &|_| {}).unwrap_err();
+    assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
+    assert!(e.to_string().contains("guarded_script"), "{e}");
+    // the point robot's world keeps the default: it cannot run a script
+    let cfg: ScriptConfig = toml::from_str("steps = [{ close = true }]").unwrap();
+    p.guarded_script = Some(GuardedScript::new(&cfg, "test").unwrap());
+    let e = experiment::run(&s, &p, &|_| {}).unwrap_err();
+    assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
+    assert!(e.to_string().contains("cannot run a guarded script"), "{e}");
+}
