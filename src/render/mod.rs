@@ -9,6 +9,7 @@
 //!
 //! Text needs a font found through fontconfig (`fonts-dejavu-core` on Debian/Ubuntu).
 
+pub mod belief;
 mod geometry;
 pub mod omega;
 
