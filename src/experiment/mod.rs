@@ -7,6 +7,7 @@
 //! one level has the same true pose for every controller, which makes the comparison sharper.
 
 mod chart;
+pub mod episode;
 mod output;
 mod stats;
 
@@ -236,7 +237,20 @@ pub fn run(
         .collect()
 }
 
-/// One trial.
+/// One trial's episode and what it started from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// The sampled true pose.
+    pub true_pose: Pose2,
+    /// Draws rejected because they fell outside the belief grid.
+    pub truncated_draws: u32,
+    /// The prior every controller of the trial starts from.
+    pub prior: Belief,
+    /// What the controller did.
+    pub episode: Episode,
+}
+
+/// One trial, scored.
 ///
 /// # Errors
 /// As [`run`].
@@ -247,7 +261,52 @@ pub fn run_trial(
     controller: ControllerKind,
     trial: usize,
 ) -> Result<TrialRecord> {
-    let level = &params.levels[level_index];
+    let Trial {
+        true_pose,
+        truncated_draws,
+        episode,
+        ..
+    } = run_episode(setup, params, level_index, controller, trial)?;
+    Ok(TrialRecord {
+        controller,
+        level: level_index,
+        trial,
+        true_x: true_pose.x,
+        true_y: true_pose.y,
+        true_theta: true_pose.theta,
+        truncated_draws,
+        success: episode.ending == Ending::Success,
+        ending: episode.ending,
+        executions: episode.executions(),
+        information_actions: episode.information_actions(),
+        final_entropy: episode.belief.entropy(),
+        decide_seconds: episode.decisions.iter().map(|d| d.decide_seconds).collect(),
+    })
+}
+
+/// One trial, with its whole episode: what [`run_trial`] scores, and what `wrt episode` draws.
+/// Trial `trial` of level `level_index` with master seed `params.seed` draws the same true pose
+/// and the same sensor noise as in [`run`].
+///
+/// # Errors
+/// As [`run`]; [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a level index
+/// past `params.levels`.
+pub fn run_episode(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+    level_index: usize,
+    controller: ControllerKind,
+    trial: usize,
+) -> Result<Trial> {
+    let Some(level) = params.levels.get(level_index) else {
+        return Err(Error::invalid_config(
+            "level",
+            format!(
+                "index {level_index} is past the {} levels",
+                params.levels.len()
+            ),
+        ));
+    };
     let estimate = setup.estimate();
     let (true_pose, truncated_draws) = sample_true_pose(
         setup.grid(),
@@ -271,6 +330,8 @@ pub fn run_trial(
     );
     let mut world = setup.world(true_pose, noise_seed)?;
     let models = setup.models();
+    // The controllers consume the prior; the trial keeps it for pictures and replays.
+    let kept_prior = prior.clone();
     let episode: Episode = match controller {
         ControllerKind::PerfectInfo => run_open_loop(models, &mut world, prior, &true_pose)?,
         ControllerKind::OpenLoop => {
@@ -288,19 +349,10 @@ pub fn run_trial(
             run_robust(models, &mut world, prior, &params.controller, true)?
         }
     };
-    Ok(TrialRecord {
-        controller,
-        level: level_index,
-        trial,
-        true_x: true_pose.x,
-        true_y: true_pose.y,
-        true_theta: true_pose.theta,
+    Ok(Trial {
+        true_pose,
         truncated_draws,
-        success: episode.ending == Ending::Success,
-        ending: episode.ending,
-        executions: episode.executions(),
-        information_actions: episode.information_actions(),
-        final_entropy: episode.belief.entropy(),
-        decide_seconds: episode.decisions.iter().map(|d| d.decide_seconds).collect(),
+        prior: kept_prior,
+        episode,
     })
 }

@@ -10,6 +10,7 @@
 //! Text needs a font found through fontconfig (`fonts-dejavu-core` on Debian/Ubuntu).
 
 pub mod belief;
+pub mod episode;
 mod geometry;
 pub mod omega;
 

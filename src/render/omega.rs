@@ -183,7 +183,7 @@ pub fn omega_png(
 }
 
 /// The convex hull of points in the plane (Andrew's monotone chain), counter-clockwise.
-fn hull(mut p: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+pub(super) fn hull(mut p: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     p.dedup();
     if p.len() < 3 {

@@ -4,7 +4,7 @@
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use wrt::belief::{Grid, GridConfig};
 use wrt::experiment::{self, ExperimentParams, Level};
@@ -19,16 +19,64 @@ const DEFAULT_EXPERIMENT: &str = include_str!("../../../config/experiment.toml")
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ExperimentConfig {
-    seed: u64,
-    trials: usize,
-    controllers: Vec<ControllerKind>,
-    levels: Vec<Level>,
-    estimate: Pose2,
-    prune_below: f64,
-    grid: GridConfig,
-    controller: ControllerParams,
-    noise: SensorNoise,
+pub struct ExperimentConfig {
+    pub seed: u64,
+    pub trials: usize,
+    pub controllers: Vec<ControllerKind>,
+    pub levels: Vec<Level>,
+    pub estimate: Pose2,
+    pub prune_below: f64,
+    pub grid: GridConfig,
+    pub controller: ControllerParams,
+    pub noise: SensorNoise,
+}
+
+/// The experiment config of `path`, or the shipped `config/experiment.toml`.
+pub fn load_config(path: Option<&Path>) -> wrt::Result<ExperimentConfig> {
+    match path {
+        Some(p) => wrt::config::load_toml(p),
+        None => wrt::config::parse_toml(DEFAULT_EXPERIMENT, "config/experiment.toml (built in)"),
+    }
+}
+
+/// The simulated arm with `object`'s library (config/wrts/<object>.toml), its tables (built or
+/// loaded from `cache`) and the belief grid, estimate and noise of `cfg`.
+pub fn arm_setup(
+    object: &str,
+    cfg: &ExperimentConfig,
+    tables: Option<&Path>,
+    cache: Option<&PathBuf>,
+) -> anyhow::Result<ArmSetup> {
+    let tables_cfg = crate::shipped::tables_config(tables)?;
+    let lib_path = PathBuf::from(format!("config/wrts/{object}.toml"));
+    let library = WrtLibrary::load(&lib_path)?;
+    let scene = Scene::new(
+        crate::shipped::table()?,
+        Object::load(object)?,
+        tables_cfg.reference,
+    )?;
+    let sim = Simulator::wam_bh8();
+    let cache = crate::tables::cache_dir(cache);
+    let loaded = tables::load_or_build(&sim, &scene, &library, &tables_cfg, &cache, &|_, _| {})
+        .with_context(|| format!("the tables of {}", lib_path.display()))?;
+    let grid = Arc::new(Grid::new(&cfg.grid)?);
+    let models = ArmModels::new(
+        sim,
+        library.wrts.clone(),
+        loaded.into_iter().map(|l| l.table).collect(),
+        grid.clone(),
+        scene.table().height(),
+        tables_cfg.sensor.clone(),
+    )?;
+    Ok(ArmSetup {
+        models,
+        scene,
+        grid,
+        estimate: cfg.estimate,
+        prune_below: cfg.prune_below,
+        spec: tables_cfg.observation,
+        noise: cfg.noise,
+    })
 }
 
 #[derive(clap::Args)]
@@ -57,10 +105,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let mut cfg: ExperimentConfig = match &args.config {
-        Some(p) => wrt::config::load_toml(p)?,
-        None => wrt::config::parse_toml(DEFAULT_EXPERIMENT, "config/experiment.toml (built in)")?,
-    };
+    let mut cfg = load_config(args.config.as_deref())?;
     if args.quick {
         cfg.trials = 10;
         cfg.levels.truncate(2);
@@ -71,36 +116,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(s) = args.seed {
         cfg.seed = s;
     }
-    let tables_cfg = crate::shipped::tables_config(None)?;
-    let lib_path = PathBuf::from(format!("config/wrts/{}.toml", args.object));
-    let library = WrtLibrary::load(&lib_path)?;
-    let scene = Scene::new(
-        crate::shipped::table()?,
-        Object::load(&args.object)?,
-        tables_cfg.reference,
-    )?;
-    let sim = Simulator::wam_bh8();
-    let cache = crate::tables::cache_dir(args.cache.as_ref());
-    let loaded = tables::load_or_build(&sim, &scene, &library, &tables_cfg, &cache, &|_, _| {})
-        .with_context(|| format!("the tables of {}", lib_path.display()))?;
-    let grid = Arc::new(Grid::new(&cfg.grid)?);
-    let models = ArmModels::new(
-        sim,
-        library.wrts.clone(),
-        loaded.into_iter().map(|l| l.table).collect(),
-        grid.clone(),
-        scene.table().height(),
-        tables_cfg.sensor.clone(),
-    )?;
-    let setup = ArmSetup {
-        models,
-        scene,
-        grid,
-        estimate: cfg.estimate,
-        prune_below: cfg.prune_below,
-        spec: tables_cfg.observation,
-        noise: cfg.noise,
-    };
+    let setup = arm_setup(&args.object, &cfg, None, args.cache.as_ref())?;
     let params = ExperimentParams {
         levels: cfg.levels.clone(),
         controllers: cfg.controllers.clone(),

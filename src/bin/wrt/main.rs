@@ -2,6 +2,7 @@
 
 mod bench;
 mod demo;
+mod episode;
 mod experiment;
 mod render;
 mod shipped;
@@ -32,6 +33,9 @@ enum Command {
     Tables(tables::Args),
     /// Run the paper's comparison of controllers at four uncertainty levels on the simulated arm.
     Experiment(experiment::Args),
+    /// Run one trial of the experiment and draw each step as in the paper's Figure 2: belief,
+    /// hand at the contact, likelihood of the reading, updated belief.
+    Episode(episode::Args),
     /// Generate an object's information grasps (Section 3.7) and score them: robustness, IG, FP.
     Wrts(wrts::Args),
 }
@@ -45,6 +49,7 @@ fn main() -> ExitCode {
         Command::Tables(a) => tables::run(&a),
         Command::Experiment(a) => experiment::run(&a),
         Command::Wrts(a) => wrts::run(&a),
+        Command::Episode(a) => episode::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,88 @@
+//! The steps of one episode, replayed: the belief before each execution, the likelihood of its
+//! reading over every world state, and the belief after, for the picture sequence of the paper's
+//! Figure 2 (`wrt episode`).
+//!
+//! The controllers record what they decided and what they read ([`Decision`]), not every
+//! intermediate belief. Replaying the recorded readings through the same update (the
+//! trajectory's observation function placed where it was placed, the same transition and
+//! failure function) rebuilds those beliefs exactly, without the controllers keeping copies.
+
+use crate::belief::{Belief, GaussianLikelihood, Likelihood, UpdateReport};
+use crate::policy::FailuresOf;
+use crate::policy::controller::{ControllerKind, Decision, Episode, WrtModels};
+use crate::{ErrorKind, Result};
+
+/// One execution of an episode and the belief update it caused.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// What was decided and read.
+    pub decision: Decision,
+    /// The belief the decision was made in.
+    pub prior: Belief,
+    /// `P(o | s')` of the step's reading for every cell of the grid, in cell order.
+    pub likelihood: Vec<f64>,
+    /// The belief after the update (the prior itself when the controller does not update, or
+    /// when the reading was impossible under the prior).
+    pub posterior: Belief,
+    /// What the update did; `None` when there was none.
+    pub report: Option<UpdateReport>,
+}
+
+/// Whether a controller updates its belief from the readings (the open-loop baselines and the
+/// script do not).
+pub fn updates_belief(controller: ControllerKind) -> bool {
+    matches!(
+        controller,
+        ControllerKind::Robust | ControllerKind::RobustIg
+    )
+}
+
+/// Replays `episode`, which started from `prior`, step by step.
+///
+/// # Arguments
+/// * `updates`: whether the controller updated its belief ([`updates_belief`]); when not, every
+///   step's prior and posterior are `prior` and only the likelihoods are computed.
+///
+/// # Behaviour
+/// For a belief-updating controller the last posterior equals `episode.belief`. A reading that
+/// is impossible under the prior (the episode ended with `ImpossibleObservation`) leaves the
+/// posterior equal to the prior, as the controller did.
+///
+/// # Errors
+/// Errors of the models and the update (a reading of the wrong shape, a non-finite likelihood).
+///
+/// # Performance
+/// One likelihood per grid cell per step, plus one belief update per step.
+pub fn replay(
+    models: &impl WrtModels,
+    prior: &Belief,
+    episode: &Episode,
+    updates: bool,
+) -> Result<Vec<Step>> {
+    let mut b = prior.clone();
+    let cells = b.grid().len() as u32;
+    let mut steps = Vec::with_capacity(episode.decisions.len());
+    for d in &episode.decisions {
+        let placed = models.placed(d.wrt, &d.placed_at);
+        let likelihood =
+            GaussianLikelihood::new(&placed, models.sensor(), &d.executed.observation)?;
+        let dense = (0..cells).map(|c| likelihood.likelihood(c)).collect();
+        let (posterior, report) = if updates {
+            match b.updated(models.transition(), &FailuresOf(&placed), &likelihood) {
+                Ok((next, report)) => (next, Some(report)),
+                Err(e) if e.kind() == ErrorKind::ImpossibleObservation => (b.clone(), None),
+                Err(e) => return Err(e),
+            }
+        } else {
+            (b.clone(), None)
+        };
+        steps.push(Step {
+            decision: d.clone(),
+            prior: std::mem::replace(&mut b, posterior.clone()),
+            likelihood: dense,
+            posterior,
+            report,
+        });
+    }
+    Ok(steps)
+}
