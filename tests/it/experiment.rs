@@ -8,7 +8,7 @@ use wrt::policy::controller::{ControllerKind, ControllerParams, Ending};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeSetup};
 
-fn setup() -> ProbeSetup {
+pub(super) fn setup() -> ProbeSetup {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/demo.toml");
     let mut s: Scenario = wrt::config::load_toml(&path).unwrap();
     // a coarser grid keeps the debug-build test quick
@@ -31,7 +31,7 @@ fn setup() -> ProbeSetup {
     }
 }
 
-fn params(seed: u64) -> ExperimentParams {
+pub(super) fn params(seed: u64) -> ExperimentParams {
     let [a, b, ..] = Level::paper();
     ExperimentParams {
         levels: vec![a, b],

@@ -4,6 +4,8 @@ mod belief_picture;
 mod belief_update;
 mod decision_rules;
 mod demo;
+mod episode;
+mod episode_cli;
 mod experiment;
 mod generate;
 mod properties;

@@ -86,6 +86,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .join(", ")
         );
     }
+    // Before the tables are loaded or built: a bad folder fails at once.
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
     let setup = crate::experiment::arm_setup(
         &args.object,
         &cfg,
@@ -107,8 +110,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         &trial.episode,
         updates_belief(args.controller),
     )?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
 
     let t = trial.true_pose;
     let wrts = setup.models.wrts();
