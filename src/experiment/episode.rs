@@ -8,8 +8,8 @@
 //! failure function) rebuilds those beliefs exactly, without the controllers keeping copies.
 
 use crate::belief::{Belief, GaussianLikelihood, Likelihood, UpdateReport};
-use crate::policy::FailuresOf;
 use crate::policy::controller::{ControllerKind, Decision, Episode, WrtModels};
+use crate::policy::{FailuresOf, Role, goal_probability};
 use crate::{ErrorKind, Result};
 
 /// One execution of an episode and the belief update it caused.
@@ -26,6 +26,9 @@ pub struct Step {
     pub posterior: Belief,
     /// What the update did; `None` when there was none.
     pub report: Option<UpdateReport>,
+    /// `P(goal)` under the prior of every goal trajectory placed where this step's was, by
+    /// trajectory index (whether the belief was in a goal's pre-image, and how far from it).
+    pub goal_probabilities: Vec<(usize, f64)>,
 }
 
 /// Whether a controller updates its belief from the readings (the open-loop baselines and the
@@ -67,6 +70,10 @@ pub fn replay(
         let likelihood =
             GaussianLikelihood::new(&placed, models.sensor(), &d.executed.observation)?;
         let dense = (0..cells).map(|c| likelihood.likelihood(c)).collect();
+        let goal_probabilities = (0..models.roles().len())
+            .filter(|&i| models.roles()[i] == Role::Goal)
+            .map(|i| (i, goal_probability(&b, &models.placed(i, &d.placed_at))))
+            .collect();
         let (posterior, report) = if updates {
             match b.updated(models.transition(), &FailuresOf(&placed), &likelihood) {
                 Ok((next, report)) => (next, Some(report)),
@@ -82,6 +89,7 @@ pub fn replay(
             likelihood: dense,
             posterior,
             report,
+            goal_probabilities,
         });
     }
     Ok(steps)

@@ -7,7 +7,9 @@
 //! proportional to the square root of the value (so that a ball's area is proportional to it)
 //! and the largest ball [`BeliefPicture::max_radius`] pixels. Cells below a floor (a fraction of
 //! the largest value) or outside the top `N` are left out, which keeps the picture readable and
-//! the drawing time bounded. Balls can be coloured by a second quantity, such as the observation
+//! the drawing time bounded. On a grid finer than
+//! [`BeliefPicture::max_per_axis`] cells along an axis, neighbouring cells are summed into one
+//! ball, so that the balls stay apart. Balls can be coloured by a second quantity, such as the observation
 //! likelihood of each cell, on the viridis scale.
 //!
 //! The view shows the whole grid, so that pictures of successive beliefs over one grid are
@@ -16,10 +18,12 @@
 use super::{Rgb, font_error, write_png};
 use crate::belief::{Belief, CellIndex, Grid, Likelihood};
 use crate::world::Pose2;
+use crate::world::pose::wrap_angle;
 use crate::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -141,8 +145,11 @@ pub struct BeliefPicture {
     pub max_radius: f64,
     /// Cells whose value is below this fraction of the largest are not drawn; in [0, 1).
     pub floor: f64,
-    /// Only the largest this many cells are drawn, if set (at least 1).
+    /// Only the largest this many balls are drawn, if set (at least 1).
     pub top: Option<usize>,
+    /// At most this many balls along each axis (at least 1): on a finer grid, neighbouring
+    /// cells are summed into one ball at their centre, so that balls stay apart.
+    pub max_per_axis: usize,
     /// The balls' colour when they are not coloured by a second quantity.
     pub colour: Rgb,
     /// Horizontal rotation of the view, radians (0 looks along +y).
@@ -162,6 +169,7 @@ impl Default for BeliefPicture {
             max_radius: 14.0,
             floor: 1e-3,
             top: Some(2000),
+            max_per_axis: 10,
             colour: Rgb(70, 110, 200),
             yaw: 0.6,
             pitch: 0.35,
@@ -193,6 +201,9 @@ impl BeliefPicture {
                 "belief picture floor",
                 format!("must be in [0, 1), got {}", self.floor),
             );
+        }
+        if self.max_per_axis == 0 {
+            return bad("belief picture max_per_axis", "must be at least 1".into());
         }
         if self.top == Some(0) {
             return bad("belief picture top", "must be at least 1".into());
@@ -322,26 +333,44 @@ fn balls(
         }
         None => None,
     };
-    let mut chosen: Vec<(CellIndex, f64)> = size
-        .cells
-        .iter()
-        .copied()
-        .zip(size.values.iter().copied())
-        .filter(|&(_, v)| v > 0.0 && v >= opts.floor * max)
+    // Cells are summed into display bins of at most `max_per_axis` per axis, so that a fine grid
+    // still shows as separate balls; a bin's colour is the largest of its cells'.
+    let grid = &*size.grid;
+    let factor = |n: usize| n.div_ceil(opts.max_per_axis).max(1);
+    let k = (factor(grid.x.n), factor(grid.y.n), factor(grid.theta.n));
+    let mut bins: BTreeMap<(usize, usize, usize), (f64, f64)> = BTreeMap::new();
+    for (&cell, &v) in size.cells.iter().zip(&size.values) {
+        let (ix, iy, it) = grid.coords(cell);
+        let c = tint.as_ref().map_or(0.0, |(dense, _)| dense[cell as usize]);
+        let bin = bins.entry((ix / k.0, iy / k.1, it / k.2)).or_default();
+        bin.0 += v;
+        bin.1 = bin.1.max(c);
+    }
+    let max = bins.values().map(|b| b.0).fold(0.0, f64::max);
+    let mut chosen: Vec<((usize, usize, usize), (f64, f64))> = bins
+        .into_iter()
+        .filter(|&(_, (v, _))| v > 0.0 && v >= opts.floor * max)
         .collect();
-    chosen.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    chosen.sort_by(|a, b| b.1.0.total_cmp(&a.1.0).then(a.0.cmp(&b.0)));
     if let Some(n) = opts.top {
         chosen.truncate(n);
     }
+    let centre = |axis: &crate::belief::Axis, b: usize, k: usize| {
+        let (lo, hi) = (b * k, ((b + 1) * k).min(axis.n) - 1);
+        let c = axis.first + axis.step * (lo + hi) as f64 / 2.0;
+        if axis.wraps { wrap_angle(c) } else { c }
+    };
     let base = opts.colour.scaled(1.0);
     Ok(chosen
         .into_iter()
-        .map(|(cell, v)| {
-            let p = size.grid.center(cell);
+        .map(|((bx, by, bt), (v, c))| {
+            let p = Pose2::new(
+                centre(&grid.x, bx, k.0),
+                centre(&grid.y, by, k.1),
+                centre(&grid.theta, bt, k.2),
+            );
             let fill = match &tint {
-                Some((dense, cmax)) if *cmax > 0.0 => {
-                    ViridisRGB.get_color((dense[cell as usize] / cmax) as f32)
-                }
+                Some((_, cmax)) if *cmax > 0.0 => ViridisRGB.get_color((c / cmax) as f32),
                 Some(_) => ViridisRGB.get_color(0.0),
                 None => base,
             };

@@ -186,7 +186,14 @@ fn bad_input_is_a_typed_error_naming_what_was_wrong() {
     assert_eq!(e.kind(), ErrorKind::ShapeMismatch, "{e}");
 
     let b = prior();
-    let bad_opts: [(BeliefPicture, &str); 6] = [
+    let bad_opts: [(BeliefPicture, &str); 7] = [
+        (
+            BeliefPicture {
+                max_per_axis: 0,
+                ..small()
+            },
+            "max_per_axis",
+        ),
         (
             BeliefPicture {
                 width: 10,
@@ -273,4 +280,36 @@ fn same_belief_same_picture() {
         cells_rgb(&v, None, &opts).unwrap(),
         cells_rgb(&v, None, &opts).unwrap()
     );
+}
+
+#[test]
+fn a_fine_grid_is_summed_into_display_bins() {
+    let b = prior();
+    let v = CellValues::of_belief(&b);
+    let fine = BeliefPicture {
+        floor: 0.0,
+        top: None,
+        ..small()
+    };
+    // 7 x 7 x 5 cells in bins of at most 2 per axis: one ball per bin, mass summed
+    let binned = BeliefPicture {
+        max_per_axis: 2,
+        ..fine.clone()
+    };
+    let one = BeliefPicture {
+        max_per_axis: 1,
+        ..fine.clone()
+    };
+    let a = cells_rgb(&v, None, &fine).unwrap();
+    let c = cells_rgb(&v, None, &binned).unwrap();
+    let d = cells_rgb(&v, None, &one).unwrap();
+    assert_ne!(a, c);
+    // a single bin holds everything: one ball of the largest size, as for a one-cell belief
+    let g = b.grid().clone();
+    let centre = g.locate(&Pose2::new(0.55, 0.0, 0.0)).unwrap();
+    let single = Belief::from_masses(g, vec![centre], vec![1.0], 0.0, 0.0).unwrap();
+    let e = cells_rgb(&CellValues::of_belief(&single), None, &fine).unwrap();
+    let (nd, ne) = (count(&d, fine.colour), count(&e, fine.colour));
+    assert!(nd.abs_diff(ne) * 10 < ne, "{nd} vs {ne}");
+    assert!(count(&c, fine.colour) > nd);
 }

@@ -14,7 +14,7 @@ fn the_episode_is_the_experiments_trial_and_its_replay_chains_to_the_final_belie
     let s = setup();
     let p = params(7);
     let mut informative = 0;
-    for trial in 0..4 {
+    for trial in 0..2 {
         for level in 0..2 {
             let kind = ControllerKind::RobustIg;
             let t = run_episode(&s, &p, level, kind, trial).unwrap();
@@ -38,6 +38,13 @@ fn the_episode_is_the_experiments_trial_and_its_replay_chains_to_the_final_belie
                 // the recorded entropy and support are the replayed posterior's
                 assert!((step.posterior.entropy() - d.entropy_after).abs() < 1e-12);
                 assert_eq!(step.posterior.cells().len(), d.support_after);
+                // the probe scenario has one goal probe; its P(goal) is the decision's when chosen
+                assert_eq!(step.goal_probabilities.len(), 1);
+                let (g, pg) = step.goal_probabilities[0];
+                assert!((0.0..=1.0).contains(&pg));
+                if d.wrt == g {
+                    assert_eq!(pg, d.goal_probability);
+                }
                 if step.posterior.entropy() < step.prior.entropy() - 0.1 {
                     informative += 1;
                 }

@@ -30,7 +30,7 @@ fn coarse(dir: &Path, name: &str, replace: &[(&str, &str)]) -> String {
     path.to_str().unwrap().to_owned()
 }
 
-/// A 5 x 5 x 5 belief grid and 5 x 5 x 3 relative tables, so that a debug build is quick.
+/// A 5 x 5 x 5 belief grid and 3 x 3 x 3 relative tables, so that a debug build is quick.
 fn configs(dir: &Path) -> (String, String) {
     let experiment = coarse(
         dir,
@@ -56,7 +56,7 @@ fn configs(dir: &Path) -> (String, String) {
         &[
             (
                 "resolution = 0.005, half_extent = 0.075",
-                "resolution = 0.01, half_extent = 0.02",
+                "resolution = 0.02, half_extent = 0.02",
             ),
             (
                 "resolution = 0.034907, half_extent = 0.5236",

@@ -7,6 +7,7 @@ use wrt::belief::Observation;
 use wrt::experiment::episode::{replay, updates_belief};
 use wrt::experiment::{self, ExperimentParams};
 use wrt::policy::controller::ControllerKind;
+use wrt::render::belief::BeliefPicture;
 use wrt::render::episode::{StepPicture, contact_picture, step_png};
 
 #[derive(clap::Args)]
@@ -131,21 +132,30 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         trial.prior.cells().len()
     );
     println!(
-        "{:>4} {:<11} {:<20} {:>22} {:<44} {:>7} {:>8} {:>8} {:>6}",
+        "{:>4} {:<11} {:<20} {:>22} {:<44} {:>7} {:>9} {:>8} {:>8} {:>6}",
         "step",
         "mode",
         "WRT",
         "placed at (m, m, deg)",
         "reading",
         "P(goal)",
+        "best goal",
         "H before",
         "H after",
         "cells"
     );
+    let defaults = StepPicture::default();
     let picture = StepPicture {
         panel: args.panel,
         true_pose: Some(t),
-        ..StepPicture::default()
+        // Balls keep their size relative to the panel.
+        balls: BeliefPicture {
+            max_radius: (defaults.balls.max_radius * f64::from(args.panel)
+                / f64::from(defaults.panel))
+            .max(2.0),
+            ..defaults.balls.clone()
+        },
+        ..defaults
     };
     let mut written = Vec::new();
     for (i, s) in steps.iter().enumerate() {
@@ -153,14 +163,21 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         let p = d.placed_at;
         let mode = format!("{:?}", d.role).to_lowercase();
         let wrt = &wrts[d.wrt];
+        let best_goal = s
+            .goal_probabilities
+            .iter()
+            .map(|g| g.1)
+            .max_by(f64::total_cmp)
+            .map_or("-".to_string(), |g| format!("{g:.3}"));
         println!(
-            "{:>4} {:<11} {:<20} {:>22} {:<44} {:>7.3} {:>8.3} {:>8.3} {:>6}",
+            "{:>4} {:<11} {:<20} {:>22} {:<44} {:>7.3} {:>9} {:>8.3} {:>8.3} {:>6}",
             i + 1,
             mode,
             wrt.name,
             format!("({:.3}, {:.3}, {:.1})", p.x, p.y, p.theta.to_degrees()),
             reading(&d.executed.observation),
             d.goal_probability,
+            best_goal,
             s.prior.entropy(),
             s.posterior.entropy(),
             s.posterior.cells().len()
