@@ -302,6 +302,9 @@ struct Ball {
     fill: RGBColor,
 }
 
+/// A display bin: per-axis bin indices `(x, y, theta)`.
+type Bin = (usize, usize, usize);
+
 /// The balls to draw: above the floor, the top `N`, largest first.
 fn balls(
     size: &CellValues,
@@ -338,7 +341,7 @@ fn balls(
     let grid = &*size.grid;
     let factor = |n: usize| n.div_ceil(opts.max_per_axis).max(1);
     let k = (factor(grid.x.n), factor(grid.y.n), factor(grid.theta.n));
-    let mut bins: BTreeMap<(usize, usize, usize), (f64, f64)> = BTreeMap::new();
+    let mut bins: BTreeMap<Bin, (f64, f64)> = BTreeMap::new();
     for (&cell, &v) in size.cells.iter().zip(&size.values) {
         let (ix, iy, it) = grid.coords(cell);
         let c = tint.as_ref().map_or(0.0, |(dense, _)| dense[cell as usize]);
@@ -347,7 +350,7 @@ fn balls(
         bin.1 = bin.1.max(c);
     }
     let max = bins.values().map(|b| b.0).fold(0.0, f64::max);
-    let mut chosen: Vec<((usize, usize, usize), (f64, f64))> = bins
+    let mut chosen: Vec<(Bin, (f64, f64))> = bins
         .into_iter()
         .filter(|&(_, (v, _))| v > 0.0 && v >= opts.floor * max)
         .collect();
