@@ -8,6 +8,7 @@ mod episode;
 mod episode_cli;
 mod experiment;
 mod generate;
+mod open_loop;
 mod properties;
 mod render;
 mod render_cli;
