@@ -20,7 +20,7 @@ fn prior() -> Belief {
         y: xy,
         theta: AxisConfig {
             resolution: 0.05236,
-            half_extent: 0.7854,
+            half_extent: std::f64::consts::FRAC_PI_4,
         },
     })
     .unwrap();
