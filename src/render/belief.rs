@@ -33,6 +33,8 @@ pub struct CellValues {
     grid: Arc<Grid>,
     cells: Vec<CellIndex>,
     values: Vec<f64>,
+    // A display bin shows the mean of its cells (a likelihood), not their sum (a mass).
+    averaged: bool,
 }
 
 impl CellValues {
@@ -71,7 +73,21 @@ impl CellValues {
             grid,
             cells,
             values,
+            averaged: false,
         })
+    }
+
+    /// The same values marked as not being masses (a likelihood, a density): where a picture
+    /// sums cells into one ball, it shows their mean instead of their sum, so that a bin at the
+    /// grid's edge holding fewer cells is not drawn smaller.
+    pub fn averaged(mut self) -> CellValues {
+        self.averaged = true;
+        self
+    }
+
+    /// Whether [`CellValues::averaged`] marked these values.
+    pub fn is_averaged(&self) -> bool {
+        self.averaged
     }
 
     /// A belief's probabilities on its cells with mass (the `failed` state has no place in the
@@ -81,10 +97,12 @@ impl CellValues {
             grid: belief.grid().clone(),
             cells: belief.cells().to_vec(),
             values: belief.masses().to_vec(),
+            averaged: false,
         }
     }
 
-    /// The likelihood `P(o | s')` of one reading at each of `cells`.
+    /// The likelihood `P(o | s')` of one reading at each of `cells`, [averaged](CellValues::averaged)
+    /// in display bins.
     ///
     /// # Errors
     /// As [`CellValues::new`]: a cell outside the grid, a likelihood that is NaN, infinite or
@@ -100,7 +118,7 @@ impl CellValues {
             Some(_) => vec![0.0; cells.len()],
             None => cells.iter().map(|&c| likelihood.likelihood(c)).collect(),
         };
-        CellValues::new(grid, cells, values)
+        Ok(CellValues::new(grid, cells, values)?.averaged())
     }
 
     /// The grid the cells belong to.
@@ -341,14 +359,27 @@ fn balls(
     let grid = &*size.grid;
     let factor = |n: usize| n.div_ceil(opts.max_per_axis).max(1);
     let k = (factor(grid.x.n), factor(grid.y.n), factor(grid.theta.n));
-    let mut bins: BTreeMap<Bin, (f64, f64)> = BTreeMap::new();
+    // (sum of values, largest colour value, cells)
+    let mut bins: BTreeMap<Bin, (f64, f64, u32)> = BTreeMap::new();
     for (&cell, &v) in size.cells.iter().zip(&size.values) {
         let (ix, iy, it) = grid.coords(cell);
         let c = tint.as_ref().map_or(0.0, |(dense, _)| dense[cell as usize]);
         let bin = bins.entry((ix / k.0, iy / k.1, it / k.2)).or_default();
         bin.0 += v;
         bin.1 = bin.1.max(c);
+        bin.2 += 1;
     }
+    let bins: BTreeMap<Bin, (f64, f64)> = bins
+        .into_iter()
+        .map(|(k, (sum, c, n))| {
+            let v = if size.averaged {
+                sum / f64::from(n)
+            } else {
+                sum
+            };
+            (k, (v, c))
+        })
+        .collect();
     let max = bins.values().map(|b| b.0).fold(0.0, f64::max);
     let mut chosen: Vec<(Bin, (f64, f64))> = bins
         .into_iter()
@@ -475,5 +506,42 @@ pub(super) fn draw_cells<DB: DrawingBackend>(
             ])
             .map_err(render)?;
     }
+    if let Some(c) = colour {
+        colour_bar(area, c.max())?;
+    }
+    Ok(())
+}
+
+/// The colour scale of coloured balls, in the area's top right corner: 0 to `max`.
+fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, max: f64) -> Result<()> {
+    let render = |e: DrawingAreaErrorKind<DB::ErrorType>| Error::render(e.to_string());
+    let (w, _) = area.dim_in_pixel();
+    let (len, high) = (100i32, 10i32);
+    let (x0, y0) = (w as i32 - len - 12, 30);
+    for i in 0..len {
+        let fill = ViridisRGB.get_color(i as f32 / (len - 1) as f32);
+        area.draw(&Rectangle::new(
+            [(x0 + i, y0), (x0 + i + 1, y0 + high)],
+            fill.filled(),
+        ))
+        .map_err(render)?;
+    }
+    let font = ("sans-serif", 11).into_font().color(&BLACK);
+    area.draw(&Text::new(
+        "0".to_string(),
+        (x0, y0 + high + 2),
+        font.clone(),
+    ))
+    .map_err(super::font_error)?;
+    area.draw(&Text::new(
+        if (0.01..1000.0).contains(&max) {
+            format!("{max:.3}")
+        } else {
+            format!("{max:.2e}")
+        },
+        (x0 + len - 40, y0 + high + 2),
+        font,
+    ))
+    .map_err(super::font_error)?;
     Ok(())
 }

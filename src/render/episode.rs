@@ -125,7 +125,8 @@ pub fn step_picture(step: &Step, contact: Option<&Picture>, opts: &StepPicture) 
         grid.clone(),
         (0..step.likelihood.len() as u32).collect(),
         step.likelihood.clone(),
-    )?;
+    )?
+    .averaged();
     let (width, height) = opts.size();
     let mut rgb = vec![255u8; width as usize * height as usize * 3];
     {

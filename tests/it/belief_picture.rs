@@ -313,3 +313,27 @@ fn a_fine_grid_is_summed_into_display_bins() {
     assert!(nd.abs_diff(ne) * 10 < ne, "{nd} vs {ne}");
     assert!(count(&c, fine.colour) > nd);
 }
+
+#[test]
+fn averaged_values_show_the_mean_of_a_bin_not_the_sum() {
+    let g = grid();
+    // 7 cells along x in bins of 2: the last bin holds one cell
+    let cells: Vec<CellIndex> = (0..g.len() as CellIndex).collect();
+    let ones = vec![1.0; cells.len()];
+    let opts = BeliefPicture {
+        floor: 0.0,
+        top: None,
+        max_per_axis: 4,
+        ..small()
+    };
+    let summed = CellValues::new(g.clone(), cells.clone(), ones.clone()).unwrap();
+    let averaged = summed.clone().averaged();
+    assert!(averaged.is_averaged() && !summed.is_averaged());
+    let from_likelihood = CellValues::of_likelihood(g.clone(), cells, &Ramp).unwrap();
+    assert!(from_likelihood.is_averaged());
+    // a constant averaged field draws every bin at the largest size: more ball pixels than
+    // the summed one, whose edge bins (fewer cells) are smaller
+    let a = count(&cells_rgb(&averaged, None, &opts).unwrap(), opts.colour);
+    let s = count(&cells_rgb(&summed, None, &opts).unwrap(), opts.colour);
+    assert!(a > s, "{a} vs {s}");
+}

@@ -58,7 +58,9 @@ fn reading(o: &Observation) -> String {
         .collect();
     let v = o.values();
     let at = if v.len() >= 3 {
-        format!("tool ({:+.3},{:+.3},{:+.3})", v[0], v[1], v[2])
+        // Rounding leaves "-0.000" for tiny negatives; the sign says nothing there.
+        let m = |x: f64| format!("{x:+.3}").replace("-0.000", "+0.000");
+        format!("tool ({},{},{})", m(v[0]), m(v[1]), m(v[2]))
     } else {
         String::new()
     };
