@@ -1,8 +1,11 @@
 //! The integration tests, compiled as one test binary: a module per concept.
 
+mod belief_picture;
 mod belief_update;
 mod decision_rules;
 mod demo;
+mod episode;
+mod episode_cli;
 mod experiment;
 mod experiment_cli;
 mod generate;

@@ -19,21 +19,22 @@ use wrt::wrt::WrtLibrary;
 
 const DEFAULT_EXPERIMENT: &str = include_str!("../../../config/experiment.toml");
 
+/// `config/experiment.toml`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ExperimentConfig {
-    seed: u64,
-    trials: usize,
-    controllers: Vec<ControllerKind>,
-    levels: Vec<Level>,
-    estimate: Pose2,
-    prune_below: f64,
-    grid: GridConfig,
-    controller: ControllerParams,
-    noise: SensorNoise,
+pub struct ExperimentConfig {
+    pub seed: u64,
+    pub trials: usize,
+    pub controllers: Vec<ControllerKind>,
+    pub levels: Vec<Level>,
+    pub estimate: Pose2,
+    pub prune_below: f64,
+    pub grid: GridConfig,
+    pub controller: ControllerParams,
+    pub noise: SensorNoise,
     /// Controller 3's script per object name.
     #[serde(default)]
-    guarded_script: BTreeMap<String, ScriptConfig>,
+    pub guarded_script: BTreeMap<String, ScriptConfig>,
 }
 
 #[derive(clap::Args)]
@@ -69,19 +70,25 @@ pub struct Args {
 }
 
 /// An object's experiment, ready to run.
-struct Prepared {
-    setup: ArmSetup,
-    params: ExperimentParams,
+pub struct Prepared {
+    pub setup: ArmSetup,
+    pub params: ExperimentParams,
 }
 
-fn load_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
-    let (mut cfg, origin): (ExperimentConfig, String) = match &args.config {
+/// The experiment config of `path`, or the shipped `config/experiment.toml`, and the name its
+/// errors give it.
+pub fn load_config(path: Option<&Path>) -> anyhow::Result<(ExperimentConfig, String)> {
+    Ok(match path {
         Some(p) => (wrt::config::load_toml(p)?, p.display().to_string()),
         None => (
             wrt::config::parse_toml(DEFAULT_EXPERIMENT, "config/experiment.toml (built in)")?,
             "config/experiment.toml".to_owned(),
         ),
-    };
+    })
+}
+
+fn load_args_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
+    let (mut cfg, origin) = load_config(args.config.as_deref())?;
     if args.quick {
         cfg.trials = 10;
         cfg.levels.truncate(2);
@@ -95,7 +102,9 @@ fn load_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
     Ok((cfg, origin))
 }
 
-fn prepare(
+/// The simulated arm with `object`'s library (config/wrts/<object>.toml), its tables (built or
+/// loaded from `cache`), and the experiment's parameters for it.
+pub fn prepare(
     object: &str,
     cfg: &ExperimentConfig,
     origin: &str,
@@ -149,7 +158,7 @@ fn prepare(
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let (cfg, origin) = load_config(args)?;
+    let (cfg, origin) = load_args_config(args)?;
     let cache = crate::tables::cache_dir(args.cache.as_ref());
     if args.bench {
         return bench(&cfg, &origin, args.tables_config.as_deref(), &cache);
