@@ -4,11 +4,24 @@
 # each parameter's type, range and meaning; read-only ones can only be set at start.
 /**/belief_estimator:
   ros__parameters:
-    # The models behind the estimator: probe = the point robot of a demo scenario.
+    # The models behind the estimator: probe = the point robot of a demo scenario; arm = the
+    # simulated WAM + BH8's off-line tables (what sim_arm or a real WAM adapter reports).
     model: probe
     # model probe: the scenario whose grid, sensor model, box and probes are used (a path
     # relative to the working directory).
     probe_scenario: config/demo.toml
+    # model arm: the object (box or pitcher) and the files its models come from (paths relative
+    # to the working directory): the table and nominal pose, the tables' grid and sensor model,
+    # the belief grid and prune_below, the folder of the WRT libraries.
+    object: pitcher
+    scene: config/scene.toml
+    tables: config/tables.toml
+    experiment: config/experiment.toml
+    wrts_dir: config/wrts
+    # model arm: the folder of cached tables; empty = the wrt command line's default
+    # ($XDG_CACHE_HOME/wrt, else ~/.cache/wrt). Missing tables are built there first (minutes
+    # for the shipped 31^3 grid; `wrt tables --object NAME` builds them ahead of time).
+    tables_cache: ""
     # Frame of /wrt/belief, /wrt/pose_estimate and /wrt/belief_markers.
     frame_id: wam/base_link
     # Most marker spheres (the most probable cells first).

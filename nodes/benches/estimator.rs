@@ -26,7 +26,10 @@ fn bench(c: &mut Criterion) {
         models,
         grid,
         prune_below,
-    } = Backend::load("probe", path).unwrap();
+    } = Backend::load("probe", path).unwrap()
+    else {
+        unreachable!("model probe loads the probe backend")
+    };
     let mut est = Estimator::new(models, grid, prune_below, 1000);
     c.bench_function("estimator/initial_estimate", |b| {
         b.iter(|| est.on_initial_estimate(black_box(&estimate())).unwrap())

@@ -57,7 +57,10 @@ fn main() {
         grid,
         prune_below,
     } = Backend::load("probe", Path::new("config/demo.toml"))
-        .expect("run from the repository root");
+        .expect("run from the repository root")
+    else {
+        unreachable!("model probe loads the probe backend")
+    };
     let mut est = Estimator::new(models, grid, prune_below, 1000);
     let (x, y, yaw, std) = PRIOR;
     let mut m = PoseWithCovarianceStamped::default();

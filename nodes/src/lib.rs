@@ -8,6 +8,9 @@
 //!   matching with a deadline.
 //! - [`estimator`]: the `belief_estimator` node: the belief over object poses, updated from each
 //!   contact observation, published for the executive and for ROS tools.
+//! - [`arm`]: the simulated WAM + BH8's configuration files and tables, as the arm nodes load them.
+//! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
+//!   behind the topics and services a real WAM driver's adapter would offer.
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
 //!
 //! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
@@ -15,9 +18,11 @@
 
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod bag;
 pub mod error;
 pub mod estimator;
 pub mod ros;
+pub mod sim_arm;
 
 pub use error::{Error, ErrorKind, Result};

@@ -20,7 +20,7 @@ use super::RelativeTable;
 use crate::belief::{Grid, Observation, SensorModel};
 use crate::policy::Outcome as Result_;
 use crate::policy::Role;
-use crate::robot::{Finger, SensorId};
+use crate::robot::{ArmConfig, Finger, Robot, SensorId};
 use crate::sim::{Environment, Execution, Outcome, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
 use crate::wrt::Wrt;
@@ -84,31 +84,112 @@ impl ObservationSpec {
         tool: &Isometry3<f64>,
         estimate: &Isometry3<f64>,
     ) -> Observation {
+        self.quantised(tool, estimate, &exec.hand.proximal, touched_flags(exec))
+            .expect("finite joint angles give finite observations")
+    }
+
+    /// The one place where a stop becomes an observation: the tool position in the estimate's
+    /// frame and the proximal angles, each rounded to its quantum, and the touched flags.
+    fn quantised(
+        &self,
+        tool: &Isometry3<f64>,
+        estimate: &Isometry3<f64>,
+        proximal: &[f64; 3],
+        touched: u32,
+    ) -> Result<Observation> {
         let p = (estimate.inverse() * tool).translation.vector;
         let q = |v: f64, k: f64| (v / k).round() * k;
-        let mut touched = 0u32;
-        let stop = match &exec.outcome {
-            Outcome::Contact(readings) => readings.as_slice(),
-            _ => &[],
-        };
-        let closing = exec
-            .closing
-            .as_ref()
-            .map_or(&[][..], |c| c.readings.as_slice());
-        for r in stop.iter().chain(closing) {
-            touched |= 1 << sensor_bit(r.sensor);
-        }
         let a = self.angle_quantum;
         let values = vec![
             q(p.x, self.position_quantum),
             q(p.y, self.position_quantum),
             q(p.z, self.position_quantum),
-            q(exec.hand.proximal[0], a),
-            q(exec.hand.proximal[1], a),
-            q(exec.hand.proximal[2], a),
+            q(proximal[0], a),
+            q(proximal[1], a),
+            q(proximal[2], a),
         ];
-        Observation::new(touched, values).expect("finite joint angles give finite observations")
+        Observation::new(touched, values)
     }
+}
+
+/// The collision element naming each touched-flag bit (see [`sensor_bit`]): what a
+/// `ContactObservation` lists in `sensor_names`.
+pub const SENSOR_ELEMENTS: [&str; SENSORS as usize] = [
+    "f1_prox_pad",
+    "f1_dist_pad",
+    "f1_tip",
+    "f2_prox_pad",
+    "f2_dist_pad",
+    "f2_tip",
+    "f3_prox_pad",
+    "f3_dist_pad",
+    "f3_tip",
+    "palm_pad",
+];
+
+/// The touched flags of an execution: a bit ([`sensor_bit`]) for every sensor that read a
+/// contact where the move stopped or after the hand closed.
+pub fn touched_flags(exec: &Execution) -> u32 {
+    let stop = match &exec.outcome {
+        Outcome::Contact(readings) => readings.as_slice(),
+        _ => &[],
+    };
+    let closing = exec
+        .closing
+        .as_ref()
+        .map_or(&[][..], |c| c.readings.as_slice());
+    stop.iter()
+        .chain(closing)
+        .fold(0, |t, r| t | 1 << sensor_bit(r.sensor))
+}
+
+/// What the arm reports where a motion stopped, the parts an observation is made of: what a
+/// `ContactObservation` carries and a real arm's driver can give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stop {
+    /// Arm joint angles at the stop, radians.
+    pub joints: ArmConfig,
+    /// Proximal angles of F1, F2, F3 at the end (after closing, or the preshape), radians.
+    pub proximal: [f64; 3],
+    /// Touched flags ([`touched_flags`]).
+    pub touched: u32,
+}
+
+impl Stop {
+    /// What `exec` reports.
+    pub fn of(exec: &Execution) -> Stop {
+        Stop {
+            joints: exec.joints,
+            proximal: exec.hand.proximal,
+            touched: touched_flags(exec),
+        }
+    }
+}
+
+/// The observation `<phi, c>` of `stop` for a trajectory placed at estimate `e` on a table whose
+/// top is at `table_height`: the tool pose by `robot`'s forward kinematics of the stop's joint
+/// angles, expressed in the estimate's frame, quantised by `spec`, with the stop's touched flags.
+///
+/// The true world of the library ([`ArmTrueWorld`]) and a node reading a real arm's report both
+/// go through this function, so they observe alike.
+///
+/// # Errors
+/// [`ErrorKind::NonFiniteObservation`](crate::ErrorKind::NonFiniteObservation) when a joint or
+/// finger angle (or `e`) is not finite.
+pub fn observation_from_stop(
+    spec: &ObservationSpec,
+    robot: &Robot,
+    stop: &Stop,
+    e: &Pose2,
+    table_height: f64,
+) -> Result<Observation> {
+    let tool = robot.tool_pose(&stop.joints);
+    spec.quantised(
+        &tool,
+        &e.to_isometry(table_height),
+        &stop.proximal,
+        stop.touched,
+    )
 }
 
 /// `R_tau(e, w)` with the goal predicate applied: `Failed` on an unsensed contact; otherwise the
@@ -261,6 +342,11 @@ impl ArmModels {
     pub fn simulator(&self) -> &Simulator {
         &self.sim
     }
+
+    /// The height of the table top the trajectories are placed on, metres.
+    pub fn table_height(&self) -> f64 {
+        self.table_height
+    }
 }
 
 impl crate::policy::controller::WrtModels for ArmModels {
@@ -337,9 +423,14 @@ impl crate::policy::controller::TrueWorld for ArmTrueWorld<'_> {
         let sim = &self.models.sim;
         let exec = sim.execute(&Trajectory::from_wrt(w, e, height)?, &self.env)?;
         let reported = self.noise.apply(&exec, &mut self.rng)?;
-        let tool = sim.robot().tool_pose(&reported.joints);
         Ok(crate::policy::controller::Executed {
-            observation: self.spec.observe(&reported, &tool, &e.to_isometry(height)),
+            observation: observation_from_stop(
+                &self.spec,
+                sim.robot(),
+                &Stop::of(&reported),
+                e,
+                height,
+            )?,
             outcome: outcome(&exec, w, &self.true_pose.to_isometry(height)),
         })
     }

@@ -22,7 +22,17 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use sha2::{Digest, Sha256};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// The default folder of cached tables: `$XDG_CACHE_HOME/wrt`, else `~/.cache/wrt`, else
+/// `.cache/wrt` in the working directory.
+pub fn default_dir() -> PathBuf {
+    std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(|| PathBuf::from(".cache"))
+        .join("wrt")
+}
 
 /// The cache format version; bump it whenever the layout or any cached type changes.
 pub const FORMAT_VERSION: u32 = 1;

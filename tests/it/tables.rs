@@ -238,3 +238,39 @@ fn the_shipped_tables_config_is_valid_and_bad_ones_are_named() {
         assert!(e.to_string().contains(needle), "{to}: {e}");
     }
 }
+
+#[test]
+fn sensor_elements_name_their_bits() {
+    for (bit, name) in arm::SENSOR_ELEMENTS.iter().enumerate() {
+        let sensor = wrt::robot::SensorId::from_element_name(name).unwrap();
+        assert_eq!(arm::sensor_bit(sensor), bit as u32, "{name}");
+    }
+}
+
+#[test]
+fn an_observation_from_the_reported_stop_is_the_tables_observation() {
+    let (sim, scene, wrt, _) = table();
+    let h = scene.table().height();
+    let e = Pose2::new(0.56, -0.01, 0.05);
+    let w = Pose2::new(0.565, 0.0, 0.02);
+    let exec = sim
+        .execute(
+            &Trajectory::from_wrt(wrt, &e, h).unwrap(),
+            &Environment::from_scene_at(scene, &w).unwrap(),
+        )
+        .unwrap();
+    let stop = arm::Stop::of(&exec);
+    assert_eq!(stop.touched, arm::touched_flags(&exec));
+    let from_stop = arm::observation_from_stop(&SPEC, sim.robot(), &stop, &e, h).unwrap();
+    let tool = sim.robot().tool_pose(&exec.joints);
+    assert_eq!(from_stop, SPEC.observe(&exec, &tool, &e.to_isometry(h)));
+
+    let mut bad = stop;
+    bad.joints[3] = f64::NAN;
+    let err = arm::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
+    assert_eq!(err.kind(), wrt::ErrorKind::NonFiniteObservation, "{err}");
+    let mut bad = stop;
+    bad.proximal[1] = f64::INFINITY;
+    let err = arm::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
+    assert!(err.to_string().contains("observation value 4"), "{err}");
+}

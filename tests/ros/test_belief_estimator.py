@@ -82,7 +82,10 @@ class Peer:
         )
         n.create_subscription(MarkerArray, "/wrt/belief_markers", self.markers.append, LATCHED)
         n.create_subscription(Log, "/rosout", self.logs.append, 100)
-        self.estimate_pub = n.create_publisher(PoseWithCovarianceStamped, "/wrt/initial_estimate", 10)
+        # The estimator reads the vision estimate as latched (transient local) state.
+        self.estimate_pub = n.create_publisher(
+            PoseWithCovarianceStamped, "/wrt/initial_estimate", LATCHED
+        )
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", 10)
 
@@ -381,7 +384,8 @@ def test_bad_command_line_is_a_clear_error(dds_domain):
         (["--ros-args", "-p", "max_markers:=-3"], "max_markers"),
         (["--ros-args", "--params-file", "/nonexistent.yaml"], "/nonexistent.yaml"),
         (["--ros-args", "--bogus"], "--bogus"),
-        (["--ros-args", "-p", "model:=arm"], "arm"),
+        (["--ros-args", "-p", "model:=hand"], "hand"),
+        (["--ros-args", "-p", "model:=arm", "-p", "object:=cup"], "cup"),
     ]:
         out = subprocess.run(
             exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator") + args,

@@ -5,8 +5,6 @@
 //! belief_estimator --ros-args --params-file config/belief_estimator.yaml -p frame_id:=table
 //! ```
 
-use std::path::Path;
-
 use anyhow::Context as _;
 use wrt_nodes::estimator::{self, Backend};
 use wrt_nodes::ros::{NodeSetup, args, participant};
@@ -33,10 +31,6 @@ fn main() -> anyhow::Result<()> {
     if let Some(extra) = setup.user_args.first() {
         anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
     }
-    let backend = Backend::load(
-        setup.params.str("model")?,
-        Path::new(setup.params.str("probe_scenario")?),
-    )?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -44,6 +38,8 @@ fn main() -> anyhow::Result<()> {
     runtime.block_on(async {
         let ctx = participant::context_from_env()?;
         let node = setup.create(&ctx)?;
+        // The node exists first so that a long table build is reported on /rosout too.
+        let backend = Backend::from_params(&node.params(), &|m| node.log.info(m))?;
         estimator::run(node, backend).await
     })?;
     Ok(())

@@ -2,8 +2,9 @@
 //!
 //! A backend gives the core's [`WrtModels`](wrt::policy::controller::WrtModels) (the observation and result functions of each WRT
 //! placed at an estimate) plus how to read a [`ContactObservation`] as the core's
-//! [`Observation`] `<phi, c>`. The first backend is the point robot of `config/demo.toml`
-//! (`model: probe`); the arm's tabulated models join later as another variant.
+//! [`Observation`] `<phi, c>`. Two backends: the point robot of `config/demo.toml`
+//! (`model: probe`) and the simulated WAM + BH8 with its off-line tables (`model: arm`, see
+//! [`ArmReader`]).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -11,8 +12,12 @@ use std::sync::Arc;
 use wrt::belief::{Grid, Observation};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::ProbeModels;
+use wrt::world::Pose2;
 use wrt_msgs::msg::ContactObservation;
 
+pub use super::arm_reader::ArmReader;
+use crate::arm::{ArmFiles, cache_dir_param};
+use crate::ros::params::Params;
 use crate::{Error, Result};
 
 /// How a backend reads contact messages.
@@ -20,15 +25,17 @@ pub trait ContactReader {
     /// The index of the WRT called `name` in the models, if there is one.
     fn wrt_index(&self, name: &str) -> Option<usize>;
 
-    /// The observation `<phi, c>` that `msg` reports for trajectory `wrt`.
+    /// The observation `<phi, c>` that `msg` reports for trajectory `wrt` placed at `estimate`
+    /// (the estimated pose of the command `msg` answers).
     ///
     /// The message's lengths and finiteness are already checked when this is called.
     ///
     /// # Errors
-    /// A message naming the missing joint or sensor.
+    /// A message naming the missing or unknown joint or sensor.
     fn observation(
         &self,
         wrt: usize,
+        estimate: &Pose2,
         msg: &ContactObservation,
     ) -> std::result::Result<Observation, String>;
 }
@@ -49,6 +56,7 @@ impl ContactReader for ProbeModels {
     fn observation(
         &self,
         _wrt: usize,
+        _estimate: &Pose2,
         msg: &ContactObservation,
     ) -> std::result::Result<Observation, String> {
         let tip = msg
@@ -70,7 +78,7 @@ impl ContactReader for ProbeModels {
 }
 
 /// The models the estimator can run on.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub enum Backend {
     /// The point robot of a demo scenario (`config/demo.toml`).
     Probe {
@@ -81,18 +89,60 @@ pub enum Backend {
         /// The pruning threshold of the belief.
         prune_below: f64,
     },
+    /// The simulated WAM + BH8: the off-line tables of an object's WRT library.
+    Arm {
+        /// Its models and how it reads the arm's reports.
+        models: Box<ArmReader>,
+        /// The belief grid the tables are placed on.
+        grid: Arc<Grid>,
+        /// The pruning threshold of the belief.
+        prune_below: f64,
+    },
+}
+
+impl std::fmt::Debug for ArmReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmReader")
+            .field("wrts", &self.models().wrts().len())
+            .field("spec", self.spec())
+            .finish_non_exhaustive()
+    }
 }
 
 /// The `model` parameter's allowed values.
-pub const MODELS: &[&str] = &["probe"];
+pub const MODELS: &[&str] = &["probe", "arm"];
 
 impl Backend {
-    /// The backend called `model`, configured from `scenario` (for `probe`: a demo scenario file
-    /// such as `config/demo.toml`; its grid, sensor model, box and probes are used, its true pose
-    /// and noise are not).
+    /// The backend the node's parameters describe: `model` and, for `probe`,
+    /// `probe_scenario`; for `arm`, `object`, `scene`, `tables`, `experiment`, `wrts_dir` and
+    /// `tables_cache` (see [`ArmFiles`]).
+    ///
+    /// # Arguments
+    /// * `log`: progress of a long load (the arm's tables are built when not cached).
     ///
     /// # Errors
-    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for an unknown model,
+    /// As [`Backend::load`] and [`ArmFiles::load`].
+    pub fn from_params(p: &Params, log: &dyn Fn(&str)) -> Result<Backend> {
+        match p.str("model")? {
+            "arm" => {
+                let world = ArmFiles::from_params(p)?.load()?;
+                let models = world.models(&cache_dir_param(p.str("tables_cache")?), log)?;
+                Ok(Backend::Arm {
+                    models: Box::new(ArmReader::new(models, world.tables.observation)),
+                    grid: world.grid,
+                    prune_below: world.prune_below,
+                })
+            }
+            model => Backend::load(model, Path::new(p.str("probe_scenario")?)),
+        }
+    }
+
+    /// The backend called `model`, configured from `scenario` (for `probe`: a demo scenario file
+    /// such as `config/demo.toml`; its grid, sensor model, box and probes are used, its true pose
+    /// and noise are not). The arm needs more files: see [`Backend::from_params`].
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for an unknown model or `arm`,
     /// [`ErrorKind::Model`](crate::ErrorKind::Model) when the scenario cannot be read or the
     /// core refuses it.
     pub fn load(model: &str, scenario: &Path) -> Result<Backend> {
@@ -103,6 +153,10 @@ impl Backend {
                     .map_err(|e| Error::model(format!("probe scenario {shown}"), e))?;
                 Self::probe(&s).map_err(|e| Error::model(format!("probe scenario {shown}"), e))
             }
+            "arm" => Err(Error::parameter(
+                "model",
+                "arm is configured by several parameters: use Backend::from_params",
+            )),
             other => Err(Error::parameter(
                 "model",
                 format!("{other:?} is not one of {}", MODELS.join(", ")),

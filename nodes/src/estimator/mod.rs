@@ -17,11 +17,14 @@
 //! is not positive definite, an impossible reading) is a [`Rejected`]: the node logs it as a
 //! warning on `/rosout`, keeps its belief and goes on.
 
+mod arm_reader;
 mod backend;
 mod messages;
 pub mod node;
 
-pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
+pub use backend::{
+    ArmReader, Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT,
+};
 pub use messages::{OutputSettings, Outputs, prior_from_estimate};
 pub use node::{params_table, run};
 
@@ -179,7 +182,10 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         let Some(belief) = self.belief.as_mut() else {
             return Err(reject("no initial estimate received yet".into()));
         };
-        let observation = self.models.observation(wrt, msg).map_err(reject)?;
+        let observation = self
+            .models
+            .observation(wrt, &estimate, msg)
+            .map_err(reject)?;
         let sensor = self.models.sensor();
         sensor
             .check(&observation)

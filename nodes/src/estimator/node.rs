@@ -34,13 +34,13 @@ pub const BELIEF_MARKERS: &str = "/wrt/belief_markers";
 /// Never: the table is checked by a unit test.
 pub fn params_table() -> ParamTable {
     use ParameterValue as V;
-    ParamTable::new(vec![
+    let mut specs = vec![
         ParamSpec {
             name: "model",
             kind: ParamKind::String,
             default: V::String("probe".into()),
             range: ParamRange::OneOf(MODELS),
-            description: "the models behind the estimator: probe (the point robot of a demo scenario)",
+            description: "the models behind the estimator: probe (the point robot of a demo scenario) or arm (the WAM + BH8's off-line tables)",
             read_only: true,
         },
         ParamSpec {
@@ -51,6 +51,18 @@ pub fn params_table() -> ParamTable {
             description: "model probe: the demo scenario file (grid, sensor model, box, probes)",
             read_only: true,
         },
+    ];
+    // Read by model arm only.
+    specs.extend(crate::arm::file_params());
+    specs.push(ParamSpec {
+        name: "tables_cache",
+        kind: ParamKind::String,
+        default: V::String(String::new()),
+        range: ParamRange::Any,
+        description: "model arm: the folder of cached tables (empty: $XDG_CACHE_HOME/wrt, else ~/.cache/wrt); missing tables are built and stored there",
+        read_only: true,
+    });
+    specs.extend([
         ParamSpec {
             name: "frame_id",
             kind: ParamKind::String,
@@ -91,8 +103,8 @@ pub fn params_table() -> ParamTable {
             description: "most unanswered trajectory commands remembered (the oldest ids go first)",
             read_only: true,
         },
-    ])
-    .expect("the belief_estimator's table is valid")
+    ]);
+    ParamTable::new(specs).expect("the belief_estimator's table is valid")
 }
 
 /// The output settings as the parameters say now (they can change while the node runs).
@@ -110,7 +122,8 @@ fn settings(node: &RosNode) -> Result<OutputSettings> {
 /// Runs the node on `backend` until SIGINT or SIGTERM.
 ///
 /// # Behaviour
-/// Subscribes to [`INITIAL_ESTIMATE`], [`TRAJECTORY_COMMAND`] and [`CONTACT_OBSERVATION`]
+/// Subscribes to [`INITIAL_ESTIMATE`] (transient local: the vision's latest estimate, even one
+/// published before the node started), [`TRAJECTORY_COMMAND`] and [`CONTACT_OBSERVATION`]
 /// (reliable, volatile) and, after every prior and every update, publishes [`BELIEF`],
 /// [`POSE_ESTIMATE`] and [`BELIEF_MARKERS`] (transient local, so a late joiner gets the latest).
 /// Rejected input is a warning on `/rosout`; the belief stays as it was and the node goes on.
@@ -132,6 +145,17 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
             run_with(
                 node,
                 Estimator::new(models, grid, prune_below, max_commands),
+            )
+            .await
+        }
+        Backend::Arm {
+            models,
+            grid,
+            prune_below,
+        } => {
+            run_with(
+                node,
+                Estimator::new(*models, grid, prune_below, max_commands),
             )
             .await
         }
@@ -159,8 +183,8 @@ async fn run_with<M: WrtModels + ContactReader>(
     let pose_pub =
         node.publisher::<PoseWithCovarianceStamped>(POSE_ESTIMATE, transient_local_latched())?;
     let marker_pub = node.publisher::<MarkerArray>(BELIEF_MARKERS, transient_local_latched())?;
-    let estimate_sub =
-        node.subscription::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, reliable_volatile(10))?;
+    let estimate_sub = node
+        .subscription::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
     let command_sub =
         node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
     let contact_sub =

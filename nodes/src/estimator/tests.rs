@@ -16,7 +16,10 @@ fn estimator() -> (Estimator<ProbeModels>, Scenario) {
         models,
         grid,
         prune_below,
-    } = Backend::probe(&s).unwrap();
+    } = Backend::probe(&s).unwrap()
+    else {
+        unreachable!("a probe scenario gives the probe backend")
+    };
     (Estimator::new(models, grid, prune_below, 4), s)
 }
 
@@ -356,9 +359,27 @@ fn the_parameter_table_is_valid() {
 
 #[test]
 fn unknown_models_and_scenarios_are_named() {
-    let e = Backend::load("arm", std::path::Path::new("x.toml")).unwrap_err();
+    let e = Backend::load("hand", std::path::Path::new("x.toml")).unwrap_err();
     assert_eq!(e.kind(), crate::ErrorKind::Parameter);
-    assert!(e.to_string().contains("\"arm\""), "{e}");
+    assert!(e.to_string().contains("\"hand\""), "{e}");
+    let e = Backend::load("arm", std::path::Path::new("x.toml")).unwrap_err();
+    assert!(e.to_string().contains("Backend::from_params"), "{e}");
+    let p = params_table()
+        .resolve(
+            [
+                ("model", "arm"),
+                ("tables", "/nonexistent/tables.toml"),
+                (
+                    "scene",
+                    concat!(env!("CARGO_MANIFEST_DIR"), "/../config/scene.toml"),
+                ),
+            ]
+            .map(|(k, v)| (k.to_string(), ros2_client::ParameterValue::String(v.into()))),
+        )
+        .unwrap();
+    let e = Backend::from_params(&p, &|_| {}).unwrap_err();
+    assert_eq!(e.kind(), crate::ErrorKind::Model);
+    assert!(e.to_string().contains("/nonexistent/tables.toml"), "{e}");
     let e = Backend::load("probe", std::path::Path::new("/nonexistent/s.toml")).unwrap_err();
     assert_eq!(e.kind(), crate::ErrorKind::Model);
     assert!(e.to_string().contains("/nonexistent/s.toml"), "{e}");
@@ -381,6 +402,8 @@ fn the_shipped_params_file_is_valid_for_the_table() {
     let p = params_table().resolve(values).unwrap();
     assert_eq!(p.str("model").unwrap(), "probe");
     assert_eq!(p.str("probe_scenario").unwrap(), "config/demo.toml");
+    assert_eq!(p.str("object").unwrap(), "pitcher");
+    assert_eq!(p.str("tables_cache").unwrap(), "");
 }
 
 #[test]

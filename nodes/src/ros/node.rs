@@ -8,8 +8,8 @@ use std::time::Duration;
 use ros2_client::{
     Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
 };
-use ros2_client::{Publisher, Subscription};
-use wrt_msgs::{RosType, message_type_name};
+use ros2_client::{Publisher, Server, ServiceMapping, Subscription};
+use wrt_msgs::{RosService, RosType, message_type_name, service_type_name};
 
 use super::args::{CommandLine, LogLevel};
 use super::log::Logger;
@@ -169,6 +169,30 @@ impl RosNode {
         self.node
             .create_subscription(&topic, Some(qos))
             .map_err(|e| Error::ros(format!("subscription to {name}"), e))
+    }
+
+    /// A server of service `S` at `name` (resolved and remapped), reliable and volatile both ways
+    /// (rclpy's service default), in the request/reply mapping of ROS 2 since Dashing.
+    ///
+    /// # Errors
+    /// As [`RosNode::publisher`].
+    pub fn server<S: RosService>(&mut self, name: &str) -> Result<Server<S::Request, S::Response>>
+    where
+        S::Request: Message,
+        S::Response: Message,
+    {
+        let full = self.names.resolve(name)?;
+        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        let qos = super::qos::reliable_volatile(10);
+        self.node
+            .create_server::<S::Request, S::Response>(
+                ServiceMapping::Enhanced,
+                &parsed,
+                &service_type_name::<S>(),
+                qos.clone(),
+                qos,
+            )
+            .map_err(|e| Error::ros(format!("service server {full}"), e))
     }
 
     /// The current value of parameter `name` (set at start or through the parameter services).

@@ -29,11 +29,7 @@ pub fn cache_dir(explicit: Option<&PathBuf>) -> PathBuf {
     if let Some(p) = explicit {
         return p.clone();
     }
-    std::env::var_os("XDG_CACHE_HOME")
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
-        .unwrap_or_else(|| PathBuf::from(".cache"))
-        .join("wrt")
+    wrt::model::cache::default_dir()
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {

@@ -1,0 +1,37 @@
+# Parameters of the sim_arm node (the simulated WAM + BH8), in the ROS 2 params-file layout:
+#   sim_arm --ros-args --params-file config/sim_arm.yaml
+# `-p name:=value` on the command line overrides a value here. `sim_arm --help` lists each
+# parameter's type, range and meaning; read-only ones can only be set at start.
+/**/sim_arm:
+  ros__parameters:
+    # The object (box or pitcher) and the files the simulation comes from (paths relative to
+    # the working directory): the table and nominal pose, the tables file (checked; its
+    # observation quanta are the estimator's), the belief grid and the reporting noise, the
+    # folder of the WRT libraries (the preshape of a command without hand joints).
+    object: pitcher
+    scene: config/scene.toml
+    tables: config/tables.toml
+    experiment: config/experiment.toml
+    wrts_dir: config/wrts
+    # The hidden true pose: drawn around the estimate at the level with this seed (each
+    # /sim_arm/reset draws the next trial); -1 = true_x, true_y, true_theta (m, m, rad).
+    # Read again on every reset.
+    sample_seed: 0
+    true_x: 0.55
+    true_y: 0.0
+    true_theta: 0.0
+    # The paper's uncertainty level, 1 (1 cm, 3 deg) to 4 (5 cm, 30 deg): the spread of the
+    # draws and the covariance of the published /wrt/initial_estimate.
+    level: 1
+    # The vision estimate: the scene's nominal pose, or estimate_x, estimate_y, estimate_theta.
+    estimate_from_scene: true
+    estimate_x: 0.55
+    estimate_y: 0.0
+    estimate_theta: 0.0
+    # Seed of the noise on what the arm reports (sigmas from the experiment file).
+    noise_seed: 0
+    # Joint states and tool pose rate (Hz) and the played-back joint speed (rad/s).
+    joint_state_rate_hz: 50.0
+    joint_speed: 1.0
+    # Frame of /wam/pose, the contact observations and the initial estimate.
+    frame_id: wam/base_link

@@ -1,0 +1,355 @@
+//! The `sim_arm` node's parameters and its run loop.
+
+use futures::StreamExt;
+use ros2_client::{Message, ParameterValue, Publisher};
+use serde::Serialize;
+use wrt::experiment::Level;
+use wrt::world::Pose2;
+use wrt_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
+use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
+use wrt_msgs::sensor_msgs::JointState;
+use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
+
+use super::{Settings, SimArm, Step, Truth};
+use crate::arm::ArmWorld;
+use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
+use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
+use crate::ros::qos::{reliable_volatile, transient_local_latched};
+use crate::ros::shutdown::Signals;
+use crate::ros::{RosNode, stamp_now};
+use crate::{Error, Result};
+
+/// The WAM's joint states (the seven arm joints), as the real driver names the topic.
+pub const WAM_JOINT_STATES: &str = "/wam/joint_states";
+/// The hand's joint states (every hand joint of the URDF), as the real driver names the topic.
+pub const BHAND_JOINT_STATES: &str = "/bhand/joint_states";
+/// The tool frame in the base frame.
+pub const WAM_POSE: &str = "/wam/pose";
+/// Back to the home posture, as the real driver names the service.
+pub const GO_HOME: &str = "/wam/go_home";
+/// A new trial: a new hidden true pose, the object standing, the arm at home.
+pub const RESET: &str = "/sim_arm/reset";
+
+/// The node's parameter declarations (the one place that lists them).
+///
+/// # Panics
+/// Never: the table is checked by a unit test.
+pub fn params_table() -> ParamTable {
+    use ParameterValue as V;
+    let double = |name, default, range, description, read_only| ParamSpec {
+        name,
+        kind: ParamKind::Double,
+        default: V::Double(default),
+        range,
+        description,
+        read_only,
+    };
+    let integer = |name, default, from, to, description, read_only| ParamSpec {
+        name,
+        kind: ParamKind::Integer,
+        default: V::Integer(default),
+        range: ParamRange::Integer { from, to },
+        description,
+        read_only,
+    };
+    let mut specs = crate::arm::file_params();
+    specs.extend([
+        integer(
+            "sample_seed",
+            0,
+            -1,
+            i64::MAX,
+            "seed of the true-pose draws (the experiment's sample_true_pose; each reset draws the next trial); -1: the true pose is true_x, true_y, true_theta (read at start and on reset)",
+            false,
+        ),
+        double(
+            "true_x",
+            0.55,
+            ParamRange::Double { from: -2.0, to: 2.0 },
+            "sample_seed -1: the hidden true object pose, x (m)",
+            false,
+        ),
+        double(
+            "true_y",
+            0.0,
+            ParamRange::Double { from: -2.0, to: 2.0 },
+            "sample_seed -1: the hidden true object pose, y (m)",
+            false,
+        ),
+        double(
+            "true_theta",
+            0.0,
+            ParamRange::Double { from: -7.0, to: 7.0 },
+            "sample_seed -1: the hidden true object pose, theta (rad)",
+            false,
+        ),
+        integer(
+            "level",
+            1,
+            1,
+            4,
+            "the paper's uncertainty level (1: 1 cm / 3 deg ... 4: 5 cm / 30 deg): the spread of the draws and of the published estimate",
+            false,
+        ),
+        ParamSpec {
+            name: "estimate_from_scene",
+            kind: ParamKind::Bool,
+            default: V::Boolean(true),
+            range: ParamRange::Any,
+            description: "the vision estimate is the scene's nominal object pose; false: estimate_x, estimate_y, estimate_theta",
+            read_only: true,
+        },
+        double(
+            "estimate_x",
+            0.55,
+            ParamRange::Double { from: -2.0, to: 2.0 },
+            "estimate_from_scene false: the vision estimate, x (m)",
+            true,
+        ),
+        double(
+            "estimate_y",
+            0.0,
+            ParamRange::Double { from: -2.0, to: 2.0 },
+            "estimate_from_scene false: the vision estimate, y (m)",
+            true,
+        ),
+        double(
+            "estimate_theta",
+            0.0,
+            ParamRange::Double { from: -7.0, to: 7.0 },
+            "estimate_from_scene false: the vision estimate, theta (rad)",
+            true,
+        ),
+        integer(
+            "noise_seed",
+            0,
+            0,
+            i64::MAX,
+            "seed of the reporting noise (sigmas from the experiment file); trial k uses seed + k",
+            true,
+        ),
+        double(
+            "joint_state_rate_hz",
+            50.0,
+            ParamRange::Double {
+                from: 1.0,
+                to: 1000.0,
+            },
+            "rate of /wam/joint_states, /bhand/joint_states and /wam/pose (Hz)",
+            true,
+        ),
+        double(
+            "joint_speed",
+            1.0,
+            ParamRange::Double {
+                from: 0.01,
+                to: 100.0,
+            },
+            "speed of the played-back motion: the fastest joint moves at this rate (rad/s)",
+            true,
+        ),
+        ParamSpec {
+            name: "frame_id",
+            kind: ParamKind::String,
+            default: V::String("wam/base_link".into()),
+            range: ParamRange::NonEmpty,
+            description: "frame of /wam/pose, the contact observations and the initial estimate",
+            read_only: true,
+        },
+    ]);
+    ParamTable::new(specs).expect("the sim_arm's table is valid")
+}
+
+fn pose_param(p: &Params, names: [&str; 3]) -> Result<Pose2> {
+    Ok(Pose2::new(
+        p.f64(names[0])?,
+        p.f64(names[1])?,
+        p.f64(names[2])?,
+    ))
+}
+
+/// Where the true pose comes from, as the parameters say now.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a missing parameter.
+pub fn truth(p: &Params) -> Result<Truth> {
+    let seed = p.i64("sample_seed")?;
+    Ok(match u64::try_from(seed) {
+        Ok(seed) => Truth::Sampled { seed },
+        // The table's range leaves -1 as the only negative value.
+        Err(_) => Truth::Given(pose_param(p, ["true_x", "true_y", "true_theta"])?),
+    })
+}
+
+/// The settings the parameters describe for `world`.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming the parameter.
+pub fn settings(p: &Params, world: &ArmWorld) -> Result<Settings> {
+    let level_index = usize::try_from(p.i64("level")?)
+        .ok()
+        .filter(|l| (1..=4).contains(l))
+        .ok_or_else(|| Error::parameter("level", "is not one of 1, 2, 3, 4"))?;
+    let level: Level = Level::paper()[level_index - 1];
+    let estimate = if p.bool("estimate_from_scene")? {
+        world.nominal()
+    } else {
+        pose_param(p, ["estimate_x", "estimate_y", "estimate_theta"])?
+    };
+    let mut noise = world.noise;
+    noise.seed = u64::try_from(p.i64("noise_seed")?).unwrap_or(0);
+    Ok(Settings {
+        truth: truth(p)?,
+        estimate,
+        level,
+        level_index,
+        noise,
+        joint_speed: p.f64("joint_speed")?,
+        rate_hz: p.f64("joint_state_rate_hz")?,
+        frame_id: p.str("frame_id")?.to_owned(),
+    })
+}
+
+async fn publish<M: Message + Serialize + std::fmt::Debug>(
+    node: &RosNode,
+    publisher: &Publisher<M>,
+    topic: &str,
+    m: M,
+) {
+    if let Err(e) = publisher.async_publish(m).await {
+        node.log
+            .error(&format!("publishing on {topic} failed: {e:?}"));
+    }
+}
+
+/// Runs the node on `arm` until SIGINT or SIGTERM.
+///
+/// # Behaviour
+/// Publishes [`INITIAL_ESTIMATE`] (transient local) at once and after each reset; subscribes to
+/// [`TRAJECTORY_COMMAND`]; publishes [`WAM_JOINT_STATES`], [`BHAND_JOINT_STATES`] and
+/// [`WAM_POSE`] at the rate (moving or not, as the real driver does) and a [`CONTACT_OBSERVATION`]
+/// when a motion stops; serves [`GO_HOME`] and [`RESET`] (`std_srvs/Trigger`). Rejected input is
+/// a warning on `/rosout`; the state stays as it was and the node goes on.
+///
+/// # Errors
+/// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created or the signal
+/// handlers cannot be installed.
+pub async fn run(mut node: RosNode, mut arm: SimArm) -> Result<()> {
+    let mut signals = Signals::install()?;
+    let estimate_pub =
+        node.publisher::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
+    let wam_pub = node.publisher::<JointState>(WAM_JOINT_STATES, reliable_volatile(10))?;
+    let bhand_pub = node.publisher::<JointState>(BHAND_JOINT_STATES, reliable_volatile(10))?;
+    let pose_pub = node.publisher::<PoseStamped>(WAM_POSE, reliable_volatile(10))?;
+    let contact_pub =
+        node.publisher::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+    let command_sub =
+        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
+    let go_home = node.server::<Trigger>(GO_HOME)?;
+    let reset = node.server::<Trigger>(RESET)?;
+    let mut commands = std::pin::pin!(command_sub.async_stream());
+    let mut home_requests = std::pin::pin!(go_home.receive_request_stream());
+    let mut reset_requests = std::pin::pin!(reset.receive_request_stream());
+    let mut ticker = tokio::time::interval(arm.period());
+    ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+
+    publish(
+        &node,
+        &estimate_pub,
+        INITIAL_ESTIMATE,
+        arm.initial_estimate(stamp_now()),
+    )
+    .await;
+    let s = arm.settings();
+    node.log.info(&format!(
+        "sim_arm {} up: object {}, estimate ({:.3}, {:.3}, {:.3}) at level {} ({}), published on {INITIAL_ESTIMATE}; waiting for {TRAJECTORY_COMMAND}",
+        node.names.fully_qualified(),
+        node.params().str("object")?,
+        s.estimate.x,
+        s.estimate.y,
+        s.estimate.theta,
+        s.level_index,
+        s.level.label(),
+    ));
+    let t = arm.true_pose();
+    node.log.debug(&format!(
+        "hidden true pose ({:.4}, {:.4}, {:.4})",
+        t.x, t.y, t.theta
+    ));
+    loop {
+        tokio::select! {
+            stop = signals.recv() => {
+                node.log.info(&format!("{stop:?}: shutting down"));
+                break;
+            }
+            Some(m) = commands.next() => match m {
+                Ok((msg, _)) => match arm.on_command(&msg, stamp_now()) {
+                    Ok(None) => node.log.info(&format!(
+                        "trajectory command {} ({}): {} via-points, running",
+                        msg.command_id, msg.wrt_name, msg.trajectory.points.len()
+                    )),
+                    Ok(Some(warning)) => node.log.warn(&warning),
+                    Err(r) => node.log.warn(&r.0),
+                },
+                Err(e) => node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")),
+            },
+            Some(r) = home_requests.next() => match r {
+                Ok((id, _)) => {
+                    let (success, message) = arm.go_home();
+                    if !success { node.log.warn(&format!("{GO_HOME}: {message}")); }
+                    if let Err(e) = go_home.async_send_response(id, TriggerResponse { success, message }).await {
+                        node.log.error(&format!("{GO_HOME}: reply failed: {e:?}"));
+                    }
+                }
+                Err(e) => node.log.warn(&format!("{GO_HOME}: unreadable request: {e:?}")),
+            },
+            Some(r) = reset_requests.next() => match r {
+                Ok((id, _)) => {
+                    let outcome = truth(&node.params())
+                        .map_err(|e| e.to_string())
+                        .and_then(|t| arm.reset(Some(t)).map_err(|r| r.0));
+                    let response = match outcome {
+                        Ok(message) => {
+                            node.log.info(&format!("{RESET}: {message}"));
+                            let t = arm.true_pose();
+                            node.log.debug(&format!("hidden true pose ({:.4}, {:.4}, {:.4})", t.x, t.y, t.theta));
+                            publish(&node, &estimate_pub, INITIAL_ESTIMATE, arm.initial_estimate(stamp_now())).await;
+                            TriggerResponse { success: true, message }
+                        }
+                        Err(why) => {
+                            node.log.warn(&format!("{RESET}: {why}; state unchanged"));
+                            TriggerResponse { success: false, message: why }
+                        }
+                    };
+                    if let Err(e) = reset.async_send_response(id, response).await {
+                        node.log.error(&format!("{RESET}: reply failed: {e:?}"));
+                    }
+                }
+                Err(e) => node.log.warn(&format!("{RESET}: unreadable request: {e:?}")),
+            },
+            _ = ticker.tick() => {
+                let sample = match arm.next_step() {
+                    None => Some(arm.at()),
+                    Some(Step::Sample(s)) => Some(s),
+                    Some(Step::Done(answer)) => {
+                        if let Some(a) = answer {
+                            node.log.info(&format!(
+                                "command {} answered: outcome {} at via-point {}",
+                                a.command_id, a.outcome, a.waypoint_index
+                            ));
+                            publish(&node, &contact_pub, CONTACT_OBSERVATION, a).await;
+                        }
+                        None
+                    }
+                };
+                if let Some(s) = sample {
+                    let m = arm.state_messages(&s, stamp_now());
+                    publish(&node, &wam_pub, WAM_JOINT_STATES, m.wam).await;
+                    publish(&node, &bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
+                    publish(&node, &pose_pub, WAM_POSE, m.pose).await;
+                }
+            }
+        }
+    }
+    Ok(())
+}
