@@ -105,13 +105,16 @@ pub struct StateMessages {
     pub pose: PoseStamped,
 }
 
-/// What the node does next while playing a motion back.
+/// One step of a motion being played back: publish the sample's joint states and pose and,
+/// after the last, the answer; then wait one period.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Step {
-    /// Publish this sample's joint states and pose, then wait one period.
-    Sample(Sample),
-    /// The motion is over: publish this answer (none for a return to home).
-    Done(Option<ContactObservation>),
+pub struct Step {
+    /// Where the arm and hand are now.
+    pub sample: Sample,
+    /// Whether this is the motion's last sample (the arm is idle after it).
+    pub last: bool,
+    /// With the last sample: the answer to the command (none for a return to home).
+    pub answer: Option<ContactObservation>,
 }
 
 /// A motion being played back.
@@ -550,17 +553,23 @@ impl SimArm {
         out
     }
 
-    /// The next step of the motion being played back, `None` when nothing moves.
+    /// The next step of the motion being played back, `None` when nothing moves. After the
+    /// last step the arm is idle: a command or service call handled then is not refused.
     pub fn next_step(&mut self) -> Option<Step> {
         let p = self.playback.as_mut()?;
-        if let Some(&s) = p.samples.get(p.next) {
-            p.next += 1;
-            self.at = s;
-            return Some(Step::Sample(s));
+        let sample = p.samples.get(p.next).copied().unwrap_or(self.at);
+        p.next += 1;
+        self.at = sample;
+        let last = p.next >= p.samples.len();
+        let answer = if last { p.answer.take() } else { None };
+        if last {
+            self.playback = None;
         }
-        let answer = p.answer.take();
-        self.playback = None;
-        Some(Step::Done(answer))
+        Some(Step {
+            sample,
+            last,
+            answer,
+        })
     }
 
     /// Starts the way back to home (`/wam/go_home`).

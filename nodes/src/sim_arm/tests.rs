@@ -31,10 +31,16 @@ fn stamp() -> Time {
 fn play(a: &mut SimArm) -> (Vec<Sample>, Option<ContactObservation>) {
     let mut samples = Vec::new();
     loop {
-        match a.next_step().expect("a motion is playing") {
-            Step::Sample(s) => samples.push(s),
-            Step::Done(answer) => return (samples, answer),
+        let step = a.next_step().expect("a motion is playing");
+        samples.push(step.sample);
+        if step.last {
+            assert!(!a.moving());
+            return (samples, step.answer);
         }
+        assert!(
+            step.answer.is_none(),
+            "the answer comes with the last sample"
+        );
     }
 }
 

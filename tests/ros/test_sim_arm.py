@@ -1,0 +1,328 @@
+"""The sim_arm node (nodes/src/bin/sim_arm.rs) driven from rclpy.
+
+rclpy plays the executive: it reads the vision stand-in's estimate and the joint states, sends a
+trajectory command whose joint via-points come from the sim_arm_expect example (the same
+parameters give the same hidden pose and noise) and checks that the contact observation is
+exactly what the library computes; it sends a bad command (a warning on /rosout, nothing moves,
+the node keeps answering), calls /wam/go_home and /sim_arm/reset with timeouts, and checks that
+ROS tools see the node's topics, types and services and that SIGINT stops it cleanly.
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+import rclpy
+from conftest import ROOT
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from rcl_interfaces.msg import Log
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectoryPoint
+from wrt_msgs.msg import ContactObservation, TrajectoryCommand
+
+NODE = "sim_arm"
+DEADLINE = 30.0
+LATCHED = QoSProfile(
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+WARN = 30
+WAM_JOINTS = [
+    "wam/base_yaw_joint",
+    "wam/shoulder_pitch_joint",
+    "wam/shoulder_yaw_joint",
+    "wam/elbow_pitch_joint",
+    "wam/wrist_yaw_joint",
+    "wam/wrist_pitch_joint",
+    "wam/palm_yaw_joint",
+]
+# A hidden pose near the estimate: the handle grasp touches it on its way.
+ARGS = [
+    "--ros-args",
+    "--params-file",
+    "config/sim_arm.yaml",
+    "-p",
+    "sample_seed:=-1",
+    "-p",
+    "true_x:=0.56",
+    "-p",
+    "true_y:=0.01",
+    "-p",
+    "true_theta:=0.05",
+    "-p",
+    "level:=2",
+    "-p",
+    "noise_seed:=4",
+]
+
+
+def exe(var, kind, name):
+    path = os.environ.get(var)
+    if path:
+        return [path]
+    return ["cargo", "run", "-q", "-p", "wrt_nodes", f"--{kind}", name, "--"]
+
+
+@pytest.fixture(scope="module")
+def expected():
+    out = subprocess.run(
+        exe("WRT_SIM_ARM_EXPECT", "example", "sim_arm_expect") + ["handle_grasp"] + ARGS,
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return json.loads(out.stdout)
+
+
+class Peer:
+    """An rclpy node beside a running sim_arm process."""
+
+    def __init__(self, domain, extra_args=()):
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+        # Fast playback: the test waits for the answer, not for a realistic motion.
+        args = [*ARGS, "-p", "joint_speed:=20.0", "-p", "joint_state_rate_hz:=100.0", *extra_args]
+        self.proc = subprocess.Popen(
+            exe("WRT_SIM_ARM", "bin", "sim_arm") + args,
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        self.node = rclpy.create_node("wrt_test_executive", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+        self.joints, self.hand, self.poses, self.estimates, self.contacts, self.logs = (
+            [], [], [], [], [], []
+        )
+        n = self.node
+        n.create_subscription(JointState, "/wam/joint_states", self.joints.append, 10)
+        n.create_subscription(JointState, "/bhand/joint_states", self.hand.append, 10)
+        n.create_subscription(PoseStamped, "/wam/pose", self.poses.append, 10)
+        n.create_subscription(
+            PoseWithCovarianceStamped, "/wrt/initial_estimate", self.estimates.append, LATCHED
+        )
+        n.create_subscription(
+            ContactObservation, "/wrt/contact_observation", self.contacts.append, 10
+        )
+        n.create_subscription(Log, "/rosout", self.logs.append, 100)
+        self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
+
+    def spin_until(self, pred, what, timeout=DEADLINE):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            assert self.proc.poll() is None, f"the node exited: {self.proc.communicate()}"
+            self.ex.spin_once(timeout_sec=0.05)
+            if pred():
+                return
+        logs = [(log.level, log.msg) for log in self.logs]
+        pytest.fail(f"timed out waiting for {what}; /rosout: {logs}")
+
+    def warnings(self):
+        return [log.msg for log in self.logs if log.level == WARN and log.name == NODE]
+
+    def call(self, name, timeout=DEADLINE):
+        """A Trigger call with a timeout and retries: the first reply from a new server may be
+        lost."""
+        client = self.node.create_client(Trigger, name)
+        deadline = time.monotonic() + timeout
+        self.spin_until(lambda: client.service_is_ready(), f"service {name}")
+        while time.monotonic() < deadline:
+            future = client.call_async(Trigger.Request())
+            attempt_end = min(deadline, time.monotonic() + 3.0)
+            while time.monotonic() < attempt_end and not future.done():
+                self.ex.spin_once(timeout_sec=0.05)
+            if future.done():
+                self.node.destroy_client(client)
+                return future.result()
+        pytest.fail(f"no reply from {name}")
+
+    def stop(self, sig=signal.SIGINT):
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        try:
+            out, err = self.proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, err = self.proc.communicate()
+            pytest.fail(f"the node ignored {sig!r}: {err}")
+        return self.proc.returncode, err
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        self.ex.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def peer_factory(dds_domain):
+    peers = []
+
+    def make(extra_args=()):
+        p = Peer(dds_domain, extra_args)
+        peers.append(p)
+        return p
+
+    yield make
+    for p in peers:
+        p.close()
+
+
+def command_msg(command_id, want):
+    m = TrajectoryCommand()
+    m.header.frame_id = "wam/base_link"
+    m.command_id = command_id
+    m.wrt_name = want["wrt"]
+    m.estimated_pose.x, m.estimated_pose.y, m.estimated_pose.theta = want["estimate"]
+    m.trajectory.joint_names = want["joint_names"]
+    m.trajectory.points = [JointTrajectoryPoint(positions=p) for p in want["points"]]
+    m.guarded = True
+    m.close_hand = want["close_hand"]
+    return m
+
+
+def test_joint_states_command_answer_bad_input_and_go_home(peer_factory, expected):
+    peer = peer_factory()
+    # The vision stand-in: the level's covariance around the scene's nominal pose (latched).
+    peer.spin_until(lambda: peer.estimates, "the initial estimate")
+    est = peer.estimates[-1]
+    assert est.pose.pose.position.x == expected["estimate"][0]
+    assert math.isclose(est.pose.covariance[0], 0.03**2, rel_tol=1e-12)
+    assert math.isclose(est.pose.covariance[35], math.radians(9.0) ** 2, rel_tol=1e-12)
+
+    # Joint states stream at the rate, idle too: the 7 WAM joints by URDF name, finite.
+    peer.spin_until(lambda: len(peer.joints) >= 3 and peer.hand and peer.poses, "joint states")
+    js = peer.joints[-1]
+    assert list(js.name) == WAM_JOINTS
+    assert len(js.position) == 7 and all(math.isfinite(v) for v in js.position)
+    assert "bhand/finger_1/prox_joint" in peer.hand[-1].name
+    assert len(peer.hand[-1].name) == len(peer.hand[-1].position) == 8
+    assert peer.poses[-1].header.frame_id == "wam/base_link"
+
+    peer.spin_until(lambda: peer.command_pub.get_subscription_count() > 0, "the node's subscription")
+
+    # Bad input first: a NaN joint is a warning, nothing moves, no answer.
+    bad = command_msg(1, expected)
+    bad.trajectory.points[0].positions[3] = float("nan")
+    peer.command_pub.publish(bad)
+    peer.spin_until(
+        lambda: any("is NaN" in w and "ignored" in w for w in peer.warnings()), "the NaN warning"
+    )
+    mismatched = command_msg(2, expected)
+    mismatched.trajectory.points[1].positions = mismatched.trajectory.points[1].positions[:5]
+    peer.command_pub.publish(mismatched)
+    peer.spin_until(
+        lambda: any("has 5 positions for 7 joint_names" in w for w in peer.warnings()),
+        "the length warning",
+    )
+    assert not peer.contacts
+
+    # The good command: the answer is exactly the library's.
+    peer.command_pub.publish(command_msg(7, expected))
+    peer.spin_until(lambda: peer.contacts, "the contact observation")
+    c = peer.contacts[-1]
+    assert c.command_id == 7
+    assert c.outcome == expected["outcome"] == ContactObservation.OUTCOME_CONTACT
+    assert c.waypoint_index == expected["waypoint_index"]
+    assert list(c.joint_names) == WAM_JOINTS
+    assert list(c.joint_positions) == expected["joint_positions"]
+    assert list(c.sensor_names) == expected["sensor_names"]
+    assert list(c.touched) == expected["touched"]
+    assert list(c.forces) == expected["forces"]
+    assert list(c.finger_angles) == expected["finger_angles"]
+    assert c.header.frame_id == "wam/base_link"
+    # The joint states moved and ended where the answer says the arm stopped.
+    peer.spin_until(
+        lambda: list(peer.joints[-1].position) == expected["joint_positions"],
+        "joint states at the stop",
+    )
+
+    # Back home through the service (with a timeout), then the joint states are at home.
+    reply = peer.call("/wam/go_home")
+    assert reply.success, reply.message
+    home = [0.0, 0.6, 0.0, 1.9, 0.0, 0.64, 0.0]
+    peer.spin_until(lambda: list(peer.joints[-1].position) == home, "joint states at home")
+
+    # A new trial: the given pose again, the estimate republished.
+    seen = len(peer.estimates)
+    reply = peer.call("/sim_arm/reset")
+    assert reply.success and "trial 1" in reply.message, reply.message
+    peer.spin_until(lambda: len(peer.estimates) > seen, "the republished estimate")
+
+    code, err = peer.stop()
+    assert code == 0, err
+    assert "shutting down" in err
+
+
+def test_ros_tools_see_the_topics_types_and_services(peer_factory):
+    peer = peer_factory(["-r", "/wam/pose:=/wam/tool_pose"])
+    n = peer.node
+    peer.spin_until(
+        lambda: (NODE, "/") in n.get_node_names_and_namespaces(), "the node in the graph"
+    )
+    want_pubs = {
+        "/wam/joint_states": "sensor_msgs/msg/JointState",
+        "/bhand/joint_states": "sensor_msgs/msg/JointState",
+        "/wam/tool_pose": "geometry_msgs/msg/PoseStamped",  # remapped
+        "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
+        "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
+    }
+    want_subs = {"/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand"}
+    want_srvs = {"/wam/go_home": "std_srvs/srv/Trigger", "/sim_arm/reset": "std_srvs/srv/Trigger"}
+
+    def has(found, want):
+        got = dict((name, types) for name, types in found)
+        return all(t in got.get(name, []) for name, t in want.items())
+
+    peer.spin_until(
+        lambda: has(n.get_publisher_names_and_types_by_node(NODE, "/"), want_pubs)
+        and has(n.get_subscriber_names_and_types_by_node(NODE, "/"), want_subs)
+        and has(n.get_service_names_and_types_by_node(NODE, "/"), want_srvs),
+        "the node's topics, services and types",
+    )
+    code, err = peer.stop(signal.SIGTERM)
+    assert code == 0, err
+    assert "Terminate: shutting down" in err
+
+
+def test_bad_parameters_are_a_clear_error(dds_domain):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
+    helped = subprocess.run(
+        exe("WRT_SIM_ARM", "bin", "sim_arm") + ["--help"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert helped.returncode == 0 and "joint_state_rate_hz" in helped.stdout
+    for args, needle in [
+        (["--ros-args", "-p", "level:=5"], "level"),
+        (["--ros-args", "-p", "object:=cup"], "cup"),
+        (["--ros-args", "-p", "sample_seed:=-1", "-p", "true_x:=1.9"], "true pose"),
+    ]:
+        out = subprocess.run(
+            exe("WRT_SIM_ARM", "bin", "sim_arm") + args,
+            cwd=ROOT,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
+        assert out.returncode != 0
+        assert needle in out.stderr, out.stderr
