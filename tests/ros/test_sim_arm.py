@@ -88,6 +88,7 @@ class Peer:
     """An rclpy node beside a running sim_arm process."""
 
     def __init__(self, domain, extra_args=()):
+        self.domain = domain
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain)
         env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
@@ -326,3 +327,74 @@ def test_bad_parameters_are_a_clear_error(dds_domain):
         )
         assert out.returncode != 0
         assert needle in out.stderr, out.stderr
+
+
+COARSE_TABLES = """
+reference = { x = 0.55, y = 0.0, theta = 0.0 }
+[relative]
+x = { resolution = 0.01, half_extent = 0.01 }
+y = { resolution = 0.01, half_extent = 0.01 }
+theta = { resolution = 0.05, half_extent = 0.05 }
+[observation]
+position_quantum = 0.001
+angle_quantum = 0.01
+[sensor]
+sigma = [0.004, 0.004, 0.004, 0.05, 0.05, 0.05]
+sensors = 10
+error_rate = 0.02
+cutoff = 5.0
+failed_likelihood = 0.01
+"""
+
+
+def test_the_arm_estimator_updates_from_sim_arms_answer(peer_factory, expected, tmp_path):
+    """The chain of a real episode: sim_arm's vision stand-in is the estimator's prior, and the
+    estimator (model arm, coarse 3^3 tables built on start) updates on sim_arm's answer."""
+    from wrt_msgs.msg import Belief
+
+    tables = tmp_path / "tables.toml"
+    tables.write_text(COARSE_TABLES)
+    peer = peer_factory(["-p", f"tables:={tables}"])
+    env = dict(os.environ, ROS_DOMAIN_ID=str(peer.domain))
+    estimator = subprocess.Popen(
+        exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator")
+        + [
+            "--ros-args",
+            "--params-file",
+            "config/belief_estimator.yaml",
+            "-p",
+            "model:=arm",
+            "-p",
+            f"tables:={tables}",
+            "-p",
+            f"tables_cache:={tmp_path / 'cache'}",
+        ],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        beliefs = []
+        peer.node.create_subscription(Belief, "/wrt/belief", beliefs.append, LATCHED)
+        # The prior comes from sim_arm's latched estimate, whoever started first.
+        peer.spin_until(lambda: beliefs, "the prior from sim_arm's estimate", timeout=120)
+        prior = beliefs[-1].entropy
+        peer.spin_until(
+            lambda: peer.command_pub.get_subscription_count() >= 2, "both nodes' subscriptions"
+        )
+        peer.command_pub.publish(command_msg(11, expected))
+        peer.spin_until(lambda: peer.contacts, "sim_arm's answer")
+        assert peer.contacts[-1].outcome == expected["outcome"]
+        peer.spin_until(lambda: beliefs[-1].entropy < prior, "the estimator's update")
+        assert math.isclose(sum(beliefs[-1].probabilities) + beliefs[-1].failed_probability, 1.0)
+        estimator.send_signal(signal.SIGINT)
+        _, err = estimator.communicate(timeout=15)
+        assert estimator.returncode == 0, err
+        assert "table of handle_grasp: built" in err, err
+        assert "belief updated from command 11" in err, err
+    finally:
+        if estimator.poll() is None:
+            estimator.kill()
+            estimator.wait()
