@@ -28,5 +28,6 @@ string[] sensor_names
 bool[] touched
 # Per sensor: the magnitude of the sensed force (N).
 float64[] forces
-# Hand joint angles after closing (rad): spread, then fingers 1, 2, 3; empty if the hand did not close.
+# Hand joint angles at the end (rad): spread, then fingers 1, 2, 3 proximal, after closing or
+# the preshape held; empty if the arm cannot read them (the WRT's preshape is then assumed).
 float64[] finger_angles

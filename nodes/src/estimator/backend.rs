@@ -15,7 +15,7 @@ use wrt::probe::models::ProbeModels;
 use wrt::world::Pose2;
 use wrt_msgs::msg::ContactObservation;
 
-pub use super::arm_reader::ArmReader;
+use super::ArmReader;
 use crate::arm::{ArmFiles, cache_dir_param};
 use crate::ros::params::Params;
 use crate::{Error, Result};

@@ -4,7 +4,8 @@
 //! [`Estimator`] is the logic, free of DDS: it takes decoded messages and returns the messages to
 //! publish, so it is unit-tested directly; [`node::run`] wires it to topics.
 //!
-//! - `/wrt/initial_estimate` (`geometry_msgs/PoseWithCovarianceStamped`): a new prior, a Gaussian
+//! - `/wrt/initial_estimate` (`geometry_msgs/PoseWithCovarianceStamped`, transient local: the
+//!   latest estimate, even one published before the node started): a new prior, a Gaussian
 //!   with the estimate's x, y, yaw and the standard deviations of the covariance's diagonal; the
 //!   (x, y, yaw) block must be symmetric positive definite.
 //! - `/wrt/trajectory_command` (`wrt_msgs/TrajectoryCommand`): remembered by id: which WRT, placed
@@ -22,9 +23,8 @@ mod backend;
 mod messages;
 pub mod node;
 
-pub use backend::{
-    ArmReader, Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT,
-};
+pub use arm_reader::ArmReader;
+pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
 pub use messages::{OutputSettings, Outputs, prior_from_estimate};
 pub use node::{params_table, run};
 

@@ -57,7 +57,8 @@ pub enum Truth {
     /// This pose.
     Given(Pose2),
     /// Drawn by the experiment's [`sample_true_pose`] around the estimate at the level, with
-    /// this seed; each reset draws the next trial of the stream.
+    /// this seed; trial 0 at start, each reset draws the next trial: the true poses of
+    /// `wrt experiment --seed SEED` at that level, trial by trial.
     Sampled {
         /// The master seed.
         seed: u64,
@@ -218,16 +219,12 @@ impl SimArm {
         let pose = match s.truth {
             Truth::Given(p) => p,
             Truth::Sampled { seed } => {
-                sample_true_pose(
-                    &self.grid,
-                    &s.estimate,
-                    &s.level,
-                    seed,
-                    s.level_index,
-                    trial,
-                )
-                .map_err(|e| Rejected(format!("sampling the true pose: {e}")))?
-                .0
+                // The experiment counts levels from 0: the same seed, level and trial give the
+                // true pose of the same trial of `wrt experiment`.
+                let level = s.level_index.saturating_sub(1);
+                sample_true_pose(&self.grid, &s.estimate, &s.level, seed, level, trial)
+                    .map_err(|e| Rejected(format!("sampling the true pose: {e}")))?
+                    .0
             }
         };
         if !pose.is_finite() {

@@ -381,7 +381,7 @@ fn reset_draws_the_next_trial_or_takes_the_given_pose() {
     let grid = testing::world().grid;
     let level = Level::paper()[1];
     let draw = |trial| {
-        wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 3, 2, trial)
+        wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 3, 1, trial)
             .unwrap()
             .0
     };
