@@ -135,14 +135,14 @@ class Peer:
         return [log.msg for log in self.logs if log.level == WARN and log.name == NODE]
 
     def call(self, name, timeout=DEADLINE):
-        """A Trigger call with a timeout and retries: the first reply from a new server may be
-        lost."""
+        """A Trigger call with a timeout and retries. The first reply to a new client can take
+        about 3 s, so an attempt waits 10 s: retrying sooner would run a reset twice."""
         client = self.node.create_client(Trigger, name)
         deadline = time.monotonic() + timeout
         self.spin_until(lambda: client.service_is_ready(), f"service {name}")
         while time.monotonic() < deadline:
             future = client.call_async(Trigger.Request())
-            attempt_end = min(deadline, time.monotonic() + 3.0)
+            attempt_end = min(deadline, time.monotonic() + 10.0)
             while time.monotonic() < attempt_end and not future.done():
                 self.ex.spin_once(timeout_sec=0.05)
             if future.done():

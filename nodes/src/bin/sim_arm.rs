@@ -44,7 +44,7 @@ fn main() -> anyhow::Result<()> {
     runtime.block_on(async {
         let ctx = participant::context_from_env()?;
         let node = setup.create(&ctx)?;
-        sim_arm::node::run(ctx, node, arm).await
+        sim_arm::node::run(node, arm).await
     })?;
     Ok(())
 }

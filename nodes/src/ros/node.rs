@@ -217,31 +217,6 @@ pub fn stamp_now() -> wrt_msgs::builtin_interfaces::Time {
     }
 }
 
-/// Waits (at most `within`) until the client that sent the request `id` to the service named
-/// `service` (fully qualified, e.g. `/wam/go_home`) has a reader on the service's reply topic: a
-/// reply sent before that reader is matched is lost (seen with rclpy clients on their first
-/// call). Returns whether the reader was seen.
-pub async fn wait_for_reply_reader(
-    ctx: &Context,
-    service: &str,
-    id: &ros2_client::RmwRequestId,
-    within: Duration,
-) -> bool {
-    use ros2_client::Gid;
-    let topic = format!("rr{service}Reply");
-    // The first 12 bytes of a GUID name its participant: the client's request writer and reply
-    // reader share them.
-    let client = id.writer_gid.to_bytes16();
-    let participant = ctx.domain_participant();
-    wait_for_match(within, || {
-        participant.discovered_readers().iter().any(|r| {
-            r.subscription_topic_data.topic_name() == &topic
-                && Gid::from(r.reader_proxy.remote_reader_guid).to_bytes16()[..12] == client[..12]
-        })
-    })
-    .await
-}
-
 /// Waits until `matched()` holds, checking every 20 ms, for at most `within`: returns whether
 /// it did. For "the executive's subscriber is there" before a volatile publish, instead of a fixed
 /// sleep: e.g. `wait_for_match(d, || publisher.get_subscription_count(&node) > 0)`.

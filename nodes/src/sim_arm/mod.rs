@@ -572,8 +572,14 @@ impl SimArm {
     /// Starts the way back to home (`/wam/go_home`).
     ///
     /// # Returns
-    /// What the service replies: whether the arm is going home, and why not.
+    /// What the service replies: whether the arm is going home (also when it is on its way
+    /// home already), and why not (a command's motion is being played).
     pub fn go_home(&mut self) -> (bool, String) {
+        // only a way home plays without an answer to send.
+        if self.playback.as_ref().is_some_and(|p| p.answer.is_none()) {
+            // a retried call (its first reply was slow) finds the arm on its way home already.
+            return (true, "going home".into());
+        }
         if self.moving() {
             return (
                 false,

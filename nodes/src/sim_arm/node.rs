@@ -1,7 +1,7 @@
 //! The `sim_arm` node's parameters and its run loop.
 
 use futures::StreamExt;
-use ros2_client::{Context, Message, ParameterValue, Publisher};
+use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
 use wrt::experiment::Level;
 use wrt::world::Pose2;
@@ -16,7 +16,7 @@ use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_C
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
 use crate::ros::qos::{reliable_volatile, transient_local_latched};
 use crate::ros::shutdown::Signals;
-use crate::ros::{RosNode, stamp_now, wait_for_reply_reader};
+use crate::ros::{RosNode, stamp_now};
 use crate::{Error, Result};
 
 /// The WAM's joint states (the seven arm joints), as the real driver names the topic.
@@ -29,9 +29,6 @@ pub const WAM_POSE: &str = "/wam/pose";
 pub const GO_HOME: &str = "/wam/go_home";
 /// A new trial: a new hidden true pose, the object standing, the arm at home.
 pub const RESET: &str = "/sim_arm/reset";
-
-/// How long a service waits for the caller's reply reader before it answers anyway.
-const REPLY_MATCH: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// The node's parameter declarations (the one place that lists them).
 ///
@@ -225,22 +222,21 @@ async fn publish<M: Message + Serialize + std::fmt::Debug>(
     }
 }
 
-/// Runs the node on `arm` until SIGINT or SIGTERM; `ctx` is the node's context (services wait
-/// for their callers' reply readers in its discovery data).
+/// Runs the node on `arm` until SIGINT or SIGTERM.
 ///
 /// # Behaviour
 /// Publishes [`INITIAL_ESTIMATE`] (transient local) at once and after each reset; subscribes to
 /// [`TRAJECTORY_COMMAND`]; publishes [`WAM_JOINT_STATES`], [`BHAND_JOINT_STATES`] and
 /// [`WAM_POSE`] at the rate (moving or not, as the real driver does) and a [`CONTACT_OBSERVATION`]
-/// when a motion stops; serves [`GO_HOME`] and [`RESET`] (`std_srvs/Trigger`), each reply sent
-/// once the caller's reply reader is seen (at most 2 s later), so that a first call is not lost
-/// and retried (a retried reset would skip a trial). Rejected input is
+/// when a motion stops; serves [`GO_HOME`] and [`RESET`] (`std_srvs/Trigger`). The first reply
+/// to a new rclpy client can take about 3 s to arrive: a caller that retries sooner runs a
+/// reset twice (a trial is skipped). Rejected input is
 /// a warning on `/rosout`; the state stays as it was and the node goes on.
 ///
 /// # Errors
 /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created or the signal
 /// handlers cannot be installed.
-pub async fn run(ctx: Context, mut node: RosNode, mut arm: SimArm) -> Result<()> {
+pub async fn run(mut node: RosNode, mut arm: SimArm) -> Result<()> {
     let mut signals = Signals::install()?;
     let estimate_pub =
         node.publisher::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
@@ -253,8 +249,6 @@ pub async fn run(ctx: Context, mut node: RosNode, mut arm: SimArm) -> Result<()>
         node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
     let go_home = node.server::<Trigger>(GO_HOME)?;
     let reset = node.server::<Trigger>(RESET)?;
-    let home_name = node.names.resolve(GO_HOME)?;
-    let reset_name = node.names.resolve(RESET)?;
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut home_requests = std::pin::pin!(go_home.receive_request_stream());
     let mut reset_requests = std::pin::pin!(reset.receive_request_stream());
@@ -303,7 +297,6 @@ pub async fn run(ctx: Context, mut node: RosNode, mut arm: SimArm) -> Result<()>
             },
             Some(r) = home_requests.next() => match r {
                 Ok((id, _)) => {
-                    wait_for_reply_reader(&ctx, &home_name, &id, REPLY_MATCH).await;
                     let (success, message) = arm.go_home();
                     if !success { node.log.warn(&format!("{GO_HOME}: {message}")); }
                     if let Err(e) = go_home.async_send_response(id, TriggerResponse { success, message }).await {
@@ -314,7 +307,6 @@ pub async fn run(ctx: Context, mut node: RosNode, mut arm: SimArm) -> Result<()>
             },
             Some(r) = reset_requests.next() => match r {
                 Ok((id, _)) => {
-                    wait_for_reply_reader(&ctx, &reset_name, &id, REPLY_MATCH).await;
                     let outcome = truth(&node.params())
                         .map_err(|e| e.to_string())
                         .and_then(|t| arm.reset(Some(t)).map_err(|r| r.0));

@@ -289,6 +289,11 @@ fn go_home_plays_the_way_back_and_commands_start_from_home() {
         assert!((w[1].arm - w[0].arm).amax() <= step + 1e-12);
     }
     assert_eq!(a.go_home(), (true, "going home".into()));
+    assert_eq!(
+        a.go_home(),
+        (true, "going home".into()),
+        "a retry on the way home"
+    );
     let (back, answer) = play(&mut a);
     assert!(answer.is_none());
     assert_eq!(back.last().unwrap().arm, home());
