@@ -330,6 +330,7 @@ impl SimArm {
         let back = self.way_home();
         if let Some(by) = self.knocked {
             let answer = self.report_knocked(id, stamp);
+            self.away.clear();
             self.playback = Some(Playback {
                 samples: back,
                 next: 0,
@@ -472,8 +473,8 @@ impl SimArm {
     }
 
     /// The samples of the way back to home from where the arm is (none at home).
-    fn way_home(&mut self) -> Vec<Sample> {
-        let mut back: Vec<Sample> = self.away.drain(..).rev().collect();
+    fn way_home(&self) -> Vec<Sample> {
+        let mut back: Vec<Sample> = self.away.iter().rev().copied().collect();
         if let Some(first) = back.first_mut() {
             // the way back starts where the arm is, which may carry the reported noise.
             *first = self.at;
@@ -590,6 +591,7 @@ impl SimArm {
         if back.is_empty() {
             return (true, "already at home".into());
         }
+        self.away.clear();
         self.playback = Some(Playback {
             samples: back,
             next: 0,
