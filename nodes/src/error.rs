@@ -37,6 +37,10 @@ pub enum ErrorKind {
     Yaml,
     /// The bag writer was used after it failed or finished, or with a topic it does not have.
     State,
+    /// A recorded message does not decode as its topic's type.
+    Decode,
+    /// A bag lacks a topic that replay needs, or has it with another type.
+    MissingTopic,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -87,6 +91,18 @@ enum Repr {
     Yaml { path: String, reason: String },
     #[error("bag writer: {reason}")]
     State { reason: String },
+    #[error(
+        "{path}: message #{sequence} on {topic} (log time {log_time} ns) does not decode: {reason}"
+    )]
+    Decode {
+        path: String,
+        topic: String,
+        sequence: u32,
+        log_time: u64,
+        reason: String,
+    },
+    #[error("{path}: {reason}")]
+    MissingTopic { path: String, reason: String },
 }
 
 impl Error {
@@ -106,6 +122,8 @@ impl Error {
             Repr::Invalid { .. } => ErrorKind::Invalid,
             Repr::Yaml { .. } => ErrorKind::Yaml,
             Repr::State { .. } => ErrorKind::State,
+            Repr::Decode { .. } => ErrorKind::Decode,
+            Repr::MissingTopic { .. } => ErrorKind::MissingTopic,
         }
     }
 
@@ -208,6 +226,31 @@ impl Error {
 
     pub(crate) fn state(reason: impl fmt::Display) -> Self {
         Repr::State {
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn decode(
+        path: &Path,
+        topic: impl Into<String>,
+        sequence: u32,
+        log_time: u64,
+        reason: impl fmt::Display,
+    ) -> Self {
+        Repr::Decode {
+            path: path.display().to_string(),
+            topic: topic.into(),
+            sequence,
+            log_time,
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn missing_topic(path: &Path, reason: impl fmt::Display) -> Self {
+        Repr::MissingTopic {
+            path: path.display().to_string(),
             reason: reason.to_string(),
         }
         .into()

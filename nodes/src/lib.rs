@@ -9,6 +9,8 @@
 //! - [`estimator`]: the `belief_estimator` node: the belief over object poses, updated from each
 //!   contact observation, published for the executive and for ROS tools.
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
+//! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
+//!   (binary `wrt-replay`, also `wrt replay`).
 //!
 //! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
 //! `run`.
@@ -18,6 +20,7 @@
 pub mod bag;
 pub mod error;
 pub mod estimator;
+pub mod replay;
 pub mod ros;
 
 pub use error::{Error, ErrorKind, Result};

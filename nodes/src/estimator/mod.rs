@@ -23,7 +23,7 @@ pub mod node;
 
 pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
 pub use messages::{OutputSettings, Outputs, prior_from_estimate};
-pub use node::{params_table, run};
+pub use node::{max_pending_commands, output_settings, params_table, run};
 
 use std::collections::BTreeMap;
 use std::sync::Arc;

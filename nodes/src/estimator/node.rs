@@ -10,7 +10,7 @@ use wrt_msgs::visualization_msgs::MarkerArray;
 
 use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
 use crate::ros::RosNode;
-use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
+use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
 use crate::ros::qos::{reliable_volatile, transient_local_latched};
 use crate::ros::shutdown::Signals;
 use crate::{Error, Result};
@@ -97,7 +97,14 @@ pub fn params_table() -> ParamTable {
 
 /// The output settings as the parameters say now (they can change while the node runs).
 fn settings(node: &RosNode) -> Result<OutputSettings> {
-    let p = node.params();
+    output_settings(&node.params())
+}
+
+/// The output settings that parameters `p` (of [`params_table`]) describe.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when `p` lacks one of them.
+pub fn output_settings(p: &Params) -> Result<OutputSettings> {
     Ok(OutputSettings {
         frame_id: p.str("frame_id")?.to_owned(),
         // The table's range keeps it at 0 or more.
@@ -105,6 +112,16 @@ fn settings(node: &RosNode) -> Result<OutputSettings> {
         marker_diameter: p.f64("marker_diameter")?,
         marker_theta_height: p.f64("marker_theta_height")?,
     })
+}
+
+/// The `max_pending_commands` parameter of `p` as a count.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing or negative.
+pub fn max_pending_commands(p: &Params) -> Result<usize> {
+    let n = p.i64("max_pending_commands")?;
+    usize::try_from(n)
+        .map_err(|_| Error::parameter("max_pending_commands", format!("{n} is negative")))
 }
 
 /// Runs the node on `backend` until SIGINT or SIGTERM.
@@ -120,9 +137,7 @@ fn settings(node: &RosNode) -> Result<OutputSettings> {
 /// handlers cannot be installed; [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a bad
 /// start-up parameter.
 pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
-    let n = node.params().i64("max_pending_commands")?;
-    let max_commands = usize::try_from(n)
-        .map_err(|_| Error::parameter("max_pending_commands", format!("{n} is negative")))?;
+    let max_commands = max_pending_commands(&node.params())?;
     match backend {
         Backend::Probe {
             models,
