@@ -8,6 +8,7 @@ mod generate;
 mod properties;
 mod render;
 mod render_cli;
+mod replay_cli;
 mod robot;
 mod sim;
 mod support;

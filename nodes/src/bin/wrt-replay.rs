@@ -50,7 +50,15 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {
-            eprintln!("wrt-replay: error: {e:#}");
+            // The crate's errors already print their source; name each cause once.
+            let mut text = e.to_string();
+            for cause in e.chain().skip(1) {
+                let c = cause.to_string();
+                if !text.contains(&c) {
+                    text = format!("{text}: {c}");
+                }
+            }
+            eprintln!("wrt-replay: error: {text}");
             ExitCode::from(2)
         }
     }

@@ -4,6 +4,7 @@ mod bench;
 mod demo;
 mod experiment;
 mod render;
+mod replay;
 mod shipped;
 mod tables;
 mod wrts;
@@ -34,6 +35,10 @@ enum Command {
     Experiment(experiment::Args),
     /// Generate an object's information grasps (Section 3.7) and score them: robustness, IG, FP.
     Wrts(wrts::Args),
+    /// Replay a recorded bag through the belief estimator and check every recorded belief
+    /// (runs the wrt-replay program of the wrt_nodes crate; `wrt replay --help` for its options).
+    #[command(disable_help_flag = true)]
+    Replay(replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +50,7 @@ fn main() -> ExitCode {
         Command::Tables(a) => tables::run(&a),
         Command::Experiment(a) => experiment::run(&a),
         Command::Wrts(a) => wrts::run(&a),
+        Command::Replay(a) => replay::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

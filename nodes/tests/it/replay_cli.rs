@@ -1,0 +1,127 @@
+//! The `wrt-replay` program on bags of the demo episode: its table, exit status and errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use wrt_nodes::replay::demo::{demo_events, write_bag};
+use wrt_nodes::replay::{Recorded, Topics};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn events() -> &'static [(u64, Recorded)] {
+    static EVENTS: OnceLock<Vec<(u64, Recorded)>> = OnceLock::new();
+    EVENTS.get_or_init(|| {
+        let s = wrt::config::load_toml(&root().join("config/demo.toml")).unwrap();
+        demo_events(&s).unwrap()
+    })
+}
+
+fn replay(bag: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wrt-replay"))
+        .arg(bag)
+        .args(["--params-file", "config/belief_estimator.yaml"])
+        .args(extra)
+        .current_dir(root())
+        .output()
+        .expect("wrt-replay runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_faithful_bag_exits_0_with_a_row_per_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("bag");
+    write_bag(&bag, &Topics::default(), events()).unwrap();
+    let o = replay(&bag, &[]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    let inputs = events()
+        .iter()
+        .filter(|(_, m)| !matches!(m, Recorded::Belief(_)))
+        .count();
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+        .collect();
+    assert_eq!(rows.len(), inputs, "{out}");
+    assert!(
+        rows.iter()
+            .all(|r| r.ends_with(" ok") || r.ends_with(" stored")),
+        "{out}"
+    );
+    assert!(out.contains("reproduced"), "{out}");
+}
+
+#[test]
+fn a_tampered_contact_exits_1_naming_its_step() {
+    let mut ev = events().to_vec();
+    let (row, id) = {
+        let mut row = 0;
+        let mut found = None;
+        for (_, m) in ev.iter_mut() {
+            if !matches!(m, Recorded::Belief(_)) {
+                row += 1;
+            }
+            if let Recorded::Contact(c) = m {
+                c.joint_positions[0] += 0.004;
+                found = Some((row, c.command_id));
+                break;
+            }
+        }
+        found.unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("bag");
+    write_bag(&bag, &Topics::default(), &ev).unwrap();
+    let o = replay(&bag, &[]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(
+        err.contains(&format!(
+            "mismatch at step {row} (contact for command {id})"
+        )),
+        "{err}"
+    );
+    let last = out.lines().last().unwrap();
+    assert!(
+        last.contains("MISMATCH"),
+        "the table stops at the mismatch: {out}"
+    );
+}
+
+#[test]
+fn unusable_input_exits_2_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = replay(&dir.path().join("no_such_bag"), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("no_such_bag"), "{}", text(&o).1);
+    let bag = dir.path().join("bag");
+    write_bag(&bag, &Topics::default(), &events()[..2]).unwrap();
+    for (args, needle) in [
+        (&["-p", "model:=arm"][..], "\"arm\""),
+        (&["-p", "max_markers:=-1"][..], "max_markers"),
+        (
+            &["--params-file", "/nonexistent.yaml"][..],
+            "/nonexistent.yaml",
+        ),
+        (&["--ros-args", "--bogus"][..], "--bogus"),
+        (
+            &["-p", "probe_scenario:=/nonexistent.toml"][..],
+            "/nonexistent.toml",
+        ),
+    ] {
+        let o = replay(&bag, args);
+        let (out, err) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {out}{err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
