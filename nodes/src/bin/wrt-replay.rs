@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! wrt-replay BAG [--params-file config/belief_estimator.yaml] [-p name:=value]...
-//!                [--ros-args [-r from:=to] [-r __node:=name] [-p ...] [--params-file ...]]
+//!                [--render DIR] [--ros-args [-r from:=to] [-r __node:=name] [-p ...] [--params-file ...]]
 //! ```
 //!
 //! Exit status: 0 when every recorded belief is reproduced, 1 at the first mismatch, 2 when the
@@ -15,6 +15,7 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use clap::Parser;
 use wrt::policy::controller::WrtModels;
+use wrt::render::belief::{BeliefPicture, belief_png};
 use wrt_nodes::estimator::node::{
     BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND,
 };
@@ -43,6 +44,10 @@ struct Cli {
     /// A parameter of the belief_estimator, name:=value (e.g. model:=probe); wins over the files.
     #[arg(short = 'p', long = "param", value_name = "NAME:=VALUE")]
     param: Vec<String>,
+    /// Also draw each replayed belief that was compared with a recorded one, as
+    /// DIR/belief_NNN.png (NNN counts the recorded beliefs from 001); the folder is created.
+    #[arg(long, value_name = "DIR")]
+    render: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -114,11 +119,12 @@ fn run() -> anyhow::Result<bool> {
             models,
             grid,
             prune_below,
-        } => Ok(replay(
+        } => replay(
             Estimator::new(models, grid, prune_below, max_commands),
             settings,
             &recording,
-        )),
+            cli.render.as_deref(),
+        ),
     }
 }
 
@@ -135,17 +141,40 @@ fn describe(recording: &Recording, model: &str, scenario: &str) {
     );
 }
 
-/// Prints the table; returns whether every recorded belief was reproduced.
+/// Prints the table (and draws the beliefs into `render`); returns whether every recorded
+/// belief was reproduced.
 fn replay<M: WrtModels + ContactReader>(
     est: Estimator<M>,
     settings: OutputSettings,
     recording: &Recording,
-) -> bool {
+    render: Option<&Path>,
+) -> anyhow::Result<bool> {
+    if let Some(dir) = render {
+        std::fs::create_dir_all(dir).with_context(|| format!("--render {}", dir.display()))?;
+    }
     let start = recording.events.first().map_or(0, |e| e.log_time);
     println!("{TABLE_HEADER}");
     let mut replay = Replay::new(est, settings, recording);
     while let Some(step) = replay.next_step() {
         println!("{}", row(&step, start));
+        if let (Some(dir), Some(_), Some(b)) = (render, step.max_dp, replay.estimator().belief()) {
+            let n = replay.compared();
+            let what = match step.command_id {
+                Some(id) => format!("{} for command {id}", step.kind.name()),
+                None => step.kind.name().to_owned(),
+            };
+            let picture = BeliefPicture {
+                title: format!(
+                    "belief {n} (step {}, {what}): entropy {:.3} nats",
+                    step.index,
+                    b.entropy()
+                ),
+                ..BeliefPicture::default()
+            };
+            let path = dir.join(format!("belief_{n:03}.png"));
+            belief_png(&path, b, &picture)
+                .with_context(|| format!("--render {}", path.display()))?;
+        }
         if let wrt_nodes::replay::Verdict::Mismatch(what) = &step.verdict {
             let which = match (step.kind, step.command_id) {
                 (StepKind::End, _) => "the end of the bag".to_owned(),
@@ -156,7 +185,7 @@ fn replay<M: WrtModels + ContactReader>(
                 "wrt-replay: mismatch at step {} ({which}): {what}",
                 step.index
             );
-            return false;
+            return Ok(false);
         }
     }
     println!(
@@ -164,5 +193,5 @@ fn replay<M: WrtModels + ContactReader>(
         replay.compared(),
         replay.max_dp()
     );
-    true
+    Ok(true)
 }

@@ -125,3 +125,40 @@ fn unusable_input_exits_2_naming_it() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn render_draws_one_png_per_recorded_belief() {
+    let ev = events();
+    // The prior's belief and the first update's: two pictures.
+    let second = ev
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, m))| matches!(m, Recorded::Belief(_)))
+        .nth(1)
+        .map(|(i, _)| i)
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("bag");
+    write_bag(&bag, &Topics::default(), &ev[..=second]).unwrap();
+    let pictures = dir.path().join("pictures");
+    let o = replay(&bag, &["--render", pictures.to_str().unwrap()]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    let mut names: Vec<String> = std::fs::read_dir(&pictures)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["belief_001.png", "belief_002.png"]);
+    for n in &names {
+        let bytes = std::fs::read(pictures.join(n)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    // A file where the folder should be.
+    let o = replay(
+        &bag,
+        &["--render", bag.join("metadata.yaml").to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("--render"), "{}", text(&o).1);
+}
