@@ -72,7 +72,14 @@ fn main() -> ExitCode {
 /// The command line: `--ros-args` blocks as the node reads them, the rest through clap; the
 /// plain `--params-file` and `-p` join the ROS arguments.
 fn setup() -> anyhow::Result<(Cli, NodeSetup)> {
-    let mut line = args::parse(std::env::args().skip(1)).context("command line")?;
+    let argv = std::env::args_os()
+        .skip(1)
+        .map(|a| {
+            a.into_string()
+                .map_err(|a| anyhow::anyhow!("argument {a:?} is not UTF-8"))
+        })
+        .collect::<anyhow::Result<Vec<String>>>()?;
+    let mut line = args::parse(argv).context("command line")?;
     let cli = match Cli::try_parse_from(
         std::iter::once("wrt-replay".to_owned()).chain(line.user.clone()),
     ) {

@@ -1,0 +1,264 @@
+"""Latency of the belief_estimator: from a ContactObservation published by rclpy to the
+/wrt/belief that answers it, against an rclpy-to-rclpy echo round trip measured in the same run.
+
+Not a pytest test (the file name keeps pytest away): a benchmark that needs DDS, so it runs inside
+launch-scripts/isolate with the test venv:
+
+    cargo build --release -p wrt_nodes --bin belief_estimator
+    launch-scripts/isolate -- .venv/bin/python tests/ros/bench_estimator_latency.py \
+        [--estimator target/release/belief_estimator] [--count 1000] [--batch 50]
+
+The estimator runs the probe backend (config/belief_estimator.yaml, config/demo.toml). In
+batches of --batch: rclpy publishes an initial estimate (a fresh prior, not timed), the batch's
+TrajectoryCommands (not timed), then each ContactObservation alone, timing from just before
+publish() to the callback of the /wrt/belief that follows it (the node publishes exactly one per
+accepted contact; the readings alternate push_x_middle after 0.24 m and push_y after 0.215 m, the
+numbers of the estimator_expect example). After each batch, the same number of echo round trips:
+a ContactObservation published on /bench/ping, echoed by a second rclpy node in its own process
+on /bench/pong, timed to the callback of the echo. Prints p50 and p99 of both in ms, their ratios,
+and one JSON line; exits 1 if an answer did not come within --timeout.
+"""
+
+import argparse
+import json
+import math
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import rclpy  # noqa: E402
+from conftest import ROOT  # noqa: E402
+from geometry_msgs.msg import PoseWithCovarianceStamped  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import (  # noqa: E402
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand  # noqa: E402
+
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+# (WRT, reading after m) of the estimator_expect example; estimates at the prior's mean.
+READINGS = [("push_x_middle", 0.24), ("push_y", 0.215)]
+PRIOR = (0.6, 0.0, 0.0, (0.03, 0.03, 0.157))
+
+
+def estimate_msg():
+    x, y, _, std = PRIOR
+    m = PoseWithCovarianceStamped()
+    m.header.frame_id = "wam/base_link"
+    m.pose.pose.position.x = x
+    m.pose.pose.position.y = y
+    m.pose.pose.orientation.w = 1.0
+    cov = [0.0] * 36
+    cov[0], cov[7], cov[35] = std[0] ** 2, std[1] ** 2, std[2] ** 2
+    m.pose.covariance = cov
+    return m
+
+
+def command_msg(command_id, wrt):
+    m = TrajectoryCommand()
+    m.command_id = command_id
+    m.wrt_name = wrt
+    m.estimated_pose.x, m.estimated_pose.y, m.estimated_pose.theta = PRIOR[:3]
+    m.guarded = True
+    return m
+
+
+def contact_msg(command_id, distance):
+    m = ContactObservation()
+    m.command_id = command_id
+    m.outcome = ContactObservation.OUTCOME_CONTACT
+    m.joint_names = ["probe_travel"]
+    m.joint_positions = [distance]
+    m.sensor_names = ["tip"]
+    m.touched = [True]
+    m.forces = [1.0]
+    return m
+
+
+def pong(domain):
+    """The echo node: publishes back every /bench/ping on /bench/pong until SIGINT/SIGTERM."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    node = rclpy.create_node("bench_pong", context=ctx)
+    pub = node.create_publisher(ContactObservation, "/bench/pong", RELIABLE)
+    node.create_subscription(ContactObservation, "/bench/ping", pub.publish, RELIABLE)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    while not stop:
+        ex.spin_once(timeout_sec=0.05)
+    ex.shutdown()
+    node.destroy_node()
+    rclpy.shutdown(context=ctx)
+
+
+class Bench:
+    def __init__(self, domain, timeout):
+        self.timeout = timeout
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        n = self.node = rclpy.create_node("bench_latency", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(n)
+        self.beliefs, self.pongs = [], []
+        n.create_subscription(Belief, "/wrt/belief", lambda _: self.beliefs.append(time.perf_counter()), LATCHED)
+        n.create_subscription(
+            ContactObservation, "/bench/pong", lambda _: self.pongs.append(time.perf_counter()), RELIABLE
+        )
+        self.estimate_pub = n.create_publisher(PoseWithCovarianceStamped, "/wrt/initial_estimate", RELIABLE)
+        self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", RELIABLE)
+        self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", RELIABLE)
+        self.ping_pub = n.create_publisher(ContactObservation, "/bench/ping", RELIABLE)
+
+    def spin_until(self, pred, what, procs):
+        deadline = time.monotonic() + self.timeout
+        while not pred():
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"timed out waiting for {what}")
+            for p in procs:
+                if p.poll() is not None:
+                    raise RuntimeError(f"a process exited: {p.communicate()}")
+            self.ex.spin_once(timeout_sec=0.05)
+
+    def spin_for(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.ex.spin_once(timeout_sec=0.01)
+
+    def timed(self, publish, arrivals, what, procs):
+        """Seconds from just before `publish()` to the callback of the next arrival."""
+        seen = len(arrivals)
+        t0 = time.perf_counter()
+        publish()
+        self.spin_until(lambda: len(arrivals) > seen, what, procs)
+        return arrivals[seen] - t0
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+def percentile(xs, q):
+    """The q-quantile by the nearest-rank rule (p99 of 1000 samples is the 990th smallest)."""
+    s = sorted(xs)
+    k = max(0, min(len(s) - 1, math.ceil(q * len(s)) - 1))
+    return s[k]
+
+
+def summary(xs):
+    return {
+        "p50_ms": round(percentile(xs, 0.50) * 1e3, 3),
+        "p99_ms": round(percentile(xs, 0.99) * 1e3, 3),
+        "mean_ms": round(statistics.fmean(xs) * 1e3, 3),
+        "n": len(xs),
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--estimator", default=None, help="default: target/release/belief_estimator")
+    ap.add_argument("--count", type=int, default=1000, help="observations (and echoes) timed")
+    ap.add_argument("--batch", type=int, default=50, help="contacts per prior")
+    ap.add_argument("--timeout", type=float, default=30.0, help="seconds per answer")
+    ap.add_argument("--pong", action="store_true", help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if not os.environ.get("WRT_NETNS"):
+        sys.exit("run inside launch-scripts/isolate (WRT_NETNS unset): refusing to open DDS")
+    domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    if a.pong:
+        pong(domain)
+        return
+    estimator = a.estimator or str(ROOT / "target/release/belief_estimator")
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    est = subprocess.Popen(
+        [estimator, "--ros-args", "--params-file", "config/belief_estimator.yaml", "--log-level", "warn"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    echo = subprocess.Popen([sys.executable, __file__, "--pong"], env=env)
+    procs = [est, echo]
+    b = Bench(domain, a.timeout)
+    estimator_s, echo_s = [], []
+    try:
+        inputs = [b.estimate_pub, b.command_pub, b.contact_pub]
+        b.spin_until(
+            lambda: all(p.get_subscription_count() > 0 for p in inputs)
+            and b.node.count_publishers("/wrt/belief") > 0
+            and b.ping_pub.get_subscription_count() > 0
+            and b.node.count_publishers("/bench/pong") > 0,
+            "the estimator's and the echo node's endpoints",
+            procs,
+        )
+        # The first echoes pay for discovery's last handshakes; not timed.
+        for _ in range(20):
+            b.timed(lambda: b.ping_pub.publish(contact_msg(0, 0.0)), b.pongs, "a warm-up echo", procs)
+        next_id = 1
+        while len(estimator_s) < a.count:
+            n = min(a.batch, a.count - len(estimator_s))
+            b.timed(lambda: b.estimate_pub.publish(estimate_msg()), b.beliefs, "the prior's belief", procs)
+            ids = list(range(next_id, next_id + n))
+            next_id += n
+            for i in ids:
+                b.command_pub.publish(command_msg(i, READINGS[i % 2][0]))
+                b.spin_for(0.002)
+            # Every command must be in before its contact (the node reads the two topics in any order).
+            b.spin_for(0.3)
+            for i in ids:
+                c = contact_msg(i, READINGS[i % 2][1])
+                estimator_s.append(
+                    b.timed(lambda: b.contact_pub.publish(c), b.beliefs, f"the belief answering {i}", procs)
+                )
+            for i in ids:
+                p = contact_msg(i, READINGS[i % 2][1])
+                echo_s.append(b.timed(lambda: b.ping_pub.publish(p), b.pongs, f"echo {i}", procs))
+    except (TimeoutError, RuntimeError) as e:
+        print(f"bench_estimator_latency: {e}; {len(estimator_s)} observations timed", file=sys.stderr)
+        sys.exit(1)
+    finally:
+        b.close()
+        for p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for p in procs:
+            try:
+                p.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+    e, r = summary(estimator_s), summary(echo_s)
+    result = {
+        "estimator": e,
+        "echo": r,
+        "ratio_p50": round(e["p50_ms"] / r["p50_ms"], 2),
+        "ratio_p99": round(e["p99_ms"] / r["p99_ms"], 2),
+        "estimator_binary": estimator,
+    }
+    print(f"contact -> belief  p50 {e['p50_ms']:.3f} ms  p99 {e['p99_ms']:.3f} ms  (n={e['n']})")
+    print(f"echo round trip    p50 {r['p50_ms']:.3f} ms  p99 {r['p99_ms']:.3f} ms  (n={r['n']})")
+    print(f"ratio              p50 {result['ratio_p50']:.2f}x  p99 {result['ratio_p99']:.2f}x")
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
