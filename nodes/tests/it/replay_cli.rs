@@ -162,3 +162,33 @@ fn render_draws_one_png_per_recorded_belief() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("--render"), "{}", text(&o).1);
 }
+
+#[test]
+fn remapped_topics_are_read_under_the_names_the_node_used() {
+    let ev = events();
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("bag");
+    let topics = Topics {
+        initial_estimate: "/vision/estimate".into(),
+        ..Topics::default()
+    };
+    write_bag(&bag, &topics, &ev[..2]).unwrap();
+    let o = replay(&bag, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).1.contains("no message on /wrt/initial_estimate"),
+        "{}",
+        text(&o).1
+    );
+    let o = replay(
+        &bag,
+        &[
+            "--ros-args",
+            "-r",
+            "/wrt/initial_estimate:=/vision/estimate",
+        ],
+    );
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{err}");
+    assert!(out.contains("all 1 recorded beliefs reproduced"), "{out}");
+}
