@@ -42,7 +42,7 @@
 //! # }
 //! ```
 
-pub mod compare;
+mod compare;
 pub mod demo;
 mod recording;
 mod table;
