@@ -16,6 +16,7 @@ use anyhow::Context as _;
 use clap::Parser;
 use wrt::policy::controller::WrtModels;
 use wrt::render::belief::{BeliefPicture, belief_png};
+use wrt_nodes::ErrorKind;
 use wrt_nodes::estimator::node::{
     BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND,
 };
@@ -119,7 +120,12 @@ fn run() -> anyhow::Result<bool> {
     let backend = Backend::load(model, Path::new(scenario))?;
     let settings = output_settings(p)?;
     let max_commands = max_pending_commands(p)?;
-    let recording = Recording::read(&cli.bag, &topics)?;
+    let recording = Recording::read(&cli.bag, &topics).map_err(|e| {
+        let hint = (e.kind() == ErrorKind::Mcap).then_some(
+            " (a bag whose recorder was killed is repaired by `bag_recorder --reindex BAG`)",
+        );
+        anyhow::anyhow!("{e}{}", hint.unwrap_or(""))
+    })?;
     describe(&recording, model, scenario);
     match backend {
         Backend::Probe {

@@ -106,6 +106,16 @@ fn unusable_input_exits_2_naming_it() {
     assert!(text(&o).1.contains("no_such_bag"), "{}", text(&o).1);
     let bag = dir.path().join("bag");
     write_bag(&bag, &Topics::default(), &events()[..2]).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    let whole = std::fs::read(bag.join("bag_0.mcap")).unwrap();
+    std::fs::write(&cut, &whole[..whole.len() / 2]).unwrap();
+    let o = replay(&cut, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).1.contains("cut.mcap") && text(&o).1.contains("--reindex"),
+        "{}",
+        text(&o).1
+    );
     for (args, needle) in [
         (&["-p", "model:=arm"][..], "\"arm\""),
         (&["-p", "max_markers:=-1"][..], "max_markers"),
