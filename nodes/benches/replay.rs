@@ -5,7 +5,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use wrt_nodes::estimator::{Backend, Estimator, output_settings, params_table};
+use wrt_nodes::estimator::{output_settings, params_table};
 use wrt_nodes::replay::{Recording, Replay, Topics, demo};
 
 fn bench(c: &mut Criterion) {
@@ -18,12 +18,8 @@ fn bench(c: &mut Criterion) {
         b.iter(|| Recording::read(black_box(&bag), &topics).unwrap())
     });
     let recording = Recording::read(&bag, &topics).unwrap();
-    let Backend::Probe {
-        models,
-        grid,
-        prune_below,
-    } = Backend::load("probe", &root.join("config/demo.toml")).unwrap();
-    let est = Estimator::new(models, grid, prune_below, 1000);
+    let scenario = wrt::config::load_toml(&root.join("config/demo.toml")).unwrap();
+    let est = demo::probe_estimator(&scenario, 1000).unwrap();
     let settings = output_settings(&params_table().resolve([]).unwrap()).unwrap();
     c.bench_function("replay/demo_bag", |b| {
         b.iter(|| {

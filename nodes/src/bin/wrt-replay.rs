@@ -138,6 +138,9 @@ fn run() -> anyhow::Result<bool> {
             &recording,
             cli.render.as_deref(),
         ),
+        // Backends added later reach this arm until replay is wired to them.
+        #[allow(unreachable_patterns)]
+        _ => anyhow::bail!("wrt-replay cannot replay model {model:?} yet"),
     }
 }
 

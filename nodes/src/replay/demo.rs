@@ -6,6 +6,10 @@
 //! beliefs; [`write_bag`] writes such messages with the recorder's [`BagWriter`].
 
 use std::path::Path;
+use std::sync::Arc;
+
+use wrt::belief::Grid;
+use wrt::probe::models::ProbeModels;
 
 use wrt::probe::demo::Scenario;
 use wrt_msgs::geometry_msgs::{Pose2D, PoseWithCovarianceStamped};
@@ -15,8 +19,8 @@ use wrt_msgs::{RosType, to_cdr};
 use super::{Recorded, Topics};
 use crate::bag::{BagInfo, BagWriter, Definitions, OfferedQos, TopicSpec, WriterOptions};
 use crate::estimator::{
-    Backend, ContactOutcome, Estimator, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT, output_settings,
-    params_table,
+    ContactOutcome, Estimator, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT, max_pending_commands,
+    output_settings, params_table,
 };
 use crate::{Error, Result};
 
@@ -58,6 +62,21 @@ pub fn probe_contact(id: u64, touched: bool, distance: f64) -> ContactObservatio
     }
 }
 
+/// A fresh estimator on the point robot of scenario `s` (what `model: probe` loads), remembering
+/// at most `max_commands` unanswered commands.
+///
+/// # Errors
+/// [`ErrorKind::Model`](crate::ErrorKind::Model) when the core refuses the scenario's grid,
+/// sensor model, box or probes.
+pub fn probe_estimator(s: &Scenario, max_commands: usize) -> Result<Estimator<ProbeModels>> {
+    let build = || -> wrt::Result<_> {
+        let grid = Arc::new(Grid::new(&s.grid)?);
+        let models = ProbeModels::new(s.world, s.probes.clone(), grid.clone(), s.sensor.clone())?;
+        Ok(Estimator::new(models, grid, s.prune_below, max_commands))
+    };
+    build().map_err(|e| Error::model("probe scenario", e))
+}
+
 /// The messages of `s`'s demo episode with their log times, [`DEMO_PERIOD`] apart from
 /// [`DEMO_START`]: the initial estimate, then per decision its command (ids from 1) and its
 /// contact, each followed by the belief the estimator (default parameters) publishes for it.
@@ -68,15 +87,15 @@ pub fn probe_contact(id: u64, touched: bool, distance: f64) -> ContactObservatio
 /// episode's messages.
 pub fn demo_events(s: &Scenario) -> Result<Vec<(u64, Recorded)>> {
     let demo = wrt::probe::demo::run(s).map_err(|e| Error::model("demo episode", e))?;
-    let Backend::Probe {
-        models,
-        grid,
-        prune_below,
-    } = Backend::probe(s).map_err(|e| Error::model("demo scenario", e))?;
-    let names: Vec<String> = models.probes().iter().map(|p| p.name.clone()).collect();
     let params = params_table().resolve([])?;
     let settings = output_settings(&params)?;
-    let mut est = Estimator::new(models, grid, prune_below, 1000);
+    let mut est = probe_estimator(s, max_pending_commands(&params)?)?;
+    let names: Vec<String> = est
+        .models()
+        .probes()
+        .iter()
+        .map(|p| p.name.clone())
+        .collect();
     let mut out = Vec::new();
     let mut push = |m: Recorded| {
         let t = DEMO_START + out.len() as u64 * DEMO_PERIOD;

@@ -23,15 +23,15 @@
 //! ```
 //! # fn main() -> wrt_nodes::Result<()> {
 //! use std::path::Path;
-//! use wrt_nodes::estimator::{Backend, Estimator, output_settings, params_table};
-//! use wrt_nodes::replay::{Recording, Replay, Topics};
+//! use wrt_nodes::estimator::{output_settings, params_table};
+//! use wrt_nodes::replay::{Recording, Replay, Topics, demo};
+//! let scenario = Path::new("../config/demo.toml");
 //! # let dir = tempfile::tempdir().unwrap();
 //! # let bag = dir.path().join("bag");
-//! # wrt_nodes::replay::demo::write_demo_bag(&bag, Path::new("../config/demo.toml"))?;
+//! # demo::write_demo_bag(&bag, scenario)?;
 //! let recording = Recording::read(&bag, &Topics::default())?;
-//! let Backend::Probe { models, grid, prune_below } =
-//!     Backend::load("probe", Path::new("../config/demo.toml"))?;
-//! let estimator = Estimator::new(models, grid, prune_below, 1000);
+//! let s = wrt::config::load_toml(scenario).unwrap();
+//! let estimator = demo::probe_estimator(&s, 1000)?;
 //! let settings = output_settings(&params_table().resolve([])?)?;
 //! let mut replay = Replay::new(estimator, settings, &recording);
 //! while let Some(step) = replay.next_step() {

@@ -6,10 +6,10 @@ use std::sync::OnceLock;
 use wrt::probe::demo::Scenario;
 use wrt_msgs::msg::ContactObservation;
 
-use super::demo::{DEMO_PERIOD, demo_events, probe_contact, write_bag};
+use super::demo::{DEMO_PERIOD, demo_events, probe_contact, probe_estimator, write_bag};
 use super::*;
 use crate::ErrorKind;
-use crate::estimator::{Backend, output_settings, params_table};
+use crate::estimator::{output_settings, params_table};
 
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/demo.toml")
@@ -47,12 +47,7 @@ fn bag_of(events: &[(u64, Recorded)]) -> (tempfile::TempDir, PathBuf) {
 }
 
 fn steps(recording: &Recording) -> (Vec<Step>, usize) {
-    let Backend::Probe {
-        models,
-        grid,
-        prune_below,
-    } = Backend::probe(&scenario()).unwrap();
-    let est = Estimator::new(models, grid, prune_below, 1000);
+    let est = probe_estimator(&scenario(), 1000).unwrap();
     let settings = output_settings(&params_table().resolve([]).unwrap()).unwrap();
     let mut replay = Replay::new(est, settings, recording);
     let steps: Vec<Step> = replay.by_ref().collect();
@@ -225,17 +220,8 @@ fn wrong_parameters_show_as_a_grid_mismatch() {
     let recording = Recording::read(&bag, &Topics::default()).unwrap();
     let mut s = scenario();
     s.grid.x.resolution = 0.01;
-    let Backend::Probe {
-        models,
-        grid,
-        prune_below,
-    } = Backend::probe(&s).unwrap();
     let settings = output_settings(&params_table().resolve([]).unwrap()).unwrap();
-    let mut replay = Replay::new(
-        Estimator::new(models, grid, prune_below, 1000),
-        settings,
-        &recording,
-    );
+    let mut replay = Replay::new(probe_estimator(&s, 1000).unwrap(), settings, &recording);
     let first = replay.next_step().unwrap();
     assert_eq!(first.index, 1);
     assert!(
