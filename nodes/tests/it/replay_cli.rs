@@ -117,7 +117,7 @@ fn unusable_input_exits_2_naming_it() {
         text(&o).1
     );
     for (args, needle) in [
-        (&["-p", "model:=arm"][..], "\"arm\""),
+        (&["-p", "model:=no_such_model"][..], "no_such_model"),
         (&["-p", "max_markers:=-1"][..], "max_markers"),
         (
             &["--params-file", "/nonexistent.yaml"][..],
