@@ -12,6 +12,8 @@
 //! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
 //!   behind the topics and services a real WAM driver's adapter would offer.
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
+//! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
+//!   (binary `wrt-replay`, also `wrt replay`).
 //!
 //! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
 //! `run`.
@@ -22,6 +24,7 @@ pub mod arm;
 pub mod bag;
 pub mod error;
 pub mod estimator;
+pub mod replay;
 pub mod ros;
 pub mod sim_arm;
 

@@ -13,6 +13,7 @@ mod open_loop;
 mod properties;
 mod render;
 mod render_cli;
+mod replay_cli;
 mod robot;
 mod script;
 mod sim;
