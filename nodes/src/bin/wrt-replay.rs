@@ -117,7 +117,7 @@ fn run() -> anyhow::Result<bool> {
     let p = &setup.params;
     let model = p.str("model")?;
     let scenario = p.str("probe_scenario")?;
-    let backend = Backend::load(model, Path::new(scenario))?;
+    let backend = Backend::from_params(p, &|m| eprintln!("{m}"))?;
     let settings = output_settings(p)?;
     let max_commands = max_pending_commands(p)?;
     let recording = Recording::read(&cli.bag, &topics).map_err(|e| {
@@ -138,9 +138,16 @@ fn run() -> anyhow::Result<bool> {
             &recording,
             cli.render.as_deref(),
         ),
-        // Backends added later reach this arm until replay is wired to them.
-        #[allow(unreachable_patterns)]
-        _ => anyhow::bail!("wrt-replay cannot replay model {model:?} yet"),
+        Backend::Arm {
+            models,
+            grid,
+            prune_below,
+        } => replay(
+            Estimator::new(*models, grid, prune_below, max_commands),
+            settings,
+            &recording,
+            cli.render.as_deref(),
+        ),
     }
 }
 
