@@ -1,31 +1,30 @@
-//! The off-line phase: building one WRT's relative table over the shipped 31 x 31 x 31 grid
-//! (29 791 simulated executions, in parallel), against one execution of the same trajectory as
-//! the baseline measured in the same run.
+//! The off-line phase: building one WRT's relative table over a 31 x 31 x 31 grid (5 mm over
+//! +-7.5 cm, 2 degrees over +-30 degrees: 29 791 simulated executions, in parallel) and over the
+//! shipped grid of config/tables.toml, against one execution of the same trajectory as the
+//! baseline measured in the same run.
 //!
-//! `cargo bench --bench tables`; executions per second = 29 791 / the build's median, and the
-//! ratio (29 791 x one execution) / build is the parallel speed-up.
+//! `cargo bench --bench tables`; executions per second = cells / the build's median, and
+//! (cells x one execution) / build is the parallel speed-up.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::path::Path;
 use std::time::Duration;
+use wrt::belief::AxisConfig;
 use wrt::model::arm::build_table;
-use wrt::model::tables::TablesConfig;
+use wrt::model::tables::{RelativeGridConfig, TablesConfig};
 use wrt::sim::{Environment, Simulator, Trajectory};
 use wrt::world::{Object, Scene, SceneConfig, Table};
 use wrt::wrt::WrtLibrary;
 
-fn config_file(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+fn repo(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
 }
 
 fn bench(c: &mut Criterion) {
-    let tables: TablesConfig = toml::from_str(&config_file("config/tables.toml")).unwrap();
-    let scene_cfg: SceneConfig = toml::from_str(&config_file("config/scene.toml")).unwrap();
-    let library = WrtLibrary::load(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/wrts/pitcher.toml"),
-    )
-    .unwrap();
+    let tables: TablesConfig = wrt::config::load_toml(&repo("config/tables.toml")).unwrap();
+    let scene_cfg: SceneConfig = wrt::config::load_toml(&repo("config/scene.toml")).unwrap();
+    let library = WrtLibrary::load(&repo("config/wrts/pitcher.toml")).unwrap();
     let scene = Scene::new(
         Table::try_from(scene_cfg.table).unwrap(),
         Object::load("pitcher").unwrap(),
@@ -38,7 +37,18 @@ fn bench(c: &mut Criterion) {
         .iter()
         .find(|w| w.name == "handle_grasp")
         .unwrap();
-    let grid = tables.relative.grid().unwrap();
+    let axis = |resolution: f64, half_extent: f64| AxisConfig {
+        resolution,
+        half_extent,
+    };
+    let cube = RelativeGridConfig {
+        x: axis(0.005, 0.075),
+        y: axis(0.005, 0.075),
+        theta: axis(2f64.to_radians(), 30f64.to_radians()),
+    }
+    .grid()
+    .unwrap();
+    let shipped = tables.relative.grid().unwrap();
     let height = scene.table().height();
 
     let mut g = c.benchmark_group("tables");
@@ -50,12 +60,12 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(60));
-    g.bench_function(
-        format!(
-            "build handle_grasp table, {} relative transforms",
+    for (name, grid) in [("31x31x31", cube), ("shipped", shipped)] {
+        let label = format!(
+            "build handle_grasp table, {name} grid, {} cells",
             grid.len()
-        ),
-        |b| {
+        );
+        g.bench_function(label, |b| {
             b.iter(|| {
                 build_table(
                     &sim,
@@ -68,8 +78,8 @@ fn bench(c: &mut Criterion) {
                 )
                 .unwrap()
             })
-        },
-    );
+        });
+    }
     g.finish();
 }
 

@@ -102,13 +102,23 @@ pub struct Placed<'a> {
 impl Placed<'_> {
     /// `e^-1 w` for the centre of belief cell `cell`.
     pub fn relative(&self, cell: CellIndex) -> Pose2 {
-        let w = self.cells.center(cell);
+        self.relative_pose(&self.cells.center(cell))
+    }
+
+    /// `e^-1 w` for pose `w`.
+    fn relative_pose(&self, w: &Pose2) -> Pose2 {
         let (s, c) = self.sin_cos;
         Pose2::new(
             self.inv.x + c * w.x - s * w.y,
             self.inv.y + s * w.x + c * w.y,
             self.inv.theta + w.theta,
         )
+    }
+
+    /// The table's outcome at the centre of belief cell `cell`, before the whole-cell goal test
+    /// of [`ResultFn::outcome`].
+    pub fn centre_outcome(&self, cell: CellIndex) -> Outcome {
+        self.table.result.outcome(self.relative_cell(cell))
     }
 
     fn relative_cell(&self, cell: CellIndex) -> CellIndex {
@@ -126,11 +136,45 @@ impl ObservationFn for Placed<'_> {
     }
 }
 
+/// A belief cell is in the goal only when the goal holds over all of it: at its centre and at its
+/// eight corners. The true pose may lie anywhere in the cell, and a cell-centre result alone
+/// calls cells on the tolerance's edge good, which made confident beliefs grasp wrongly.
 impl ResultFn for Placed<'_> {
     fn outcome(&self, cell: CellIndex) -> Outcome {
-        self.table.result.outcome(self.relative_cell(cell))
+        let centre = self.centre_outcome(cell);
+        if centre != (Outcome::Ended { goal: true }) {
+            return centre;
+        }
+        let w = self.cells.center(cell);
+        let half = [
+            self.cells.x.step / 2.0,
+            self.cells.y.step / 2.0,
+            self.cells.theta.step / 2.0,
+        ];
+        let whole = CORNERS.iter().all(|s| {
+            let corner = Pose2::new(
+                w.x + s[0] * half[0],
+                w.y + s[1] * half[1],
+                w.theta + s[2] * half[2],
+            );
+            let r = self.relative_pose(&corner);
+            self.table.result.outcome(self.table.grid.nearest(&r)) == centre
+        });
+        Outcome::Ended { goal: whole }
     }
 }
+
+/// The signs of a cell's eight corners.
+const CORNERS: [[f64; 3]; 8] = [
+    [-1.0, -1.0, -1.0],
+    [-1.0, -1.0, 1.0],
+    [-1.0, 1.0, -1.0],
+    [-1.0, 1.0, 1.0],
+    [1.0, -1.0, -1.0],
+    [1.0, -1.0, 1.0],
+    [1.0, 1.0, -1.0],
+    [1.0, 1.0, 1.0],
+];
 
 #[cfg(test)]
 mod tests {
@@ -185,5 +229,62 @@ mod tests {
                 assert_eq!(placed.outcome(w), direct_r.outcome(w));
             }
         }
+    }
+
+    /// A table whose goal holds where |x| <= `reach`, on a 5 mm relative grid.
+    fn goal_band(reach: f64) -> RelativeTable {
+        let a = |half: f64| AxisConfig {
+            resolution: 0.005,
+            half_extent: half,
+        };
+        let rel = Grid::new(&GridConfig {
+            nominal: Pose2::IDENTITY,
+            x: a(0.05),
+            y: a(0.05),
+            theta: AxisConfig {
+                resolution: 0.05,
+                half_extent: 0.2,
+            },
+        })
+        .unwrap();
+        let o = Observation::new(0, vec![0.0]).unwrap();
+        RelativeTable::build(
+            rel,
+            |r| {
+                Ok((
+                    o.clone(),
+                    Outcome::Ended {
+                        goal: r.x.abs() <= reach + 1e-9,
+                    },
+                ))
+            },
+            &|_| {},
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_belief_cell_is_in_the_goal_only_when_the_goal_holds_over_all_of_it() {
+        let cells = grid(Pose2::new(0.6, 0.0, 0.0), 0.03);
+        let e = Pose2::new(0.6, 0.0, 0.0);
+        let at_e = cells.nearest(&e);
+        // the goal band is narrower than the 1 cm cell: its centre is good, its corners are not
+        let narrow = goal_band(0.0025);
+        assert_eq!(
+            narrow.lookup(&Pose2::IDENTITY).1,
+            Outcome::Ended { goal: true }
+        );
+        assert_eq!(
+            narrow.placed(&cells, e).outcome(at_e),
+            Outcome::Ended { goal: false }
+        );
+        // a band wider than the cell keeps it, and the cell beside it straddles the edge
+        let wide = goal_band(0.01);
+        let placed = wide.placed(&cells, e);
+        assert_eq!(placed.outcome(at_e), Outcome::Ended { goal: true });
+        let beside = cells.nearest(&Pose2::new(0.61, 0.0, 0.0));
+        assert_eq!(placed.outcome(beside), Outcome::Ended { goal: false });
+        let far = cells.nearest(&Pose2::new(0.63, 0.0, 0.0));
+        assert_eq!(placed.outcome(far), Outcome::Ended { goal: false });
     }
 }

@@ -111,9 +111,13 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
                 );
             }
             assert_eq!(
-                placed.outcome(w_cell),
+                placed.centre_outcome(w_cell),
                 arm::outcome(&exec, wrt, &w.to_isometry(h))
             );
+            // the whole-cell goal test only ever takes the goal away
+            if placed.outcome(w_cell) != placed.centre_outcome(w_cell) {
+                assert_eq!(placed.outcome(w_cell), Outcome::Ended { goal: false });
+            }
         }
     }
 }
@@ -206,7 +210,7 @@ fn the_shipped_tables_config_is_valid_and_bad_ones_are_named() {
     let text = std::fs::read_to_string(&path).unwrap();
     let cfg: TablesConfig = wrt::config::parse_toml(&text, "tables.toml").unwrap();
     cfg.validate().unwrap();
-    assert_eq!(cfg.relative.grid().unwrap().len(), 31 * 31 * 31);
+    assert_eq!(cfg.relative.grid().unwrap().len(), 41 * 41 * 45);
     let edit = |from: &str, to: &str| {
         assert!(text.contains(from), "{from}");
         let t = text.replacen(from, to, 1);

@@ -125,7 +125,7 @@ fn the_shipped_libraries_load_and_their_goal_grasps_work_at_the_nominal_pose() {
     use wrt::sim::{Environment, Simulator, Trajectory};
     use wrt::world::{Object, Scene, Table};
     let sim = Simulator::wam_bh8();
-    for (object, goals, infos) in [("box", 1, 2), ("pitcher", 1, 2)] {
+    for (object, goals, infos) in [("box", 1, 2), ("pitcher", 2, 3)] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(format!("config/wrts/{object}.toml"));
         let lib = WrtLibrary::load(&path).unwrap();
@@ -139,7 +139,7 @@ fn the_shipped_libraries_load_and_their_goal_grasps_work_at_the_nominal_pose() {
             infos,
             "{object}"
         );
-        let nominal = Pose2::new(0.55, 0.0, 0.0);
+        let nominal = Pose2::new(0.65, 0.0, 0.0);
         let table = Table::new(-0.35, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
         let scene = Scene::new(table, Object::load(object).unwrap(), nominal).unwrap();
         let env = Environment::from_scene(&scene).unwrap();

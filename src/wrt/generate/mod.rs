@@ -113,7 +113,7 @@ impl Default for GenerateConfig {
     /// The values of the shipped `config/generate.toml`.
     fn default() -> Self {
         GenerateConfig {
-            nominal: Pose2::new(0.55, 0.0, 0.0),
+            nominal: Pose2::new(0.65, 0.0, 0.0),
             max_angle: 0.1,
             min_proximal: std::f64::consts::FRAC_PI_4,
             clearance: 0.015,
