@@ -50,20 +50,7 @@ fn configs(dir: &Path) -> (String, String) {
             ),
         ],
     );
-    let tables = coarse(
-        dir,
-        "tables.toml",
-        &[
-            (
-                "resolution = 0.005, half_extent = 0.075",
-                "resolution = 0.02, half_extent = 0.02",
-            ),
-            (
-                "resolution = 0.034907, half_extent = 0.5236",
-                "resolution = 0.1, half_extent = 0.1",
-            ),
-        ],
-    );
+    let tables = crate::support::coarse_tables_config(dir, (0.02, 0.02), (0.1, 0.1));
     (experiment, tables)
 }
 

@@ -33,15 +33,6 @@ fn edit(text: String, from: &str, to: &str) -> String {
 /// The shipped configs made small enough for a debug build: a 3 x 3 x 3 relative table grid,
 /// a 7 x 7 x 7 belief grid and the two smallest levels. Returns (experiment, tables) paths.
 fn small_configs(dir: &Path) -> (String, String) {
-    let tables = edit(
-        edit(
-            shipped("tables.toml"),
-            "resolution = 0.005, half_extent = 0.075",
-            "resolution = 0.02, half_extent = 0.02",
-        ),
-        "resolution = 0.034907, half_extent = 0.5236",
-        "resolution = 0.1, half_extent = 0.1",
-    );
     let mut experiment = shipped("experiment.toml");
     for (from, to) in [
         (
@@ -74,7 +65,7 @@ fn small_configs(dir: &Path) -> (String, String) {
     };
     (
         path("experiment.toml", &experiment),
-        path("tables.toml", &tables),
+        crate::support::coarse_tables_config(dir, (0.02, 0.02), (0.1, 0.1)),
     )
 }
 

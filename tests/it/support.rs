@@ -54,3 +54,24 @@ pub fn sensor(sigma: f64, error_rate: f64, cutoff: f64) -> SensorModel {
         failed_likelihood: 0.0,
     }
 }
+
+/// The shipped `config/tables.toml` with its relative grid replaced by `xy` (x and y) and
+/// `theta`, each `(resolution, half_extent)`, written to `dir/tables.toml`; returns the path.
+/// Small grids keep the table builds of debug-build tests quick.
+pub fn coarse_tables_config(dir: &std::path::Path, xy: (f64, f64), theta: (f64, f64)) -> String {
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/tables.toml");
+    let mut cfg: toml::Table = std::fs::read_to_string(shipped).unwrap().parse().unwrap();
+    let axis = |(resolution, half_extent): (f64, f64)| {
+        let mut t = toml::Table::new();
+        t.insert("resolution".into(), resolution.into());
+        t.insert("half_extent".into(), half_extent.into());
+        toml::Value::Table(t)
+    };
+    let relative = cfg["relative"].as_table_mut().unwrap();
+    relative.insert("x".into(), axis(xy));
+    relative.insert("y".into(), axis(xy));
+    relative.insert("theta".into(), axis(theta));
+    let path = dir.join("tables.toml");
+    std::fs::write(&path, toml::to_string(&cfg).unwrap()).unwrap();
+    path.to_str().unwrap().to_owned()
+}

@@ -13,20 +13,7 @@ fn wrt(args: &[&str]) -> std::process::Output {
 
 /// The shipped config with a 3 x 3 x 3 relative grid, so that a debug build is quick.
 fn small_config(dir: &Path) -> String {
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/tables.toml"))
-            .unwrap()
-            .replace(
-                "resolution = 0.005, half_extent = 0.075",
-                "resolution = 0.01, half_extent = 0.01",
-            )
-            .replace(
-                "resolution = 0.034907, half_extent = 0.5236",
-                "resolution = 0.1, half_extent = 0.1",
-            );
-    let path = dir.join("tables.toml");
-    std::fs::write(&path, text).unwrap();
-    path.to_str().unwrap().to_owned()
+    crate::support::coarse_tables_config(dir, (0.01, 0.01), (0.1, 0.1))
 }
 
 #[test]

@@ -4,8 +4,8 @@
 use anyhow::{Context, bail};
 use std::path::PathBuf;
 use wrt::belief::Observation;
-use wrt::experiment::episode::{replay, updates_belief};
 use wrt::experiment;
+use wrt::experiment::episode::{replay, updates_belief};
 use wrt::policy::controller::ControllerKind;
 use wrt::render::belief::BeliefPicture;
 use wrt::render::episode::{StepPicture, contact_picture, step_png};
