@@ -115,12 +115,6 @@ impl Placed<'_> {
         )
     }
 
-    /// The table's outcome at the centre of belief cell `cell`, before the whole-cell goal test
-    /// of [`ResultFn::outcome`].
-    pub fn centre_outcome(&self, cell: CellIndex) -> Outcome {
-        self.table.result.outcome(self.relative_cell(cell))
-    }
-
     fn relative_cell(&self, cell: CellIndex) -> CellIndex {
         self.table.grid.nearest(&self.relative(cell))
     }
@@ -136,31 +130,40 @@ impl ObservationFn for Placed<'_> {
     }
 }
 
-/// A belief cell is in the goal only when the goal holds over all of it: at its centre and at its
-/// eight corners. The true pose may lie anywhere in the cell, and a cell-centre result alone
-/// calls cells on the tolerance's edge good, which made confident beliefs grasp wrongly.
+/// `R_tau(e, w)` at the centre of the belief cell; the cell's goal fraction is the share of its
+/// centre and eight corners at which the table reaches the goal. The true pose may lie anywhere
+/// in the cell, and a cell-centre result alone counts cells on the tolerance's edge as wholly
+/// good, which made confident beliefs grasp wrongly.
 impl ResultFn for Placed<'_> {
     fn outcome(&self, cell: CellIndex) -> Outcome {
-        let centre = self.centre_outcome(cell);
-        if centre != (Outcome::Ended { goal: true }) {
-            return centre;
-        }
+        self.table.result.outcome(self.relative_cell(cell))
+    }
+
+    fn goal_fraction(&self, cell: CellIndex) -> f64 {
+        const GOAL: Outcome = Outcome::Ended { goal: true };
         let w = self.cells.center(cell);
         let half = [
             self.cells.x.step / 2.0,
             self.cells.y.step / 2.0,
             self.cells.theta.step / 2.0,
         ];
-        let whole = CORNERS.iter().all(|s| {
-            let corner = Pose2::new(
-                w.x + s[0] * half[0],
-                w.y + s[1] * half[1],
-                w.theta + s[2] * half[2],
-            );
-            let r = self.relative_pose(&corner);
-            self.table.result.outcome(self.table.grid.nearest(&r)) == centre
-        });
-        Outcome::Ended { goal: whole }
+        let at = |p: &Pose2| {
+            self.table
+                .result
+                .outcome(self.table.grid.nearest(&self.relative_pose(p)))
+        };
+        let corners = CORNERS
+            .iter()
+            .filter(|s| {
+                at(&Pose2::new(
+                    w.x + s[0] * half[0],
+                    w.y + s[1] * half[1],
+                    w.theta + s[2] * half[2],
+                )) == GOAL
+            })
+            .count();
+        let centre = usize::from(at(&w) == GOAL);
+        (centre + corners) as f64 / (1 + CORNERS.len()) as f64
     }
 }
 
@@ -264,27 +267,23 @@ mod tests {
     }
 
     #[test]
-    fn a_belief_cell_is_in_the_goal_only_when_the_goal_holds_over_all_of_it() {
+    fn a_belief_cells_goal_fraction_counts_its_centre_and_corners() {
         let cells = grid(Pose2::new(0.6, 0.0, 0.0), 0.03);
         let e = Pose2::new(0.6, 0.0, 0.0);
         let at_e = cells.nearest(&e);
-        // the goal band is narrower than the 1 cm cell: its centre is good, its corners are not
+        // a band narrower than the 1 cm cell: its centre is good, its corners are not
         let narrow = goal_band(0.0025);
-        assert_eq!(
-            narrow.lookup(&Pose2::IDENTITY).1,
-            Outcome::Ended { goal: true }
-        );
-        assert_eq!(
-            narrow.placed(&cells, e).outcome(at_e),
-            Outcome::Ended { goal: false }
-        );
-        // a band wider than the cell keeps it, and the cell beside it straddles the edge
+        let placed = narrow.placed(&cells, e);
+        assert_eq!(placed.outcome(at_e), Outcome::Ended { goal: true });
+        assert_eq!(placed.goal_fraction(at_e), 1.0 / 9.0);
+        // a band wider than the cell keeps all of it; the cell beside it straddles the edge
         let wide = goal_band(0.01);
         let placed = wide.placed(&cells, e);
-        assert_eq!(placed.outcome(at_e), Outcome::Ended { goal: true });
+        assert_eq!(placed.goal_fraction(at_e), 1.0);
         let beside = cells.nearest(&Pose2::new(0.61, 0.0, 0.0));
-        assert_eq!(placed.outcome(beside), Outcome::Ended { goal: false });
+        assert_eq!(placed.outcome(beside), Outcome::Ended { goal: true });
+        assert_eq!(placed.goal_fraction(beside), 5.0 / 9.0);
         let far = cells.nearest(&Pose2::new(0.63, 0.0, 0.0));
-        assert_eq!(placed.outcome(far), Outcome::Ended { goal: false });
+        assert_eq!(placed.goal_fraction(far), 0.0);
     }
 }

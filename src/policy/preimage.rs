@@ -4,9 +4,14 @@ use super::{Outcome, ResultFn};
 use crate::belief::{Belief, Delta};
 
 /// `P_b(G(R_tau(e, w)))`: the probability, under `b`, that executing the trajectory whose result
-/// function is `result` ends in the goal. The `failed` state never does.
+/// function is `result` ends in the goal: the sum over cells of mass times
+/// [`ResultFn::goal_fraction`]. The `failed` state never does.
 pub fn goal_probability(b: &Belief, result: &(impl ResultFn + ?Sized)) -> f64 {
-    b.probability(|c, _| matches!(result.outcome(c), Outcome::Ended { goal: true }))
+    b.cells()
+        .iter()
+        .zip(b.masses())
+        // fold from +0.0: an empty f64 sum is -0.0, which prints as a negative probability
+        .fold(0.0, |acc, (&c, m)| acc + m * result.goal_fraction(c))
 }
 
 /// Whether `b` lies in the belief pre-image `BPre(G_delta, tau(e))`:

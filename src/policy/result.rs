@@ -22,6 +22,16 @@ pub enum Outcome {
 pub trait ResultFn {
     /// The outcome of executing the trajectory if the true state is `cell`.
     fn outcome(&self, cell: CellIndex) -> Outcome;
+
+    /// The fraction of cell `cell` whose true states reach the goal, in [0, 1]: what the cell
+    /// adds to `P_b(G(R_tau(e, w)))` per unit of mass. By default 1 when
+    /// [`ResultFn::outcome`] is `Ended { goal: true }` and 0 otherwise; a result function that
+    /// knows more than the cell's centre (a finer table) says how much of the cell succeeds.
+    fn goal_fraction(&self, cell: CellIndex) -> f64 {
+        f64::from(u8::from(
+            self.outcome(cell) == Outcome::Ended { goal: true },
+        ))
+    }
 }
 
 /// A result function given as one outcome per grid cell.

@@ -111,13 +111,9 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
                 );
             }
             assert_eq!(
-                placed.centre_outcome(w_cell),
+                placed.outcome(w_cell),
                 arm::outcome(&exec, wrt, &w.to_isometry(h))
             );
-            // the whole-cell goal test only ever takes the goal away
-            if placed.outcome(w_cell) != placed.centre_outcome(w_cell) {
-                assert_eq!(placed.outcome(w_cell), Outcome::Ended { goal: false });
-            }
         }
     }
 }
