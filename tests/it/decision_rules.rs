@@ -4,7 +4,7 @@
 use crate::support::*;
 use wrt::belief::{Delta, NeverFails, Transition};
 use wrt::policy::{
-    Candidate, Choice, FailuresOf, Outcome, Role, SelectionParams, TabulatedResultFn,
+    Candidate, Choice, FailuresOf, Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn,
     belief_preimage, failure_probability, goal_probability, info_gain, info_gain_naive, select,
 };
 
@@ -123,6 +123,30 @@ fn failures_enter_the_information_gain_through_the_transition() {
 
 fn results(outcomes: &[Outcome]) -> TabulatedResultFn {
     TabulatedResultFn::new(outcomes.to_vec(), outcomes.len()).unwrap()
+}
+
+/// Cells that reach the goal over part of their extent.
+struct Fractions(Vec<f64>);
+
+impl ResultFn for Fractions {
+    fn outcome(&self, cell: wrt::belief::CellIndex) -> Outcome {
+        Outcome::Ended {
+            goal: self.0[cell as usize] > 0.5,
+        }
+    }
+    fn goal_fraction(&self, cell: wrt::belief::CellIndex) -> f64 {
+        self.0[cell as usize]
+    }
+}
+
+#[test]
+fn goal_probability_weighs_each_cell_by_its_goal_fraction() {
+    let b = belief(&[0.5, 0.3, 0.2]);
+    let r = Fractions(vec![1.0, 5.0 / 9.0, 0.0]);
+    let expected = 0.5 + 0.3 * 5.0 / 9.0;
+    assert!((goal_probability(&b, &r) - expected).abs() < 1e-15);
+    assert!(belief_preimage(&b, &r, Delta::new(0.4).unwrap()));
+    assert!(!belief_preimage(&b, &r, Delta::new(0.3).unwrap()));
 }
 
 #[test]
