@@ -74,7 +74,7 @@ pub fn bar_chart_png(
                         colour.filled(),
                     )
                 }))?
-                .label(format!("{c:?}"))
+                .label(c.name())
                 .legend(move |(x, y)| {
                     Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
                 });
