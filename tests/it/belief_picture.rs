@@ -1,7 +1,6 @@
 //! The belief picture: balls at the grid points, radius by probability; bad input is typed.
 
 use std::collections::HashSet;
-use std::path::Path;
 use std::sync::Arc;
 use wrt::ErrorKind;
 use wrt::belief::{AxisConfig, Belief, CellIndex, GaussianPrior, Grid, GridConfig, Likelihood};
@@ -46,15 +45,7 @@ fn small() -> BeliefPicture {
     }
 }
 
-fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    (info.width, info.height, buf)
-}
+use crate::support::decode_rgb_png as decode;
 
 fn count(rgb: &[u8], colour: Rgb) -> usize {
     rgb.chunks_exact(3)

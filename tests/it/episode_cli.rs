@@ -3,15 +3,8 @@
 
 use std::collections::HashSet;
 use std::path::Path;
-use std::process::Command;
 
-fn wrt(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wrt"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("the wrt binary runs")
-}
+use crate::support::run_wrt as wrt;
 
 /// `name` of config/ with some lines replaced, written to `dir`.
 fn coarse(dir: &Path, name: &str, replace: &[(&str, &str)]) -> String {
@@ -54,14 +47,7 @@ fn configs(dir: &Path) -> (String, String) {
     (experiment, tables)
 }
 
-fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    (info.width, info.height, buf)
-}
+use crate::support::decode_rgb_png as decode;
 
 #[test]
 fn episode_prints_its_steps_and_writes_one_picture_each_the_same_for_a_seed() {

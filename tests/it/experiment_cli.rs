@@ -2,15 +2,9 @@
 //! valid; every failure has a cause; `--bench` reports its figures; a bad script is named.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn wrt(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wrt"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("the wrt binary runs")
-}
+use crate::support::run_wrt as wrt;
 
 fn shipped(name: &str) -> String {
     std::fs::read_to_string(

@@ -2,12 +2,7 @@
 
 use std::process::Command;
 
-fn wrt(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wrt"))
-        .args(args)
-        .output()
-        .expect("the wrt binary runs")
-}
+use crate::support::run_wrt as wrt;
 
 #[test]
 fn render_scene_writes_a_png_of_arm_hand_and_pitcher() {

@@ -75,3 +75,23 @@ pub fn coarse_tables_config(dir: &std::path::Path, xy: (f64, f64), theta: (f64, 
     std::fs::write(&path, toml::to_string(&cfg).unwrap()).unwrap();
     path.to_str().unwrap().to_owned()
 }
+
+/// Runs the `wrt` binary in the repository with `args`.
+pub fn run_wrt(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_wrt"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("the wrt binary runs")
+}
+
+/// An RGB PNG's width, height and pixels.
+pub fn decode_rgb_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    (info.width, info.height, buf)
+}

@@ -1,15 +1,8 @@
 //! `wrt tables`: builds, caches, detects a damaged cache and rebuilds; bad input is named.
 
 use std::path::Path;
-use std::process::Command;
 
-fn wrt(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wrt"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("the wrt binary runs")
-}
+use crate::support::run_wrt as wrt;
 
 /// The shipped config with a 3 x 3 x 3 relative grid, so that a debug build is quick.
 fn small_config(dir: &Path) -> String {
