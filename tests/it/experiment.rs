@@ -152,3 +152,32 @@ fn controller_names_agree_with_config_and_command_line_spellings() {
         assert_eq!(k.to_possible_value().unwrap().get_name(), k.name());
     }
 }
+
+/// The trial CSV of seed 1 (both selection readings) against the golden files recorded before
+/// the robust controller became step-wise (`policy::controller::Robust`): the refactor must not
+/// change a single bit. `WRT_BLESS=1` rewrites them (only for an intended change of behaviour).
+#[test]
+fn experiment_records_equal_the_golden_files() {
+    let s = setup();
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    for (goals_inform, name) in [
+        (false, "probe_experiment_seed1.csv"),
+        (true, "probe_experiment_seed1_goals_inform.csv"),
+    ] {
+        let mut p = params(1);
+        p.controller.selection.goals_inform = goals_inform;
+        let records = experiment::run(&s, &p, &|_| {}).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(name);
+        experiment::write_trials_csv(&path, &records).unwrap();
+        let got = std::fs::read_to_string(&path).unwrap();
+        let want_path = golden.join(name);
+        if std::env::var_os("WRT_BLESS").is_some() {
+            std::fs::create_dir_all(&golden).unwrap();
+            std::fs::write(&want_path, &got).unwrap();
+        }
+        let want = std::fs::read_to_string(&want_path)
+            .unwrap_or_else(|e| panic!("{}: {e}", want_path.display()));
+        assert_eq!(got, want, "{name} differs from the golden file");
+    }
+}
