@@ -39,6 +39,8 @@ pub enum ErrorKind {
     InvalidTrajectory,
     /// Retracing an executed path back to its start would make a new contact.
     TraceBackBlocked,
+    /// A step-wise controller was called out of order (an outcome with no pending decision).
+    OutOfOrder,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -90,6 +92,8 @@ pub(crate) enum Repr {
     InvalidTrajectory { field: String, reason: String },
     #[error("trace back blocked: {what}")]
     TraceBackBlocked { what: String },
+    #[error("out of order: {what}")]
+    OutOfOrder { what: String },
 }
 
 impl Error {
@@ -110,6 +114,7 @@ impl Error {
             Repr::NoCandidate { .. } => ErrorKind::NoCandidate,
             Repr::InvalidTrajectory { .. } => ErrorKind::InvalidTrajectory,
             Repr::TraceBackBlocked { .. } => ErrorKind::TraceBackBlocked,
+            Repr::OutOfOrder { .. } => ErrorKind::OutOfOrder,
         }
     }
 
@@ -218,6 +223,15 @@ impl Error {
 
     pub(crate) fn trace_back_blocked(what: impl fmt::Display) -> Self {
         Repr::TraceBackBlocked {
+            what: what.to_string(),
+        }
+        .into()
+    }
+}
+
+impl Error {
+    pub(crate) fn out_of_order(what: impl fmt::Display) -> Self {
+        Repr::OutOfOrder {
             what: what.to_string(),
         }
         .into()

@@ -10,10 +10,10 @@ use super::{
     select,
 };
 use crate::belief::{
-    Belief, GaussianLikelihood, Observation, ObservationFn, SensorModel, Transition,
+    Belief, GaussianLikelihood, Observation, ObservationFn, SensorModel, Transition, UpdateReport,
 };
 use crate::world::Pose2;
-use crate::{ErrorKind, Result};
+use crate::{Error, ErrorKind, Result};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -235,8 +235,240 @@ pub fn run_open_loop(
     })
 }
 
+/// A decision of the robust controller, before it is executed: what to run, where, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    /// Index of the trajectory to execute.
+    pub wrt: usize,
+    /// Whether it was chosen to reach the goal or to gain information.
+    pub role: Role,
+    /// The estimate `w*(b)` it is placed at.
+    pub placed_at: Pose2,
+    /// Its goal probability under the belief it was chosen on.
+    pub goal_probability: f64,
+    /// Its failure probability under that belief.
+    pub failure_probability: f64,
+    /// Its information gain, nats, when the rule computed it.
+    pub info_gain: Option<f64>,
+    /// The information gain of every trajectory the rule scored, by trajectory index.
+    pub info_gains: Vec<(usize, f64)>,
+    /// Wall time of the decision (selection, not execution), seconds.
+    pub decide_seconds: f64,
+}
+
+/// What the robust controller wants next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// Execute this trajectory, then report with [`Robust::observed`].
+    Execute(Planned),
+    /// The episode is over before executing anything more: [`Ending::Infeasible`] or
+    /// [`Ending::GaveUp`].
+    Done(Ending),
+}
+
+/// What the robust controller concludes from the belief after an execution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Not done: ask [`Robust::next`] again.
+    Continue,
+    /// The execution knocked the object (an unsensed contact): the episode is over.
+    Knocked,
+    /// A goal trajectory ran and the updated belief satisfies the goal condition `G_delta` for
+    /// its result: the episode is over, believed a success.
+    GoalReached,
+}
+
+/// The robust controller (Section 3.4) or, with information gathering, the controller of
+/// Section 3.6, one step at a time, so that a simulated loop ([`run_robust`]) and a ROS node,
+/// where the world and the belief update live in other processes, share one implementation.
+///
+/// # Behaviour
+/// [`Robust::next`] takes the current belief and chooses (the nominal goal WRT, or the selection
+/// rule over every feasible trajectory, all placed at `w*(b)`); whoever owns the world executes
+/// it and updates the belief (for example with [`Robust::update`]); [`Robust::observed`] then
+/// takes the updated belief and says whether the episode is over. After `max_attempts`
+/// executions, [`Robust::next`] gives up.
+pub struct Robust<'m, M: WrtModels> {
+    models: &'m M,
+    params: ControllerParams,
+    information: bool,
+    attempts: usize,
+    pending: Option<Pending<'m, M>>,
+}
+
+/// The decision awaiting its outcome, with its tables placed at the estimate.
+struct Pending<'m, M: WrtModels + 'm> {
+    wrt: usize,
+    placed: M::Placed<'m>,
+}
+
+impl<'m, M: WrtModels> std::fmt::Debug for Robust<'m, M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Robust")
+            .field("params", &self.params)
+            .field("information", &self.information)
+            .field("attempts", &self.attempts)
+            .field("pending", &self.pending.as_ref().map(|p| p.wrt))
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'m, M: WrtModels> Robust<'m, M> {
+    /// A controller on `models`: robust execution of the nominal goal WRT (`information =
+    /// false`) or with information gathering (`information = true`).
+    pub fn new(models: &'m M, params: ControllerParams, information: bool) -> Self {
+        Robust {
+            models,
+            params,
+            information,
+            attempts: 0,
+            pending: None,
+        }
+    }
+
+    /// Trajectories chosen so far (each counts as an attempt once chosen).
+    pub fn attempts(&self) -> usize {
+        self.attempts
+    }
+
+    /// The trajectory chosen by the last [`Robust::next`] and not yet reported.
+    pub fn pending(&self) -> Option<usize> {
+        self.pending.as_ref().map(|p| p.wrt)
+    }
+
+    /// The next decision on belief `b`.
+    ///
+    /// # Behaviour
+    /// [`Step::Done`] with [`Ending::GaveUp`] once `max_attempts` trajectories were chosen, when
+    /// all the mass is on the knocked state, or when the rule chooses nothing among feasible
+    /// trajectories; with [`Ending::Infeasible`] when no usable trajectory is feasible at `w*(b)`.
+    /// A decision replaces one still pending.
+    ///
+    /// # Errors
+    /// The selection rule's errors (a bad failure penalty, shapes).
+    pub fn next(&mut self, b: &Belief) -> Result<Step> {
+        self.pending = None;
+        if self.attempts >= self.params.max_attempts {
+            return Ok(Step::Done(Ending::GaveUp));
+        }
+        let Some(e) = b.most_likely_pose() else {
+            return Ok(Step::Done(Ending::GaveUp));
+        };
+        let models = self.models;
+        let roles = models.roles();
+        let start = Instant::now();
+        let feasible: Vec<usize> = (0..roles.len())
+            .filter(|&i| models.feasible(i, &e))
+            .collect();
+        let mut placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
+        let mut info_gains = Vec::new();
+        let (chosen, p_goal, fp, info_gain) = if self.information {
+            let candidates: Vec<Candidate<'_>> = feasible
+                .iter()
+                .zip(&placed)
+                .map(|(&i, p)| Candidate {
+                    role: roles[i],
+                    omega: p,
+                    result: p,
+                })
+                .collect();
+            let sel = select(
+                b,
+                &candidates,
+                models.sensor(),
+                models.transition(),
+                &self.params.selection,
+            )?;
+            info_gains = feasible
+                .iter()
+                .zip(&sel.scores)
+                .filter_map(|(&i, s)| s.info_gain.map(|g| (i, g)))
+                .collect();
+            match sel.choice {
+                Some(Choice::Goal(k) | Choice::Information(k)) => {
+                    let s = sel.scores[k];
+                    (k, s.goal_probability, s.failure_probability, s.info_gain)
+                }
+                None if feasible.is_empty() => return Ok(Step::Done(Ending::Infeasible)),
+                None => return Ok(Step::Done(Ending::GaveUp)),
+            }
+        } else {
+            let nominal = nominal_goal(models);
+            let Some(k) = nominal.and_then(|g| feasible.iter().position(|&i| i == g)) else {
+                return Ok(Step::Done(Ending::Infeasible));
+            };
+            let p = &placed[k];
+            (
+                k,
+                goal_probability(b, p),
+                super::failure_probability(b, p),
+                None,
+            )
+        };
+        let decide_seconds = start.elapsed().as_secs_f64();
+        let wrt = feasible[chosen];
+        self.attempts += 1;
+        self.pending = Some(Pending {
+            wrt,
+            placed: placed.swap_remove(chosen),
+        });
+        Ok(Step::Execute(Planned {
+            wrt,
+            role: roles[wrt],
+            placed_at: e,
+            goal_probability: p_goal,
+            failure_probability: fp,
+            info_gain,
+            info_gains,
+            decide_seconds,
+        }))
+    }
+
+    /// `b <- UB(b, tau(e), o)`: updates `b` with the reading of the pending decision.
+    ///
+    /// # Errors
+    /// [`ErrorKind::OutOfOrder`](crate::ErrorKind::OutOfOrder) without a pending decision;
+    /// the update's errors, among them
+    /// [`ErrorKind::ImpossibleObservation`](crate::ErrorKind::ImpossibleObservation) (the belief
+    /// is then unchanged).
+    pub fn update(&self, b: &mut Belief, observation: &Observation) -> Result<UpdateReport> {
+        let p = self.pending_placed("update")?;
+        let likelihood = GaussianLikelihood::new(p, self.models.sensor(), observation)?;
+        b.update(self.models.transition(), &FailuresOf(p), &likelihood)
+    }
+
+    /// Ends the pending decision: `knocked` says whether the execution reported an unsensed
+    /// contact, `b` is the belief updated with its reading.
+    ///
+    /// # Errors
+    /// [`ErrorKind::OutOfOrder`](crate::ErrorKind::OutOfOrder) without a pending decision.
+    pub fn observed(&mut self, b: &Belief, knocked: bool) -> Result<Verdict> {
+        let p = self.pending_placed("observed")?;
+        let wrt = self.pending.as_ref().map_or(0, |p| p.wrt);
+        let verdict = if knocked {
+            Verdict::Knocked
+        } else if self.models.roles()[wrt] == Role::Goal
+            && self.params.selection.delta.accepts(goal_probability(b, p))
+        {
+            Verdict::GoalReached
+        } else {
+            Verdict::Continue
+        };
+        self.pending = None;
+        Ok(verdict)
+    }
+
+    fn pending_placed(&self, call: &str) -> Result<&M::Placed<'m>> {
+        self.pending.as_ref().map(|p| &p.placed).ok_or_else(|| {
+            Error::out_of_order(format!(
+                "Robust::{call} without a pending decision (call Robust::next first)"
+            ))
+        })
+    }
+}
+
 /// Robust execution (Section 3.4, `information = false`) or robust execution with information
-/// gathering (Section 3.6, `information = true`), from belief `b`.
+/// gathering (Section 3.6, `information = true`), from belief `b`: [`Robust`] run against `world`.
 ///
 /// # Behaviour
 /// Repeats: place the trajectories at `w*(b)`; choose (the nominal goal WRT, or the selection
@@ -256,89 +488,24 @@ pub fn run_robust(
     information: bool,
 ) -> Result<Episode> {
     let mut decisions = Vec::new();
-    let delta = params.selection.delta;
-    let roles = models.roles();
-    let nominal = nominal_goal(models);
-    for _ in 0..params.max_attempts {
-        let Some(e) = b.most_likely_pose() else { break };
-        let start = Instant::now();
-        let feasible: Vec<usize> = (0..roles.len())
-            .filter(|&i| models.feasible(i, &e))
-            .collect();
-        let placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
-        let mut info_gains = Vec::new();
-        let (chosen, p_goal, fp, info_gain) = if information {
-            let candidates: Vec<Candidate<'_>> = feasible
-                .iter()
-                .zip(&placed)
-                .map(|(&i, p)| Candidate {
-                    role: roles[i],
-                    omega: p,
-                    result: p,
-                })
-                .collect();
-            let sel = select(
-                &b,
-                &candidates,
-                models.sensor(),
-                models.transition(),
-                &params.selection,
-            )?;
-            info_gains = feasible
-                .iter()
-                .zip(&sel.scores)
-                .filter_map(|(&i, s)| s.info_gain.map(|g| (i, g)))
-                .collect();
-            match sel.choice {
-                Some(Choice::Goal(k) | Choice::Information(k)) => {
-                    let s = sel.scores[k];
-                    (k, s.goal_probability, s.failure_probability, s.info_gain)
-                }
-                None => {
-                    let ending = if feasible.is_empty() {
-                        Ending::Infeasible
-                    } else {
-                        Ending::GaveUp
-                    };
-                    return Ok(Episode {
-                        decisions,
-                        ending,
-                        belief: b,
-                    });
-                }
-            }
-        } else {
-            let Some(k) = nominal.and_then(|g| feasible.iter().position(|&i| i == g)) else {
-                return Ok(Episode {
-                    decisions,
-                    ending: Ending::Infeasible,
-                    belief: b,
-                });
-            };
-            let p = &placed[k];
-            (
-                k,
-                goal_probability(&b, p),
-                super::failure_probability(&b, p),
-                None,
-            )
+    let mut controller = Robust::new(models, *params, information);
+    let ending = loop {
+        let planned = match controller.next(&b)? {
+            Step::Execute(p) => p,
+            Step::Done(ending) => break ending,
         };
-        let decide_seconds = start.elapsed().as_secs_f64();
-        let wrt = feasible[chosen];
-        let executed = world.execute(wrt, &e)?;
-        let p = &placed[chosen];
-        let likelihood = GaussianLikelihood::new(p, models.sensor(), &executed.observation)?;
-        let updated = b.update(models.transition(), &FailuresOf(p), &likelihood);
+        let executed = world.execute(planned.wrt, &planned.placed_at)?;
+        let updated = controller.update(&mut b, &executed.observation);
         let outcome = executed.outcome;
         decisions.push(Decision {
-            wrt,
-            role: roles[wrt],
-            placed_at: e,
-            goal_probability: p_goal,
-            failure_probability: fp,
-            info_gain,
-            info_gains,
-            decide_seconds,
+            wrt: planned.wrt,
+            role: planned.role,
+            placed_at: planned.placed_at,
+            goal_probability: planned.goal_probability,
+            failure_probability: planned.failure_probability,
+            info_gain: planned.info_gain,
+            info_gains: planned.info_gains,
+            decide_seconds: planned.decide_seconds,
             executed,
             entropy_after: b.entropy(),
             support_after: b.cells().len(),
@@ -346,36 +513,24 @@ pub fn run_robust(
         match updated {
             Ok(_) => {}
             Err(err) if err.kind() == ErrorKind::ImpossibleObservation => {
-                return Ok(Episode {
-                    decisions,
-                    ending: Ending::ImpossibleObservation,
-                    belief: b,
-                });
+                break Ending::ImpossibleObservation;
             }
             Err(err) => return Err(err),
         }
-        if outcome == Outcome::Failed {
-            return Ok(Episode {
-                decisions,
-                ending: Ending::Knocked,
-                belief: b,
-            });
+        match controller.observed(&b, outcome == Outcome::Failed)? {
+            Verdict::Continue => {}
+            Verdict::Knocked => break Ending::Knocked,
+            Verdict::GoalReached => {
+                break match outcome {
+                    Outcome::Ended { goal: true } => Ending::Success,
+                    _ => Ending::WrongGrasp,
+                };
+            }
         }
-        if roles[wrt] == Role::Goal && delta.accepts(goal_probability(&b, p)) {
-            let ending = match outcome {
-                Outcome::Ended { goal: true } => Ending::Success,
-                _ => Ending::WrongGrasp,
-            };
-            return Ok(Episode {
-                decisions,
-                ending,
-                belief: b,
-            });
-        }
-    }
+    };
     Ok(Episode {
         decisions,
-        ending: Ending::GaveUp,
+        ending,
         belief: b,
     })
 }

@@ -10,6 +10,7 @@ mod render;
 mod render_cli;
 mod robot;
 mod sim;
+mod stepwise;
 mod support;
 mod tables;
 mod tables_cli;
