@@ -2,6 +2,9 @@
 
 # When it was computed; frame_id is the frame of the grid (the table).
 std_msgs/Header header
+# The id of the last TrajectoryCommand whose observation this belief includes (0: the prior,
+# no observation yet), so an executive can tell an updated belief from an older one.
+uint64 command_id
 # The grid the cells index.
 BeliefGrid grid
 # w*(b): the centre of the most likely cell.

@@ -63,6 +63,7 @@ def examples():
     )
     belief = Belief(
         header=header(13, "table"),
+        command_id=42,
         grid=BeliefGrid(
             origin=Pose2D(x=0.45, y=-0.2, theta=-0.4),
             x_step=0.01, y_step=0.01, theta_step=0.05,

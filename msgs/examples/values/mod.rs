@@ -80,6 +80,7 @@ pub fn examples() -> Examples {
     };
     let belief = Belief {
         header: header(13, "table"),
+        command_id: 42,
         grid: BeliefGrid {
             origin: Pose2D {
                 x: 0.45,

@@ -175,6 +175,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         };
         let belief = BeliefMsg {
             header: header.clone(),
+            command_id: self.last_command,
             grid: grid_msg(g),
             most_likely_pose: ml_pose,
             most_likely_probability: ml_p,

@@ -69,6 +69,7 @@ pub struct Estimator<M> {
     grid: Arc<Grid>,
     prune_below: f64,
     belief: Option<Belief>,
+    last_command: u64,
     commands: BTreeMap<u64, Command>,
     max_commands: usize,
 }
@@ -83,6 +84,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             grid,
             prune_below,
             belief: None,
+            last_command: 0,
             commands: BTreeMap::new(),
             max_commands: max_commands.max(1),
         }
@@ -91,6 +93,11 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// The current belief, if a prior was received.
     pub fn belief(&self) -> Option<&Belief> {
         self.belief.as_ref()
+    }
+
+    /// The id of the last command whose observation the belief includes; 0 for a prior.
+    pub fn last_command(&self) -> u64 {
+        self.last_command
     }
 
     /// The models.
@@ -114,6 +121,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         let b = Belief::gaussian(self.grid.clone(), &prior, self.prune_below)
             .map_err(|e| Rejected(format!("initial estimate refused: {e}")))?;
         self.belief = Some(b);
+        self.last_command = 0;
         Ok(())
     }
 
@@ -191,6 +199,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             .update(self.models.transition(), &FailuresOf(&placed), &likelihood)
             .map_err(|e| reject(e.to_string()))?;
         self.commands.remove(&id);
+        self.last_command = id;
         Ok(ContactOutcome::Updated(report))
     }
 }

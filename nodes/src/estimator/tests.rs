@@ -398,3 +398,30 @@ fn a_knock_puts_mass_on_the_failed_state_and_the_message_says_so() {
     let total: f64 = out.belief.probabilities.iter().sum::<f64>() + out.belief.failed_probability;
     assert!((total - 1.0).abs() < 1e-12, "{total}");
 }
+
+#[test]
+fn the_belief_names_the_last_command_it_includes() {
+    let (mut est, _) = primed();
+    let id = |est: &Estimator<ProbeModels>| {
+        est.outputs(Default::default(), &settings(1))
+            .unwrap()
+            .belief
+            .command_id
+    };
+    assert_eq!(id(&est), 0, "a prior includes no observation");
+    est.on_command(&command(7, "push_x_middle", (0.6, 0.0, 0.0)))
+        .unwrap();
+    est.on_contact(&contact(7, true, 0.22)).unwrap();
+    assert_eq!((est.last_command(), id(&est)), (7, 7));
+    // an infeasible or refused answer adds nothing: the id stays
+    est.on_command(&command(8, "push_x_middle", (0.6, 0.0, 0.0)))
+        .unwrap();
+    let mut not_run = contact(8, false, 0.0);
+    not_run.outcome = ContactObservation::OUTCOME_INFEASIBLE;
+    est.on_contact(&not_run).unwrap();
+    assert!(est.on_contact(&contact(1, true, f64::NAN)).is_err());
+    assert_eq!(id(&est), 7);
+    est.on_initial_estimate(&estimate(0.6, 0.0, 0.0, [0.03, 0.03, 0.157]))
+        .unwrap();
+    assert_eq!(id(&est), 0, "a new prior starts over");
+}
