@@ -22,3 +22,10 @@ uint32 attempt
 bool done
 # The run ended with the goal condition holding (meaningful once done).
 bool success
+# How the run ended once done: success (the goal condition holds in the belief), knocked (an
+# unsensed contact), infeasible, gave-up (attempts exhausted or nothing to choose) or aborted (a
+# timeout, a restarted belief_estimator, a bad belief); empty while running.
+string ending
+# A human-readable line: why this trajectory, or why the run ended (names the timeout, the
+# command id, the goal probability...).
+string detail

@@ -8,6 +8,8 @@
 //!   matching with a deadline.
 //! - [`estimator`]: the `belief_estimator` node: the belief over object poses, updated from each
 //!   contact observation, published for the executive and for ROS tools.
+//! - [`selector`]: the `wrt_selector` node: the executive running the robust controller on that
+//!   belief, one trajectory command at a time, until the goal condition holds.
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
 //!
 //! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
@@ -19,5 +21,6 @@ pub mod bag;
 pub mod error;
 pub mod estimator;
 pub mod ros;
+pub mod selector;
 
 pub use error::{Error, ErrorKind, Result};

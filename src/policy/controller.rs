@@ -119,6 +119,20 @@ pub enum Ending {
     ImpossibleObservation,
 }
 
+impl Ending {
+    /// The name used in CSV files and statuses (`success`, `gave-up`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Ending::Success => "success",
+            Ending::WrongGrasp => "wrong-grasp",
+            Ending::Knocked => "knocked",
+            Ending::Infeasible => "infeasible",
+            Ending::GaveUp => "gave-up",
+            Ending::ImpossibleObservation => "impossible-observation",
+        }
+    }
+}
+
 /// One decision and what followed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decision {

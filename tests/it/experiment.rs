@@ -181,3 +181,17 @@ fn experiment_records_equal_the_golden_files() {
         assert_eq!(got, want, "{name} differs from the golden file");
     }
 }
+
+#[test]
+fn ending_names_are_the_csv_spellings() {
+    for e in [
+        Ending::Success,
+        Ending::WrongGrasp,
+        Ending::Knocked,
+        Ending::Infeasible,
+        Ending::GaveUp,
+        Ending::ImpossibleObservation,
+    ] {
+        assert_eq!(serde_json::to_value(e).unwrap(), e.name());
+    }
+}

@@ -87,6 +87,8 @@ def examples():
         attempt=2,
         done=False,
         success=False,
+        ending="",
+        detail="IG - c FP is the largest",
     )
     joints = JointState(
         header=header(15, ""),

@@ -116,6 +116,8 @@ pub fn examples() -> Examples {
         attempt: 2,
         done: false,
         success: false,
+        ending: String::new(),
+        detail: "IG - c FP is the largest".into(),
     };
     let joints = JointState {
         header: header(15, ""),

@@ -22,7 +22,7 @@ mod messages;
 pub mod node;
 
 pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
-pub use messages::{OutputSettings, Outputs, prior_from_estimate};
+pub use messages::{OutputSettings, Outputs, grid_msg, prior_from_estimate};
 pub use node::{params_table, run};
 
 use std::collections::BTreeMap;

@@ -1,0 +1,36 @@
+# Parameters of the wrt_selector node (the executive), in the ROS 2 params-file layout:
+#   wrt_selector --ros-args --params-file config/wrt_selector.yaml
+# `-p name:=value` on the command line overrides a value here. `wrt_selector --help` lists each
+# parameter's type, range and meaning; read-only ones can only be set at start.
+/**/wrt_selector:
+  ros__parameters:
+    # The models, as the belief_estimator's (the two must agree: beliefs on another grid are
+    # refused). probe = the point robot of a demo scenario.
+    model: probe
+    # model probe: the scenario whose grid, sensor model, box and probes are used.
+    probe_scenario: config/demo.toml
+    # robust: the nominal goal WRT until the goal condition holds (Section 3.4);
+    # robust-ig: with information gathering (Section 3.6).
+    controller: robust-ig
+    # Done when P(G) > 1 - delta after a goal trajectory.
+    delta: 0.1
+    # c in IG - c * FP (nats per unit of failure probability).
+    failure_penalty: 1.0
+    # Goal WRTs compete on IG - c * FP too when none has the belief in its pre-image.
+    goals_inform: false
+    # Most trajectories executed in one episode.
+    max_attempts: 10
+    # Frame of the commands' estimated poses and of the statuses.
+    frame_id: wam/base_link
+    # Subscribers of /wrt/trajectory_command to wait for before the first command (the arm and
+    # the belief_estimator), for at most match_timeout seconds.
+    command_subscribers: 2
+    match_timeout: 15.0
+    # Most seconds from a command to its contact observation, and from that to the belief that
+    # includes it; either expiring aborts the episode.
+    contact_timeout: 120.0
+    belief_timeout: 20.0
+    # Start an episode as soon as the first belief arrives (else call ~/start_episode).
+    autostart: false
+    # Exit after the first episode (status 0 only on success).
+    exit_when_done: false

@@ -1,0 +1,431 @@
+//! The `wrt_selector` node's parameters and its run loop.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use futures::StreamExt;
+use ros2_client::{Message, Name, ParameterValue, Publisher, ServiceMapping};
+use serde::Serialize;
+use wrt::belief::{Delta, Grid};
+use wrt::policy::SelectionParams;
+use wrt::policy::controller::{ControllerKind, ControllerParams, WrtModels};
+use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
+use wrt_msgs::service_type_name;
+use wrt_msgs::std_srvs::{Trigger, TriggerRequest, TriggerResponse};
+
+use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
+use crate::estimator::Backend;
+use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION, TRAJECTORY_COMMAND};
+use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
+use crate::ros::qos::{reliable_volatile, transient_local_latched};
+use crate::ros::shutdown::Signals;
+use crate::ros::{RosNode, stamp_now, wait_for_match};
+use crate::{Error, Result};
+
+/// Topic of the executive's statuses, one per decision and one at the end.
+pub const EXECUTION_STATUS: &str = "/wrt/execution_status";
+/// The service that starts an episode (`std_srvs/Trigger`), under the node's name.
+pub const START_EPISODE: &str = "~/start_episode";
+
+/// The controllers the node runs (the `controller` parameter).
+pub const CONTROLLERS: &[&str] = &["robust", "robust-ig"];
+
+/// The parameters the node shares with the `belief_estimator`: which models, from which files.
+const BACKEND_PARAMS: &[&str] = &["model", "probe_scenario"];
+
+/// The node's parameter declarations (the one place that lists them; the model parameters are
+/// the `belief_estimator`'s own rows, so the two nodes cannot disagree on them).
+///
+/// # Panics
+/// Never: the table is checked by a unit test.
+pub fn params_table() -> ParamTable {
+    use ParameterValue as V;
+    let mut specs: Vec<ParamSpec> = crate::estimator::params_table()
+        .specs()
+        .iter()
+        .filter(|s| BACKEND_PARAMS.contains(&s.name))
+        .cloned()
+        .collect();
+    specs.extend([
+        ParamSpec {
+            name: "controller",
+            kind: ParamKind::String,
+            default: V::String("robust-ig".into()),
+            range: ParamRange::OneOf(CONTROLLERS),
+            description: "robust: the nominal goal WRT until the goal condition holds (Section 3.4); robust-ig: with information gathering (Section 3.6)",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "delta",
+            kind: ParamKind::Double,
+            default: V::Double(0.1),
+            range: ParamRange::Double { from: 1e-9, to: 0.999_999 },
+            description: "goal condition confidence: done when P(G) > 1 - delta",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "failure_penalty",
+            kind: ParamKind::Double,
+            default: V::Double(1.0),
+            range: ParamRange::Double { from: 0.0, to: 1e6 },
+            description: "c in IG - c * FP: nats per unit of failure probability",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "goals_inform",
+            kind: ParamKind::Bool,
+            default: V::Boolean(false),
+            range: ParamRange::Any,
+            description: "goal WRTs compete on IG - c * FP too when none has the belief in its pre-image",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "max_attempts",
+            kind: ParamKind::Integer,
+            default: V::Integer(10),
+            range: ParamRange::Integer { from: 1, to: 10_000 },
+            description: "most trajectories executed in one episode before giving up",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "frame_id",
+            kind: ParamKind::String,
+            default: V::String("wam/base_link".into()),
+            range: ParamRange::NonEmpty,
+            description: "frame of the commands' estimated poses and of the statuses",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "command_subscribers",
+            kind: ParamKind::Integer,
+            default: V::Integer(2),
+            range: ParamRange::Integer { from: 0, to: 100 },
+            description: "subscribers of /wrt/trajectory_command to wait for before the first command (the arm and the belief_estimator)",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "match_timeout",
+            kind: ParamKind::Double,
+            default: V::Double(15.0),
+            range: ParamRange::Double { from: 0.0, to: 3600.0 },
+            description: "most seconds to wait for those subscribers before aborting the episode (s)",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "contact_timeout",
+            kind: ParamKind::Double,
+            default: V::Double(120.0),
+            range: ParamRange::Double { from: 0.01, to: 86_400.0 },
+            description: "most seconds from a command to its contact observation before aborting (s)",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "belief_timeout",
+            kind: ParamKind::Double,
+            default: V::Double(20.0),
+            range: ParamRange::Double { from: 0.01, to: 86_400.0 },
+            description: "most seconds from a contact observation to the belief that includes it before aborting (s)",
+            read_only: false,
+        },
+        ParamSpec {
+            name: "autostart",
+            kind: ParamKind::Bool,
+            default: V::Boolean(false),
+            range: ParamRange::Any,
+            description: "start an episode as soon as the first belief arrives (else: call ~/start_episode)",
+            read_only: true,
+        },
+        ParamSpec {
+            name: "exit_when_done",
+            kind: ParamKind::Bool,
+            default: V::Boolean(false),
+            range: ParamRange::Any,
+            description: "exit after the first episode, with status 0 only if it succeeded",
+            read_only: true,
+        },
+    ]);
+    ParamTable::new(specs).expect("the wrt_selector's table is valid")
+}
+
+/// The selector's settings from the start-up parameters.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming the parameter that is out of
+/// range for the core (delta).
+pub fn settings(p: &Params) -> Result<SelectorSettings> {
+    let delta = Delta::new(p.f64("delta")?).map_err(|e| Error::parameter("delta", e))?;
+    let kind = match p.str("controller")? {
+        "robust" => ControllerKind::Robust,
+        _ => ControllerKind::RobustIg,
+    };
+    let n = p.i64("max_attempts")?;
+    Ok(SelectorSettings {
+        information: kind == ControllerKind::RobustIg,
+        controller: ControllerParams {
+            selection: SelectionParams {
+                delta,
+                failure_penalty: p.f64("failure_penalty")?,
+                goals_inform: p.bool("goals_inform")?,
+            },
+            max_attempts: usize::try_from(n)
+                .map_err(|_| Error::parameter("max_attempts", format!("{n} is negative")))?,
+        },
+        frame_id: p.str("frame_id")?.to_owned(),
+    })
+}
+
+/// How the node's run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Finished {
+    /// SIGINT or SIGTERM.
+    Stopped,
+    /// `exit_when_done`: the first episode ended with this status.
+    Episode(ExecutionStatus),
+}
+
+/// Runs the node on `backend` until SIGINT or SIGTERM, or after one episode with
+/// `exit_when_done`.
+///
+/// # Behaviour
+/// Subscribes to [`BELIEF`] (transient local: the latest belief at once) and
+/// [`CONTACT_OBSERVATION`]; publishes [`TRAJECTORY_COMMAND`] and [`EXECUTION_STATUS`] (reliable,
+/// volatile); serves [`START_EPISODE`]. Before the first command it waits (up to
+/// `match_timeout`) for `command_subscribers` matched subscribers, so no command is lost to
+/// discovery. Each wait for a contact or an updated belief has its timeout; an expired one aborts
+/// the episode with a status naming it. Every status is also printed on stdout, one line each.
+///
+/// # Errors
+/// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created;
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a bad start-up parameter.
+pub async fn run(node: RosNode, backend: Backend) -> Result<Finished> {
+    match backend {
+        Backend::Probe {
+            models,
+            grid,
+            prune_below,
+        } => run_with(node, &models, grid, prune_below).await,
+    }
+}
+
+async fn publish<M: Message + Serialize + std::fmt::Debug>(
+    node: &RosNode,
+    publisher: &Publisher<M>,
+    topic: &str,
+    m: M,
+) {
+    if let Err(e) = publisher.async_publish(m).await {
+        node.log
+            .error(&format!("publishing on {topic} failed: {e:?}"));
+    }
+}
+
+/// One line per status on stdout, for the launch script and a person watching.
+pub fn status_line(s: &ExecutionStatus) -> String {
+    let mode = if s.mode == ExecutionStatus::MODE_GOAL {
+        "goal"
+    } else {
+        "information"
+    };
+    if s.done {
+        format!(
+            "episode done: {} (success: {}) after {} attempt(s): {}",
+            s.ending, s.success, s.attempt, s.detail
+        )
+    } else {
+        format!(
+            "attempt {}: {mode} {} as command {}: {}",
+            s.attempt, s.wrt_name, s.command_id, s.detail
+        )
+    }
+}
+
+async fn run_with<M: WrtModels + CommandWriter>(
+    mut node: RosNode,
+    models: &M,
+    grid: Arc<Grid>,
+    prune_below: f64,
+) -> Result<Finished> {
+    let start_params = node.params();
+    let settings = settings(&start_params)?;
+    let autostart = start_params.bool("autostart")?;
+    let exit_when_done = start_params.bool("exit_when_done")?;
+    let mut signals = Signals::install()?;
+    let command_pub =
+        node.publisher::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
+    let status_pub = node.publisher::<ExecutionStatus>(EXECUTION_STATUS, reliable_volatile(100))?;
+    let belief_qos =
+        transient_local_latched().history(ros2_client::qos::History::KeepLast { depth: 10 });
+    let belief_sub = node.subscription::<BeliefMsg>(BELIEF, belief_qos)?;
+    let contact_sub =
+        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+    let service = node.names.resolve(START_EPISODE)?;
+    let service_name =
+        Name::parse(&service).map_err(|e| Error::name(&service, format!("{e:?}")))?;
+    let server = node
+        .node
+        .create_server::<TriggerRequest, TriggerResponse>(
+            ServiceMapping::Enhanced,
+            &service_name,
+            &service_type_name::<Trigger>(),
+            reliable_volatile(10),
+            reliable_volatile(10),
+        )
+        .map_err(|e| Error::ros(format!("service {service}"), e))?;
+    let mut beliefs = std::pin::pin!(belief_sub.async_stream());
+    let mut contacts = std::pin::pin!(contact_sub.async_stream());
+    let mut requests = std::pin::pin!(server.receive_request_stream());
+    // Ids from the clock: a restarted selector does not reuse the ids the estimator remembers.
+    let first_id = u64::try_from(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap_or_default()
+            .as_millis(),
+    )
+    .unwrap_or(1)
+        * 1000;
+    let mut sel = Selector::new(models, grid, prune_below, settings, first_id);
+    node.log.info(&format!(
+        "wrt_selector {} up: controller {}, {} WRTs; {}",
+        node.names.fully_qualified(),
+        start_params.str("controller")?,
+        models.roles().len(),
+        if autostart {
+            format!("an episode starts with the first {BELIEF}")
+        } else {
+            format!("call {service} to start an episode")
+        }
+    ));
+    let mut matched = false;
+    let mut deadline: Option<(Awaiting, tokio::time::Instant)> = None;
+    let mut started_once = false;
+    loop {
+        let timer = async {
+            match deadline {
+                Some((_, at)) => tokio::time::sleep_until(at).await,
+                None => std::future::pending().await,
+            }
+        };
+        let actions: Vec<Action> = tokio::select! {
+            stop = signals.recv() => {
+                node.log.info(&format!("{stop:?}: shutting down"));
+                let actions = sel.abort(&format!("{stop:?} received"), stamp_now());
+                for a in actions {
+                    if let Action::Status(s) = a {
+                        println!("{}", status_line(&s));
+                        publish(&node, &status_pub, EXECUTION_STATUS, s).await;
+                    }
+                }
+                return Ok(Finished::Stopped);
+            }
+            Some(m) = beliefs.next() => match m {
+                Ok((msg, _)) => match sel.on_belief(&msg, stamp_now()) {
+                    Ok(mut a) => {
+                        if autostart && !started_once && !sel.running() {
+                            started_once = true;
+                            match sel.start(stamp_now()) {
+                                Ok(more) => a.extend(more),
+                                Err(r) => node.log.warn(&r.0),
+                            }
+                        }
+                        a
+                    }
+                    Err(r) => { node.log.warn(&r.0); vec![] }
+                },
+                Err(e) => { node.log.warn(&format!("{BELIEF}: unreadable message: {e:?}")); vec![] }
+            },
+            Some(m) = contacts.next() => match m {
+                Ok((msg, _)) => sel.on_contact(&msg, stamp_now()).unwrap_or_else(|r| { node.log.warn(&r.0); vec![] }),
+                Err(e) => { node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); vec![] }
+            },
+            Some(r) = requests.next() => match r {
+                Ok((id, _)) => {
+                    let (reply, actions) = match sel.start(stamp_now()) {
+                        Ok(a) => {
+                            started_once = true;
+                            (TriggerResponse { success: true, message: "episode started".into() }, a)
+                        }
+                        Err(r) => (TriggerResponse { success: false, message: r.0 }, vec![]),
+                    };
+                    if let Err(e) = server.async_send_response(id, reply).await {
+                        node.log.error(&format!("{service}: reply failed: {e:?}"));
+                    }
+                    actions
+                }
+                Err(e) => { node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
+            },
+            () = timer => {
+                let what = match deadline.map(|d| d.0) {
+                    Some(Awaiting::Contact(id)) => format!(
+                        "no {CONTACT_OBSERVATION} for command {id} within contact_timeout = {} s",
+                        node.params().f64("contact_timeout")?
+                    ),
+                    Some(Awaiting::Belief(id)) => format!(
+                        "no {BELIEF} including command {id} within belief_timeout = {} s",
+                        node.params().f64("belief_timeout")?
+                    ),
+                    _ => "timeout".to_owned(),
+                };
+                node.log.error(&what);
+                sel.abort(&what, stamp_now())
+            }
+        };
+        let mut queue: std::collections::VecDeque<Action> = actions.into();
+        while let Some(action) = queue.pop_front() {
+            match action {
+                Action::Status(s) => {
+                    println!("{}", status_line(&s));
+                    if s.done {
+                        node.log.info(&status_line(&s));
+                    }
+                    publish(&node, &status_pub, EXECUTION_STATUS, s).await;
+                }
+                Action::Command(c) => {
+                    if !matched {
+                        let p = node.params();
+                        let want = usize::try_from(p.i64("command_subscribers")?).unwrap_or(0);
+                        let within = Duration::from_secs_f64(p.f64("match_timeout")?);
+                        matched = wait_for_match(within, || {
+                            command_pub.get_subscription_count(&node.node) >= want
+                        })
+                        .await;
+                        if !matched {
+                            let why = format!(
+                                "{} of {want} subscribers of {TRAJECTORY_COMMAND} matched within match_timeout = {} s",
+                                command_pub.get_subscription_count(&node.node),
+                                within.as_secs_f64()
+                            );
+                            node.log.error(&why);
+                            queue.extend(sel.abort(&why, stamp_now()));
+                            continue;
+                        }
+                    }
+                    publish(&node, &command_pub, TRAJECTORY_COMMAND, c).await;
+                }
+            }
+        }
+        let awaiting = sel.awaiting();
+        if deadline.map(|d| d.0) != Some(awaiting) {
+            let p = node.params();
+            deadline = match awaiting {
+                Awaiting::Nothing => None,
+                Awaiting::Contact(_) => Some(p.f64("contact_timeout")?),
+                Awaiting::Belief(_) => Some(p.f64("belief_timeout")?),
+            }
+            .map(|s| {
+                (
+                    awaiting,
+                    tokio::time::Instant::now() + Duration::from_secs_f64(s),
+                )
+            });
+        }
+        if let Some(s) = sel.last_status().filter(|s| s.done)
+            && exit_when_done
+            && started_once
+            && !sel.running()
+        {
+            // Let the final status reach late readers before the participant goes.
+            tokio::time::sleep(Duration::from_millis(300)).await;
+            return Ok(Finished::Episode(s.clone()));
+        }
+    }
+}

@@ -1,0 +1,449 @@
+use super::*;
+use crate::estimator::{
+    Backend, ContactOutcome, ContactReader, Estimator, OutputSettings, PROBE_TIP_SENSOR,
+    PROBE_TRAVEL_JOINT,
+};
+use wrt::belief::GaussianPrior;
+use wrt::policy::Outcome;
+use wrt::policy::controller::{TrueWorld, run_robust};
+use wrt::probe::demo::Scenario;
+use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
+use wrt::world::Pose2;
+use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
+
+fn scenario() -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
+    wrt::config::load_toml(std::path::Path::new(path)).unwrap()
+}
+
+fn backend() -> (ProbeModels, Arc<Grid>, f64) {
+    let Backend::Probe {
+        models,
+        grid,
+        prune_below,
+    } = Backend::probe(&scenario()).unwrap();
+    (models, grid, prune_below)
+}
+
+fn settings(information: bool, max_attempts: usize) -> SelectorSettings {
+    let p = node::settings(&params_table().resolve([]).unwrap()).unwrap();
+    SelectorSettings {
+        information,
+        controller: ControllerParams {
+            max_attempts,
+            ..p.controller
+        },
+        ..p
+    }
+}
+
+fn estimate(s: &Scenario) -> PoseWithCovarianceStamped {
+    let GaussianPrior { mean, std } = s.prior;
+    let mut m = PoseWithCovarianceStamped::default();
+    m.pose.pose.position.x = mean.x;
+    m.pose.pose.position.y = mean.y;
+    m.pose.pose.orientation.z = (mean.theta / 2.0).sin();
+    m.pose.pose.orientation.w = (mean.theta / 2.0).cos();
+    m.pose.covariance[0] = std[0] * std[0];
+    m.pose.covariance[7] = std[1] * std[1];
+    m.pose.covariance[35] = std[2] * std[2];
+    m
+}
+
+fn out_settings() -> OutputSettings {
+    OutputSettings {
+        frame_id: "table".into(),
+        max_markers: 1,
+        marker_diameter: 0.01,
+        marker_theta_height: 0.0,
+    }
+}
+
+fn belief_msg(est: &Estimator<ProbeModels>) -> BeliefMsg {
+    est.outputs(Time::default(), &out_settings())
+        .unwrap()
+        .belief
+}
+
+/// The arm's answer: what the simulated point robot read, as the message sim_arm would send.
+fn contact(
+    id: u64,
+    observation: &wrt::belief::Observation,
+    outcome: Outcome,
+) -> ContactObservation {
+    let touched = observation.touched() != 0;
+    ContactObservation {
+        command_id: id,
+        outcome: match outcome {
+            Outcome::Failed => ContactObservation::OUTCOME_FAILED,
+            _ if touched => ContactObservation::OUTCOME_CONTACT,
+            _ => ContactObservation::OUTCOME_COMPLETED,
+        },
+        joint_names: vec![PROBE_TRAVEL_JOINT.into()],
+        joint_positions: vec![observation.values()[0]],
+        sensor_names: vec![PROBE_TIP_SENSOR.into()],
+        touched: vec![touched],
+        forces: vec![0.0],
+        ..ContactObservation::default()
+    }
+}
+
+fn commands(actions: &[Action]) -> Vec<&TrajectoryCommand> {
+    actions
+        .iter()
+        .filter_map(|a| match a {
+            Action::Command(c) => Some(c),
+            Action::Status(_) => None,
+        })
+        .collect()
+}
+
+fn statuses(actions: &[Action]) -> Vec<&ExecutionStatus> {
+    actions
+        .iter()
+        .filter_map(|a| match a {
+            Action::Status(s) => Some(s),
+            Action::Command(_) => None,
+        })
+        .collect()
+}
+
+const TRUE_POSE: Pose2 = Pose2 {
+    x: 0.615,
+    y: -0.02,
+    theta: 0.08,
+};
+
+/// The selector, the estimator's logic and a simulated true world passing messages by hand: the
+/// whole DDS episode without DDS.
+#[test]
+fn an_episode_through_messages_is_run_robust() {
+    let s = scenario();
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    est.on_initial_estimate(&estimate(&s)).unwrap();
+    let mut sel = Selector::new(&models, grid.clone(), prune, settings(true, 8), 100);
+    assert!(sel.start(Time::default()).is_err(), "no belief yet");
+    assert!(
+        sel.on_belief(&belief_msg(&est), Time::default())
+            .unwrap()
+            .is_empty()
+    );
+    let mut world = ProbeTrueWorld::new(&models, TRUE_POSE, s.reading_noise, 7).unwrap();
+    let mut actions = sel.start(Time::default()).unwrap();
+    let mut seen = Vec::new();
+    let mut last = None;
+    for _ in 0..20 {
+        let st = statuses(&actions);
+        let cmds = commands(&actions);
+        if let Some(done) = st.iter().find(|s| s.done) {
+            last = Some((*done).clone());
+            break;
+        }
+        assert_eq!((st.len(), cmds.len()), (1, 1), "{actions:?}");
+        let c = cmds[0];
+        assert_eq!(st[0].command_id, c.command_id);
+        assert_eq!(st[0].attempt as usize, seen.len() + 1);
+        assert_eq!(sel.awaiting(), Awaiting::Contact(c.command_id));
+        let wrt = models.wrt_index(&c.wrt_name).unwrap();
+        let e = Pose2::new(
+            c.estimated_pose.x,
+            c.estimated_pose.y,
+            c.estimated_pose.theta,
+        );
+        assert_eq!(
+            Some(e),
+            est.belief().unwrap().most_likely_pose(),
+            "placed at w*"
+        );
+        assert_eq!(c.trajectory.points.len(), 2);
+        assert!(c.guarded && !c.close_hand);
+        seen.push(wrt);
+        est.on_command(c).unwrap();
+        let executed = world.execute(wrt, &e).unwrap();
+        let m = contact(c.command_id, &executed.observation, executed.outcome);
+        assert!(sel.on_contact(&m, Time::default()).unwrap().is_empty());
+        assert_eq!(sel.awaiting(), Awaiting::Belief(c.command_id));
+        let out = est.on_contact(&m).unwrap();
+        assert!(matches!(out, ContactOutcome::Updated(_)), "{out:?}");
+        actions = sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
+    }
+    let done = last.expect("the episode ends");
+    assert!(!sel.running());
+    assert_eq!(sel.awaiting(), Awaiting::Nothing);
+
+    let mut world = ProbeTrueWorld::new(&models, TRUE_POSE, s.reading_noise, 7).unwrap();
+    let prior = wrt::belief::Belief::gaussian(grid, &s.prior, prune).unwrap();
+    let episode = run_robust(
+        &models,
+        &mut world,
+        prior,
+        &settings(true, 8).controller,
+        true,
+    )
+    .unwrap();
+    let want: Vec<usize> = episode.decisions.iter().map(|d| d.wrt).collect();
+    assert_eq!(seen, want, "the same decisions as the library loop");
+    assert_eq!(episode.ending, Ending::Success);
+    assert!(done.success && done.ending == "success", "{done:?}");
+    assert_eq!(done.attempt as usize, want.len());
+    assert!(done.detail.contains("P(G)"), "{}", done.detail);
+    assert_eq!(sel.last_status(), Some(&done));
+    // a second episode can start on the latest belief, with fresh ids
+    let again = sel.start(Time::default()).unwrap();
+    let c = commands(&again)[0];
+    assert!(c.command_id >= 100 + want.len() as u64, "{}", c.command_id);
+}
+
+/// A selector with an episode waiting for the answer to its first command.
+fn started<'m>(
+    models: &'m ProbeModels,
+    est: &mut Estimator<ProbeModels>,
+    information: bool,
+    max_attempts: usize,
+) -> (Selector<'m, ProbeModels>, TrajectoryCommand) {
+    let s = scenario();
+    let (_, grid, prune) = backend();
+    est.on_initial_estimate(&estimate(&s)).unwrap();
+    let mut sel = Selector::new(models, grid, prune, settings(information, max_attempts), 1);
+    sel.on_belief(&belief_msg(est), Time::default()).unwrap();
+    let a = sel.start(Time::default()).unwrap();
+    let c = commands(&a)[0].clone();
+    est.on_command(&c).unwrap();
+    (sel, c)
+}
+
+fn reading(touched: bool, d: f64) -> wrt::belief::Observation {
+    wrt::belief::Observation::new(u32::from(touched), vec![d]).unwrap()
+}
+
+#[test]
+fn out_of_turn_messages_are_refused_and_change_nothing() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid, prune, 100);
+    let (mut sel, c) = started(&models, &mut est, false, 3);
+    let r = sel.start(Time::default()).unwrap_err();
+    assert!(r.0.contains("running"), "{r}");
+    let mut m = contact(
+        c.command_id + 5,
+        &reading(true, 0.2),
+        Outcome::Ended { goal: true },
+    );
+    let r = sel.on_contact(&m, Time::default()).unwrap_err();
+    assert!(
+        r.0.contains(&format!("waiting for {}", c.command_id)),
+        "{r}"
+    );
+    m.command_id = c.command_id;
+    m.outcome = 9;
+    let r = sel.on_contact(&m, Time::default()).unwrap_err();
+    assert!(r.0.contains("outcome 9"), "{r}");
+    assert_eq!(sel.awaiting(), Awaiting::Contact(c.command_id));
+
+    let mut idle = Selector::new(&models, backend().1, prune, settings(false, 3), 1);
+    let r = idle.on_contact(&m, Time::default()).unwrap_err();
+    assert!(r.0.contains("not waiting"), "{r}");
+    assert!(
+        idle.abort("why", Time::default()).is_empty(),
+        "nothing to abort"
+    );
+}
+
+#[test]
+fn bad_beliefs_are_refused_naming_the_field() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    est.on_initial_estimate(&estimate(&scenario())).unwrap();
+    let good = belief_msg(&est);
+    let mut sel = Selector::new(&models, grid, prune, settings(true, 3), 1);
+    type Spoil = Box<dyn Fn(&mut BeliefMsg)>;
+    let cases: Vec<(Spoil, &str)> = vec![
+        (Box::new(|m| m.grid.x_count += 1), "grid.x_count"),
+        (Box::new(|m| m.grid.theta_step *= 2.0), "grid.theta_step"),
+        (Box::new(|m| m.grid.origin.y = f64::NAN), "grid.origin.y"),
+        (Box::new(|m| m.probabilities[0] = f64::NAN), "probabilities"),
+        (Box::new(|m| m.probabilities[0] = -0.5), "probabilities"),
+        (
+            Box::new(|m| {
+                m.probabilities.pop();
+            }),
+            "probabilities",
+        ),
+        (Box::new(|m| m.cell_indices[0] = u32::MAX), "cell_indices"),
+        (
+            Box::new(|m| m.failed_probability = f64::INFINITY),
+            "failed_probability",
+        ),
+    ];
+    for (spoil, field) in cases {
+        let mut m = good.clone();
+        spoil(&mut m);
+        let r = sel.on_belief(&m, Time::default()).unwrap_err();
+        assert!(r.0.contains(field), "{field}: {r}");
+        assert!(!sel.has_belief(), "a refused belief is not kept");
+    }
+    sel.on_belief(&good, Time::default()).unwrap();
+    assert!(sel.has_belief());
+}
+
+#[test]
+fn a_restarted_estimator_aborts_the_episode_with_a_clear_status() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    assert_eq!(c.wrt_name, "push_y", "an information probe first");
+    let m = contact(
+        c.command_id,
+        &reading(true, 0.25),
+        Outcome::Ended { goal: false },
+    );
+    sel.on_contact(&m, Time::default()).unwrap();
+    // The same prior again (a restart before anything was answered) changes nothing.
+    let prior = belief_msg(&est);
+    assert!(sel.on_belief(&prior, Time::default()).unwrap().is_empty());
+    assert!(sel.running());
+    // The updated belief arrives: the next command is sent.
+    est.on_contact(&m).unwrap();
+    let a = sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
+    let next = commands(&a)[0].clone();
+    assert_ne!(next.command_id, c.command_id);
+    assert_ne!(next.command_id, c.command_id);
+    assert_eq!(sel.awaiting(), Awaiting::Contact(next.command_id));
+    // The estimator restarts: its belief is the prior again (command_id 0).
+    let a = sel.on_belief(&prior, Time::default()).unwrap();
+    let st = statuses(&a);
+    assert_eq!(st.len(), 1);
+    assert!(st[0].done && !st[0].success);
+    assert_eq!(st[0].ending, ABORTED);
+    assert!(
+        st[0].detail.contains("restarted") && st[0].detail.contains(&c.command_id.to_string()),
+        "{}",
+        st[0].detail
+    );
+    assert!(!sel.running());
+    // A new episode can start on the new belief.
+    assert!(!commands(&sel.start(Time::default()).unwrap()).is_empty());
+}
+
+#[test]
+fn endings_knocked_infeasible_gave_up_and_aborted() {
+    let (models, grid, prune) = backend();
+    // knocked: an unsensed contact, once the belief includes it
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let (mut sel, c) = started(&models, &mut est, false, 5);
+    let m = contact(c.command_id, &reading(false, 0.1), Outcome::Failed);
+    est.on_contact(&m).unwrap();
+    // the estimator's update overtakes the arm's answer
+    assert!(
+        sel.on_belief(&belief_msg(&est), Time::default())
+            .unwrap()
+            .is_empty()
+    );
+    let a = sel.on_contact(&m, Time::default()).unwrap();
+    let st = statuses(&a);
+    assert_eq!((st[0].ending.as_str(), st[0].success), ("knocked", false));
+
+    // infeasible: the arm did not run the command
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    let mut m = contact(
+        c.command_id,
+        &reading(false, 0.0),
+        Outcome::Ended { goal: false },
+    );
+    m.outcome = ContactObservation::OUTCOME_INFEASIBLE;
+    let a = sel.on_contact(&m, Time::default()).unwrap();
+    let st = statuses(&a);
+    assert_eq!(st[0].ending, "infeasible");
+    assert!(
+        st[0].detail.contains(&c.command_id.to_string()),
+        "{}",
+        st[0].detail
+    );
+
+    // gave up: one attempt of the nominal goal probe that does not convince the belief
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let (mut sel, c) = started(&models, &mut est, false, 1);
+    assert_eq!(c.wrt_name, "touch_face_centre", "the nominal goal probe");
+    let m = contact(
+        c.command_id,
+        &reading(true, 0.07),
+        Outcome::Ended { goal: false },
+    );
+    sel.on_contact(&m, Time::default()).unwrap();
+    est.on_contact(&m).unwrap();
+    let a = sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
+    let st = statuses(&a);
+    assert_eq!(st[0].ending, "gave-up", "{:?}", st[0]);
+    assert!(st[0].detail.contains("1 attempts"), "{}", st[0].detail);
+    assert!(commands(&a).is_empty());
+
+    // aborted: a timeout the node reports
+    let mut est = Estimator::new(models.clone(), grid, prune, 100);
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    let a = sel.abort(
+        &format!("no contact for command {}", c.command_id),
+        Time::default(),
+    );
+    let st = statuses(&a);
+    assert_eq!(st[0].ending, ABORTED);
+    assert_eq!(st[0].command_id, c.command_id);
+    assert!(
+        st[0].detail.ends_with("episode aborted"),
+        "{}",
+        st[0].detail
+    );
+}
+
+#[test]
+fn the_parameter_table_and_the_shipped_params_file_agree() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/wrt_selector.yaml");
+    let values =
+        crate::ros::params::read_params_file(std::path::Path::new(path), "/wrt_selector").unwrap();
+    assert_eq!(
+        values.len(),
+        params_table().specs().len(),
+        "every parameter is in the file"
+    );
+    let p = params_table().resolve(values).unwrap();
+    let s = node::settings(&p).unwrap();
+    assert!(s.information);
+    assert_eq!(s.controller.max_attempts, 10);
+    let est = crate::estimator::params_table();
+    for name in ["model", "probe_scenario"] {
+        assert_eq!(
+            params_table().spec(name),
+            est.spec(name),
+            "{name}: one declaration"
+        );
+    }
+    let bad = params_table().resolve([(
+        "controller".to_owned(),
+        ros2_client::ParameterValue::String("open-loop".into()),
+    )]);
+    assert!(bad.unwrap_err().to_string().contains("controller"));
+}
+
+#[test]
+fn status_lines_say_what_happened() {
+    let mut s = ExecutionStatus {
+        mode: ExecutionStatus::MODE_INFORMATION,
+        wrt_name: "push_y".into(),
+        command_id: 12,
+        attempt: 2,
+        detail: "information: IG = 0.5".into(),
+        ..ExecutionStatus::default()
+    };
+    assert_eq!(
+        node::status_line(&s),
+        "attempt 2: information push_y as command 12: information: IG = 0.5"
+    );
+    s.done = true;
+    s.success = true;
+    s.ending = "success".into();
+    s.detail = "goal".into();
+    assert_eq!(
+        node::status_line(&s),
+        "episode done: success (success: true) after 2 attempt(s): goal"
+    );
+}
