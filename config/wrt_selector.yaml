@@ -5,10 +5,21 @@
 /**/wrt_selector:
   ros__parameters:
     # The models, as the belief_estimator's (the two must agree: beliefs on another grid are
-    # refused). probe = the point robot of a demo scenario.
+    # refused). probe = the point robot of a demo scenario; arm = the simulated WAM + BH8's
+    # off-line tables.
     model: probe
     # model probe: the scenario whose grid, sensor model, box and probes are used.
     probe_scenario: config/demo.toml
+    # model arm: the object (box or pitcher) and the files its models come from, as the
+    # belief_estimator's (paths relative to the working directory).
+    object: pitcher
+    scene: config/scene.toml
+    tables: config/tables.toml
+    experiment: config/experiment.toml
+    wrts_dir: config/wrts
+    # model arm: the folder of cached tables; empty = the wrt command line's default
+    # ($XDG_CACHE_HOME/wrt, else ~/.cache/wrt). Missing tables are built there first.
+    tables_cache: ""
     # robust: the nominal goal WRT until the goal condition holds (Section 3.4);
     # robust-ig: with information gathering (Section 3.6).
     controller: robust-ig

@@ -10,6 +10,9 @@
 //!   contact observation, published for the executive and for ROS tools.
 //! - [`selector`]: the `wrt_selector` node: the executive running the robust controller on that
 //!   belief, one trajectory command at a time, until the goal condition holds.
+//! - [`arm`]: the simulated WAM + BH8's configuration files and tables, as the arm nodes load them.
+//! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
+//!   behind the topics and services a real WAM driver's adapter would offer.
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
 //!
 //! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
@@ -17,10 +20,12 @@
 
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod bag;
 pub mod error;
 pub mod estimator;
 pub mod ros;
 pub mod selector;
+pub mod sim_arm;
 
 pub use error::{Error, ErrorKind, Result};

@@ -8,7 +8,6 @@
 //! With `exit_when_done`, the exit status is 0 when the episode ended with the goal condition
 //! holding, 1 when it ended otherwise.
 
-use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
@@ -41,10 +40,6 @@ fn main() -> anyhow::Result<ExitCode> {
     }
     // Refuse bad controller parameters before touching DDS.
     selector::node::settings(&setup.params)?;
-    let backend = Backend::load(
-        setup.params.str("model")?,
-        Path::new(setup.params.str("probe_scenario")?),
-    )?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -52,6 +47,8 @@ fn main() -> anyhow::Result<ExitCode> {
     let finished = runtime.block_on(async {
         let ctx = participant::context_from_env()?;
         let node = setup.create(&ctx)?;
+        // The node exists first so that a long table build is reported on /rosout too.
+        let backend = Backend::from_params(&node.params(), &|m| node.log.info(m))?;
         selector::run(node, backend).await
     })?;
     Ok(match finished {

@@ -6,7 +6,7 @@ use wrt::world::Pose2;
 use wrt_msgs::builtin_interfaces::Duration;
 use wrt_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 
-use crate::estimator::PROBE_TRAVEL_JOINT;
+use crate::estimator::{ArmReader, PROBE_TRAVEL_JOINT};
 
 /// What a backend adds to a decision to make it a command for the arm.
 pub trait CommandWriter {
@@ -47,5 +47,31 @@ impl CommandWriter for ProbeModels {
 
     fn close_hand(&self, _wrt: usize) -> bool {
         false
+    }
+}
+
+/// The arm's path is the seven WAM joints at each via-point of `tau(e)`, by inverse kinematics
+/// from home, exactly as `sim_arm` and a real WAM adapter read it (see
+/// [`crate::sim_arm::trajectory_command`]).
+impl CommandWriter for ArmReader {
+    fn wrt_name(&self, wrt: usize) -> &str {
+        &self.models().wrts()[wrt].name
+    }
+
+    fn joint_path(&self, wrt: usize, e: &Pose2) -> std::result::Result<JointTrajectory, String> {
+        let m = self.models();
+        let w = &m.wrts()[wrt];
+        crate::sim_arm::trajectory_command(m.simulator(), w, e, m.table_height(), 0)
+            .map(|c| c.trajectory)
+            .map_err(|err| {
+                format!(
+                    "WRT {} has no joint path at ({:.4}, {:.4}, {:.4}): {err}",
+                    w.name, e.x, e.y, e.theta
+                )
+            })
+    }
+
+    fn close_hand(&self, wrt: usize) -> bool {
+        self.models().wrts()[wrt].close
     }
 }

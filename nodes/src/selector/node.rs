@@ -4,14 +4,13 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use futures::StreamExt;
-use ros2_client::{Message, Name, ParameterValue, Publisher, ServiceMapping};
+use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
 use wrt::belief::{Delta, Grid};
 use wrt::policy::SelectionParams;
 use wrt::policy::controller::{ControllerKind, ControllerParams, WrtModels};
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
-use wrt_msgs::service_type_name;
-use wrt_msgs::std_srvs::{Trigger, TriggerRequest, TriggerResponse};
+use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 
 use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
 use crate::estimator::Backend;
@@ -31,7 +30,16 @@ pub const START_EPISODE: &str = "~/start_episode";
 pub const CONTROLLERS: &[&str] = &["robust", "robust-ig"];
 
 /// The parameters the node shares with the `belief_estimator`: which models, from which files.
-const BACKEND_PARAMS: &[&str] = &["model", "probe_scenario"];
+pub const BACKEND_PARAMS: &[&str] = &[
+    "model",
+    "probe_scenario",
+    "object",
+    "scene",
+    "tables",
+    "experiment",
+    "wrts_dir",
+    "tables_cache",
+];
 
 /// The node's parameter declarations (the one place that lists them; the model parameters are
 /// the `belief_estimator`'s own rows, so the two nodes cannot disagree on them).
@@ -204,6 +212,11 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<Finished> {
             grid,
             prune_below,
         } => run_with(node, &models, grid, prune_below).await,
+        Backend::Arm {
+            models,
+            grid,
+            prune_below,
+        } => run_with(node, &*models, grid, prune_below).await,
     }
 }
 
@@ -259,18 +272,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
     let contact_sub =
         node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
     let service = node.names.resolve(START_EPISODE)?;
-    let service_name =
-        Name::parse(&service).map_err(|e| Error::name(&service, format!("{e:?}")))?;
-    let server = node
-        .node
-        .create_server::<TriggerRequest, TriggerResponse>(
-            ServiceMapping::Enhanced,
-            &service_name,
-            &service_type_name::<Trigger>(),
-            reliable_volatile(10),
-            reliable_volatile(10),
-        )
-        .map_err(|e| Error::ros(format!("service {service}"), e))?;
+    let server = node.server::<Trigger>(START_EPISODE)?;
     let mut beliefs = std::pin::pin!(belief_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
     let mut requests = std::pin::pin!(server.receive_request_stream());

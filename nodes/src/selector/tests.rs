@@ -21,7 +21,10 @@ fn backend() -> (ProbeModels, Arc<Grid>, f64) {
         models,
         grid,
         prune_below,
-    } = Backend::probe(&scenario()).unwrap();
+    } = Backend::probe(&scenario()).unwrap()
+    else {
+        unreachable!("a probe scenario gives the probe backend")
+    };
     (models, grid, prune_below)
 }
 
@@ -410,7 +413,7 @@ fn the_parameter_table_and_the_shipped_params_file_agree() {
     assert!(s.information);
     assert_eq!(s.controller.max_attempts, 10);
     let est = crate::estimator::params_table();
-    for name in ["model", "probe_scenario"] {
+    for &name in node::BACKEND_PARAMS {
         assert_eq!(
             params_table().spec(name),
             est.spec(name),
