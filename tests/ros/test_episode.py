@@ -23,6 +23,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from wrt_msgs.msg import ExecutionStatus
 
+# The selector's statuses are transient local: a late watcher gets the whole episode.
+STATUS_QOS = QoSProfile(
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
 RELIABLE = QoSProfile(
     depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
@@ -33,6 +40,8 @@ OBJECT = "box"
 # A seeded scenario that succeeds: sim_arm's draw of the true pose at level 1.
 SEED = 3
 EPISODE_DEADLINE = 600.0
+# Loading the coarse models is seconds once their tables are cached (the episode test builds them).
+LIST_DEADLINE = 120.0
 CACHE = Path(os.environ.get("TMPDIR", "/tmp")) / "wrt-ros-episode-tables"
 
 
@@ -64,8 +73,8 @@ def coarse_params(tmp_path_factory):
     models = dict(files, tables_cache=str(CACHE))
     params = {
         "/**/sim_arm": {"ros__parameters": dict(files)},
-        "/**/belief_estimator": {"ros__parameters": models},
-        "/**/wrt_selector": {"ros__parameters": models},
+        "/**/belief_estimator": {"ros__parameters": dict(models)},
+        "/**/wrt_selector": {"ros__parameters": dict(models)},
     }
     path = d / "coarse.yaml"
     path.write_text(yaml.safe_dump(params))
@@ -83,7 +92,7 @@ class Watcher:
         self.ex.add_node(self.node)
         self.statuses = []
         self.node.create_subscription(
-            ExecutionStatus, "/wrt/execution_status", self.statuses.append, RELIABLE
+            ExecutionStatus, "/wrt/execution_status", self.statuses.append, STATUS_QOS
         )
 
     def spin(self, seconds):
@@ -218,11 +227,17 @@ def test_rclpy_lists_every_node_topic_and_type(watcher, dds_domain, coarse_param
         )
 
     try:
-        deadline = time.monotonic() + EPISODE_DEADLINE
+        deadline = time.monotonic() + LIST_DEADLINE
         while not all_listed():
             for name, p in procs.items():
                 assert p.poll() is None, f"{name} exited: {p.communicate()}"
-            assert time.monotonic() < deadline, "not every node, topic and type was listed"
+            if time.monotonic() > deadline:
+                seen = {
+                    name: (n.get_publisher_names_and_types_by_node(name, "/"),
+                           n.get_subscriber_names_and_types_by_node(name, "/"))
+                    for name in want
+                }
+                pytest.fail(f"not every node, topic and type was listed: {n.get_node_names_and_namespaces()} {seen}")
             watcher.spin(0.2)
         want_service = ("/wrt_selector/start_episode", ["std_srvs/srv/Trigger"])
         while want_service not in map(

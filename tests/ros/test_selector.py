@@ -29,6 +29,13 @@ LATCHED = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,
 )
+# The selector's statuses are transient local: a late watcher gets the whole episode.
+STATUS_QOS = QoSProfile(
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
 RELIABLE = QoSProfile(
     depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
@@ -60,7 +67,7 @@ class Graph:
         self.ex.add_node(self.node)
         self.statuses, self.commands, self.beliefs, self.logs = [], [], [], []
         n = self.node
-        n.create_subscription(ExecutionStatus, "/wrt/execution_status", self.statuses.append, RELIABLE)
+        n.create_subscription(ExecutionStatus, "/wrt/execution_status", self.statuses.append, STATUS_QOS)
         n.create_subscription(TrajectoryCommand, "/wrt/trajectory_command", self.commands.append, RELIABLE)
         n.create_subscription(Belief, "/wrt/belief", self.beliefs.append, LATCHED)
         n.create_subscription(Log, "/rosout", self.logs.append, 100)
@@ -170,9 +177,13 @@ def test_selector_over_dds_with_a_fake_belief_and_fake_contacts(graph):
     belief_pub = graph.node.create_publisher(Belief, "/wrt/belief", LATCHED)
     cell = probe_world.cell_of(SCENARIO, TRUE_POSE)
     belief_pub.publish(point_belief(cell, 0))
-    # No autostart: nothing happens until the service is called.
-    reply = graph.call_start()
-    assert reply.success, reply.message
+    # No autostart: nothing happens until the service is called. Until the latched belief has
+    # reached the selector, the call is refused with the reason: call again.
+    deadline = time.monotonic() + DEADLINE
+    while not (reply := graph.call_start()).success:
+        assert "no belief" in reply.message, reply.message
+        assert time.monotonic() < deadline, reply.message
+        time.sleep(0.5)
     graph.spin_until(lambda: graph.commands, "the first command")
     again = graph.call_start()
     assert not again.success and "running" in again.message, again.message
@@ -255,7 +266,7 @@ def test_an_episode_of_the_estimator_and_the_selector_with_a_python_arm(graph):
     graph.start_estimator()
     graph.start_selector("autostart:=true", "exit_when_done:=true")
     estimate_pub = graph.node.create_publisher(
-        PoseWithCovarianceStamped, "/wrt/initial_estimate", RELIABLE
+        PoseWithCovarianceStamped, "/wrt/initial_estimate", LATCHED
     )
     publish_estimate(graph, estimate_pub)
     run_episode(graph)
@@ -332,7 +343,7 @@ def test_a_restarted_estimator_aborts_the_episode_with_a_clear_status(graph):
     graph.start_estimator()
     graph.start_selector("autostart:=true", "exit_when_done:=true")
     estimate_pub = graph.node.create_publisher(
-        PoseWithCovarianceStamped, "/wrt/initial_estimate", RELIABLE
+        PoseWithCovarianceStamped, "/wrt/initial_estimate", LATCHED
     )
     publish_estimate(graph, estimate_pub)
     # The first command is answered and its belief arrives; the second one is left waiting.

@@ -4,6 +4,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use futures::StreamExt;
+use ros2_client::qos::History;
 use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
 use wrt::belief::{Delta, Grid};
@@ -196,8 +197,9 @@ pub enum Finished {
 ///
 /// # Behaviour
 /// Subscribes to [`BELIEF`] (transient local: the latest belief at once) and
-/// [`CONTACT_OBSERVATION`]; publishes [`TRAJECTORY_COMMAND`] and [`EXECUTION_STATUS`] (reliable,
-/// volatile); serves [`START_EPISODE`]. Before the first command it waits (up to
+/// [`CONTACT_OBSERVATION`]; publishes [`TRAJECTORY_COMMAND`] (reliable, volatile) and
+/// [`EXECUTION_STATUS`] (reliable, transient local, the last 1000: a late watcher asking for
+/// transient local gets every status of the episode); serves [`START_EPISODE`]. Before the first command it waits (up to
 /// `match_timeout`) for `command_subscribers` matched subscribers, so no command is lost to
 /// discovery. Each wait for a contact or an updated belief has its timeout; an expired one aborts
 /// the episode with a status naming it. Every status is also printed on stdout, one line each.
@@ -265,7 +267,10 @@ async fn run_with<M: WrtModels + CommandWriter>(
     let mut signals = Signals::install()?;
     let command_pub =
         node.publisher::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
-    let status_pub = node.publisher::<ExecutionStatus>(EXECUTION_STATUS, reliable_volatile(100))?;
+    // Transient local with a deep history: a watcher that joins late (or matches after the
+    // first decision, discovery taking about a second) still gets the whole episode.
+    let status_qos = transient_local_latched().history(History::KeepLast { depth: 1000 });
+    let status_pub = node.publisher::<ExecutionStatus>(EXECUTION_STATUS, status_qos)?;
     let belief_qos =
         transient_local_latched().history(ros2_client::qos::History::KeepLast { depth: 10 });
     let belief_sub = node.subscription::<BeliefMsg>(BELIEF, belief_qos)?;
