@@ -11,9 +11,15 @@ use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
 use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 
+/// The demo scenario on a coarser grid (1 cm, 0.1 rad), so the debug-build tests stay quick.
 fn scenario() -> Scenario {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
-    wrt::config::load_toml(std::path::Path::new(path)).unwrap()
+    let mut s: Scenario = wrt::config::load_toml(std::path::Path::new(path)).unwrap();
+    s.grid.x.resolution = 0.01;
+    s.grid.y.resolution = 0.01;
+    s.grid.theta.resolution = 0.1;
+    s.grid.theta.half_extent = 0.5;
+    s
 }
 
 fn backend() -> (ProbeModels, Arc<Grid>, f64) {
@@ -112,9 +118,9 @@ fn statuses(actions: &[Action]) -> Vec<&ExecutionStatus> {
 }
 
 const TRUE_POSE: Pose2 = Pose2 {
-    x: 0.615,
-    y: -0.02,
-    theta: 0.08,
+    x: 0.62,
+    y: -0.03,
+    theta: 0.1,
 };
 
 /// The selector, the estimator's logic and a simulated true world passing messages by hand: the
@@ -187,6 +193,10 @@ fn an_episode_through_messages_is_run_robust() {
     .unwrap();
     let want: Vec<usize> = episode.decisions.iter().map(|d| d.wrt).collect();
     assert_eq!(seen, want, "the same decisions as the library loop");
+    assert!(
+        want.len() >= 2,
+        "information first, then the goal: {want:?}"
+    );
     assert_eq!(episode.ending, Ending::Success);
     assert!(done.success && done.ending == "success", "{done:?}");
     assert_eq!(done.attempt as usize, want.len());
