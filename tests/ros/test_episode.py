@@ -251,3 +251,30 @@ def test_rclpy_lists_every_node_topic_and_type(watcher, dds_domain, coarse_param
                 p.send_signal(signal.SIGINT)
         codes = {name: p.wait(timeout=30) for name, p in procs.items()}
     assert codes == {name: 0 for name in procs}, codes
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--level", "7"], "--level '7'"),
+        (["--object", "cup"], "--object 'cup'"),
+        (["--seed", "x"], "--seed 'x'"),
+        (["--controller", "open-loop"], "--controller 'open-loop'"),
+        (["--params-file", "/nonexistent.yaml"], "/nonexistent.yaml"),
+        (["--frobnicate"], "--frobnicate"),
+    ],
+)
+def test_the_launch_script_refuses_bad_arguments_before_building(args, needle):
+    out = subprocess.run(
+        [str(ROOT / "launch-scripts/episode"), *args], cwd=ROOT, capture_output=True, text=True
+    )
+    assert out.returncode == 2 and needle in out.stderr, out
+
+
+def test_the_launch_script_refuses_a_non_empty_record_folder(tmp_path):
+    (tmp_path / "old").write_text("x")
+    out = subprocess.run(
+        [str(ROOT / "launch-scripts/episode"), "--record", str(tmp_path)],
+        cwd=ROOT, capture_output=True, text=True,
+    )
+    assert out.returncode == 2 and "not empty" in out.stderr, out
