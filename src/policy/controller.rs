@@ -34,6 +34,25 @@ pub trait TrueWorld {
     /// # Errors
     /// Whatever stops the world from executing (a driver fault, an infeasible path).
     fn execute(&mut self, wrt: usize, e: &Pose2) -> Result<Executed>;
+
+    /// Runs a guarded script (controller 3) from the pre-grasp pose of goal WRT `goal` placed
+    /// at `e`, scored by that WRT's goal predicate; see [`super::script`].
+    ///
+    /// # Errors
+    /// By default [`ErrorKind::InvalidConfig`]: the world cannot run scripts. Implementations:
+    /// whatever stops the world from executing.
+    fn execute_script(
+        &mut self,
+        script: &super::script::GuardedScript,
+        goal: usize,
+        e: &Pose2,
+    ) -> Result<super::script::ScriptRun> {
+        let _ = (script, goal, e);
+        Err(crate::Error::invalid_config(
+            "controllers",
+            "this world cannot run a guarded script",
+        ))
+    }
 }
 
 /// The off-line models of a set of WRTs.
@@ -113,7 +132,8 @@ pub enum Ending {
     Knocked,
     /// No trajectory was feasible at the most likely pose.
     Infeasible,
-    /// The attempt budget ran out, or nothing could be chosen.
+    /// The attempt budget ran out, nothing could be chosen, or a guarded script met a touch
+    /// where it expected none.
     GaveUp,
     /// A reading had zero likelihood under the belief (the model did not cover what happened).
     ImpossibleObservation,
@@ -191,8 +211,9 @@ fn nominal_goal(models: &impl WrtModels) -> Option<usize> {
     models.roles().iter().position(|r| *r == Role::Goal)
 }
 
-/// Best WRT open loop: the nominal goal WRT placed once at `e` (the true pose for perfect
-/// information, the initial most likely pose otherwise), no belief update.
+/// Best WRT open loop: the first goal WRT feasible at `e`, in library order (the intended grasp
+/// first, then those that cover the poses where it is infeasible), placed once at `e` (the true
+/// pose for perfect information, the initial most likely pose otherwise), no belief update.
 ///
 /// # Errors
 /// Errors of the world.
@@ -202,20 +223,24 @@ pub fn run_open_loop(
     b: Belief,
     e: &Pose2,
 ) -> Result<Episode> {
-    let Some(g) = nominal_goal(models) else {
+    let mut goals = (0..models.roles().len()).filter(|&i| models.roles()[i] == Role::Goal);
+    let Some(first) = goals.next() else {
         return Ok(Episode {
             decisions: vec![],
             ending: Ending::GaveUp,
             belief: b,
         });
     };
-    if !models.feasible(g, e) {
+    let Some(g) = std::iter::once(first)
+        .chain(goals)
+        .find(|&i| models.feasible(i, e))
+    else {
         return Ok(Episode {
             decisions: vec![],
             ending: Ending::Infeasible,
             belief: b,
         });
-    }
+    };
     let start = Instant::now();
     let placed = models.placed(g, e);
     let (p_goal, fp) = (

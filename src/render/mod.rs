@@ -9,6 +9,8 @@
 //!
 //! Text needs a font found through fontconfig (`fonts-dejavu-core` on Debian/Ubuntu).
 
+pub mod belief;
+pub mod episode;
 mod geometry;
 pub mod omega;
 

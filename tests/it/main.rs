@@ -1,14 +1,21 @@
 //! The integration tests, compiled as one test binary: a module per concept.
 
+mod belief_picture;
 mod belief_update;
 mod decision_rules;
 mod demo;
+mod episode;
+mod episode_cli;
 mod experiment;
+mod experiment_cli;
 mod generate;
+mod open_loop;
 mod properties;
 mod render;
 mod render_cli;
+mod replay_cli;
 mod robot;
+mod script;
 mod sim;
 mod stepwise;
 mod support;

@@ -57,7 +57,8 @@ pub enum Truth {
     /// This pose.
     Given(Pose2),
     /// Drawn by the experiment's [`sample_true_pose`] around the estimate at the level, with
-    /// this seed; each reset draws the next trial of the stream.
+    /// this seed; trial 0 at start, each reset draws the next trial: the true poses of
+    /// `wrt experiment --seed SEED` at that level, trial by trial.
     Sampled {
         /// The master seed.
         seed: u64,
@@ -105,13 +106,16 @@ pub struct StateMessages {
     pub pose: PoseStamped,
 }
 
-/// What the node does next while playing a motion back.
+/// One step of a motion being played back: publish the sample's joint states and pose and,
+/// after the last, the answer; then wait one period.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Step {
-    /// Publish this sample's joint states and pose, then wait one period.
-    Sample(Sample),
-    /// The motion is over: publish this answer (none for a return to home).
-    Done(Option<ContactObservation>),
+pub struct Step {
+    /// Where the arm and hand are now.
+    pub sample: Sample,
+    /// Whether this is the motion's last sample (the arm is idle after it).
+    pub last: bool,
+    /// With the last sample: the answer to the command (none for a return to home).
+    pub answer: Option<ContactObservation>,
 }
 
 /// A motion being played back.
@@ -215,16 +219,12 @@ impl SimArm {
         let pose = match s.truth {
             Truth::Given(p) => p,
             Truth::Sampled { seed } => {
-                sample_true_pose(
-                    &self.grid,
-                    &s.estimate,
-                    &s.level,
-                    seed,
-                    s.level_index,
-                    trial,
-                )
-                .map_err(|e| Rejected(format!("sampling the true pose: {e}")))?
-                .0
+                // The experiment counts levels from 0: the same seed, level and trial give the
+                // true pose of the same trial of `wrt experiment`.
+                let level = s.level_index.saturating_sub(1);
+                sample_true_pose(&self.grid, &s.estimate, &s.level, seed, level, trial)
+                    .map_err(|e| Rejected(format!("sampling the true pose: {e}")))?
+                    .0
             }
         };
         if !pose.is_finite() {
@@ -330,6 +330,7 @@ impl SimArm {
         let back = self.way_home();
         if let Some(by) = self.knocked {
             let answer = self.report_knocked(id, stamp);
+            self.away.clear();
             self.playback = Some(Playback {
                 samples: back,
                 next: 0,
@@ -472,8 +473,8 @@ impl SimArm {
     }
 
     /// The samples of the way back to home from where the arm is (none at home).
-    fn way_home(&mut self) -> Vec<Sample> {
-        let mut back: Vec<Sample> = self.away.drain(..).rev().collect();
+    fn way_home(&self) -> Vec<Sample> {
+        let mut back: Vec<Sample> = self.away.iter().rev().copied().collect();
         if let Some(first) = back.first_mut() {
             // the way back starts where the arm is, which may carry the reported noise.
             *first = self.at;
@@ -550,24 +551,36 @@ impl SimArm {
         out
     }
 
-    /// The next step of the motion being played back, `None` when nothing moves.
+    /// The next step of the motion being played back, `None` when nothing moves. After the
+    /// last step the arm is idle: a command or service call handled then is not refused.
     pub fn next_step(&mut self) -> Option<Step> {
         let p = self.playback.as_mut()?;
-        if let Some(&s) = p.samples.get(p.next) {
-            p.next += 1;
-            self.at = s;
-            return Some(Step::Sample(s));
+        let sample = p.samples.get(p.next).copied().unwrap_or(self.at);
+        p.next += 1;
+        self.at = sample;
+        let last = p.next >= p.samples.len();
+        let answer = if last { p.answer.take() } else { None };
+        if last {
+            self.playback = None;
         }
-        let answer = p.answer.take();
-        self.playback = None;
-        Some(Step::Done(answer))
+        Some(Step {
+            sample,
+            last,
+            answer,
+        })
     }
 
     /// Starts the way back to home (`/wam/go_home`).
     ///
     /// # Returns
-    /// What the service replies: whether the arm is going home, and why not.
+    /// What the service replies: whether the arm is going home (also when it is on its way
+    /// home already), and why not (a command's motion is being played).
     pub fn go_home(&mut self) -> (bool, String) {
+        // only a way home plays without an answer to send.
+        if self.playback.as_ref().is_some_and(|p| p.answer.is_none()) {
+            // a retried call (its first reply was slow) finds the arm on its way home already.
+            return (true, "going home".into());
+        }
         if self.moving() {
             return (
                 false,
@@ -578,6 +591,7 @@ impl SimArm {
         if back.is_empty() {
             return (true, "already at home".into());
         }
+        self.away.clear();
         self.playback = Some(Playback {
             samples: back,
             next: 0,

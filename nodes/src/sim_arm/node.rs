@@ -10,7 +10,7 @@ use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 use wrt_msgs::sensor_msgs::JointState;
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 
-use super::{Settings, SimArm, Step, Truth};
+use super::{Settings, SimArm, Truth};
 use crate::arm::ArmWorld;
 use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
@@ -228,7 +228,9 @@ async fn publish<M: Message + Serialize + std::fmt::Debug>(
 /// Publishes [`INITIAL_ESTIMATE`] (transient local) at once and after each reset; subscribes to
 /// [`TRAJECTORY_COMMAND`]; publishes [`WAM_JOINT_STATES`], [`BHAND_JOINT_STATES`] and
 /// [`WAM_POSE`] at the rate (moving or not, as the real driver does) and a [`CONTACT_OBSERVATION`]
-/// when a motion stops; serves [`GO_HOME`] and [`RESET`] (`std_srvs/Trigger`). Rejected input is
+/// when a motion stops; serves [`GO_HOME`] and [`RESET`] (`std_srvs/Trigger`). The first reply
+/// to a new rclpy client can take about 3 s to arrive: a caller that retries sooner runs a
+/// reset twice (a trial is skipped). Rejected input is
 /// a warning on `/rosout`; the state stays as it was and the node goes on.
 ///
 /// # Errors
@@ -328,25 +330,20 @@ pub async fn run(mut node: RosNode, mut arm: SimArm) -> Result<()> {
                 Err(e) => node.log.warn(&format!("{RESET}: unreadable request: {e:?}")),
             },
             _ = ticker.tick() => {
-                let sample = match arm.next_step() {
-                    None => Some(arm.at()),
-                    Some(Step::Sample(s)) => Some(s),
-                    Some(Step::Done(answer)) => {
-                        if let Some(a) = answer {
-                            node.log.info(&format!(
-                                "command {} answered: outcome {} at via-point {}",
-                                a.command_id, a.outcome, a.waypoint_index
-                            ));
-                            publish(&node, &contact_pub, CONTACT_OBSERVATION, a).await;
-                        }
-                        None
-                    }
+                let (sample, answer) = match arm.next_step() {
+                    None => (arm.at(), None),
+                    Some(step) => (step.sample, step.answer),
                 };
-                if let Some(s) = sample {
-                    let m = arm.state_messages(&s, stamp_now());
-                    publish(&node, &wam_pub, WAM_JOINT_STATES, m.wam).await;
-                    publish(&node, &bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
-                    publish(&node, &pose_pub, WAM_POSE, m.pose).await;
+                let m = arm.state_messages(&sample, stamp_now());
+                publish(&node, &wam_pub, WAM_JOINT_STATES, m.wam).await;
+                publish(&node, &bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
+                publish(&node, &pose_pub, WAM_POSE, m.pose).await;
+                if let Some(a) = answer {
+                    node.log.info(&format!(
+                        "command {} answered: outcome {} at via-point {}",
+                        a.command_id, a.outcome, a.waypoint_index
+                    ));
+                    publish(&node, &contact_pub, CONTACT_OBSERVATION, a).await;
                 }
             }
         }

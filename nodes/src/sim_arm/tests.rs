@@ -31,10 +31,16 @@ fn stamp() -> Time {
 fn play(a: &mut SimArm) -> (Vec<Sample>, Option<ContactObservation>) {
     let mut samples = Vec::new();
     loop {
-        match a.next_step().expect("a motion is playing") {
-            Step::Sample(s) => samples.push(s),
-            Step::Done(answer) => return (samples, answer),
+        let step = a.next_step().expect("a motion is playing");
+        samples.push(step.sample);
+        if step.last {
+            assert!(!a.moving());
+            return (samples, step.answer);
         }
+        assert!(
+            step.answer.is_none(),
+            "the answer comes with the last sample"
+        );
     }
 }
 
@@ -283,6 +289,11 @@ fn go_home_plays_the_way_back_and_commands_start_from_home() {
         assert!((w[1].arm - w[0].arm).amax() <= step + 1e-12);
     }
     assert_eq!(a.go_home(), (true, "going home".into()));
+    assert_eq!(
+        a.go_home(),
+        (true, "going home".into()),
+        "a retry on the way home"
+    );
     let (back, answer) = play(&mut a);
     assert!(answer.is_none());
     assert_eq!(back.last().unwrap().arm, home());
@@ -375,7 +386,7 @@ fn reset_draws_the_next_trial_or_takes_the_given_pose() {
     let grid = testing::world().grid;
     let level = Level::paper()[1];
     let draw = |trial| {
-        wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 3, 2, trial)
+        wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 3, 1, trial)
             .unwrap()
             .0
     };

@@ -2,8 +2,10 @@
 
 mod bench;
 mod demo;
+mod episode;
 mod experiment;
 mod render;
+mod replay;
 mod shipped;
 mod tables;
 mod wrts;
@@ -32,8 +34,15 @@ enum Command {
     Tables(tables::Args),
     /// Run the paper's comparison of controllers at four uncertainty levels on the simulated arm.
     Experiment(experiment::Args),
+    /// Run one trial of the experiment and draw each step as in the paper's Figure 2: belief,
+    /// hand at the contact, likelihood of the reading, updated belief.
+    Episode(episode::Args),
     /// Generate an object's information grasps (Section 3.7) and score them: robustness, IG, FP.
     Wrts(wrts::Args),
+    /// Replay a recorded bag through the belief estimator and check every recorded belief
+    /// (runs the wrt-replay program of the wrt_nodes crate; `wrt replay --help` for its options).
+    #[command(disable_help_flag = true)]
+    Replay(replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +54,8 @@ fn main() -> ExitCode {
         Command::Tables(a) => tables::run(&a),
         Command::Experiment(a) => experiment::run(&a),
         Command::Wrts(a) => wrts::run(&a),
+        Command::Episode(a) => episode::run(&a),
+        Command::Replay(a) => replay::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
