@@ -27,8 +27,9 @@
     delta: 0.1
     # c in IG - c * FP (nats per unit of failure probability).
     failure_penalty: 1.0
-    # Goal WRTs compete on IG - c * FP too when none has the belief in its pre-image.
-    goals_inform: false
+    # Goal WRTs compete on IG - c * FP too when none has the belief in its pre-image (the
+    # paper's argmax over every trajectory; as config/experiment.toml).
+    goals_inform: true
     # Most trajectories executed in one episode.
     max_attempts: 10
     # Frame of the commands' estimated poses and of the statuses.

@@ -83,7 +83,7 @@ pub fn params_table() -> ParamTable {
         ParamSpec {
             name: "goals_inform",
             kind: ParamKind::Bool,
-            default: V::Boolean(false),
+            default: V::Boolean(true),
             range: ParamRange::Any,
             description: "goal WRTs compete on IG - c * FP too when none has the belief in its pre-image",
             read_only: true,
