@@ -146,7 +146,10 @@ def test_a_full_episode_of_the_three_nodes_succeeds_and_is_recorded(
     assert all(not s.done for s in ongoing)
     assert [s.attempt for s in ongoing] == list(range(1, len(ongoing) + 1))
     assert len({s.command_id for s in ongoing}) == len(ongoing), "fresh command ids"
-    assert ongoing[-1].mode == ExecutionStatus.MODE_GOAL and final.attempt == len(ongoing)
+    # the episode ends on the last command (a goal grasp, chosen for its pre-image or, with
+    # goals_inform, for its information gain)
+    assert final.attempt == len(ongoing)
+    assert (final.command_id, final.wrt_name) == (ongoing[-1].command_id, ongoing[-1].wrt_name)
     # the selector printed each status as a line, as rclpy saw them
     assert out.count("attempt ") == len(ongoing), out
     meta = yaml.safe_load((record / "bag/metadata.yaml").read_text())

@@ -275,7 +275,7 @@ def test_an_episode_of_the_estimator_and_the_selector_with_a_python_arm(graph):
     ongoing = graph.statuses[:-1]
     assert [s.attempt for s in ongoing] == list(range(1, len(ongoing) + 1))
     assert [s.command_id for s in ongoing] == [c.command_id for c in graph.commands]
-    assert ongoing[-1].mode == ExecutionStatus.MODE_GOAL
+    assert ongoing[-1].wrt_name == "touch_face_centre", "the goal probe ends it"
     assert any(s.mode == ExecutionStatus.MODE_INFORMATION for s in ongoing), "robust-ig gathers"
     # every belief after a command names it; the last one includes the last command
     graph.spin_until(lambda: graph.beliefs and graph.beliefs[-1].command_id == graph.commands[-1].command_id,
