@@ -466,9 +466,9 @@ impl<'m, M: WrtModels> Robust<'m, M> {
     /// `b <- UB(b, tau(e), o)`: updates `b` with the reading of the pending decision.
     ///
     /// # Errors
-    /// [`ErrorKind::OutOfOrder`](crate::ErrorKind::OutOfOrder) without a pending decision;
+    /// [`ErrorKind::OutOfOrder`] without a pending decision;
     /// the update's errors, among them
-    /// [`ErrorKind::ImpossibleObservation`](crate::ErrorKind::ImpossibleObservation) (the belief
+    /// [`ErrorKind::ImpossibleObservation`] (the belief
     /// is then unchanged).
     pub fn update(&self, b: &mut Belief, observation: &Observation) -> Result<UpdateReport> {
         let p = self.pending_placed("update")?;
@@ -480,7 +480,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
     /// contact, `b` is the belief updated with its reading.
     ///
     /// # Errors
-    /// [`ErrorKind::OutOfOrder`](crate::ErrorKind::OutOfOrder) without a pending decision.
+    /// [`ErrorKind::OutOfOrder`] without a pending decision.
     pub fn observed(&mut self, b: &Belief, knocked: bool) -> Result<Verdict> {
         let p = self.pending_placed("observed")?;
         let wrt = self.pending.as_ref().map_or(0, |p| p.wrt);
