@@ -157,8 +157,10 @@ def test_a_full_episode_of_the_three_nodes_succeeds_and_is_recorded(
         t["topic_metadata"]["name"]: t["message_count"]
         for t in meta["rosbag2_bagfile_information"]["topics_with_message_count"]
     }
-    for topic in ("/wrt/trajectory_command", "/wrt/contact_observation", "/wrt/execution_status"):
-        assert topics.get(topic, 0) >= len(ongoing), (topic, topics)
+    # the selector waited for the recorder before its first command: every one is in the bag
+    assert topics.get("/wrt/trajectory_command") == len(ongoing), topics
+    assert topics.get("/wrt/execution_status") == len(st), topics
+    assert topics.get("/wrt/contact_observation", 0) >= len(ongoing), topics
     assert topics.get("/wrt/belief", 0) >= 1 and topics.get("/wam/joint_states", 0) > 0, topics
 
 
