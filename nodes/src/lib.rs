@@ -8,6 +8,8 @@
 //!   matching with a deadline.
 //! - [`estimator`]: the `belief_estimator` node: the belief over object poses, updated from each
 //!   contact observation, published for the executive and for ROS tools.
+//! - [`selector`]: the `wrt_selector` node: the executive running the robust controller on that
+//!   belief, one trajectory command at a time, until the goal condition holds.
 //! - [`arm`]: the simulated WAM + BH8's configuration files and tables, as the arm nodes load them.
 //! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
 //!   behind the topics and services a real WAM driver's adapter would offer.
@@ -26,6 +28,7 @@ pub mod error;
 pub mod estimator;
 pub mod replay;
 pub mod ros;
+pub mod selector;
 pub mod sim_arm;
 
 pub use error::{Error, ErrorKind, Result};

@@ -17,6 +17,7 @@ mod replay_cli;
 mod robot;
 mod script;
 mod sim;
+mod stepwise;
 mod support;
 mod tables;
 mod tables_cli;

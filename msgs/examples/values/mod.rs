@@ -80,6 +80,7 @@ pub fn examples() -> Examples {
     };
     let belief = Belief {
         header: header(13, "table"),
+        command_id: 42,
         grid: BeliefGrid {
             origin: Pose2D {
                 x: 0.45,
@@ -115,6 +116,8 @@ pub fn examples() -> Examples {
         attempt: 2,
         done: false,
         success: false,
+        ending: String::new(),
+        detail: "IG - c FP is the largest".into(),
     };
     let joints = JointState {
         header: header(15, ""),

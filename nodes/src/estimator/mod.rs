@@ -25,7 +25,7 @@ pub mod node;
 
 pub use arm_reader::ArmReader;
 pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
-pub use messages::{OutputSettings, Outputs, prior_from_estimate};
+pub use messages::{OutputSettings, Outputs, grid_msg, prior_from_estimate};
 pub use node::{max_pending_commands, output_settings, params_table, run};
 
 use std::collections::BTreeMap;
@@ -72,6 +72,7 @@ pub struct Estimator<M> {
     grid: Arc<Grid>,
     prune_below: f64,
     belief: Option<Belief>,
+    last_command: u64,
     commands: BTreeMap<u64, Command>,
     max_commands: usize,
 }
@@ -86,6 +87,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             grid,
             prune_below,
             belief: None,
+            last_command: 0,
             commands: BTreeMap::new(),
             max_commands: max_commands.max(1),
         }
@@ -94,6 +96,11 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// The current belief, if a prior was received.
     pub fn belief(&self) -> Option<&Belief> {
         self.belief.as_ref()
+    }
+
+    /// The id of the last command whose observation the belief includes; 0 for a prior.
+    pub fn last_command(&self) -> u64 {
+        self.last_command
     }
 
     /// The models.
@@ -117,6 +124,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         let b = Belief::gaussian(self.grid.clone(), &prior, self.prune_below)
             .map_err(|e| Rejected(format!("initial estimate refused: {e}")))?;
         self.belief = Some(b);
+        self.last_command = 0;
         Ok(())
     }
 
@@ -197,6 +205,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             .update(self.models.transition(), &FailuresOf(&placed), &likelihood)
             .map_err(|e| reject(e.to_string()))?;
         self.commands.remove(&id);
+        self.last_command = id;
         Ok(ContactOutcome::Updated(report))
     }
 }
