@@ -53,7 +53,7 @@ ARGS = [
     "-p",
     "sample_seed:=-1",
     "-p",
-    "true_x:=0.56",
+    "true_x:=0.66",
     "-p",
     "true_y:=0.01",
     "-p",
