@@ -17,7 +17,7 @@
     # /sim_arm/reset draws the next trial); -1 = true_x, true_y, true_theta (m, m, rad).
     # Read again on every reset.
     sample_seed: 0
-    true_x: 0.55
+    true_x: 0.65
     true_y: 0.0
     true_theta: 0.0
     # The paper's uncertainty level, 1 (1 cm, 3 deg) to 4 (5 cm, 30 deg): the spread of the
@@ -25,7 +25,7 @@
     level: 1
     # The vision estimate: the scene's nominal pose, or estimate_x, estimate_y, estimate_theta.
     estimate_from_scene: true
-    estimate_x: 0.55
+    estimate_x: 0.65
     estimate_y: 0.0
     estimate_theta: 0.0
     # Seed of the noise on what the arm reports (sigmas from the experiment file).

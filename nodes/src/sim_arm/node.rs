@@ -64,7 +64,7 @@ pub fn params_table() -> ParamTable {
         ),
         double(
             "true_x",
-            0.55,
+            0.65,
             ParamRange::Double { from: -2.0, to: 2.0 },
             "sample_seed -1: the hidden true object pose, x (m)",
             false,
@@ -101,7 +101,7 @@ pub fn params_table() -> ParamTable {
         },
         double(
             "estimate_x",
-            0.55,
+            0.65,
             ParamRange::Double { from: -2.0, to: 2.0 },
             "estimate_from_scene false: the vision estimate, x (m)",
             true,
