@@ -24,10 +24,24 @@ def require_isolation():
 _domains_used = []
 
 
+def pytest_collection_finish(session):
+    """With WRT_LIST_TESTS=FILE, writes each collected test to FILE as `dds PATH::NAME` (it opens
+    DDS participants: it asks for `dds_domain`, directly or through a fixture) or `local
+    PATH::NAME`, so that tests/ros/run can give every DDS test a network namespace of its own."""
+    out = os.environ.get("WRT_LIST_TESTS")
+    if not out:
+        return
+    with open(out, "w") as f:
+        for item in session.items:
+            kind = "dds" if "dds_domain" in item.fixturenames else "local"
+            f.write(f"{kind} {session.config.rootpath / item.nodeid}\n")
+
+
 @pytest.fixture
 def dds_domain():
-    """A ROS domain id of this test alone (inside the run's own namespace), so DDS tests cannot
-    see each other's endpoints, nor those a finished test leaves for Fast DDS's lease time."""
+    """A ROS domain id of this test alone, so DDS tests cannot see each other's endpoints, nor
+    those a finished test leaves for Fast DDS's lease time; tests/ros/run also runs each test
+    that asks for it in a network namespace of its own."""
     require_isolation()
     base = int(os.environ.get("ROS_DOMAIN_ID", "0"))
     domain = (base + len(_domains_used) + 1) % 101 + 1
