@@ -162,6 +162,18 @@ def test_a_full_episode_of_the_three_nodes_succeeds_and_is_recorded(
     assert topics.get("/wrt/execution_status") == len(st), topics
     assert topics.get("/wrt/contact_observation", 0) >= len(ongoing), topics
     assert topics.get("/wrt/belief", 0) >= 1 and topics.get("/wam/joint_states", 0) > 0, topics
+    # the recorded episode replays through the estimator's code to the same beliefs, bit for bit
+    replay = os.environ.get("WRT_REPLAY", str(ROOT / "target/debug/wrt-replay"))
+    rep = subprocess.run(
+        [
+            replay, str(record / "bag"),
+            "--params-file", "config/belief_estimator.yaml", "--params-file", str(coarse_params),
+            "-p", "model:=arm", "-p", f"object:={OBJECT}",
+        ],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )
+    assert rep.returncode == 0, f"{rep.stdout}\n{rep.stderr}"
+    assert f"all {topics['/wrt/belief']} recorded beliefs reproduced" in rep.stdout, rep.stdout
 
 
 EXECUTABLES = {
