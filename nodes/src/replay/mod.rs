@@ -172,13 +172,24 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
             .iter()
             .position(|e| matches!(e.message, Recorded::Estimate(_)))
             .unwrap_or(recording.events.len());
-        let beliefs = recording
-            .events
+        // A recorder logs each topic as it receives it, so the prior the first estimate made can
+        // be logged just before that estimate (the estimator got the latched estimate sooner
+        // than the recorder did). The last such prior (`command_id` 0) counts; earlier beliefs
+        // are what a late-starting recorder received latched, and are skipped.
+        let leading_prior = recording.events[..first_estimate]
             .iter()
-            .enumerate()
-            .skip(first_estimate)
-            .filter(|(_, e)| matches!(e.message, Recorded::Belief(_)))
-            .map(|(i, _)| i)
+            .rposition(|e| matches!(&e.message, Recorded::Belief(b) if b.command_id == 0));
+        let beliefs = leading_prior
+            .into_iter()
+            .chain(
+                recording
+                    .events
+                    .iter()
+                    .enumerate()
+                    .skip(first_estimate)
+                    .filter(|(_, e)| matches!(e.message, Recorded::Belief(_)))
+                    .map(|(i, _)| i),
+            )
             .collect();
         Replay {
             est: estimator,
@@ -221,7 +232,9 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
             let at = self.next_event;
             self.next_event += 1;
             let (kind, command_id, applied) = match &ev.message {
-                Recorded::Belief(_) if at < self.first_estimate => {
+                Recorded::Belief(_)
+                    if at < self.first_estimate && self.beliefs.first() != Some(&at) =>
+                {
                     return Some(self.row(ev.log_time, StepKind::Belief, None, Verdict::Skipped));
                 }
                 // Compared when the replay makes its counterpart.

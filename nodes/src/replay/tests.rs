@@ -214,6 +214,28 @@ fn a_latched_belief_from_before_the_recording_is_skipped() {
     assert_eq!(compared, short().len() - inputs(short()));
 }
 
+/// Regression: the recorder logged the estimator's prior a moment before the latched estimate
+/// that made it (it received the estimate later than the estimator did), and the replay skipped
+/// that prior as a leftover, then compared every later belief with the wrong one.
+#[test]
+fn a_prior_logged_before_its_estimate_is_compared_not_skipped() {
+    let mut ev = short().to_vec();
+    assert!(matches!(ev[0].1, Recorded::Estimate(_)), "{:?}", ev[0].1);
+    let prior = ev
+        .iter()
+        .position(|(_, m)| matches!(m, Recorded::Belief(b) if b.command_id == 0))
+        .unwrap();
+    assert_eq!(prior, 1, "the prior follows the estimate");
+    let t0 = ev[0].0;
+    ev[1].0 = t0;
+    ev[0].0 = t0 + 1;
+    ev.swap(0, 1);
+    let (steps, compared) = replay_events(&ev);
+    assert_eq!(first_mismatch(&steps), None, "{steps:?}");
+    assert!(steps.iter().all(|s| s.verdict != Verdict::Skipped));
+    assert_eq!(compared, short().len() - inputs(short()));
+}
+
 #[test]
 fn wrong_parameters_show_as_a_grid_mismatch() {
     let (_dir, bag) = bag_of(short());
