@@ -12,12 +12,10 @@ use wrt_nodes::estimator::{
 };
 
 fn estimate() -> PoseWithCovarianceStamped {
-    let mut m = PoseWithCovarianceStamped::default();
-    m.pose.pose.position.x = 0.6;
-    m.pose.covariance[0] = 0.03f64.powi(2);
-    m.pose.covariance[7] = 0.03f64.powi(2);
-    m.pose.covariance[35] = 0.157f64.powi(2);
-    m
+    wrt_nodes::replay::demo::pose_estimate(
+        wrt::world::Pose2::new(0.6, 0.0, 0.0),
+        [0.03, 0.03, 0.157],
+    )
 }
 
 fn bench(c: &mut Criterion) {

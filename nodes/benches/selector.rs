@@ -9,9 +9,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use wrt::belief::Delta;
 use wrt::policy::SelectionParams;
 use wrt::policy::controller::ControllerParams;
+use wrt::world::Pose2;
 use wrt_msgs::builtin_interfaces::Time;
-use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_nodes::estimator::{Backend, Estimator, OutputSettings};
+use wrt_nodes::replay::demo::pose_estimate;
 use wrt_nodes::selector::{Selector, SelectorSettings};
 
 fn bench(c: &mut Criterion) {
@@ -25,11 +26,7 @@ fn bench(c: &mut Criterion) {
         unreachable!("model probe loads the probe backend")
     };
     let mut est = Estimator::new(models.clone(), grid.clone(), prune_below, 10);
-    let mut m = PoseWithCovarianceStamped::default();
-    m.pose.pose.position.x = 0.6;
-    m.pose.covariance[0] = 0.03f64.powi(2);
-    m.pose.covariance[7] = 0.03f64.powi(2);
-    m.pose.covariance[35] = 0.157f64.powi(2);
+    let m = pose_estimate(Pose2::new(0.6, 0.0, 0.0), [0.03, 0.03, 0.157]);
     est.on_initial_estimate(&m).unwrap();
     let settings = OutputSettings {
         frame_id: "table".into(),

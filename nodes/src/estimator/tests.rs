@@ -24,15 +24,7 @@ fn estimator() -> (Estimator<ProbeModels>, Scenario) {
 }
 
 fn estimate(x: f64, y: f64, yaw: f64, std: [f64; 3]) -> PoseWithCovarianceStamped {
-    let mut m = PoseWithCovarianceStamped::default();
-    m.pose.pose.position.x = x;
-    m.pose.pose.position.y = y;
-    m.pose.pose.orientation.z = (yaw / 2.0).sin();
-    m.pose.pose.orientation.w = (yaw / 2.0).cos();
-    m.pose.covariance[0] = std[0] * std[0];
-    m.pose.covariance[7] = std[1] * std[1];
-    m.pose.covariance[35] = std[2] * std[2];
-    m
+    crate::replay::demo::pose_estimate(wrt::world::Pose2::new(x, y, yaw), std)
 }
 
 fn command(id: u64, wrt: &str, e: (f64, f64, f64)) -> TrajectoryCommand {
@@ -49,22 +41,7 @@ fn command(id: u64, wrt: &str, e: (f64, f64, f64)) -> TrajectoryCommand {
     }
 }
 
-fn contact(id: u64, touched: bool, distance: f64) -> ContactObservation {
-    ContactObservation {
-        command_id: id,
-        outcome: if touched {
-            ContactObservation::OUTCOME_CONTACT
-        } else {
-            ContactObservation::OUTCOME_COMPLETED
-        },
-        joint_names: vec![PROBE_TRAVEL_JOINT.into()],
-        joint_positions: vec![distance],
-        sensor_names: vec![PROBE_TIP_SENSOR.into()],
-        touched: vec![touched],
-        forces: vec![if touched { 2.0 } else { 0.0 }],
-        ..ContactObservation::default()
-    }
-}
+use crate::replay::demo::probe_contact as contact;
 
 /// An estimator with a prior at the demo's estimate and command 1 (push_x_middle at it) pending.
 fn primed() -> (Estimator<ProbeModels>, Scenario) {

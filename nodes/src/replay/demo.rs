@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use wrt::belief::Grid;
 use wrt::probe::models::ProbeModels;
+use wrt::world::Pose2;
 
 use wrt::probe::demo::Scenario;
 use wrt_msgs::geometry_msgs::{Pose2D, PoseWithCovarianceStamped};
@@ -31,9 +32,15 @@ pub const DEMO_PERIOD: u64 = 10_000_000;
 
 /// The initial estimate whose prior is `s`'s.
 pub fn estimate_msg(s: &Scenario) -> PoseWithCovarianceStamped {
-    let mut m = PoseWithCovarianceStamped::default();
+    let mut m = pose_estimate(s.prior.mean, s.prior.std);
     m.header.frame_id = "wam/base_link".into();
-    let (mean, std) = (s.prior.mean, s.prior.std);
+    m
+}
+
+/// A vision estimate at `mean` with standard deviations `std` (x, y, yaw) on the covariance's
+/// diagonal, as `prior_from_estimate` reads it.
+pub fn pose_estimate(mean: Pose2, std: [f64; 3]) -> PoseWithCovarianceStamped {
+    let mut m = PoseWithCovarianceStamped::default();
     m.pose.pose.position.x = mean.x;
     m.pose.pose.position.y = mean.y;
     m.pose.pose.orientation.z = (mean.theta / 2.0).sin();

@@ -1,15 +1,10 @@
 use super::*;
-use crate::estimator::{
-    Backend, ContactOutcome, ContactReader, Estimator, OutputSettings, PROBE_TIP_SENSOR,
-    PROBE_TRAVEL_JOINT,
-};
-use wrt::belief::GaussianPrior;
+use crate::estimator::{Backend, ContactOutcome, ContactReader, Estimator, OutputSettings};
 use wrt::policy::Outcome;
 use wrt::policy::controller::{TrueWorld, run_robust};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
 use wrt::world::Pose2;
-use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 
 /// The demo scenario on a coarser grid (1 cm, 0.1 rad), so the debug-build tests stay quick.
 fn scenario() -> Scenario {
@@ -46,18 +41,7 @@ fn settings(information: bool, max_attempts: usize) -> SelectorSettings {
     }
 }
 
-fn estimate(s: &Scenario) -> PoseWithCovarianceStamped {
-    let GaussianPrior { mean, std } = s.prior;
-    let mut m = PoseWithCovarianceStamped::default();
-    m.pose.pose.position.x = mean.x;
-    m.pose.pose.position.y = mean.y;
-    m.pose.pose.orientation.z = (mean.theta / 2.0).sin();
-    m.pose.pose.orientation.w = (mean.theta / 2.0).cos();
-    m.pose.covariance[0] = std[0] * std[0];
-    m.pose.covariance[7] = std[1] * std[1];
-    m.pose.covariance[35] = std[2] * std[2];
-    m
-}
+use crate::replay::demo::estimate_msg as estimate;
 
 fn out_settings() -> OutputSettings {
     OutputSettings {
@@ -80,21 +64,12 @@ fn contact(
     observation: &wrt::belief::Observation,
     outcome: Outcome,
 ) -> ContactObservation {
-    let touched = observation.touched() != 0;
-    ContactObservation {
-        command_id: id,
-        outcome: match outcome {
-            Outcome::Failed => ContactObservation::OUTCOME_FAILED,
-            _ if touched => ContactObservation::OUTCOME_CONTACT,
-            _ => ContactObservation::OUTCOME_COMPLETED,
-        },
-        joint_names: vec![PROBE_TRAVEL_JOINT.into()],
-        joint_positions: vec![observation.values()[0]],
-        sensor_names: vec![PROBE_TIP_SENSOR.into()],
-        touched: vec![touched],
-        forces: vec![0.0],
-        ..ContactObservation::default()
+    let mut msg =
+        crate::replay::demo::probe_contact(id, observation.touched() != 0, observation.values()[0]);
+    if outcome == Outcome::Failed {
+        msg.outcome = ContactObservation::OUTCOME_FAILED;
     }
+    msg
 }
 
 fn commands(actions: &[Action]) -> Vec<&TrajectoryCommand> {
