@@ -6,6 +6,13 @@
 //! continuous part (where the motion stopped, in a frame in which it is invariant) and a discrete
 //! part (which sensors felt a contact); the discrete part matches each sensor's nominal reading
 //! with probability `1 - error_rate`.
+//!
+//! A belief state is a grid cell, and the true pose may lie anywhere in it: where the nominal
+//! observation changes inside a cell (a finger closing on the handle or just past it), the
+//! likelihood at the cell is the mean over the cell, `sum_i w_i N(o; Omega_i, Sigma)`, of the
+//! nominal observations at points spread over it ([`ObservationFn::cell_nominals`]). With the
+//! centre's prediction alone, a reading from the true pose could be impossible under the true
+//! pose's own cell, and the belief then drifted to a neighbour or to `failed`.
 
 use super::CellIndex;
 use crate::{Error, Result};
@@ -246,6 +253,18 @@ pub trait ObservationFn {
     fn nominal(&self, cell: CellIndex) -> &Observation {
         &self.observations()[self.nominal_index(cell)]
     }
+
+    /// The nominal observations over the extent of cell `cell`: calls `each(index, weight)` for
+    /// points spread over the cell, with weights that sum to 1, in a fixed order (an index may
+    /// come more than once). The likelihood of a reading at the cell is the weighted mean of its
+    /// likelihoods at these points ([`GaussianLikelihood`]), since the true state may lie
+    /// anywhere in the cell.
+    ///
+    /// The default is the cell's centre alone: right for functions that are constant over each
+    /// cell, such as a table simulated at the cells' centres.
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(usize, f64)) {
+        each(self.nominal_index(cell), 1.0);
+    }
 }
 
 /// The paper's observation likelihood: `P(o | w, tau(e)) = N(o; Omega_tau(w, e), Sigma)` times the
@@ -291,8 +310,13 @@ impl<'a, F: ObservationFn + ?Sized> GaussianLikelihood<'a, F> {
 }
 
 impl<F: ObservationFn + ?Sized> Likelihood for GaussianLikelihood<'_, F> {
+    /// `sum_i w_i N(o; Omega_i, Sigma)` over the cell's nominal observations
+    /// ([`ObservationFn::cell_nominals`]).
     fn likelihood(&self, cell: CellIndex) -> f64 {
-        self.per_nominal[self.omega.nominal_index(cell)]
+        let mut l = 0.0;
+        self.omega
+            .cell_nominals(cell, &mut |k, w| l += w * self.per_nominal[k]);
+        l
     }
 
     fn failed_likelihood(&self) -> f64 {

@@ -17,8 +17,8 @@ pub use stats::{Summary, summarise, wilson_interval};
 
 use crate::belief::{Belief, GaussianPrior, Grid};
 use crate::policy::controller::{
-    ControllerKind, ControllerParams, Ending, Episode, TrueWorld, WrtModels, run_open_loop,
-    run_robust,
+    ControllerKind, ControllerParams, Ending, Episode, Robust, Step, TrueWorld, WrtModels,
+    run_open_loop, run_robust_from,
 };
 use crate::policy::script::{GuardedScript, run_guarded_script};
 use crate::world::Pose2;
@@ -42,6 +42,30 @@ pub struct Level {
 }
 
 impl Level {
+    /// The normal distributions of the x (and y) and theta errors; `index` names the level in
+    /// errors.
+    ///
+    /// # Errors
+    /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) naming a standard deviation
+    /// that is not positive and finite.
+    fn normals(&self, index: usize) -> Result<[Normal<f64>; 2]> {
+        let normal = |field: &str, v: f64| {
+            Normal::new(0.0, v)
+                .ok()
+                .filter(|_| v > 0.0 && v.is_finite())
+                .ok_or_else(|| {
+                    Error::invalid_config(
+                        format!("level {index}: {field}"),
+                        format!("must be positive and finite, got {v}"),
+                    )
+                })
+        };
+        Ok([
+            normal("std_xy", self.std_xy)?,
+            normal("std_theta", self.std_theta)?,
+        ])
+    }
+
     /// The paper's four levels: 1 cm and 3 degrees, 3 cm and 9, 5 cm and 15, 5 cm and 30.
     pub fn paper() -> [Level; 4] {
         [(0.01, 3.0), (0.03, 9.0), (0.05, 15.0), (0.05, 30.0)].map(|(xy, th): (f64, f64)| Level {
@@ -165,20 +189,7 @@ pub fn sample_true_pose(
     trial: usize,
 ) -> Result<(Pose2, u32)> {
     let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(seed, &[level_index as u64, trial as u64]));
-    let bad = |field: &str, v: f64| {
-        Error::invalid_config(
-            format!("level {level_index}: {field}"),
-            format!("must be positive and finite, got {v}"),
-        )
-    };
-    let nxy = Normal::new(0.0, level.std_xy)
-        .ok()
-        .filter(|_| level.std_xy > 0.0)
-        .ok_or_else(|| bad("std_xy", level.std_xy))?;
-    let nt = Normal::new(0.0, level.std_theta)
-        .ok()
-        .filter(|_| level.std_theta > 0.0)
-        .ok_or_else(|| bad("std_theta", level.std_theta))?;
+    let [nxy, nt] = level.normals(level_index)?;
     for rejected in 0..10_000u32 {
         let p = Pose2::new(
             estimate.x + nxy.sample(&mut rng),
@@ -239,10 +250,15 @@ pub fn run(
             }
         }
     }
+    for (i, level) in params.levels.iter().enumerate() {
+        level.normals(i)?;
+    }
+    let openings = openings(setup, params)?;
     let done = AtomicU64::new(0);
     jobs.into_par_iter()
         .map(|(l, c, t)| {
-            let r = run_trial(setup, params, l, c, t);
+            let opening = openings.iter().find(|o| o.0 == (l, c)).map(|o| &o.1);
+            let r = run_trial_from(setup, params, l, c, t, opening);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             r
         })
@@ -262,7 +278,48 @@ pub struct Trial {
     pub episode: Episode,
 }
 
-/// One trial, scored.
+/// The opening decision of the robust controllers at each level, made once on the level's prior:
+/// every trial of a level starts from that same prior, so [`Robust::next`] would decide the same
+/// in each. Its measured time counts for every trial that opens with it.
+///
+/// [`Robust::next`]: crate::policy::controller::Robust::next
+fn openings(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+) -> Result<Vec<((usize, ControllerKind), Step)>> {
+    let keys: Vec<(usize, ControllerKind)> = (0..params.levels.len())
+        .flat_map(|l| {
+            params
+                .controllers
+                .iter()
+                .filter(|c| matches!(c, ControllerKind::Robust | ControllerKind::RobustIg))
+                .map(move |&c| (l, c))
+        })
+        .collect();
+    keys.into_par_iter()
+        .map(|(l, c)| {
+            let prior = prior(setup, &params.levels[l])?;
+            let information = c == ControllerKind::RobustIg;
+            let step = Robust::new(setup.models(), params.controller, information).next(&prior)?;
+            Ok(((l, c), step))
+        })
+        .collect()
+}
+
+/// The prior every controller of a trial at `level` starts from: the Gaussian around the
+/// estimate.
+fn prior(setup: &impl Setup, level: &Level) -> Result<Belief> {
+    Belief::gaussian(
+        setup.grid().clone(),
+        &GaussianPrior {
+            mean: setup.estimate(),
+            std: [level.std_xy, level.std_xy, level.std_theta],
+        },
+        setup.prune_below(),
+    )
+}
+
+/// One trial, scored: the record [`run`] gives for it (but for the decisions' times).
 ///
 /// # Errors
 /// As [`run`].
@@ -273,12 +330,25 @@ pub fn run_trial(
     controller: ControllerKind,
     trial: usize,
 ) -> Result<TrialRecord> {
+    run_trial_from(setup, params, level_index, controller, trial, None)
+}
+
+/// [`run_trial`]; `opening`, when given, is the robust controller's first decision, made already
+/// on the level's prior.
+fn run_trial_from(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+    level_index: usize,
+    controller: ControllerKind,
+    trial: usize,
+    opening: Option<&Step>,
+) -> Result<TrialRecord> {
     let Trial {
         true_pose,
         truncated_draws,
         episode,
         ..
-    } = run_episode(setup, params, level_index, controller, trial)?;
+    } = run_episode_from(setup, params, level_index, controller, trial, opening)?;
     Ok(TrialRecord {
         controller,
         level: level_index,
@@ -310,6 +380,17 @@ pub fn run_episode(
     controller: ControllerKind,
     trial: usize,
 ) -> Result<Trial> {
+    run_episode_from(setup, params, level_index, controller, trial, None)
+}
+
+fn run_episode_from(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+    level_index: usize,
+    controller: ControllerKind,
+    trial: usize,
+    opening: Option<&Step>,
+) -> Result<Trial> {
     let Some(level) = params.levels.get(level_index) else {
         return Err(Error::invalid_config(
             "level",
@@ -328,14 +409,7 @@ pub fn run_episode(
         level_index,
         trial,
     )?;
-    let prior = Belief::gaussian(
-        setup.grid().clone(),
-        &GaussianPrior {
-            mean: estimate,
-            std: [level.std_xy, level.std_xy, level.std_theta],
-        },
-        setup.prune_below(),
-    )?;
+    let prior = prior(setup, level)?;
     let noise_seed = stream_seed(
         params.seed,
         &[level_index as u64, trial as u64, controller as u64 + 1],
@@ -360,9 +434,16 @@ pub fn run_episode(
             let e = prior.most_likely_pose().unwrap_or(estimate);
             run_guarded_script(models, &mut world, script, prior, &e)?
         }
-        ControllerKind::Robust => run_robust(models, &mut world, prior, &params.controller, false)?,
-        ControllerKind::RobustIg => {
-            run_robust(models, &mut world, prior, &params.controller, true)?
+        ControllerKind::Robust | ControllerKind::RobustIg => {
+            let information = controller == ControllerKind::RobustIg;
+            run_robust_from(
+                models,
+                &mut world,
+                prior,
+                &params.controller,
+                information,
+                opening,
+            )?
         }
     };
     Ok(Trial {

@@ -6,6 +6,12 @@
 //! transforms, bounded by the initial uncertainty, then serves every (w, e) pair. Relative
 //! transforms beyond the table's grid take the nearest edge cell; size the grid so that this
 //! only happens where the belief has no mass to speak of.
+//!
+//! Placed on a belief grid, the table answers for a whole belief cell, not its centre alone: the
+//! cell's observations and goal fraction come from the table cells it covers, each with its
+//! share. The cell is sampled at the midpoints of equal parts along each axis, twice as many as
+//! the table steps it spans (at most four); make the table finer than the belief grid (the
+//! shipped one is twice as fine in x and y) for this to see inside a cell.
 
 use crate::Result;
 use crate::belief::{CellIndex, Grid, Observation, ObservationFn, TabulatedObservationFn};
@@ -85,7 +91,49 @@ impl RelativeTable {
             cells,
             inv,
             sin_cos: (s, c),
+            stencil: [
+                AxisStencil::new(cells.x.step, self.grid.x.step),
+                AxisStencil::new(cells.y.step, self.grid.y.step),
+                AxisStencil::new(cells.theta.step, self.grid.theta.step),
+            ],
         }
+    }
+}
+
+/// The most points a cell is sampled at along one axis.
+const MAX_POINTS_PER_AXIS: usize = 4;
+
+/// Where along one axis a belief cell is sampled: the midpoints of `n` equal parts of the cell,
+/// each of weight `1 / n`, as offsets from its centre.
+///
+/// `n` is twice the number of table steps the cell spans (at most [`MAX_POINTS_PER_AXIS`]): when
+/// the grids are aligned, each part then lies within one table cell, so the weights are the exact
+/// shares of the belief cell that the table's nearest-neighbour cells cover (a 1 cm cell over a
+/// 5 mm table: 1/4, 1/2, 1/4). A cell no wider than a table step has `n = 2` points that both
+/// fall in the table cell of its centre, as the centre alone does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct AxisStencil {
+    offsets: [f64; MAX_POINTS_PER_AXIS],
+    n: usize,
+}
+
+impl AxisStencil {
+    fn new(cell_step: f64, table_step: f64) -> AxisStencil {
+        let spans = (cell_step / table_step - 1e-9).ceil().max(1.0);
+        let n = ((2.0 * spans) as usize).min(MAX_POINTS_PER_AXIS);
+        let mut offsets = [0.0; MAX_POINTS_PER_AXIS];
+        for (i, o) in offsets.iter_mut().take(n).enumerate() {
+            *o = cell_step * ((i as f64 + 0.5) / n as f64 - 0.5);
+        }
+        AxisStencil { offsets, n }
+    }
+
+    fn offsets(&self) -> &[f64] {
+        &self.offsets[..self.n]
+    }
+
+    fn weight(&self) -> f64 {
+        1.0 / self.n as f64
     }
 }
 
@@ -97,6 +145,7 @@ pub struct Placed<'a> {
     cells: &'a Grid,
     inv: Pose2,
     sin_cos: (f64, f64),
+    stencil: [AxisStencil; 3],
 }
 
 impl Placed<'_> {
@@ -118,6 +167,64 @@ impl Placed<'_> {
     fn relative_cell(&self, cell: CellIndex) -> CellIndex {
         self.table.grid.nearest(&self.relative(cell))
     }
+
+    /// Calls `each(table cell, weight)` for the table cells that the sample points of belief cell
+    /// `cell` fall in ([`AxisStencil`]), each once, with the summed weight of its points (the
+    /// weights sum to 1), in a fixed order.
+    ///
+    /// # Performance
+    /// `e^-1 w` changes x and y with w's x and y only, and theta with w's theta only, so the
+    /// table's x-y and theta indices are found separately: at most 16 + 4 lookups for up to 64
+    /// points.
+    fn over_cell(&self, cell: CellIndex, each: &mut dyn FnMut(CellIndex, f64)) {
+        let w = self.cells.center(cell);
+        let [sx, sy, st] = &self.stencil;
+        let g = &self.table.grid;
+        let mut thetas = [(0usize, 0.0); MAX_POINTS_PER_AXIS];
+        let nt = merge(
+            &mut thetas,
+            st.offsets()
+                .iter()
+                .map(|o| (g.theta.nearest(self.inv.theta + w.theta + o), st.weight())),
+        );
+        let mut xys = [((0usize, 0usize), 0.0); MAX_POINTS_PER_AXIS * MAX_POINTS_PER_AXIS];
+        let nxy = merge(
+            &mut xys,
+            sx.offsets().iter().flat_map(|ox| {
+                sy.offsets().iter().map(move |oy| {
+                    let r = self.relative_pose(&Pose2::new(w.x + ox, w.y + oy, w.theta));
+                    (
+                        (g.x.nearest(r.x), g.y.nearest(r.y)),
+                        sx.weight() * sy.weight(),
+                    )
+                })
+            }),
+        );
+        for &((ix, iy), wxy) in &xys[..nxy] {
+            for &(it, wt) in &thetas[..nt] {
+                each(g.index(ix, iy, it), wxy * wt);
+            }
+        }
+    }
+}
+
+/// Collects `(key, weight)` pairs into `out`, summing the weights of equal keys in first-seen
+/// order; returns how many distinct keys there are.
+fn merge<K: PartialEq + Copy>(
+    out: &mut [(K, f64)],
+    items: impl Iterator<Item = (K, f64)>,
+) -> usize {
+    let mut n = 0;
+    for (k, w) in items {
+        match out[..n].iter_mut().find(|e| e.0 == k) {
+            Some(e) => e.1 += w,
+            None => {
+                out[n] = (k, w);
+                n += 1;
+            }
+        }
+    }
+    n
 }
 
 impl ObservationFn for Placed<'_> {
@@ -128,12 +235,20 @@ impl ObservationFn for Placed<'_> {
     fn nominal_index(&self, cell: CellIndex) -> usize {
         self.table.omega.nominal_index(self.relative_cell(cell))
     }
+
+    /// The table's predictions over the cell (see the module documentation). A reading can
+    /// change abruptly within one belief cell (a finger closing on the handle, or just past it);
+    /// the centre's prediction alone then rules out the true state's own cell.
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(usize, f64)) {
+        self.over_cell(cell, &mut |r, w| each(self.table.omega.nominal_index(r), w));
+    }
 }
 
-/// `R_tau(e, w)` at the centre of the belief cell; the cell's goal fraction is the share of its
-/// centre and eight corners at which the table reaches the goal. The true pose may lie anywhere
-/// in the cell, and a cell-centre result alone counts cells on the tolerance's edge as wholly
-/// good, which made confident beliefs grasp wrongly.
+/// `R_tau(e, w)` at the centre of the belief cell; the cell's goal fraction is the share of the
+/// cell at which the table reaches the goal, over the same sample points as the cell's
+/// observations (see the module documentation). The true pose may lie anywhere in the cell, and
+/// a cell-centre result alone counts cells on the tolerance's edge as wholly good, which made
+/// confident beliefs grasp wrongly.
 impl ResultFn for Placed<'_> {
     fn outcome(&self, cell: CellIndex) -> Outcome {
         self.table.result.outcome(self.relative_cell(cell))
@@ -141,43 +256,15 @@ impl ResultFn for Placed<'_> {
 
     fn goal_fraction(&self, cell: CellIndex) -> f64 {
         const GOAL: Outcome = Outcome::Ended { goal: true };
-        let w = self.cells.center(cell);
-        let half = [
-            self.cells.x.step / 2.0,
-            self.cells.y.step / 2.0,
-            self.cells.theta.step / 2.0,
-        ];
-        let at = |p: &Pose2| {
-            self.table
-                .result
-                .outcome(self.table.grid.nearest(&self.relative_pose(p)))
-        };
-        let corners = CORNERS
-            .iter()
-            .filter(|s| {
-                at(&Pose2::new(
-                    w.x + s[0] * half[0],
-                    w.y + s[1] * half[1],
-                    w.theta + s[2] * half[2],
-                )) == GOAL
-            })
-            .count();
-        let centre = usize::from(at(&w) == GOAL);
-        (centre + corners) as f64 / (1 + CORNERS.len()) as f64
+        let mut share = 0.0;
+        self.over_cell(cell, &mut |r, w| {
+            if self.table.result.outcome(r) == GOAL {
+                share += w;
+            }
+        });
+        share
     }
 }
-
-/// The signs of a cell's eight corners.
-const CORNERS: [[f64; 3]; 8] = [
-    [-1.0, -1.0, -1.0],
-    [-1.0, -1.0, 1.0],
-    [-1.0, 1.0, -1.0],
-    [-1.0, 1.0, 1.0],
-    [1.0, -1.0, -1.0],
-    [1.0, -1.0, 1.0],
-    [1.0, 1.0, -1.0],
-    [1.0, 1.0, 1.0],
-];
 
 #[cfg(test)]
 mod tests {
@@ -267,23 +354,92 @@ mod tests {
     }
 
     #[test]
-    fn a_belief_cells_goal_fraction_counts_its_centre_and_corners() {
+    fn a_belief_cells_goal_fraction_is_the_share_of_the_cell_in_the_goal() {
         let cells = grid(Pose2::new(0.6, 0.0, 0.0), 0.03);
         let e = Pose2::new(0.6, 0.0, 0.0);
         let at_e = cells.nearest(&e);
-        // a band narrower than the 1 cm cell: its centre is good, its corners are not
+        // The table is nearest-neighbour over 5 mm cells: a band of one table cell covers
+        // [-2.5, 2.5] mm, half of the 1 cm belief cell; its centre alone would count it whole.
         let narrow = goal_band(0.0025);
         let placed = narrow.placed(&cells, e);
         assert_eq!(placed.outcome(at_e), Outcome::Ended { goal: true });
-        assert_eq!(placed.goal_fraction(at_e), 1.0 / 9.0);
-        // a band wider than the cell keeps all of it; the cell beside it straddles the edge
+        assert_eq!(placed.goal_fraction(at_e), 0.5);
+        // |x| <= 1 cm holds on the table cells out to +-12.5 mm: all of the cell at e, and 7.5 of
+        // the 10 mm of the cell beside it, [5, 15] mm
         let wide = goal_band(0.01);
         let placed = wide.placed(&cells, e);
         assert_eq!(placed.goal_fraction(at_e), 1.0);
         let beside = cells.nearest(&Pose2::new(0.61, 0.0, 0.0));
         assert_eq!(placed.outcome(beside), Outcome::Ended { goal: true });
-        assert_eq!(placed.goal_fraction(beside), 5.0 / 9.0);
+        assert_eq!(placed.goal_fraction(beside), 0.75);
         let far = cells.nearest(&Pose2::new(0.63, 0.0, 0.0));
         assert_eq!(placed.goal_fraction(far), 0.0);
+    }
+
+    #[test]
+    fn a_cells_nominals_are_the_table_cells_it_covers_with_their_shares() {
+        let world = ProbeWorld {
+            size: [0.06, 0.2],
+            quantum: 1e-4,
+        };
+        // the probe meets the +x face wherever it is: its stop tells x, to 5 mm table cells
+        let probe = Probe {
+            name: "p".into(),
+            start: [0.2, 0.0],
+            direction: [-1.0, 0.0],
+            length: 0.3,
+            goal: None,
+        };
+        let fine = |half: f64| AxisConfig {
+            resolution: 0.005,
+            half_extent: half,
+        };
+        let rel_grid = Grid::new(&GridConfig {
+            nominal: Pose2::IDENTITY,
+            x: fine(0.05),
+            y: fine(0.05),
+            theta: AxisConfig {
+                resolution: 0.05,
+                half_extent: 0.2,
+            },
+        })
+        .unwrap();
+        let sim = |r: &Pose2| {
+            let run = world.run(&probe, &Pose2::IDENTITY, r);
+            Ok((world.observation(&probe, &run), world.outcome(&probe, &run)))
+        };
+        let rel = RelativeTable::build(rel_grid, sim, &|_| {}).unwrap();
+        let cells = grid(Pose2::new(0.6, 0.0, 0.0), 0.03);
+        let e = Pose2::new(0.6, 0.0, 0.0);
+        let placed = rel.placed(&cells, e);
+        let cell = cells.nearest(&Pose2::new(0.61, 0.0, 0.0));
+        // the share of the cell of each nominal observation (the stop does not depend on y)
+        let mut seen: Vec<(Observation, f64)> = Vec::new();
+        placed.cell_nominals(cell, &mut |k, w| {
+            let o = &placed.observations()[k];
+            match seen.iter_mut().find(|s| &s.0 == o) {
+                Some(s) => s.1 += w,
+                None => seen.push((o.clone(), w)),
+            }
+        });
+        // x over [5, 15] mm: the table cells at 5, 10 and 15 mm cover 1/4, 1/2 and 1/4 of it
+        let at = |dx: f64| rel.lookup(&Pose2::new(0.01 + dx, 0.0, 0.0)).0;
+        let expected: Vec<_> = [(-0.005, 0.25), (0.0, 0.5), (0.005, 0.25)]
+            .iter()
+            .map(|&(dx, w)| (rel.observations()[at(dx)].clone(), w))
+            .collect();
+        assert_eq!(seen, expected);
+        assert_eq!(placed.nominal(cell), &rel.observations()[at(0.0)]);
+    }
+
+    #[test]
+    fn a_cell_no_wider_than_a_table_step_is_sampled_in_its_own_table_cell() {
+        let s = AxisStencil::new(0.01, 0.01);
+        assert_eq!(s.offsets(), &[-0.0025, 0.0025]);
+        let s = AxisStencil::new(0.01, 0.005);
+        assert_eq!(s.offsets(), &[-0.00375, -0.00125, 0.00125, 0.00375]);
+        // 3 degrees over 2-degree table cells spans two steps; capped at four points
+        assert_eq!(AxisStencil::new(0.05236, 0.034907).n, 4);
+        assert_eq!(AxisStencil::new(0.01, 0.001).n, MAX_POINTS_PER_AXIS);
     }
 }

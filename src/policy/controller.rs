@@ -463,6 +463,25 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         }))
     }
 
+    /// Takes `step`, a decision [`Robust::next`] made on a belief equal to this controller's
+    /// (for the same models and parameters, before any attempt), as its own: the experiment's
+    /// trials of one level all open on the same prior, and the opening decision, the costliest
+    /// (the prior is the widest belief), is made once for all of them.
+    ///
+    /// # Behaviour
+    /// As if [`Robust::next`] had returned `step`: an [`Step::Execute`] becomes the pending
+    /// decision and counts as an attempt.
+    pub fn adopt(&mut self, step: &Step) {
+        self.pending = None;
+        if let Step::Execute(p) = step {
+            self.attempts += 1;
+            self.pending = Some(Pending {
+                wrt: p.wrt,
+                placed: self.models.placed(p.wrt, &p.placed_at),
+            });
+        }
+    }
+
     /// `b <- UB(b, tau(e), o)`: updates `b` with the reading of the pending decision.
     ///
     /// # Errors
@@ -522,14 +541,38 @@ impl<'m, M: WrtModels> Robust<'m, M> {
 pub fn run_robust(
     models: &impl WrtModels,
     world: &mut impl TrueWorld,
-    mut b: Belief,
+    b: Belief,
     params: &ControllerParams,
     information: bool,
 ) -> Result<Episode> {
+    run_robust_from(models, world, b, params, information, None)
+}
+
+/// [`run_robust`], opening with `opening` when given: the first decision, made already by
+/// [`Robust::next`] on a belief equal to `b` ([`Robust::adopt`]).
+///
+/// # Errors
+/// As [`run_robust`].
+pub fn run_robust_from(
+    models: &impl WrtModels,
+    world: &mut impl TrueWorld,
+    mut b: Belief,
+    params: &ControllerParams,
+    information: bool,
+    opening: Option<&Step>,
+) -> Result<Episode> {
     let mut decisions = Vec::new();
     let mut controller = Robust::new(models, *params, information);
+    let mut opening = opening;
     let ending = loop {
-        let planned = match controller.next(&b)? {
+        let step = match opening.take() {
+            Some(step) => {
+                controller.adopt(step);
+                step.clone()
+            }
+            None => controller.next(&b)?,
+        };
+        let planned = match step {
             Step::Execute(p) => p,
             Step::Done(ending) => break ending,
         };

@@ -25,6 +25,16 @@
 //! observations. Tabulated observation functions have few: every state the trajectory misses
 //! shares one, and so does every state it touches on the same face at the same place.
 //!
+//! # Cells whose likelihood is a mixture
+//! An observation function placed on a belief grid gives each cell the nominal observations over
+//! its extent, with their shares ([`ObservationFn::cell_nominals`]): the update's likelihood at
+//! the cell is then `sum_n w_n P(o | o_n)`. Such a cell belongs to no single class; cells with
+//! the same shares of the same classes form a mixture `j`, with `L_kj = sum_n w_jn L_kn`, and
+//! enter `Z_k` and `H_k` as a class does, so the form stays exact. Each state still makes the
+//! reading of its own nominal observation (its cell's centre), as in the paper's formula. The
+//! mixtures make the cost grow with the cells near a change of reading: for a wide belief,
+//! nearly every cell a trajectory touches.
+//!
 //! # When an observation would be impossible
 //! If a state's nominal observation has zero likelihood under the whole predicted belief (only
 //! possible when that state is certain to fail), the update would be refused; the belief then
@@ -60,9 +70,10 @@ use rayon::prelude::*;
 ///
 /// # Performance
 /// `O(n + K^2)` for `n` cells with mass and `K` distinct nominal observations among them; with a
-/// finite cutoff, only the pairs of classes whose first readings lie within the cutoff of each
-/// other are visited, `O(n + K log K + K m)` for `m` such neighbours. The per-class posterior
-/// entropies are computed in parallel (rayon) and summed in a fixed order.
+/// finite cutoff, only the pairs of classes whose readings lie in buckets within the cutoff of
+/// each other are visited, `O(n + K m)` for `m` such neighbours, plus, per pair, the
+/// shares of the mixtures that hold the class. The per-class posterior entropies are computed in
+/// parallel (rayon) and summed in a fixed order.
 pub fn info_gain(
     b: &Belief,
     omega: &(impl ObservationFn + ?Sized),
@@ -75,30 +86,56 @@ pub fn info_gain(
     let observations = omega.observations();
     let mut slot = vec![usize::MAX; observations.len()];
     let mut classes = Classes::default();
-    let mut predicted_class = Vec::with_capacity(cells.len());
+    let mut mixed = Mixed::default();
+    let mut parts: Vec<(usize, f64)> = Vec::new();
     for (&c, &m) in cells.iter().zip(&mass) {
-        let k = classes.slot(&mut slot, omega.nominal_index(c));
-        predicted_class.push(k);
-        classes.mass[k] += m;
-        if m > 0.0 {
-            classes.mlnm[k] += m * m.ln();
+        parts.clear();
+        omega.cell_nominals(c, &mut |k, w| match parts.iter_mut().find(|p| p.0 == k) {
+            Some(p) => p.1 += w,
+            None => parts.push((k, w)),
+        });
+        match parts[..] {
+            [(k, 1.0)] => {
+                let k = classes.slot(&mut slot, k);
+                classes.mass[k] += m;
+                if m > 0.0 {
+                    classes.mlnm[k] += m * m.ln();
+                }
+            }
+            _ if m > 0.0 => {
+                parts.sort_by_key(|p| p.0);
+                for p in parts.iter_mut() {
+                    p.0 = classes.slot(&mut slot, p.0);
+                }
+                mixed.add(&parts, m);
+            }
+            _ => {}
         }
     }
-    // Without diffusion the predicted cells are the belief's own: their classes are known already,
-    // and looking them up again (a relative transform and a table lookup per cell for placed
-    // tables) would double the cost of this pass.
-    if cells.as_slice() == b.cells() {
-        for (&k, &m) in predicted_class.iter().zip(b.masses()) {
-            classes.weight[k] += m;
-        }
-    } else {
-        for (&c, &m) in b.cells().iter().zip(b.masses()) {
-            let k = classes.slot(&mut slot, omega.nominal_index(c));
-            classes.weight[k] += m;
-        }
+    // The reading each state makes is its own nominal observation, as in the paper's formula.
+    for (&c, &m) in b.cells().iter().zip(b.masses()) {
+        let k = classes.slot(&mut slot, omega.nominal_index(c));
+        classes.weight[k] += m;
     }
     for &o in &classes.index {
         sensor.check(&observations[o])?;
+    }
+    // The mixed cells' shares, grouped by class in insertion order (a counting sort).
+    let n_classes = classes.index.len();
+    let mut start = vec![0usize; n_classes + 1];
+    for &(k, _, _) in &mixed.entries {
+        start[k + 1] += 1;
+    }
+    for k in 0..n_classes {
+        start[k + 1] += start[k];
+    }
+    let mut share_cell = vec![0u32; mixed.entries.len()];
+    let mut share_weight = vec![0.0; mixed.entries.len()];
+    let mut next = start.clone();
+    for &(k, cell, w) in &mixed.entries {
+        share_cell[next[k]] = cell;
+        share_weight[next[k]] = w;
+        next[k] += 1;
     }
 
     let h = b.entropy();
@@ -108,24 +145,25 @@ pub fn info_gain(
     } else {
         0.0
     };
-    // The classes with mass, sorted on the first reading in units of its sigma, in flat arrays.
-    // An observation can only reach classes whose Mahalanobis distance is within the cutoff, and
-    // that distance is at least the first reading's: they lie in a window of this order, and
-    // skipping the rest is exact, since their likelihood is zero.
+    // The classes some predicted mass reads, sorted on the first reading in units of its sigma,
+    // in flat arrays. An observation can only reach classes whose Mahalanobis distance is within
+    // the cutoff, and that distance is at least the first reading's: they lie in a window of this
+    // order, and skipping the rest is exact, since their likelihood is zero.
     let dims = sensor.sigma.len();
     let key = |o: &Observation| match (o.values().first(), sensor.sigma.first()) {
         (Some(v), Some(s)) => v / s,
         _ => 0.0,
     };
-    let mut order: Vec<(f64, usize)> = (0..classes.index.len())
-        .filter(|&c| classes.mass[c] > 0.0)
+    let mut order: Vec<(f64, usize)> = (0..n_classes)
+        .filter(|&c| classes.mass[c] > 0.0 || start[c + 1] > start[c])
         .map(|c| (key(&observations[classes.index[c]]), c))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
     let keys: Vec<f64> = order.iter().map(|o| o.0).collect();
     let mut values = Vec::with_capacity(order.len() * dims);
     let mut touched = Vec::with_capacity(order.len());
-    let (mut bm, mut em) = (
+    let (mut bm, mut em, mut share_range) = (
+        Vec::with_capacity(order.len()),
         Vec::with_capacity(order.len()),
         Vec::with_capacity(order.len()),
     );
@@ -135,6 +173,7 @@ pub fn info_gain(
         touched.push(o.touched());
         bm.push(classes.mass[c]);
         em.push(classes.mlnm[c]);
+        share_range.push(start[c]..start[c + 1]);
     }
     // A hair wider than the cutoff: the window must hold every class the exact test keeps, and
     // `v/s - u/s` rounds differently from `(v - u)/s`.
@@ -144,13 +183,21 @@ pub fn info_gain(
         sensor.cutoff * (1.0 + 1e-9) + 1e-9
     };
     let prepared = sensor.prepare();
-    let posterior_entropy = |k: usize| -> f64 {
+    let near = Near::new(&values, dims, &sensor.sigma, reach);
+    // `scratch`: the likelihood so far at each mixed class with the stamp of the observation it
+    // is for (an observation's index + 1), the classes written, in a fixed order, and the
+    // classes near the observation.
+    type Scratch = (Vec<(f64, u32)>, Vec<u32>, Vec<u32>);
+    let posterior_entropy = |scratch: &mut Scratch, k: usize| -> f64 {
+        let stamp = k as u32 + 1;
         let observed = &observations[classes.index[k]];
         let kk = key(observed);
         let lo = keys.partition_point(|&v| v < kk - reach);
         let hi = keys.partition_point(|&v| v <= kk + reach);
         let (mut z, mut s) = (lf * knocked, failed_term);
-        for j in lo..hi {
+        let (at_cell, written, candidates) = scratch;
+        near.candidates(observed.values(), lo..hi, candidates);
+        for j in candidates.iter().map(|&j| j as usize) {
             let ll = prepared.log_likelihood_parts(
                 observed.values(),
                 observed.touched(),
@@ -161,9 +208,29 @@ pub fn info_gain(
                 continue;
             }
             let l = ll.exp();
-            z += l * bm[j];
-            s += l * (bm[j] * ll + em[j]);
+            if bm[j] > 0.0 {
+                z += l * bm[j];
+                s += l * (bm[j] * ll + em[j]);
+            }
+            let r = share_range[j].clone();
+            for (&cell, &w) in share_cell[r.clone()].iter().zip(&share_weight[r]) {
+                let at = &mut at_cell[cell as usize];
+                if at.1 != stamp {
+                    *at = (0.0, stamp);
+                    written.push(cell);
+                }
+                at.0 += w * l;
+            }
         }
+        for &cell in written.iter() {
+            let l = at_cell[cell as usize].0;
+            if l > 0.0 {
+                let c = cell as usize;
+                z += l * mixed.mass[c];
+                s += l * (mixed.mass[c] * l.ln() + mixed.mlnm[c]);
+            }
+        }
+        written.clear();
         if z > 0.0 { z.ln() - s / z } else { h }
     };
     let observing: Vec<usize> = (0..classes.index.len())
@@ -174,7 +241,10 @@ pub fn info_gain(
     let entropies: Vec<f64> = observing
         .par_iter()
         .with_min_len(64)
-        .map(|&k| posterior_entropy(k))
+        .map_init(
+            || (vec![(0.0, 0); mixed.mass.len()], Vec::new(), Vec::new()),
+            |scratch, &k| posterior_entropy(scratch, k),
+        )
         .collect();
     let expected: f64 = observing
         .iter()
@@ -203,6 +273,116 @@ struct Classes {
     mass: Vec<f64>,
     mlnm: Vec<f64>,
     weight: Vec<f64>,
+}
+
+/// The most readings [`Near`] buckets on.
+const NEAR_DIMS: usize = 3;
+
+/// The classes an observation may reach, found through buckets: the readings of widest spread
+/// (in units of their sigma, at most [`NEAR_DIMS`] of them) cut into cells one cutoff wide, so a
+/// class within the cutoff of an observation lies in its bucket or one beside it on each axis.
+/// A window on one reading alone admits every class that differs only in the others (a
+/// trajectory ending where it always does, its fingers closed differently), and pairs of
+/// classes, most of them out of reach, then dominate the cost.
+struct Near {
+    dims: Vec<(usize, f64)>,
+    reach: f64,
+    buckets: std::collections::HashMap<[i64; NEAR_DIMS], Vec<u32>>,
+}
+
+impl Near {
+    /// Buckets the classes whose readings are `values` (`dims` per class, flat).
+    fn new(values: &[f64], dims: usize, sigma: &[f64], reach: f64) -> Near {
+        let n = values.len().checked_div(dims).unwrap_or(0);
+        let mut spread: Vec<(usize, f64)> = (0..dims)
+            .map(|d| {
+                let z = (0..n).map(|j| values[j * dims + d] / sigma[d]);
+                let (lo, hi) = z.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+                (d, hi - lo)
+            })
+            .collect();
+        spread.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let dims_used: Vec<(usize, f64)> = spread
+            .iter()
+            .take(NEAR_DIMS)
+            .filter(|d| d.1 > reach)
+            .map(|d| (d.0, sigma[d.0]))
+            .collect();
+        let mut near = Near {
+            dims: dims_used,
+            reach,
+            buckets: Default::default(),
+        };
+        for j in 0..n {
+            let b = near.bucket(&values[j * dims..(j + 1) * dims]);
+            near.buckets.entry(b).or_default().push(j as u32);
+        }
+        near
+    }
+
+    fn bucket(&self, v: &[f64]) -> [i64; NEAR_DIMS] {
+        let mut b = [0; NEAR_DIMS];
+        for (slot, &(d, sigma)) in b.iter_mut().zip(&self.dims) {
+            *slot = (v[d] / sigma / self.reach).floor() as i64;
+        }
+        b
+    }
+
+    /// The classes of `window` (the window on the first reading) that share a bucket or lie in
+    /// one beside that of `observed`, into `out`: bucket by bucket in a fixed order, each in
+    /// class order (so in class order when one reading, the first, is bucketed).
+    fn candidates(&self, observed: &[f64], window: std::ops::Range<usize>, out: &mut Vec<u32>) {
+        out.clear();
+        if self.dims.is_empty() {
+            out.extend(window.map(|j| j as u32));
+            return;
+        }
+        let centre = self.bucket(observed);
+        let neighbours = 3usize.pow(self.dims.len() as u32);
+        for i in 0..neighbours {
+            let mut b = centre;
+            let mut rest = i;
+            for slot in b.iter_mut().take(self.dims.len()) {
+                *slot += (rest % 3) as i64 - 1;
+                rest /= 3;
+            }
+            if let Some(js) = self.buckets.get(&b) {
+                out.extend(js.iter().filter(|&&j| window.contains(&(j as usize))));
+            }
+        }
+    }
+}
+
+/// The predicted cells whose likelihood mixes several nominal observations
+/// ([`ObservationFn::cell_nominals`]), grouped by their mixture: cells with the same shares of
+/// the same classes have the same likelihood for every observation, so one entry stands for all
+/// of them, as a class does for the cells it alone predicts.
+#[derive(Default)]
+struct Mixed {
+    mass: Vec<f64>,
+    mlnm: Vec<f64>,
+    /// `(class, mixture, weight)` of every share.
+    entries: Vec<(usize, u32, f64)>,
+    by_shares: std::collections::HashMap<Vec<(usize, u64)>, u32>,
+}
+
+impl Mixed {
+    /// Adds a cell of mass `m > 0` with `shares` of classes (sorted by class).
+    fn add(&mut self, shares: &[(usize, f64)], m: f64) {
+        let key = shares.iter().map(|p| (p.0, p.1.to_bits())).collect();
+        let next = self.mass.len() as u32;
+        let mixture = *self.by_shares.entry(key).or_insert(next);
+        if mixture == next {
+            self.mass.push(0.0);
+            self.mlnm.push(0.0);
+            self.entries
+                .extend(shares.iter().map(|&(k, w)| (k, mixture, w)));
+        }
+        self.mass[mixture as usize] += m;
+        self.mlnm[mixture as usize] += m * m.ln();
+    }
 }
 
 impl Classes {

@@ -95,6 +95,30 @@ fn same_seed_same_csv_and_outputs_are_valid() {
 }
 
 #[test]
+fn the_shared_opening_decision_changes_no_trial() {
+    let s = setup();
+    let p = params(4);
+    let records = experiment::run(&s, &p, &|_| {}).unwrap();
+    let mut robust = 0;
+    for r in &records {
+        let alone = experiment::run_trial(&s, &p, r.level, r.controller, r.trial).unwrap();
+        let without_times = |r: &experiment::TrialRecord| experiment::TrialRecord {
+            decide_seconds: vec![],
+            ..r.clone()
+        };
+        assert_eq!(without_times(r), without_times(&alone), "{r:?}");
+        assert_eq!(r.decide_seconds.len(), alone.decide_seconds.len());
+        if matches!(
+            r.controller,
+            ControllerKind::Robust | ControllerKind::RobustIg
+        ) {
+            robust += 1;
+        }
+    }
+    assert_eq!(robust, 2 * 2 * 6);
+}
+
+#[test]
 fn trials_are_paired_and_failures_carry_causes() {
     let records = experiment::run(&setup(), &params(3), &|_| {}).unwrap();
     for r in &records {

@@ -49,6 +49,42 @@ prop_compose! {
     }
 }
 
+/// An observation function whose cells each mix their own nominal observation with the next
+/// cell's, as a table sampled over each cell's extent does where the reading changes inside it.
+#[derive(Debug)]
+struct Blurred {
+    omega: TabulatedObservationFn,
+    own: Vec<f64>,
+}
+
+impl ObservationFn for Blurred {
+    fn observations(&self) -> &[Observation] {
+        self.omega.observations()
+    }
+
+    fn nominal_index(&self, cell: CellIndex) -> usize {
+        self.omega.nominal_index(cell)
+    }
+
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(usize, f64)) {
+        let own = self.own[cell as usize];
+        each(self.omega.nominal_index(cell), own);
+        if own < 1.0 {
+            let next = (cell + 1) % CELLS as CellIndex;
+            each(self.omega.nominal_index(next), 1.0 - own);
+        }
+    }
+}
+
+prop_compose! {
+    /// [`any_omega`], with a random share of each cell (all of it for some) its own.
+    fn any_blurred()(omega in any_omega(),
+                     own in prop::collection::vec(prop_oneof![Just(1.0), Just(0.5), 0.0..1.0f64], CELLS))
+                     -> Blurred {
+        Blurred { omega, own }
+    }
+}
+
 prop_compose! {
     fn any_sensor()(sigma in 0.002..0.05f64, error_rate in 0.0..0.3f64,
                     cutoff in prop_oneof![Just(f64::INFINITY), 1.0..6.0f64],
@@ -91,6 +127,15 @@ proptest! {
         let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
         prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
         prop_assert!(fast <= b.entropy() + 1e-12);
+    }
+
+    #[test]
+    fn fast_info_gain_equals_the_naive_formula_when_cells_mix_observations(
+        b in any_belief(), o in any_blurred(), s in any_sensor(), seed in any::<u32>()) {
+        let f = fail_prob(seed);
+        let fast = info_gain(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+        let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+        prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
     }
 
     #[test]
