@@ -46,7 +46,8 @@ pub fn bar_chart_png(
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(55)
-            .build_cartesian_2d(0.0..groups, 0.0..125.0)?;
+            // Room above 100 % for the legend, which would otherwise hide the tallest bars.
+            .build_cartesian_2d(0.0..groups, 0.0..150.0)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
@@ -55,6 +56,13 @@ pub fn bar_chart_png(
                 let i = (x - 0.5).round();
                 if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < levels.len() {
                     levels[i as usize].label()
+                } else {
+                    String::new()
+                }
+            })
+            .y_label_formatter(&|v| {
+                if *v <= 100.0 {
+                    format!("{v:.0}")
                 } else {
                     String::new()
                 }

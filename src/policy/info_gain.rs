@@ -88,19 +88,22 @@ pub fn info_gain(
     let mut classes = Classes::default();
     let mut mixed = Mixed::default();
     let mut parts: Vec<(usize, f64)> = Vec::new();
+    // The class of each predicted cell that predicts one observation alone, for the pass below.
+    let mut sole_class = Vec::with_capacity(cells.len());
     for (&c, &m) in cells.iter().zip(&mass) {
         parts.clear();
         omega.cell_nominals(c, &mut |k, w| match parts.iter_mut().find(|p| p.0 == k) {
             Some(p) => p.1 += w,
             None => parts.push((k, w)),
         });
-        match parts[..] {
+        let sole = match parts[..] {
             [(k, 1.0)] => {
                 let k = classes.slot(&mut slot, k);
                 classes.mass[k] += m;
                 if m > 0.0 {
                     classes.mlnm[k] += m * m.ln();
                 }
+                Some(k)
             }
             _ if m > 0.0 => {
                 parts.sort_by_key(|p| p.0);
@@ -108,13 +111,22 @@ pub fn info_gain(
                     p.0 = classes.slot(&mut slot, p.0);
                 }
                 mixed.add(&parts, m);
+                None
             }
-            _ => {}
-        }
+            _ => None,
+        };
+        sole_class.push(sole);
     }
     // The reading each state makes is its own nominal observation, as in the paper's formula.
-    for (&c, &m) in b.cells().iter().zip(b.masses()) {
-        let k = classes.slot(&mut slot, omega.nominal_index(c));
+    // Without diffusion the predicted cells are the belief's own, and a cell that predicts one
+    // observation alone has it at its centre: looking it up again (a relative transform and a
+    // table lookup per cell for placed tables) would double the cost of this pass.
+    let same_cells = cells.as_slice() == b.cells();
+    for (i, (&c, &m)) in b.cells().iter().zip(b.masses()).enumerate() {
+        let k = match sole_class.get(i) {
+            Some(&Some(k)) if same_cells => k,
+            _ => classes.slot(&mut slot, omega.nominal_index(c)),
+        };
         classes.weight[k] += m;
     }
     for &o in &classes.index {
@@ -196,8 +208,7 @@ pub fn info_gain(
         let hi = keys.partition_point(|&v| v <= kk + reach);
         let (mut z, mut s) = (lf * knocked, failed_term);
         let (at_cell, written, candidates) = scratch;
-        near.candidates(observed.values(), lo..hi, candidates);
-        for j in candidates.iter().map(|&j| j as usize) {
+        for j in near.candidates(observed.values(), lo..hi, candidates) {
             let ll = prepared.log_likelihood_parts(
                 observed.values(),
                 observed.touched(),
@@ -278,12 +289,13 @@ struct Classes {
 /// The most readings [`Near`] buckets on.
 const NEAR_DIMS: usize = 3;
 
-/// The classes an observation may reach, found through buckets: the readings of widest spread
-/// (in units of their sigma, at most [`NEAR_DIMS`] of them) cut into cells one cutoff wide, so a
-/// class within the cutoff of an observation lies in its bucket or one beside it on each axis.
-/// A window on one reading alone admits every class that differs only in the others (a
-/// trajectory ending where it always does, its fingers closed differently), and pairs of
-/// classes, most of them out of reach, then dominate the cost.
+/// The classes an observation may reach, found through buckets: the readings after the first
+/// (which the window already bounds) of widest spread, in units of their sigma, at most
+/// [`NEAR_DIMS`] of them and only those spread wider than the cutoff, cut into cells one cutoff
+/// wide, so a class within the cutoff of an observation lies in its bucket or one beside it on
+/// each axis. A window on the first reading alone admits every class that differs only in the
+/// others (a trajectory ending where it always does, its fingers closed differently), and pairs
+/// of classes, most of them out of reach, then dominate the cost.
 struct Near {
     dims: Vec<(usize, f64)>,
     reach: f64,
@@ -294,7 +306,7 @@ impl Near {
     /// Buckets the classes whose readings are `values` (`dims` per class, flat).
     fn new(values: &[f64], dims: usize, sigma: &[f64], reach: f64) -> Near {
         let n = values.len().checked_div(dims).unwrap_or(0);
-        let mut spread: Vec<(usize, f64)> = (0..dims)
+        let mut spread: Vec<(usize, f64)> = (1..dims)
             .map(|d| {
                 let z = (0..n).map(|j| values[j * dims + d] / sigma[d]);
                 let (lo, hi) = z.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
@@ -315,6 +327,9 @@ impl Near {
             reach,
             buckets: Default::default(),
         };
+        if near.dims.is_empty() {
+            return near;
+        }
         for j in 0..n {
             let b = near.bucket(&values[j * dims..(j + 1) * dims]);
             near.buckets.entry(b).or_default().push(j as u32);
@@ -331,13 +346,17 @@ impl Near {
     }
 
     /// The classes of `window` (the window on the first reading) that share a bucket or lie in
-    /// one beside that of `observed`, into `out`: bucket by bucket in a fixed order, each in
-    /// class order (so in class order when one reading, the first, is bucketed).
-    fn candidates(&self, observed: &[f64], window: std::ops::Range<usize>, out: &mut Vec<u32>) {
+    /// one beside that of `observed`: bucket by bucket in a fixed order, each in class order,
+    /// listed in `out`; the window itself, in class order, when no reading is bucketed.
+    fn candidates<'o>(
+        &self,
+        observed: &[f64],
+        window: std::ops::Range<usize>,
+        out: &'o mut Vec<u32>,
+    ) -> Candidates<'o> {
         out.clear();
         if self.dims.is_empty() {
-            out.extend(window.map(|j| j as u32));
-            return;
+            return Candidates::Window(window);
         }
         let centre = self.bucket(observed);
         let neighbours = 3usize.pow(self.dims.len() as u32);
@@ -351,6 +370,24 @@ impl Near {
             if let Some(js) = self.buckets.get(&b) {
                 out.extend(js.iter().filter(|&&j| window.contains(&(j as usize))));
             }
+        }
+        Candidates::Listed(out.iter())
+    }
+}
+
+/// What [`Near::candidates`] gives: class indices.
+enum Candidates<'o> {
+    Window(std::ops::Range<usize>),
+    Listed(std::slice::Iter<'o, u32>),
+}
+
+impl Iterator for Candidates<'_> {
+    type Item = usize;
+
+    fn next(&mut self) -> Option<usize> {
+        match self {
+            Candidates::Window(r) => r.next(),
+            Candidates::Listed(l) => l.next().map(|&j| j as usize),
         }
     }
 }

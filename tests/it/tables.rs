@@ -274,3 +274,60 @@ fn an_observation_from_the_reported_stop_is_the_tables_observation() {
     let err = arm::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
     assert!(err.to_string().contains("observation value 4"), "{err}");
 }
+
+/// Regression (pitcher, level 3, trial 85 of seed 1, which gave up): closing on the handle, F2's
+/// angle changes by 0.7 rad within 2.5 mm (it closes on the handle or slips past it). The
+/// reading from a true pose 4 mm off its cell's centre was impossible under that cell's centre
+/// prediction; the one neighbour that allowed it had been ruled out by the first contact, so the
+/// whole belief went to `failed`. Integrated over the cell, the true pose's own cell keeps the
+/// reading possible.
+#[test]
+fn regression_a_reading_that_changes_inside_a_cell_is_possible_at_the_true_cell() {
+    let (sim, scene, wrt, _) = table();
+    let h = scene.table().height();
+    let centre = Pose2::new(0.0, 0.02, -0.31416);
+    let fine = |resolution: f64, half_extent: f64| AxisConfig {
+        resolution,
+        half_extent,
+    };
+    // 5 mm / 2 degree relative transforms around the cell, as config/tables.toml has them
+    let rel_grid = Grid::new(&GridConfig {
+        nominal: centre,
+        x: fine(0.005, 0.01),
+        y: fine(0.005, 0.01),
+        theta: fine(0.034907, 0.069814),
+    })
+    .unwrap();
+    let rel = arm::build_table(sim, scene, wrt, &NOMINAL, &SPEC, rel_grid, &|_| {}).unwrap();
+    // the 1 cm / 3 degree belief cell at NOMINAL * centre, and its neighbours
+    let cells = Grid::new(&GridConfig {
+        nominal: NOMINAL.compose(&centre),
+        x: fine(0.01, 0.01),
+        y: fine(0.01, 0.01),
+        theta: fine(0.05236, 0.05236),
+    })
+    .unwrap();
+    let placed = rel.placed(&cells, NOMINAL);
+    let truth = NOMINAL.compose(&Pose2::new(0.0044, 0.0219, -0.3054));
+    let true_cell = cells.locate(&truth).unwrap();
+    assert_eq!(true_cell, cells.nearest(&NOMINAL.compose(&centre)));
+    let exec = sim
+        .execute(
+            &Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap(),
+            &Environment::from_scene_at(scene, &truth).unwrap(),
+        )
+        .unwrap();
+    let tool = sim.robot().tool_pose(&exec.joints);
+    let o = SPEC.observe(&exec, &tool, &NOMINAL.to_isometry(h));
+    let sensor = arm::sensor_model(0.004, 0.05, 0.02, 5.0, 0.01);
+    // the bug's premise: the true cell's centre prediction rules the reading out
+    let centre_only = sensor.likelihood(&o, placed.nominal(true_cell));
+    assert_eq!(
+        centre_only,
+        0.0,
+        "{:?} against {o:?}",
+        placed.nominal(true_cell)
+    );
+    let l = GaussianLikelihood::new(&placed, &sensor, &o).unwrap();
+    assert!(l.likelihood(true_cell) > 0.0, "{o:?}");
+}
