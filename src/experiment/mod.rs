@@ -212,6 +212,11 @@ pub fn sample_true_pose(
 /// # Arguments
 /// * `progress`: called with the number of trials done, from any thread.
 ///
+/// # Performance
+/// The robust controllers' opening decision, on the widest belief of a trial, is made once per
+/// level and shared by its trials, which all open on the same prior; each record is still the
+/// one [`run_trial`] gives, and the opening's measured time counts for every trial.
+///
 /// # Errors
 /// The first error (in record order) of a world or a controller; bad parameters.
 pub fn run(
