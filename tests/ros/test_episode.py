@@ -183,23 +183,33 @@ EXECUTABLES = {
 }
 
 
-def start(name, domain, params, *args):
+def start(name, domain, params, log_dir, *args):
+    """Starts node `name`; its output goes to `log_dir/<name>.log`, not to a pipe nobody reads
+    while the test spins (a full pipe would stall the node)."""
     exe = os.environ.get(EXECUTABLES[name], str(ROOT / "target/debug" / name))
     own = "config/wrt_selector.yaml" if name == "wrt_selector" else f"config/{name}.yaml"
     cmd = [exe, "--ros-args", "--params-file", own, "--params-file", str(params), *args]
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    with open(log_dir / f"{name}.log", "w") as log:
+        return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
+                                text=True)
 
 
-def test_rclpy_lists_every_node_topic_and_type(watcher, dds_domain, coarse_params):
+def log_tails(log_dir, names, lines=20):
+    return "\n".join(
+        f"--- {name}.log\n" + "\n".join((log_dir / f"{name}.log").read_text().splitlines()[-lines:])
+        for name in names
+    )
+
+
+def test_rclpy_lists_every_node_topic_and_type(watcher, dds_domain, coarse_params, tmp_path):
     arm = ["-p", f"object:={OBJECT}"]
     procs = {
-        "sim_arm": start("sim_arm", dds_domain, coarse_params, *arm),
-        "belief_estimator": start("belief_estimator", dds_domain, coarse_params, "-p",
-                                  "model:=arm", *arm),
-        "wrt_selector": start("wrt_selector", dds_domain, coarse_params, "-p", "model:=arm",
-                              *arm),
+        "sim_arm": start("sim_arm", dds_domain, coarse_params, tmp_path, *arm),
+        "belief_estimator": start("belief_estimator", dds_domain, coarse_params, tmp_path,
+                                  "-p", "model:=arm", *arm),
+        "wrt_selector": start("wrt_selector", dds_domain, coarse_params, tmp_path, "-p",
+                              "model:=arm", *arm),
     }
     want = {
         "sim_arm": (
@@ -247,14 +257,19 @@ def test_rclpy_lists_every_node_topic_and_type(watcher, dds_domain, coarse_param
         deadline = time.monotonic() + LIST_DEADLINE
         while not all_listed():
             for name, p in procs.items():
-                assert p.poll() is None, f"{name} exited: {p.communicate()}"
+                assert p.poll() is None, f"{name} exited\n{log_tails(tmp_path, [name])}"
             if time.monotonic() > deadline:
+                nodes = set(map(tuple, n.get_node_names_and_namespaces()))
                 seen = {
                     name: (n.get_publisher_names_and_types_by_node(name, "/"),
                            n.get_subscriber_names_and_types_by_node(name, "/"))
                     for name in want
+                    if (name, "/") in nodes
                 }
-                pytest.fail(f"not every node, topic and type was listed: {n.get_node_names_and_namespaces()} {seen}")
+                pytest.fail(
+                    f"not every node, topic and type was listed: nodes {sorted(nodes)}, "
+                    f"endpoints {seen}\n{log_tails(tmp_path, procs)}"
+                )
             watcher.spin(0.2)
         want_service = ("/wrt_selector/start_episode", ["std_srvs/srv/Trigger"])
         while want_service not in map(
