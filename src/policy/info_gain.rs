@@ -406,7 +406,8 @@ struct Mixed {
 }
 
 impl Mixed {
-    /// Adds a cell of mass `m > 0` with `shares` of classes (sorted by class).
+    /// Adds a cell of mass `m > 0` with `shares` of classes, in a canonical order (the one of
+    /// their nominal observations), so that equal mixtures meet under one key.
     fn add(&mut self, shares: &[(usize, f64)], m: f64) {
         let key = shares.iter().map(|p| (p.0, p.1.to_bits())).collect();
         let next = self.mass.len() as u32;
