@@ -6,25 +6,22 @@
 //! `cargo bench --bench placed`. The pitcher's tables come from the cache of `wrt tables`
 //! (`$XDG_CACHE_HOME/wrt`, else `~/.cache/wrt`), built there first when missing (about a minute).
 
+mod common;
+
+use common::repo;
 use criterion::{Criterion, criterion_group, criterion_main};
 use serde::Deserialize;
 use std::hint::black_box;
-use std::path::Path;
 use std::sync::Arc;
 use std::time::Duration;
 use wrt::belief::{
     Belief, GaussianLikelihood, GaussianPrior, Grid, GridConfig, Likelihood, ObservationFn,
     Transition,
 };
-use wrt::model::tables::{TablesConfig, load_or_build};
+use wrt::model::tables::load_or_build;
 use wrt::policy::{FailuresOf, info_gain};
 use wrt::sim::Simulator;
-use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
-use wrt::wrt::WrtLibrary;
-
-fn repo(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
-}
+use wrt::world::Pose2;
 
 /// The parts of config/experiment.toml this benchmark reads.
 #[derive(Deserialize)]
@@ -35,16 +32,8 @@ struct Experiment {
 }
 
 fn bench(c: &mut Criterion) {
-    let tables: TablesConfig = wrt::config::load_toml(&repo("config/tables.toml")).unwrap();
-    let scene_cfg: SceneConfig = wrt::config::load_toml(&repo("config/scene.toml")).unwrap();
+    let (tables, scene, library) = common::shipped_pitcher();
     let exp: Experiment = wrt::config::load_toml(&repo("config/experiment.toml")).unwrap();
-    let library = WrtLibrary::load(&repo("config/wrts/pitcher.toml")).unwrap();
-    let scene = Scene::new(
-        Table::try_from(scene_cfg.table).unwrap(),
-        Object::load("pitcher").unwrap(),
-        tables.reference,
-    )
-    .unwrap();
     let loaded = load_or_build(
         &Simulator::wam_bh8(),
         &scene,

@@ -6,31 +6,18 @@
 //! `cargo bench --bench tables`; executions per second = cells / the build's median, and
 //! (cells x one execution) / build is the parallel speed-up.
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use std::path::Path;
 use std::time::Duration;
 use wrt::belief::AxisConfig;
 use wrt::model::arm::build_table;
-use wrt::model::tables::{RelativeGridConfig, TablesConfig};
+use wrt::model::tables::RelativeGridConfig;
 use wrt::sim::{Environment, Simulator, Trajectory};
-use wrt::world::{Object, Scene, SceneConfig, Table};
-use wrt::wrt::WrtLibrary;
-
-fn repo(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
-}
 
 fn bench(c: &mut Criterion) {
-    let tables: TablesConfig = wrt::config::load_toml(&repo("config/tables.toml")).unwrap();
-    let scene_cfg: SceneConfig = wrt::config::load_toml(&repo("config/scene.toml")).unwrap();
-    let library = WrtLibrary::load(&repo("config/wrts/pitcher.toml")).unwrap();
-    let scene = Scene::new(
-        Table::try_from(scene_cfg.table).unwrap(),
-        Object::load("pitcher").unwrap(),
-        tables.reference,
-    )
-    .unwrap();
+    let (tables, scene, library) = common::shipped_pitcher();
     let sim = Simulator::wam_bh8();
     let wrt = library
         .wrts

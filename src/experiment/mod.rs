@@ -263,7 +263,7 @@ pub fn run(
     jobs.into_par_iter()
         .map(|(l, c, t)| {
             let opening = openings.iter().find(|o| o.0 == (l, c)).map(|o| &o.1);
-            let r = run_trial_from(setup, params, l, c, t, opening);
+            let r = run_episode_from(setup, params, l, c, t, opening).map(|e| record(l, c, t, e));
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             r
         })
@@ -335,26 +335,19 @@ pub fn run_trial(
     controller: ControllerKind,
     trial: usize,
 ) -> Result<TrialRecord> {
-    run_trial_from(setup, params, level_index, controller, trial, None)
+    let t = run_episode(setup, params, level_index, controller, trial)?;
+    Ok(record(level_index, controller, trial, t))
 }
 
-/// [`run_trial`]; `opening`, when given, is the robust controller's first decision, made already
-/// on the level's prior.
-fn run_trial_from(
-    setup: &impl Setup,
-    params: &ExperimentParams,
-    level_index: usize,
-    controller: ControllerKind,
-    trial: usize,
-    opening: Option<&Step>,
-) -> Result<TrialRecord> {
+/// The record of trial `trial` of level `level_index`, run with `controller`.
+fn record(level_index: usize, controller: ControllerKind, trial: usize, t: Trial) -> TrialRecord {
     let Trial {
         true_pose,
         truncated_draws,
         episode,
         ..
-    } = run_episode_from(setup, params, level_index, controller, trial, opening)?;
-    Ok(TrialRecord {
+    } = t;
+    TrialRecord {
         controller,
         level: level_index,
         trial,
@@ -368,7 +361,7 @@ fn run_trial_from(
         information_actions: episode.information_actions(),
         final_entropy: episode.belief.entropy(),
         decide_seconds: episode.decisions.iter().map(|d| d.decide_seconds).collect(),
-    })
+    }
 }
 
 /// One trial, with its whole episode: what [`run_trial`] scores, and what `wrt episode` draws.
@@ -388,6 +381,8 @@ pub fn run_episode(
     run_episode_from(setup, params, level_index, controller, trial, None)
 }
 
+/// [`run_episode`]; `opening`, when given, is the robust controller's first decision, made
+/// already on the level's prior.
 fn run_episode_from(
     setup: &impl Setup,
     params: &ExperimentParams,
