@@ -42,10 +42,27 @@ pub fn domain_id(value: Option<&str>) -> Result<u16> {
 /// [`ErrorKind::DomainId`](crate::ErrorKind::DomainId) as [`domain_id`];
 /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when DDS cannot create the participant.
 pub fn context_from_env() -> Result<Context> {
+    dds_log_from_env();
     let raw = std::env::var("ROS_DOMAIN_ID").ok();
     let id = domain_id(raw.as_deref())?;
     Context::with_options(ContextOptions::new().domain_id(id))
         .map_err(|e| Error::ros(format!("DDS participant on domain {id}"), e))
+}
+
+/// Sends the log records of RustDDS and ros2-client to stderr when `RUST_LOG` is set (for example
+/// `RUST_LOG=rustdds=debug` to follow discovery); without it they are dropped, as before. The
+/// nodes' own messages go to `/rosout` and the console through [`Logger`](super::log::Logger),
+/// whatever `RUST_LOG` says.
+fn dds_log_from_env() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if std::env::var_os("RUST_LOG").is_some() {
+            // A logger installed earlier (by a test harness, say) keeps its place.
+            let _ = env_logger::Builder::from_default_env()
+                .format_timestamp_micros()
+                .try_init();
+        }
+    });
 }
 
 #[cfg(test)]

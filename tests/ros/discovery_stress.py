@@ -1,0 +1,293 @@
+#!/usr/bin/env python3
+"""Discovery stress: many starts of the three nodes and an rclpy watcher, in random orders.
+
+    discovery_stress.py [--runs 50] [--seed 1] [--deadline 60] [--max-delay 2.0]
+                        [--profile debug|release] [--json FILE]
+
+Each run is a fresh network namespace of its own (launch-scripts/isolate, loopback only) with a
+domain id of its own. In it, the watcher (rclpy) and the three nodes (sim_arm, belief_estimator,
+wrt_selector) start in a random order (the watcher first, last or in between), with a random
+delay of up to --max-delay seconds before each start. The run then measures the time from the
+last start until the watcher's graph is complete: every node in `get_node_names_and_namespaces`,
+and every one of its topics with its type in `get_publisher_names_and_types_by_node` and
+`get_subscriber_names_and_types_by_node`. A run that does not complete within --deadline
+seconds fails and names what was missing.
+
+It prints one line per run and a summary (p50, p99 and max of the time to the full graph), writes
+the runs as JSON with --json, and exits 1 if any run failed. It is not part of CI (50 runs take
+several minutes); `--runs 1` is its smoke mode. Run it as root (it makes the namespaces); it opens
+no DDS participant itself outside them.
+
+For diagnosis: WRT_DISCOVERY_CAPTURE=1 records each run's RTPS traffic on the namespace's loopback
+into its log folder (rtps.pcap, needs tcpdump); WRT_DISCOVERY_WATCHER_ARGS passes arguments to
+rclpy.init (e.g. "--ros-args --log-level debug"); RUST_LOG=rustdds=debug makes the nodes log
+RustDDS's discovery. A failed run keeps its logs and names what the watcher was missing, with the
+endpoints it knew and the ros_discovery_info writers it had matched.
+"""
+
+import argparse
+import json
+import os
+import random
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+NODES = ("sim_arm", "belief_estimator", "wrt_selector")
+ENV_EXE = {
+    "sim_arm": "WRT_SIM_ARM",
+    "belief_estimator": "WRT_BELIEF_ESTIMATOR",
+    "wrt_selector": "WRT_SELECTOR",
+}
+
+# What a complete graph shows of each node: (published, subscribed) topic -> type.
+GRAPH = {
+    "sim_arm": (
+        {
+            "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
+            "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
+            "/wam/joint_states": "sensor_msgs/msg/JointState",
+        },
+        {"/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand"},
+    ),
+    "belief_estimator": (
+        {"/wrt/belief": "wrt_msgs/msg/Belief"},
+        {
+            "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
+            "/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand",
+            "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
+        },
+    ),
+    "wrt_selector": (
+        {
+            "/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand",
+            "/wrt/execution_status": "wrt_msgs/msg/ExecutionStatus",
+        },
+        {
+            "/wrt/belief": "wrt_msgs/msg/Belief",
+            "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
+        },
+    ),
+}
+
+
+def missing_from_graph(node):
+    """What the watcher's graph still lacks: node names, or 'node: pub/sub topic type'."""
+    listed = set(map(tuple, node.get_node_names_and_namespaces()))
+    missing = []
+    for name, (pubs, subs) in GRAPH.items():
+        if (name, "/") not in listed:
+            missing.append(f"node {name}")
+            continue
+        for kind, want, found in (
+            ("pub", pubs, node.get_publisher_names_and_types_by_node(name, "/")),
+            ("sub", subs, node.get_subscriber_names_and_types_by_node(name, "/")),
+        ):
+            got = {topic: types for topic, types in found}
+            missing += [
+                f"{name}: {kind} {topic} {t}" for topic, t in want.items() if t not in got.get(topic, [])
+            ]
+    return missing
+
+
+def endpoints_seen(node):
+    """For a failed run: the endpoints the watcher knows per topic (from SEDP) and the node each
+    belongs to (from ros_discovery_info; `_NODE_NAME_UNKNOWN_` when that has not arrived)."""
+    topics = sorted({t for pubs, subs in GRAPH.values() for t in (*pubs, *subs)})
+    seen = {}
+    for topic in topics:
+        seen[topic] = {
+            "pub": sorted(i.node_name for i in node.get_publishers_info_by_topic(topic)),
+            "sub": sorted(i.node_name for i in node.get_subscriptions_info_by_topic(topic)),
+        }
+    seen["ros_discovery_info (DDS writers)"] = sorted(
+        "".join(f"{b:02x}" for b in i.endpoint_gid[:12])
+        for i in node.get_publishers_info_by_topic("ros_discovery_info", no_mangle=True)
+    )
+    return seen
+
+
+def executable(name, profile):
+    return os.environ.get(ENV_EXE[name]) or str(ROOT / "target" / profile / name)
+
+
+def one_run(order, delays, deadline, profile, logs):
+    """One run inside the current (isolated) namespace; returns its record."""
+    if not os.environ.get("WRT_NETNS"):
+        sys.exit("discovery_stress: --one must run inside launch-scripts/isolate")
+    domain = int(os.environ["ROS_DOMAIN_ID"])
+    procs = {}
+    watcher = None
+    ctx = None
+    started = {}
+    t_start = time.monotonic()
+    capture = None
+    if os.environ.get("WRT_DISCOVERY_CAPTURE"):
+        # Diagnosis only: the RTPS traffic of this run on the namespace's loopback.
+        capture = subprocess.Popen(
+            ["tcpdump", "-i", "lo", "-U", "-s", "0", "-w", str(Path(logs) / "rtps.pcap"), "udp"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        time.sleep(0.5)
+    try:
+        for who, delay in zip(order, delays):
+            time.sleep(delay)
+            started[who] = time.monotonic() - t_start
+            if who == "watcher":
+                import rclpy  # imported here: rclpy opens nothing before init
+
+                ctx = rclpy.Context()
+                rclpy.init(context=ctx, domain_id=domain,
+                           args=os.environ.get("WRT_DISCOVERY_WATCHER_ARGS", "").split() or None)
+                watcher = rclpy.create_node("discovery_watcher", context=ctx)
+            else:
+                params = "config/wrt_selector.yaml" if who == "wrt_selector" else f"config/{who}.yaml"
+                args = ["--ros-args", "--params-file", params]
+                if who != "sim_arm":
+                    args += ["-p", "model:=probe"]
+                with open(Path(logs) / f"{who}.log", "w") as log:
+                    procs[who] = subprocess.Popen(
+                        [executable(who, profile), *args],
+                        cwd=ROOT,
+                        stdout=log,
+                        stderr=subprocess.STDOUT,
+                    )
+        from rclpy.executors import SingleThreadedExecutor
+
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(watcher)
+        t_last = time.monotonic()
+        missing = missing_from_graph(watcher)
+        while missing and time.monotonic() - t_last < deadline:
+            ex.spin_once(timeout_sec=0.02)
+            for name, p in procs.items():
+                if p.poll() is not None:
+                    missing = [f"{name} exited with {p.returncode}"]
+                    break
+            else:
+                missing = missing_from_graph(watcher)
+                continue
+            break
+        elapsed = time.monotonic() - t_last
+        rec = {
+            "ok": not missing,
+            "seconds": round(elapsed, 3),
+            "order": list(order),
+            "delays": [round(d, 3) for d in delays],
+            "started": {k: round(v, 3) for k, v in started.items()},
+            "missing": missing,
+        }
+        if missing:
+            rec["endpoints"] = endpoints_seen(watcher)
+        return rec
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for p in procs.values():
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        if capture is not None:
+            capture.send_signal(signal.SIGINT)
+            capture.wait(timeout=10)
+        if watcher is not None:
+            watcher.destroy_node()
+            import rclpy
+
+            rclpy.shutdown(context=ctx)
+
+
+def percentile(xs, q):
+    xs = sorted(xs)
+    k = min(len(xs) - 1, max(0, round(q / 100 * (len(xs) - 1))))
+    return xs[k]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=50)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--deadline", type=float, default=60.0, help="seconds per run")
+    ap.add_argument("--max-delay", type=float, default=2.0, help="seconds before each start")
+    ap.add_argument("--profile", choices=["debug", "release"], default="debug")
+    ap.add_argument("--order", help="a fixed start order instead of random ones, e.g. "
+                    "watcher,sim_arm,belief_estimator,wrt_selector")
+    ap.add_argument("--json", help="write every run's record to this file")
+    ap.add_argument("--one", help=argparse.SUPPRESS)  # internal: JSON of one run's plan
+    a = ap.parse_args()
+
+    if a.one:
+        plan = json.loads(a.one)
+        print(json.dumps(one_run(plan["order"], plan["delays"], a.deadline, a.profile, plan["logs"])))
+        return 0
+
+    if a.runs < 1:
+        ap.error("--runs must be at least 1")
+    if a.order and sorted(a.order.split(",")) != sorted(("watcher",) + NODES):
+        ap.error(f"--order must name each of watcher, {', '.join(NODES)} once")
+    rng = random.Random(a.seed)
+    python = sys.executable
+    runs = []
+    for i in range(a.runs):
+        order = list(("watcher",) + NODES)
+        rng.shuffle(order)
+        if a.order:
+            order = a.order.split(",")
+        delays = [rng.uniform(0.0, a.max_delay) for _ in order]
+        logs = tempfile.mkdtemp(prefix=f"wrt-discovery-{i}-")
+        plan = json.dumps({"order": order, "delays": delays, "logs": logs})
+        domain = i % 101 + 1
+        out = subprocess.run(
+            [
+                str(ROOT / "launch-scripts/isolate"), "--domain", str(domain), "--",
+                python, __file__, "--one", plan, "--deadline", str(a.deadline),
+                "--profile", a.profile,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=a.deadline + 60 + a.max_delay * len(order),
+        )
+        Path(logs, "watcher.log").write_text(out.stderr)
+        try:
+            rec = json.loads(out.stdout.strip().splitlines()[-1])
+        except (IndexError, json.JSONDecodeError):
+            rec = {"ok": False, "seconds": None, "order": order, "missing": [out.stderr[-2000:]]}
+        rec["run"] = i
+        rec["domain"] = domain
+        rec["logs"] = logs
+        runs.append(rec)
+        where = " ".join(rec["order"])
+        if rec["ok"]:
+            print(f"run {i:3}: full graph {rec['seconds']:6.2f} s after the last start ({where})")
+        else:
+            print(f"run {i:3}: FAILED ({where}): missing {rec['missing']}; logs in {logs}")
+            if rec.get("endpoints"):
+                print(f"         endpoints the watcher knows: {json.dumps(rec['endpoints'])}")
+        sys.stdout.flush()
+
+    done = [r["seconds"] for r in runs if r["ok"]]
+    failed = len(runs) - len(done)
+    summary = {"runs": len(runs), "completed": len(done), "failed": failed}
+    if done:
+        summary |= {
+            "p50_s": round(statistics.median(done), 3),
+            "p99_s": round(percentile(done, 99), 3),
+            "max_s": round(max(done), 3),
+        }
+    print(json.dumps(summary))
+    if a.json:
+        Path(a.json).write_text(json.dumps({"summary": summary, "runs": runs}, indent=1))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
