@@ -32,3 +32,9 @@
     marker_theta_height: 0.1
     # Most unanswered trajectory commands remembered.
     max_pending_commands: 1000
+    # Bounds on what the node accepts from the wire (docs/limits.md): most elements in any
+    # array of an incoming message, most bytes in any string (longer is refused with a /rosout
+    # warning naming the field), and the history depth of the reliable, volatile subscriptions.
+    max_array_length: 1000
+    max_string_length: 256
+    queue_depth: 100

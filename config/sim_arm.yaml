@@ -35,3 +35,9 @@
     joint_speed: 1.0
     # Frame of /wam/pose, the contact observations and the initial estimate.
     frame_id: wam/base_link
+    # Bounds on what the node accepts from the wire (docs/limits.md): most elements in any
+    # array of an incoming message, most bytes in any string (longer is refused with a /rosout
+    # warning naming the field), and the history depth of the reliable, volatile subscriptions.
+    max_array_length: 1000
+    max_string_length: 256
+    queue_depth: 100

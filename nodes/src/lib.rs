@@ -13,6 +13,8 @@
 //! - [`arm`]: the simulated WAM + BH8's configuration files and tables, as the arm nodes load them.
 //! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
 //!   behind the topics and services a real WAM driver's adapter would offer.
+//! - [`wire`]: the one check of each incoming message type and the bounds on what a node
+//!   accepts and holds (`docs/limits.md`).
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
 //!   (binary `wrt-replay`, also `wrt replay`).
@@ -30,5 +32,6 @@ pub mod replay;
 pub mod ros;
 pub mod selector;
 pub mod sim_arm;
+pub mod wire;
 
 pub use error::{Error, ErrorKind, Result};

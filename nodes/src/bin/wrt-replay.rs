@@ -120,6 +120,7 @@ fn run() -> anyhow::Result<bool> {
     let backend = Backend::from_params(p, &|m| eprintln!("{m}"))?;
     let settings = output_settings(p)?;
     let max_commands = max_pending_commands(p)?;
+    let limits = wrt_nodes::ros::params::input_limits(p)?;
     let recording = Recording::read(&cli.bag, &topics).map_err(|e| {
         let hint = (e.kind() == ErrorKind::Mcap).then_some(
             " (a bag whose recorder was killed is repaired by `bag_recorder --reindex BAG`)",
@@ -133,7 +134,7 @@ fn run() -> anyhow::Result<bool> {
             grid,
             prune_below,
         } => replay(
-            Estimator::new(models, grid, prune_below, max_commands),
+            Estimator::new(models, grid, prune_below, max_commands).with_limits(limits),
             settings,
             &recording,
             cli.render.as_deref(),
@@ -143,7 +144,7 @@ fn run() -> anyhow::Result<bool> {
             grid,
             prune_below,
         } => replay(
-            Estimator::new(*models, grid, prune_below, max_commands),
+            Estimator::new(*models, grid, prune_below, max_commands).with_limits(limits),
             settings,
             &recording,
             cli.render.as_deref(),

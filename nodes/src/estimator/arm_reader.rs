@@ -123,6 +123,19 @@ impl ContactReader for ArmReader {
         self.models.wrts().iter().position(|w| w.name == name)
     }
 
+    fn arm_joints(&self) -> Vec<&str> {
+        let names = self.models.simulator().robot().arm_joint_names();
+        names.iter().map(String::as_str).collect()
+    }
+
+    fn preshape_joints(&self) -> &'static [&'static str] {
+        &crate::sim_arm::HAND_COMMAND_JOINTS
+    }
+
+    fn sensors(&self) -> Vec<&str> {
+        SENSOR_ELEMENTS.to_vec()
+    }
+
     fn observation(
         &self,
         wrt: usize,

@@ -25,6 +25,17 @@ pub trait ContactReader {
     /// The index of the WRT called `name` in the models, if there is one.
     fn wrt_index(&self, name: &str) -> Option<usize>;
 
+    /// The arm's joints: a report names each exactly once, and so do a command's via-points.
+    fn arm_joints(&self) -> Vec<&str>;
+
+    /// The hand joints a command's via-points may carry besides the arm's (the preshape).
+    fn preshape_joints(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// The contact sensors a report may name.
+    fn sensors(&self) -> Vec<&str>;
+
     /// The observation `<phi, c>` that `msg` reports for trajectory `wrt` placed at `estimate`
     /// (the estimated pose of the command `msg` answers).
     ///
@@ -51,6 +62,14 @@ pub const PROBE_TIP_SENSOR: &str = "tip";
 impl ContactReader for ProbeModels {
     fn wrt_index(&self, name: &str) -> Option<usize> {
         self.probes().iter().position(|p| p.name == name)
+    }
+
+    fn arm_joints(&self) -> Vec<&str> {
+        vec![PROBE_TRAVEL_JOINT]
+    }
+
+    fn sensors(&self) -> Vec<&str> {
+        vec![PROBE_TIP_SENSOR]
     }
 
     fn observation(

@@ -14,9 +14,13 @@
 //!   command it answers; the belief becomes `UB(b, tau(e), o)` (Eq. 1 of the paper) through the
 //!   core's `Belief::update`.
 //!
-//! Bad input (an unknown command id, NaN values, arrays of mismatched lengths, a covariance that
-//! is not positive definite, an impossible reading) is a [`Rejected`]: the node logs it as a
-//! warning on `/rosout`, keeps its belief and goes on.
+//! Bad input is a [`Rejected`]: the node logs it as a warning on `/rosout` naming the topic and
+//! the field, keeps its belief and its pending commands, and goes on. Each message first passes
+//! its check in [`crate::wire`] (sizes within the [`Limits`], no name twice, lengths that agree,
+//! finite numbers, the outcome code in range); then the estimator refuses an unknown WRT or
+//! command id, joint or sensor names its models do not have, a contact whose joint set is not
+//! the arm's (the joints every command's via-points move), a covariance that is not positive
+//! definite and a reading impossible under the belief.
 
 mod arm_reader;
 mod backend;
@@ -37,6 +41,9 @@ use wrt::policy::controller::WrtModels;
 use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
+
+use crate::wire::{self, Limits, check_names, refused};
+use node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 
 /// Why a message was not used; the belief is unchanged. Its text is the `/rosout` warning.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -75,6 +82,7 @@ pub struct Estimator<M> {
     last_command: u64,
     commands: BTreeMap<u64, Command>,
     max_commands: usize,
+    limits: Limits,
 }
 
 impl<M: WrtModels + ContactReader> Estimator<M> {
@@ -90,7 +98,14 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             last_command: 0,
             commands: BTreeMap::new(),
             max_commands: max_commands.max(1),
+            limits: Limits::default(),
         }
+    }
+
+    /// The same estimator accepting messages within `limits` (default: [`Limits::default`]).
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
     }
 
     /// The current belief, if a prior was received.
@@ -116,10 +131,17 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// Starts over from the prior that `msg` describes (see [`prior_from_estimate`]).
     ///
     /// # Errors
-    /// [`Rejected`] for a non-finite pose, a zero quaternion, a covariance that is not finite,
-    /// symmetric and positive definite on (x, y, yaw), or an estimate whose prior has no mass on
-    /// the grid. The belief is unchanged.
+    /// [`Rejected`] for a frame id over the limit, a non-finite pose, a zero quaternion, a
+    /// covariance that is not finite, symmetric and positive definite on (x, y, yaw), or an
+    /// estimate whose prior has no mass on the grid. The belief is unchanged.
     pub fn on_initial_estimate(&mut self, msg: &PoseWithCovarianceStamped) -> Result<(), Rejected> {
+        wire::check_estimate(msg, &self.limits).map_err(|e| {
+            Rejected(refused(
+                INITIAL_ESTIMATE,
+                "",
+                format!("{e}; belief unchanged"),
+            ))
+        })?;
         let prior = prior_from_estimate(msg)?;
         let b = Belief::gaussian(self.grid.clone(), &prior, self.prune_below)
             .map_err(|e| Rejected(format!("initial estimate refused: {e}")))?;
@@ -131,23 +153,41 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// Remembers `msg` for the observation that will answer it.
     ///
     /// # Errors
-    /// [`Rejected`] for an unknown WRT name or a non-finite estimated pose.
+    /// [`Rejected`], nothing remembered, for a message [`wire::check_command`] refuses (sizes,
+    /// a joint named twice, a non-finite value...), an unknown WRT name, or via-points whose
+    /// joints are not the arm's: each of [`ContactReader::arm_joints`] exactly once, plus
+    /// optionally [`ContactReader::preshape_joints`]. A command without via-points is
+    /// remembered: the estimator only needs its WRT and estimated pose.
     pub fn on_command(&mut self, msg: &TrajectoryCommand) -> Result<(), Rejected> {
         let id = msg.command_id;
-        let wrt = self.models.wrt_index(&msg.wrt_name).ok_or_else(|| {
-            Rejected(format!(
-                "trajectory command {id}: unknown WRT {:?}; ignored",
-                msg.wrt_name
+        let reject = |why: String| {
+            Rejected(refused(
+                TRAJECTORY_COMMAND,
+                &format!("command {id}"),
+                format!("{why}; ignored"),
             ))
-        })?;
+        };
+        wire::check_command(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
+        let wrt = self
+            .models
+            .wrt_index(&msg.wrt_name)
+            .ok_or_else(|| reject(format!("unknown WRT {:?}", msg.wrt_name)))?;
+        let names = &msg.trajectory.joint_names;
+        if !names.is_empty() {
+            let arm = self.models.arm_joints();
+            let preshape = self.models.preshape_joints();
+            let known: Vec<&str> = arm.iter().chain(preshape).copied().collect();
+            let moved: Vec<String> = names
+                .iter()
+                .filter(|n| !preshape.contains(&n.as_str()))
+                .cloned()
+                .collect();
+            check_names("trajectory.joint_names", names, &known, false)
+                .and_then(|()| check_names("trajectory.joint_names", &moved, &arm, true))
+                .map_err(|e| reject(e.to_string()))?;
+        }
         let p = &msg.estimated_pose;
         let estimate = Pose2::new(p.x, p.y, p.theta);
-        if !estimate.is_finite() {
-            return Err(Rejected(format!(
-                "trajectory command {id}: estimated_pose ({}, {}, {}) is not finite; ignored",
-                p.x, p.y, p.theta
-            )));
-        }
         self.commands.insert(id, Command { wrt, estimate });
         while self.commands.len() > self.max_commands {
             self.commands.pop_first();
@@ -158,35 +198,47 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// Updates the belief with the reading `msg` reports for the command it answers.
     ///
     /// # Errors
-    /// [`Rejected`], belief unchanged, for: arrays of mismatched lengths
-    /// (joint names and positions; sensor names, touched flags and forces); a NaN or infinite
-    /// value; an unknown command id; an unknown outcome; no prior yet; a reading the backend cannot read (missing
-    /// sensor or joint); a reading impossible under the current belief.
+    /// [`Rejected`], belief and pending commands unchanged, for: a message
+    /// [`wire::check_contact`] refuses (sizes, a joint or sensor named twice, mismatched
+    /// lengths, a NaN or infinite value, an outcome out of range); an unknown command id; a joint
+    /// set that is not the command's arm (each of [`ContactReader::arm_joints`] exactly once); a
+    /// sensor the models do not have; no prior yet; a reading the backend cannot read; a
+    /// reading impossible under the current belief.
     pub fn on_contact(&mut self, msg: &ContactObservation) -> Result<ContactOutcome, Rejected> {
         let id = msg.command_id;
         let reject = |why: String| {
-            Rejected(format!(
-                "contact observation for command {id}: {why}; belief unchanged"
+            Rejected(refused(
+                CONTACT_OBSERVATION,
+                &format!("command {id}"),
+                format!("{why}; belief unchanged"),
             ))
         };
         // A malformed message is refused whatever it answers.
-        check_shape(msg).map_err(reject)?;
+        wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         let &Command { wrt, estimate } = self.commands.get(&id).ok_or_else(|| {
             reject(format!(
                 "unknown command id {id} ({} pending)",
                 self.commands.len()
             ))
         })?;
-        match msg.outcome {
-            ContactObservation::OUTCOME_INFEASIBLE => {
-                self.commands.remove(&id);
-                return Ok(ContactOutcome::NotRun);
-            }
-            ContactObservation::OUTCOME_CONTACT
-            | ContactObservation::OUTCOME_COMPLETED
-            | ContactObservation::OUTCOME_FAILED => {}
-            other => return Err(reject(format!("outcome {other} is not one of 0..=3"))),
+        if msg.outcome == ContactObservation::OUTCOME_INFEASIBLE {
+            self.commands.remove(&id);
+            return Ok(ContactOutcome::NotRun);
         }
+        check_names(
+            "joint_names",
+            &msg.joint_names,
+            &self.models.arm_joints(),
+            true,
+        )
+        .map_err(|e| reject(format!("the joint set is not the arm of command {id}: {e}")))?;
+        check_names(
+            "sensor_names",
+            &msg.sensor_names,
+            &self.models.sensors(),
+            false,
+        )
+        .map_err(|e| reject(e.to_string()))?;
         let Some(belief) = self.belief.as_mut() else {
             return Err(reject("no initial estimate received yet".into()));
         };
@@ -208,39 +260,6 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         self.last_command = id;
         Ok(ContactOutcome::Updated(report))
     }
-}
-
-/// Lengths and finiteness of a contact message.
-fn check_shape(msg: &ContactObservation) -> Result<(), String> {
-    let (nj, np) = (msg.joint_names.len(), msg.joint_positions.len());
-    if nj != np {
-        return Err(format!("{nj} joint_names but {np} joint_positions"));
-    }
-    let ns = msg.sensor_names.len();
-    if msg.touched.len() != ns {
-        return Err(format!(
-            "{ns} sensor_names but {} touched flags",
-            msg.touched.len()
-        ));
-    }
-    if msg.forces.len() != ns {
-        return Err(format!("{ns} sensor_names but {} forces", msg.forces.len()));
-    }
-    for (field, values, names) in [
-        (
-            "joint_positions",
-            &msg.joint_positions,
-            Some(&msg.joint_names),
-        ),
-        ("forces", &msg.forces, Some(&msg.sensor_names)),
-        ("finger_angles", &msg.finger_angles, None),
-    ] {
-        if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            let which = names.map_or_else(|| format!("[{i}]"), |n| format!("[{i}] ({})", n[i]));
-            return Err(format!("{field}{which} is {v}"));
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

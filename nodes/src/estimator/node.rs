@@ -10,7 +10,9 @@ use wrt_msgs::visualization_msgs::MarkerArray;
 
 use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
 use crate::ros::RosNode;
-use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
+use crate::ros::params::{
+    ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
+};
 use crate::ros::qos::{reliable_volatile, transient_local_latched};
 use crate::ros::shutdown::Signals;
 use crate::{Error, Result};
@@ -104,6 +106,7 @@ pub fn params_table() -> ParamTable {
             read_only: true,
         },
     ]);
+    specs.extend(input_limit_params());
     ParamTable::new(specs).expect("the belief_estimator's table is valid")
 }
 
@@ -151,6 +154,7 @@ pub fn max_pending_commands(p: &Params) -> Result<usize> {
 /// start-up parameter.
 pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
     let max_commands = max_pending_commands(&node.params())?;
+    let limits = input_limits(&node.params())?;
     match backend {
         Backend::Probe {
             models,
@@ -159,7 +163,7 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
         } => {
             run_with(
                 node,
-                Estimator::new(models, grid, prune_below, max_commands),
+                Estimator::new(models, grid, prune_below, max_commands).with_limits(limits),
             )
             .await
         }
@@ -170,7 +174,7 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
         } => {
             run_with(
                 node,
-                Estimator::new(*models, grid, prune_below, max_commands),
+                Estimator::new(*models, grid, prune_below, max_commands).with_limits(limits),
             )
             .await
         }
@@ -194,6 +198,7 @@ async fn run_with<M: WrtModels + ContactReader>(
     mut est: Estimator<M>,
 ) -> Result<()> {
     let mut signals = Signals::install()?;
+    let depth = node.params().usize("queue_depth")?;
     let belief_pub = node.publisher::<BeliefMsg>(BELIEF, transient_local_latched())?;
     let pose_pub =
         node.publisher::<PoseWithCovarianceStamped>(POSE_ESTIMATE, transient_local_latched())?;
@@ -201,9 +206,9 @@ async fn run_with<M: WrtModels + ContactReader>(
     let estimate_sub = node
         .subscription::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
     let command_sub =
-        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
+        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(depth))?;
     let contact_sub =
-        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(depth))?;
     let mut estimates = std::pin::pin!(estimate_sub.async_stream());
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());

@@ -155,10 +155,18 @@ fn unreadable_or_impossible_readings_are_rejected() {
     let (mut est, _) = primed();
     let mut m = contact(1, true, 0.2);
     m.sensor_names = vec!["palm".into()];
-    assert_rejected(&mut est, &m, "no \"tip\" sensor");
+    assert_rejected(
+        &mut est,
+        &m,
+        "sensor_names has \"palm\", which is not one of tip",
+    );
     let mut m = contact(1, true, 0.2);
     m.joint_names = vec!["j1".into()];
-    assert_rejected(&mut est, &m, "no \"probe_travel\" joint");
+    assert_rejected(
+        &mut est,
+        &m,
+        "the joint set is not the arm of command 1: joint_names has \"j1\"",
+    );
     let mut m = contact(1, true, 0.2);
     m.outcome = 7;
     assert_rejected(&mut est, &m, "outcome 7");
@@ -194,7 +202,7 @@ fn bad_commands_are_rejected() {
     let r = est
         .on_command(&command(3, "push_y", (f64::NAN, 0.0, 0.0)))
         .unwrap_err();
-    assert!(r.0.contains("not finite"), "{r}");
+    assert!(r.0.contains("estimated_pose.x is NaN"), "{r}");
     assert_eq!(est.pending_commands(), 0);
     for id in 0..6 {
         est.on_command(&command(id, "push_y", (0.6, 0.0, 0.0)))
@@ -424,4 +432,147 @@ fn the_belief_names_the_last_command_it_includes() {
     est.on_initial_estimate(&estimate(0.6, 0.0, 0.0, [0.03, 0.03, 0.157]))
         .unwrap();
     assert_eq!(id(&est), 0, "a new prior starts over");
+}
+
+/// Every refusal of the estimator leaves the belief, the last command and the pending commands
+/// as they were, and the next good message is still used.
+#[test]
+fn bad_input_on_the_wire_is_refused_naming_the_field() {
+    let (mut est, _) = primed();
+    let before = (est.belief().cloned(), est.last_command());
+    type Spoil = Box<dyn Fn(&mut ContactObservation)>;
+    let cases: Vec<(Spoil, &str)> = vec![
+        (
+            Box::new(|m| {
+                m.joint_names.push(PROBE_TRAVEL_JOINT.into());
+                m.joint_positions.push(0.2);
+            }),
+            "refused /wrt/contact_observation (command 1): joint_names has duplicate \"probe_travel\"",
+        ),
+        (
+            Box::new(|m| {
+                m.sensor_names.push(PROBE_TIP_SENSOR.into());
+                m.touched.push(false);
+                m.forces.push(0.0);
+            }),
+            "sensor_names has duplicate \"tip\"",
+        ),
+        (
+            Box::new(|m| {
+                m.joint_names.push("wam/base_yaw_joint".into());
+                m.joint_positions.push(0.0);
+            }),
+            "the joint set is not the arm of command 1: joint_names has \"wam/base_yaw_joint\", which is not one of probe_travel",
+        ),
+        (
+            Box::new(|m| {
+                m.joint_names.clear();
+                m.joint_positions.clear();
+            }),
+            "joint_names has no \"probe_travel\"",
+        ),
+        (
+            Box::new(|m| m.forces = vec![0.0; 1_000_000]),
+            "forces has 1000000 elements, more than max_array_length = 1000",
+        ),
+        (
+            Box::new(|m| m.sensor_names[0] = "s".repeat(1_000_000)),
+            "sensor_names[0] is 1000000 bytes long, more than max_string_length = 256",
+        ),
+        (
+            Box::new(|m| m.header.frame_id = "f".repeat(300)),
+            "header.frame_id is 300 bytes long",
+        ),
+        (Box::new(|m| m.outcome = 4), "outcome 4 is not one of 0..=3"),
+        (
+            Box::new(|m| m.finger_angles = vec![f64::NEG_INFINITY]),
+            "finger_angles[0] is -inf",
+        ),
+    ];
+    for (spoil, needle) in cases {
+        let mut m = contact(1, true, 0.2);
+        spoil(&mut m);
+        assert_rejected(&mut est, &m, needle);
+    }
+
+    let mut big = command(2, "push_y", (0.6, 0.0, 0.0));
+    big.wrt_name = "w".repeat(1_000_000);
+    let mut dup = command(2, "push_y", (0.6, 0.0, 0.0));
+    dup.trajectory.joint_names = vec![PROBE_TRAVEL_JOINT.into(); 2];
+    let mut other_arm = command(2, "push_y", (0.6, 0.0, 0.0));
+    other_arm.trajectory.joint_names = vec!["wam/base_yaw_joint".into()];
+    let mut many = command(2, "push_y", (0.6, 0.0, 0.0));
+    many.trajectory.joint_names = vec![PROBE_TRAVEL_JOINT.into()];
+    many.trajectory.points = vec![Default::default(); 1_000_000];
+    for (m, needle) in [
+        (&big, "wrt_name is 1000000 bytes long"),
+        (
+            &dup,
+            "trajectory.joint_names has duplicate \"probe_travel\"",
+        ),
+        (
+            &other_arm,
+            "trajectory.joint_names has \"wam/base_yaw_joint\", which is not one of probe_travel",
+        ),
+        (&many, "trajectory.points has 1000000 elements"),
+    ] {
+        let r = est.on_command(m).unwrap_err().0;
+        assert!(
+            r.starts_with("refused /wrt/trajectory_command (command 2): ") && r.contains(needle),
+            "{r}"
+        );
+        assert_eq!(est.pending_commands(), 1, "{r}");
+    }
+    let mut estimate_msg = estimate(0.6, 0.0, 0.0, [0.03, 0.03, 0.157]);
+    estimate_msg.header.frame_id = "f".repeat(1000);
+    let r = est.on_initial_estimate(&estimate_msg).unwrap_err().0;
+    assert!(
+        r.starts_with("refused /wrt/initial_estimate: header.frame_id is 1000 bytes long"),
+        "{r}"
+    );
+    assert_eq!((est.belief().cloned(), est.last_command()), before);
+
+    // Still working: the good answer to command 1 updates the belief.
+    assert!(matches!(
+        est.on_contact(&contact(1, true, 0.2)).unwrap(),
+        ContactOutcome::Updated(_)
+    ));
+    assert_eq!(est.last_command(), 1);
+}
+
+#[test]
+fn the_limits_are_parameters() {
+    let p = params_table()
+        .resolve([
+            (
+                "max_array_length".to_owned(),
+                ros2_client::ParameterValue::Integer(16),
+            ),
+            (
+                "max_string_length".to_owned(),
+                ros2_client::ParameterValue::Integer(16),
+            ),
+        ])
+        .unwrap();
+    let limits = crate::ros::params::input_limits(&p).unwrap();
+    assert_eq!(
+        (limits.max_array_length, limits.max_string_length),
+        (16, 16)
+    );
+    let (est, _) = estimator();
+    let mut est = est.with_limits(limits);
+    let mut m = command(1, "push_y", (0.6, 0.0, 0.0));
+    m.wrt_name = "p".repeat(17);
+    let r = est.on_command(&m).unwrap_err().0;
+    assert!(
+        r.contains("wrt_name is 17 bytes long, more than max_string_length = 16"),
+        "{r}"
+    );
+    let defaults = crate::ros::params::input_limits(&params_table().resolve([]).unwrap()).unwrap();
+    assert_eq!(defaults, crate::wire::Limits::default());
+    let bad = params_table().resolve([(
+        "max_array_length".to_owned(),
+        ros2_client::ParameterValue::Integer(0),
+    )]);
+    assert!(bad.unwrap_err().to_string().contains("max_array_length"));
 }

@@ -632,6 +632,63 @@ impl ParamTable {
     }
 }
 
+/// The declarations of the input bounds every node that decodes messages shares (`sim_arm`,
+/// `belief_estimator`, `wrt_selector`), all read-only; `docs/limits.md` says why each default.
+///
+/// - `max_array_length` (default [`DEFAULT_MAX_ARRAY_LENGTH`](crate::wire::DEFAULT_MAX_ARRAY_LENGTH)):
+///   most elements in any array of an incoming message; a longer one is refused. A belief's
+///   cell arrays are bounded by the grid instead.
+/// - `max_string_length` (default [`DEFAULT_MAX_STRING_LENGTH`](crate::wire::DEFAULT_MAX_STRING_LENGTH)):
+///   most bytes in any string of an incoming message.
+/// - `queue_depth` (default [`DEFAULT_QUEUE_DEPTH`](crate::wire::DEFAULT_QUEUE_DEPTH)): the
+///   history depth of the reliable, volatile subscriptions (commands, contacts): RustDDS keeps
+///   at most max(64, depth) received samples per subscription that the node has not yet taken.
+pub fn input_limit_params() -> Vec<ParamSpec> {
+    use crate::wire::{DEFAULT_MAX_ARRAY_LENGTH, DEFAULT_MAX_STRING_LENGTH, DEFAULT_QUEUE_DEPTH};
+    let integer = |name, default: usize, from, to, description| ParamSpec {
+        name,
+        kind: ParamKind::Integer,
+        default: ParameterValue::Integer(default as i64),
+        range: ParamRange::Integer { from, to },
+        description,
+        read_only: true,
+    };
+    vec![
+        integer(
+            "max_array_length",
+            DEFAULT_MAX_ARRAY_LENGTH,
+            16,
+            1_000_000,
+            "most elements in any array of an incoming message (names, values, via-points); longer is refused with a warning (a belief's cells are bounded by the grid)",
+        ),
+        integer(
+            "max_string_length",
+            DEFAULT_MAX_STRING_LENGTH,
+            16,
+            1_000_000,
+            "most bytes in any string of an incoming message (names, frame ids, the WRT name); longer is refused with a warning",
+        ),
+        integer(
+            "queue_depth",
+            DEFAULT_QUEUE_DEPTH,
+            1,
+            10_000,
+            "history depth of the reliable, volatile subscriptions (commands, contacts): most received samples held before the node takes them",
+        ),
+    ]
+}
+
+/// The input limits that parameters `p` (with [`input_limit_params`]) describe.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when one is missing or negative.
+pub fn input_limits(p: &Params) -> Result<crate::wire::Limits> {
+    Ok(crate::wire::Limits {
+        max_array_length: p.usize("max_array_length")?,
+        max_string_length: p.usize("max_string_length")?,
+    })
+}
+
 impl Params {
     /// All values, by name.
     pub fn values(&self) -> &BTreeMap<String, ParameterValue> {
@@ -676,6 +733,16 @@ impl Params {
             ParameterValue::Integer(v) => Some(*v),
             _ => None,
         })
+    }
+
+    /// The integer parameter `name` as a count.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when it is missing, not an integer
+    /// or negative.
+    pub fn usize(&self, name: &str) -> Result<usize> {
+        let n = self.i64(name)?;
+        usize::try_from(n).map_err(|_| Error::parameter(name, format!("{n} is negative")))
     }
 
     /// The string parameter `name`.

@@ -46,7 +46,9 @@ use wrt_msgs::geometry_msgs::Pose2D;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
 use wrt_msgs::std_msgs::Header;
 
+use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION};
 use crate::estimator::{Rejected, grid_msg};
+use crate::wire::{self, Limits, refused};
 
 /// The `ending` of an episode the selector stopped itself (a timeout, a lost belief).
 pub const ABORTED: &str = "aborted";
@@ -115,6 +117,7 @@ pub struct Selector<'m, M: WrtModels + CommandWriter> {
     sent: Option<Sent>,
     next_id: u64,
     last_status: Option<ExecutionStatus>,
+    limits: Limits,
 }
 
 impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
@@ -140,7 +143,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             sent: None,
             next_id: first_id.max(1),
             last_status: None,
+            limits: Limits::default(),
         }
+    }
+
+    /// The same selector accepting messages within `limits` (default: [`Limits::default`]).
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
     }
 
     /// Whether an episode is running.
@@ -197,8 +207,10 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     /// controller judge it and decide again.
     ///
     /// # Errors
-    /// [`Rejected`] for a belief on another grid (names the field), with NaN, negative or
-    /// mismatched masses, or cells outside the grid; the latest belief stays as it was. A running
+    /// [`Rejected`] for a message [`wire::check_belief`] refuses (a frame id over the limit,
+    /// more cells than the grid, mismatched lengths, a NaN summary), a belief on another grid
+    /// (names the field), with NaN, negative or unsorted masses, or cells outside the grid; the
+    /// latest belief and the episode stay as they were. A running
     /// episode is aborted by a belief that lost its observations (see the module's Faults).
     pub fn on_belief(&mut self, msg: &BeliefMsg, stamp: Time) -> Result<Vec<Action>, Rejected> {
         let b = self.belief_of(msg)?;
@@ -232,23 +244,29 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     /// Takes the arm's answer to a command.
     ///
     /// # Errors
-    /// [`Rejected`] for an answer to a command this episode is not waiting for, or an unknown
-    /// outcome; nothing changes.
+    /// [`Rejected`] for a message [`wire::check_contact`] refuses (sizes, a name twice,
+    /// mismatched lengths, a NaN, an outcome out of range; the estimator refuses the same, so
+    /// the two agree on what was observed), or an answer to a command this episode is not
+    /// waiting for; nothing changes.
     pub fn on_contact(
         &mut self,
         msg: &ContactObservation,
         stamp: Time,
     ) -> Result<Vec<Action>, Rejected> {
         let id = msg.command_id;
+        let reject = |why: String| {
+            Rejected(refused(
+                CONTACT_OBSERVATION,
+                &format!("command {id}"),
+                format!("{why}; ignored"),
+            ))
+        };
+        wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         let Phase::AwaitContact { id: want } = self.phase else {
-            return Err(Rejected(format!(
-                "contact observation for command {id} while not waiting for one; ignored"
-            )));
+            return Err(reject("not waiting for a contact observation".into()));
         };
         if id != want {
-            return Err(Rejected(format!(
-                "contact observation for command {id} while waiting for {want}; ignored"
-            )));
+            return Err(reject(format!("waiting for command {want}")));
         }
         let knocked = match msg.outcome {
             ContactObservation::OUTCOME_INFEASIBLE => {
@@ -261,11 +279,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             }
             ContactObservation::OUTCOME_FAILED => true,
             ContactObservation::OUTCOME_CONTACT | ContactObservation::OUTCOME_COMPLETED => false,
-            other => {
-                return Err(Rejected(format!(
-                    "contact observation for command {id}: outcome {other} is not one of 0..=3; ignored"
-                )));
-            }
+            other => unreachable!("wire::check_contact refused outcome {other}"),
         };
         self.phase = Phase::AwaitBelief { id, knocked };
         // The estimator's update may have overtaken the arm's answer.
@@ -290,11 +304,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     /// The core belief a message describes, on the models' grid.
     fn belief_of(&self, msg: &BeliefMsg) -> Result<Belief, Rejected> {
         let reject = |why: String| {
-            Rejected(format!(
-                "belief for command {}: {why}; ignored",
-                msg.command_id
+            Rejected(refused(
+                BELIEF,
+                &format!("command {}", msg.command_id),
+                format!("{why}; ignored"),
             ))
         };
+        wire::check_belief(msg, self.grid.len(), &self.limits)
+            .map_err(|e| reject(e.to_string()))?;
         let want = grid_msg(&self.grid);
         let g = &msg.grid;
         let counts = [

@@ -16,7 +16,9 @@ use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
 use crate::estimator::Backend;
 use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION, TRAJECTORY_COMMAND};
-use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
+use crate::ros::params::{
+    ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
+};
 use crate::ros::qos::{reliable_volatile, transient_local_latched};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now, wait_for_match};
@@ -153,6 +155,7 @@ pub fn params_table() -> ParamTable {
             read_only: true,
         },
     ]);
+    specs.extend(input_limit_params());
     ParamTable::new(specs).expect("the wrt_selector's table is valid")
 }
 
@@ -264,6 +267,8 @@ async fn run_with<M: WrtModels + CommandWriter>(
     let settings = settings(&start_params)?;
     let autostart = start_params.bool("autostart")?;
     let exit_when_done = start_params.bool("exit_when_done")?;
+    let limits = input_limits(&start_params)?;
+    let depth = start_params.usize("queue_depth")?;
     let mut signals = Signals::install()?;
     let command_pub =
         node.publisher::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
@@ -275,7 +280,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
         transient_local_latched().history(ros2_client::qos::History::KeepLast { depth: 10 });
     let belief_sub = node.subscription::<BeliefMsg>(BELIEF, belief_qos)?;
     let contact_sub =
-        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(depth))?;
     let service = node.names.resolve(START_EPISODE)?;
     let server = node.server::<Trigger>(START_EPISODE)?;
     let mut beliefs = std::pin::pin!(belief_sub.async_stream());
@@ -290,7 +295,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
     )
     .unwrap_or(1)
         * 1000;
-    let mut sel = Selector::new(models, grid, prune_below, settings, first_id);
+    let mut sel = Selector::new(models, grid, prune_below, settings, first_id).with_limits(limits);
     node.log.info(&format!(
         "wrt_selector {} up: controller {}, {} WRTs; {}",
         node.names.fully_qualified(),

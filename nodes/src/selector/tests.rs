@@ -219,7 +219,7 @@ fn out_of_turn_messages_are_refused_and_change_nothing() {
     );
     let r = sel.on_contact(&m, Time::default()).unwrap_err();
     assert!(
-        r.0.contains(&format!("waiting for {}", c.command_id)),
+        r.0.contains(&format!("waiting for command {}", c.command_id)),
         "{r}"
     );
     m.command_id = c.command_id;
@@ -228,6 +228,7 @@ fn out_of_turn_messages_are_refused_and_change_nothing() {
     assert!(r.0.contains("outcome 9"), "{r}");
     assert_eq!(sel.awaiting(), Awaiting::Contact(c.command_id));
 
+    m.outcome = ContactObservation::OUTCOME_CONTACT;
     let mut idle = Selector::new(&models, backend().1, prune, settings(false, 3), 1);
     let r = idle.on_contact(&m, Time::default()).unwrap_err();
     assert!(r.0.contains("not waiting"), "{r}");
@@ -434,4 +435,68 @@ fn status_lines_say_what_happened() {
         node::status_line(&s),
         "episode done: success (success: true) after 2 attempt(s): goal"
     );
+}
+
+/// Oversized, duplicated or out-of-range input is refused before it touches the episode: the
+/// selector still waits for the same command, and the good answer then moves it on.
+#[test]
+fn bad_input_on_the_wire_leaves_the_episode_as_it_was() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let (mut sel, c) = started(&models, &mut est, true, 3);
+    let id = c.command_id;
+    let good = contact(id, &reading(true, 0.2), Outcome::Ended { goal: false });
+    type Spoil = Box<dyn Fn(&mut ContactObservation)>;
+    let cases: Vec<(Spoil, &str)> = vec![
+        (
+            Box::new(|m| {
+                m.sensor_names.push(m.sensor_names[0].clone());
+                m.touched.push(false);
+                m.forces.push(0.0);
+            }),
+            "sensor_names has duplicate \"tip\"",
+        ),
+        (
+            Box::new(|m| m.joint_positions = vec![0.0; 1_000_000]),
+            "joint_positions has 1000000 elements",
+        ),
+        (
+            Box::new(|m| m.joint_names[0] = "j".repeat(1_000_000)),
+            "joint_names[0] is 1000000 bytes long",
+        ),
+        (Box::new(|m| m.outcome = 200), "outcome 200 is not one of"),
+    ];
+    for (spoil, needle) in cases {
+        let mut m = good.clone();
+        spoil(&mut m);
+        let r = sel.on_contact(&m, Time::default()).unwrap_err().0;
+        assert!(
+            r.starts_with(&format!(
+                "refused /wrt/contact_observation (command {id}): "
+            )) && r.contains(needle),
+            "{r}"
+        );
+        assert_eq!(sel.awaiting(), Awaiting::Contact(id));
+    }
+    let last = sel.last_status().cloned();
+    let mut b = belief_msg(&est);
+    b.cell_indices = vec![0; 1_000_000];
+    b.probabilities = vec![0.0; 1_000_000];
+    let r = sel.on_belief(&b, Time::default()).unwrap_err().0;
+    assert!(
+        r.contains(&format!(
+            "cell_indices has 1000000 elements, more than the grid's {} cells",
+            grid.len()
+        )),
+        "{r}"
+    );
+    let mut b = belief_msg(&est);
+    b.header.frame_id = "f".repeat(1_000_000);
+    let r = sel.on_belief(&b, Time::default()).unwrap_err().0;
+    assert!(r.contains("header.frame_id is 1000000 bytes long"), "{r}");
+    assert_eq!(sel.awaiting(), Awaiting::Contact(id));
+    assert_eq!(sel.last_status().cloned(), last);
+
+    sel.on_contact(&good, Time::default()).unwrap();
+    assert_eq!(sel.awaiting(), Awaiting::Belief(id));
 }

@@ -50,6 +50,8 @@ use wrt_msgs::std_msgs::Header;
 
 use crate::arm::ArmWorld;
 use crate::estimator::Rejected;
+use crate::estimator::node::TRAJECTORY_COMMAND;
+use crate::wire::{Limits, refused};
 
 /// Where the hidden true pose comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,6 +144,7 @@ pub struct SimArm {
     /// The samples from home to where the arm stopped, for the way back.
     away: Vec<Sample>,
     playback: Option<Playback>,
+    limits: Limits,
 }
 
 impl std::fmt::Debug for SimArm {
@@ -208,9 +211,16 @@ impl SimArm {
             },
             away: Vec::new(),
             playback: None,
+            limits: Limits::default(),
         };
         arm.place(0)?;
         Ok(arm)
+    }
+
+    /// The same arm accepting commands within `limits` (default: [`Limits::default`]).
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
     }
 
     /// Puts the object at the true pose of trial `trial`.
@@ -295,17 +305,25 @@ impl SimArm {
     /// as failed without running.
     ///
     /// # Errors
-    /// [`Rejected`], state unchanged, for a command while moving, no via-points, an unknown,
-    /// repeated or missing joint name, a point whose positions do not match the names, a NaN or
-    /// infinite value, a joint beyond its limits, an unknown WRT without hand joints, a
-    /// simulator error.
+    /// [`Rejected`], state unchanged (the motion being played goes on), for a message
+    /// [`wire::check_command`](crate::wire::check_command) refuses (sizes over the limits, a
+    /// joint named twice, a point whose positions do not match the names, a NaN or infinite
+    /// value), a command while moving, no via-points, an unknown or missing joint name, a joint
+    /// beyond its limits, an unknown WRT without hand joints, a simulator error.
     pub fn on_command(
         &mut self,
         msg: &TrajectoryCommand,
         stamp: Time,
     ) -> Result<Option<String>, Rejected> {
         let id = msg.command_id;
-        let reject = |why: String| Rejected(format!("trajectory command {id}: {why}; ignored"));
+        let reject = |why: String| {
+            Rejected(refused(
+                TRAJECTORY_COMMAND,
+                &format!("command {id}"),
+                format!("{why}; ignored"),
+            ))
+        };
+        crate::wire::check_command(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         if self.moving() {
             return Err(reject(
                 "the arm is still moving (wait for the answer of the previous command)".into(),
@@ -396,9 +414,7 @@ impl SimArm {
                     HAND_COMMAND_JOINTS.join(", ")
                 ));
             };
-            if *slot != usize::MAX {
-                return Err(format!("trajectory.joint_names has {name:?} twice"));
-            }
+            // No name comes twice: wire::check_command refused that.
             *slot = k;
         }
         if let Some(i) = arm_at.iter().position(|&k| k == usize::MAX) {
@@ -412,27 +428,10 @@ impl SimArm {
                 HAND_COMMAND_JOINTS.join(", ")
             ));
         }
-        let n = t.joint_names.len();
         let (lower, upper) = robot.arm_limits();
         let mut points = Vec::with_capacity(t.points.len());
+        // Every point has one finite position per joint name: wire::check_command said so.
         for (p, point) in t.points.iter().enumerate() {
-            if point.positions.len() != n {
-                return Err(format!(
-                    "trajectory.points[{p}] has {} positions for {n} joint_names",
-                    point.positions.len()
-                ));
-            }
-            if let Some((k, v)) = point
-                .positions
-                .iter()
-                .enumerate()
-                .find(|(_, v)| !v.is_finite())
-            {
-                return Err(format!(
-                    "trajectory.points[{p}].positions[{k}] ({}) is {v}",
-                    t.joint_names[k]
-                ));
-            }
             let q = ArmConfig::from_fn(|i, _| point.positions[arm_at[i]]);
             if let Some(i) = (0..ARM_DOF).find(|&i| q[i] < lower[i] || q[i] > upper[i]) {
                 return Err(format!(

@@ -13,7 +13,9 @@ use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use super::{Settings, SimArm, Truth};
 use crate::arm::ArmWorld;
 use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
-use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
+use crate::ros::params::{
+    ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
+};
 use crate::ros::qos::{reliable_volatile, transient_local_latched};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now};
@@ -157,6 +159,7 @@ pub fn params_table() -> ParamTable {
             read_only: true,
         },
     ]);
+    specs.extend(input_limit_params());
     ParamTable::new(specs).expect("the sim_arm's table is valid")
 }
 
@@ -236,7 +239,9 @@ async fn publish<M: Message + Serialize + std::fmt::Debug>(
 /// # Errors
 /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created or the signal
 /// handlers cannot be installed.
-pub async fn run(mut node: RosNode, mut arm: SimArm) -> Result<()> {
+pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
+    let mut arm = arm.with_limits(input_limits(&node.params())?);
+    let depth = node.params().usize("queue_depth")?;
     let mut signals = Signals::install()?;
     let estimate_pub =
         node.publisher::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
@@ -246,7 +251,7 @@ pub async fn run(mut node: RosNode, mut arm: SimArm) -> Result<()> {
     let contact_pub =
         node.publisher::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
     let command_sub =
-        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
+        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(depth))?;
     let go_home = node.server::<Trigger>(GO_HOME)?;
     let reset = node.server::<Trigger>(RESET)?;
     let mut commands = std::pin::pin!(command_sub.async_stream());

@@ -205,7 +205,7 @@ fn bad_commands_are_refused_and_change_nothing() {
     refuse(
         &mut a,
         &m,
-        "trajectory.points[0] has 6 positions for 7 joint_names",
+        "7 trajectory.joint_names but 6 trajectory.points[0].positions",
     );
     m = good.clone();
     m.trajectory.joint_names[0] = "wam/j1".into();
@@ -218,7 +218,11 @@ fn bad_commands_are_refused_and_change_nothing() {
     refuse(&mut a, &m, "has no \"wam/palm_yaw_joint\"");
     m = good.clone();
     m.trajectory.joint_names[1] = m.trajectory.joint_names[0].clone();
-    refuse(&mut a, &m, "twice");
+    refuse(
+        &mut a,
+        &m,
+        "trajectory.joint_names has duplicate \"wam/base_yaw_joint\"",
+    );
     m = good.clone();
     m.trajectory.points.clear();
     refuse(&mut a, &m, "trajectory.points is empty");
@@ -499,4 +503,130 @@ fn the_shipped_params_file_is_valid_for_the_table() {
     );
     let p = table.resolve(values).unwrap();
     assert_eq!(node::truth(&p).unwrap(), Truth::Sampled { seed: 0 });
+}
+
+/// Oversized input is refused before anything is simulated, and a command while a motion plays
+/// leaves that motion exactly as it would have been.
+#[test]
+fn bad_input_on_the_wire_changes_no_motion() {
+    let mut a = arm(Truth::Given(NOMINAL));
+    let good = command(&a, "handle_grasp", NOMINAL, 3);
+    let before = (a.at(), a.knocked(), a.moving(), a.true_pose());
+    let mut big_name = good.clone();
+    big_name.wrt_name = "w".repeat(1_000_000);
+    let mut many_points = good.clone();
+    many_points.trajectory.points = vec![good.trajectory.points[0].clone(); 1_000_000];
+    let mut many_joints = good.clone();
+    many_joints.trajectory.joint_names = (0..1_000_000).map(|i| format!("j{i}")).collect();
+    let mut long_joint = good.clone();
+    long_joint.trajectory.joint_names[2] = "j".repeat(257);
+    let mut frame = good.clone();
+    frame.header.frame_id = "f".repeat(257);
+    for (m, needle) in [
+        (
+            &big_name,
+            "wrt_name is 1000000 bytes long, more than max_string_length = 256",
+        ),
+        (
+            &many_points,
+            "trajectory.points has 1000000 elements, more than max_array_length = 1000",
+        ),
+        (&many_joints, "trajectory.joint_names has 1000000 elements"),
+        (&long_joint, "trajectory.joint_names[2] is 257 bytes long"),
+        (&frame, "header.frame_id is 257 bytes long"),
+    ] {
+        let r = a.on_command(m, stamp()).unwrap_err().0;
+        assert!(
+            r.starts_with("refused /wrt/trajectory_command (command 3): ") && r.contains(needle),
+            "{r}"
+        );
+    }
+    assert_eq!(before, (a.at(), a.knocked(), a.moving(), a.true_pose()));
+    assert!(a.next_step().is_none(), "nothing plays");
+
+    // The same motion, once undisturbed and once with commands arriving while it plays.
+    let mut quiet = arm(Truth::Given(NOMINAL));
+    quiet.on_command(&good, stamp()).unwrap();
+    let (want, want_answer) = play(&mut quiet);
+    a.on_command(&good, stamp()).unwrap();
+    let mut got = Vec::new();
+    let answer = loop {
+        let step = a.next_step().unwrap();
+        got.push(step.sample);
+        if step.last {
+            break step.answer;
+        }
+        if got.len() % 7 == 1 {
+            let mut other = command(&a, "handle_grasp", NOMINAL, 4 + got.len() as u64);
+            other.close_hand = !other.close_hand;
+            let r = a.on_command(&other, stamp()).unwrap_err().0;
+            assert!(r.contains("still moving") && r.contains("ignored"), "{r}");
+        }
+    };
+    assert_eq!(got, want, "the running motion is unaffected");
+    assert_eq!(answer, want_answer);
+    assert_eq!(answer.unwrap().command_id, 3);
+}
+
+/// The estimator refuses a report whose joints are not the arm's: a joint missing, a hand joint
+/// in place of an arm joint, the point robot's joint.
+#[test]
+fn the_estimator_refuses_a_contact_from_another_arm() {
+    let world = testing::world();
+    let reader = ArmReader::new(testing::models(&world), world.tables.observation);
+    let mut est = Estimator::new(reader, world.grid.clone(), world.prune_below, 10);
+    let mut sim = arm(Truth::Given(NOMINAL));
+    est.on_initial_estimate(&sim.initial_estimate(stamp()))
+        .unwrap();
+    let cmd = command(&sim, "handle_grasp", NOMINAL, 5);
+    let mut probe_cmd = cmd.clone();
+    probe_cmd.trajectory.joint_names[0] = crate::estimator::PROBE_TRAVEL_JOINT.into();
+    let r = est.on_command(&probe_cmd).unwrap_err().0;
+    assert!(
+        r.contains("trajectory.joint_names has \"probe_travel\", which is not one of wam/"),
+        "{r}"
+    );
+    est.on_command(&cmd).unwrap();
+    sim.on_command(&cmd, stamp()).unwrap();
+    let (_, answer) = play(&mut sim);
+    let answer = answer.unwrap();
+    let before = est.belief().cloned();
+    let mut missing = answer.clone();
+    missing.joint_names.pop();
+    missing.joint_positions.pop();
+    let mut hand = answer.clone();
+    hand.joint_names[6] = SPREAD_JOINT.into();
+    let mut probe = answer.clone();
+    probe.joint_names[0] = crate::estimator::PROBE_TRAVEL_JOINT.into();
+    let mut dup = answer.clone();
+    dup.joint_names[6] = dup.joint_names[5].clone();
+    for (m, needle) in [
+        (
+            &missing,
+            "the joint set is not the arm of command 5: joint_names has no \"wam/palm_yaw_joint\"",
+        ),
+        (
+            &hand,
+            "the joint set is not the arm of command 5: joint_names has \"bhand/finger_1/prox_joint\"",
+        ),
+        (
+            &probe,
+            "joint_names has \"probe_travel\", which is not one of wam/base_yaw_joint",
+        ),
+        (&dup, "joint_names has duplicate \"wam/"),
+    ] {
+        let r = est.on_contact(m).unwrap_err().0;
+        assert!(
+            r.starts_with("refused /wrt/contact_observation (command 5): ")
+                && r.contains(needle)
+                && r.ends_with("belief unchanged"),
+            "{r}"
+        );
+        assert_eq!(est.belief().cloned(), before);
+        assert_eq!(est.pending_commands(), 1);
+    }
+    assert!(matches!(
+        est.on_contact(&answer).unwrap(),
+        ContactOutcome::Updated(_)
+    ));
 }
