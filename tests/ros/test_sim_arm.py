@@ -228,7 +228,7 @@ def test_joint_states_command_answer_bad_input_and_go_home(peer_factory, expecte
     mismatched.trajectory.points[1].positions = mismatched.trajectory.points[1].positions[:5]
     peer.command_pub.publish(mismatched)
     peer.spin_until(
-        lambda: any("has 5 positions for 7 joint_names" in w for w in peer.warnings()),
+        lambda: any("7 trajectory.joint_names but 5 trajectory.points[1].positions" in w for w in peer.warnings()),
         "the length warning",
     )
     assert not peer.contacts

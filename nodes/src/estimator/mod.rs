@@ -215,16 +215,9 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         };
         // A malformed message is refused whatever it answers.
         wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
-        let &Command { wrt, estimate } = self.commands.get(&id).ok_or_else(|| {
-            reject(format!(
-                "unknown command id {id} ({} pending)",
-                self.commands.len()
-            ))
-        })?;
-        if msg.outcome == ContactObservation::OUTCOME_INFEASIBLE {
-            self.commands.remove(&id);
-            return Ok(ContactOutcome::NotRun);
-        }
+        // Every command moves the arm's joints (on_command refuses others), so a report from
+        // another joint set is refused before the command is looked up: the verdict does not
+        // depend on whether the command has arrived yet.
         check_names(
             "joint_names",
             &msg.joint_names,
@@ -239,6 +232,16 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             false,
         )
         .map_err(|e| reject(e.to_string()))?;
+        let &Command { wrt, estimate } = self.commands.get(&id).ok_or_else(|| {
+            reject(format!(
+                "unknown command id {id} ({} pending)",
+                self.commands.len()
+            ))
+        })?;
+        if msg.outcome == ContactObservation::OUTCOME_INFEASIBLE {
+            self.commands.remove(&id);
+            return Ok(ContactOutcome::NotRun);
+        }
         let Some(belief) = self.belief.as_mut() else {
             return Err(reject("no initial estimate received yet".into()));
         };
