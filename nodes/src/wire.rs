@@ -414,7 +414,8 @@ mod tests {
     fn a_good_contact_passes_and_each_fault_names_its_field() {
         let l = Limits::default();
         check_contact(&contact(), &l).unwrap();
-        let cases: Vec<(Box<dyn Fn(&mut ContactObservation)>, &str)> = vec![
+        type Spoil = Box<dyn Fn(&mut ContactObservation)>;
+        let cases: Vec<(Spoil, &str)> = vec![
             (
                 Box::new(|m| m.joint_names[1] = "a".into()),
                 "joint_names has duplicate \"a\"",
