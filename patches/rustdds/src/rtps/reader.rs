@@ -1434,7 +1434,12 @@ impl Reader {
       AckNack {
         reader_id: self.entity_id(),
         writer_id: remote_writer_guid.entity_id,
-        reader_sn_state: SequenceNumberSet::new_empty(SequenceNumber::new(1)),
+        // Base 0 with no bits is the preemptive ACKNACK as Fast DDS and Cyclone DDS send and
+        // recognize it: Fast DDS answers it with a HEARTBEAT at once. To Fast DDS, base 1 with no
+        // bits is an ordinary ACKNACK that requests nothing, and only restarts its periodic
+        // heartbeat timer, so the reader waits a whole heartbeat period (1 s for discovery,
+        // 3 s for user writers) before it can ask for anything.
+        reader_sn_state: SequenceNumberSet::new_empty(SequenceNumber::new(0)),
         count: acknack_count,
       },
       InfoDestination {
@@ -1797,12 +1802,13 @@ mod tests {
     };
     assert!(reader.handle_heartbeat_msg(&hb_2, false, &mr_state)); // Should send an ack_nack
 
-    // 7. Count of acknack sent should be 3: the preemptive one on match and the
-    // two above. The count is verified from the writer proxy
+    // 7. Three acknacks were sent: the preemptive one on match and the two
+    // above. Counts start at 1, so the next count is 4. The count is verified
+    // from the writer proxy
     let writer_proxy = reader
       .matched_writer(writer_guid)
       .expect("Did not find a matched writer");
-    assert_eq!(writer_proxy.sent_ack_nack_count, 3);
+    assert_eq!(writer_proxy.sent_ack_nack_count, 4);
   }
 
   #[test]

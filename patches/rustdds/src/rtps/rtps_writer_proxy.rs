@@ -91,7 +91,9 @@ impl RtpsWriterProxy {
       remote_group_entity_id,
       changes: BTreeMap::new(),
       received_heartbeat_count: 0,
-      sent_ack_nack_count: 0,
+      // Counts start at 1: Fast DDS takes an ACKNACK only if its count is above the last one
+      // seen, which starts at 0, so a first ACKNACK with count 0 would be ignored.
+      sent_ack_nack_count: 1,
       // Sequence numbering must start at 1.
       // Therefore, we can ACK all sequence numbers below 1 even before receiving anything.
       ack_base: SequenceNumber::new(1),
@@ -327,7 +329,9 @@ impl RtpsWriterProxy {
       multicast_locator_list,
       changes: BTreeMap::new(),
       received_heartbeat_count: 0,
-      sent_ack_nack_count: 0,
+      // Counts start at 1: Fast DDS takes an ACKNACK only if its count is above the last one
+      // seen, which starts at 0, so a first ACKNACK with count 0 would be ignored.
+      sent_ack_nack_count: 1,
       ack_base: SequenceNumber::default(),
       last_received_sequence_number: SequenceNumber::new(0),
       last_received_timestamp: Timestamp::INVALID,
