@@ -116,11 +116,13 @@ def executable(name, profile):
     return os.environ.get(ENV_EXE[name]) or str(ROOT / "target" / profile / name)
 
 
-def one_run(order, delays, deadline, profile, logs):
-    """One run inside the current (isolated) namespace; returns its record."""
+def one_run(order, delays, deadline, profile, logs, domain=None):
+    """One run inside the current (isolated) namespace, on `domain` (default: ROS_DOMAIN_ID);
+    returns its record."""
     if not os.environ.get("WRT_NETNS"):
         sys.exit("discovery_stress: --one must run inside launch-scripts/isolate")
-    domain = int(os.environ["ROS_DOMAIN_ID"])
+    domain = int(os.environ["ROS_DOMAIN_ID"]) if domain is None else domain
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     procs = {}
     watcher = None
     ctx = None
@@ -155,6 +157,7 @@ def one_run(order, delays, deadline, profile, logs):
                     procs[who] = subprocess.Popen(
                         [executable(who, profile), *args],
                         cwd=ROOT,
+                        env=env,
                         stdout=log,
                         stderr=subprocess.STDOUT,
                     )

@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 import rclpy
 import yaml
+import discovery_stress as stress
 from conftest import ROOT
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -211,34 +212,7 @@ def test_rclpy_lists_every_node_topic_and_type(watcher, dds_domain, coarse_param
         "wrt_selector": start("wrt_selector", dds_domain, coarse_params, tmp_path, "-p",
                               "model:=arm", *arm),
     }
-    want = {
-        "sim_arm": (
-            {
-                "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
-                "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
-                "/wam/joint_states": "sensor_msgs/msg/JointState",
-            },
-            {"/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand"},
-        ),
-        "belief_estimator": (
-            {"/wrt/belief": "wrt_msgs/msg/Belief"},
-            {
-                "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
-                "/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand",
-                "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
-            },
-        ),
-        "wrt_selector": (
-            {
-                "/wrt/trajectory_command": "wrt_msgs/msg/TrajectoryCommand",
-                "/wrt/execution_status": "wrt_msgs/msg/ExecutionStatus",
-            },
-            {
-                "/wrt/belief": "wrt_msgs/msg/Belief",
-                "/wrt/contact_observation": "wrt_msgs/msg/ContactObservation",
-            },
-        ),
-    }
+    want = stress.GRAPH
     n = watcher.node
 
     def has(found, topics):
