@@ -21,7 +21,12 @@ from test_belief_estimator import assert_state, command_msg, contact_msg, estima
 from test_sim_arm import ARGS as ARM_ARGS
 from test_sim_arm import Peer as ArmPeer
 from test_sim_arm import command_msg as arm_command_msg
+from test_selector import LATCHED as SELECTOR_LATCHED
+from test_selector import SCENARIO, TRUE_POSE, Graph, point_belief
 from test_sim_arm import exe
+
+import probe_world
+from wrt_msgs.msg import Belief
 
 MILLION = 1_000_000
 
@@ -205,3 +210,81 @@ def test_sim_arm_refuses_bad_input_and_keeps_its_motion(dds_domain, arm_expected
         assert code == 0, err
     finally:
         peer.close()
+
+
+def test_selector_refuses_bad_contacts_and_beliefs_and_finishes_its_episode(dds_domain):
+    # The selector's inputs are the belief and the arm's contact. Its state is the command it
+    # waits for: a refused message must neither answer it, nor abort the episode, nor start a
+    # new command; the good answer afterwards then ends the episode as it would have.
+    graph = Graph(dds_domain)
+    try:
+        graph.start_selector("command_subscribers:=1")
+        belief_pub = graph.node.create_publisher(Belief, "/wrt/belief", SELECTOR_LATCHED)
+        cell = probe_world.cell_of(SCENARIO, TRUE_POSE)
+        belief_pub.publish(point_belief(cell, 0))
+        while not (reply := graph.call_start()).success:
+            # refused with the reason until the latched belief has reached the selector
+            assert "no belief" in reply.message, reply.message
+        graph.spin_until(lambda: graph.commands and graph.statuses, "the first command")
+        command = graph.commands[0]
+
+        def contact(spoil):
+            m = probe_world.answer(SCENARIO, command, TRUE_POSE)
+            spoil(m)
+            return m
+
+        def dup_sensor(m):
+            m.sensor_names, m.touched, m.forces = [m.sensor_names[0]] * 2, [True] * 2, [1.0] * 2
+
+        def huge_forces(m):
+            m.forces = [1.0] * MILLION
+
+        def huge_name(m):
+            m.sensor_names = ["s" * MILLION]
+
+        def bad_outcome(m):
+            m.outcome = 200
+
+        cases = [
+            (contact(dup_sensor), "sensor_names has duplicate"),
+            (contact(huge_forces), "forces has 1000000 elements"),
+            (contact(huge_name), "sensor_names[0] is 1000000 bytes long"),
+            (contact(bad_outcome), "outcome"),
+        ]
+        graph.spin_until(
+            lambda: graph.contact_pub.get_subscription_count() >= 1, "the selector's contact reader"
+        )
+        for msg, needle in cases:
+            seen = len(graph.logs)
+            graph.contact_pub.publish(msg)
+            graph.spin_until(
+                lambda: any(
+                    "refused /wrt/contact_observation" in log.msg and needle in log.msg
+                    for log in graph.logs[seen:]
+                ),
+                f"the warning naming {needle!r}",
+            )
+        too_big = point_belief(cell, command.command_id)
+        too_big.cell_indices = list(range(MILLION))
+        too_big.probabilities = [1.0 / MILLION] * MILLION
+        seen = len(graph.logs)
+        belief_pub.publish(too_big)
+        graph.spin_until(
+            lambda: any("refused /wrt/belief" in log.msg and "cell_indices" in log.msg
+                        for log in graph.logs[seen:]),
+            "the warning naming cell_indices",
+        )
+        # Unchanged: still the one command, still waiting (no final status), still alive.
+        assert len(graph.commands) == 1
+        assert not any(s.done for s in graph.statuses), graph.statuses
+        assert graph.procs["wrt_selector"].poll() is None
+        graph.answer(command)
+        belief_pub.publish(point_belief(cell, command.command_id))
+        graph.spin_until(lambda: any(s.done for s in graph.statuses), "the final status")
+        final = graph.statuses[-1]
+        assert final.success and final.ending == "success", final
+        assert len(graph.commands) == 1
+        code, _, _ = graph.stop("wrt_selector")
+        assert code == 0
+    finally:
+        graph.close()
