@@ -7,12 +7,13 @@
     # The models behind the estimator: probe = the point robot of a demo scenario; arm = the
     # simulated WAM + BH8's off-line tables (what sim_arm or a real WAM adapter reports).
     model: probe
-    # model probe: the scenario whose grid, sensor model, box and probes are used (a path
-    # relative to the working directory).
+    # model probe: the scenario whose grid, sensor model, box and probes are used. A path under
+    # config/ (as every default here) is read from $WRT_CONFIG_DIR, else the working directory,
+    # else the copy built into the binary, so the node runs from any directory.
     probe_scenario: config/demo.toml
-    # model arm: the object (box or pitcher) and the files its models come from (paths relative
-    # to the working directory): the table and nominal pose, the tables' grid and sensor model,
-    # the belief grid and prune_below, the folder of the WRT libraries.
+    # model arm: the object (box or pitcher) and the files its models come from (found as
+    # probe_scenario): the table and nominal pose, the tables' grid and sensor model, the belief
+    # grid and prune_below, the folder of the WRT libraries.
     object: pitcher
     scene: config/scene.toml
     tables: config/tables.toml

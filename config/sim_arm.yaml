@@ -4,8 +4,9 @@
 # parameter's type, range and meaning; read-only ones can only be set at start.
 /**/sim_arm:
   ros__parameters:
-    # The object (box or pitcher) and the files the simulation comes from (paths relative to
-    # the working directory): the table and nominal pose, the tables file (checked; its
+    # The object (box or pitcher) and the files the simulation comes from (a path under config/
+    # is read from $WRT_CONFIG_DIR, else the working directory, else the copy built into the
+    # binary): the table and nominal pose, the tables file (checked; its
     # observation quanta are the estimator's), the belief grid and the reporting noise, the
     # folder of the WRT libraries (the preshape of a command without hand joints).
     object: pitcher

@@ -11,7 +11,8 @@
     # model probe: the scenario whose grid, sensor model, box and probes are used.
     probe_scenario: config/demo.toml
     # model arm: the object (box or pitcher) and the files its models come from, as the
-    # belief_estimator's (paths relative to the working directory).
+    # belief_estimator's. A path under config/ (as every default here) is read from
+    # $WRT_CONFIG_DIR, else the working directory, else the copy built into the binary.
     object: pitcher
     scene: config/scene.toml
     tables: config/tables.toml

@@ -68,12 +68,10 @@ pub(crate) enum Repr {
         expected: usize,
         got: usize,
     },
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    // The cause is in the message and deliberately not a `source()`: chain printers (anyhow's
+    // `{:#}`, `Debug`) would print it a second time, and `{}` alone must still tell the reason.
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
     #[error("{path}: {reason}")]
     Parse { path: String, reason: String },
     #[error("{origin}: invalid robot model: {reason}")]
@@ -150,7 +148,7 @@ impl Error {
     pub(crate) fn io(path: impl fmt::Display, source: std::io::Error) -> Self {
         Repr::Io {
             path: path.to_string(),
-            source,
+            cause: source,
         }
         .into()
     }
@@ -241,5 +239,28 @@ impl Error {
 impl From<Repr> for Error {
     fn from(repr: Repr) -> Self {
         Error(Box::new(repr))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_io_error_tells_its_reason_once_however_it_is_printed() {
+        let e =
+            crate::config::load_toml::<toml::Table>(std::path::Path::new("/nonexistent/x.toml"))
+                .unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Io);
+        let shown = e.to_string();
+        assert!(shown.starts_with("/nonexistent/x.toml: "), "{shown}");
+        // `{:#}` of anyhow and the `Debug` of a returned error walk the source chain.
+        let mut chain = shown.clone();
+        let mut next = std::error::Error::source(&e);
+        while let Some(s) = next {
+            chain.push_str(&format!(": {s}"));
+            next = s.source();
+        }
+        assert_eq!(chain.matches("(os error 2)").count(), 1, "{chain}");
     }
 }

@@ -22,6 +22,7 @@ pub mod policy;
 pub mod probe;
 pub mod render;
 pub mod robot;
+pub mod shipped;
 pub mod sim;
 pub mod world;
 pub mod wrt;

@@ -21,7 +21,9 @@ use crate::{Error, Result};
 /// The objects the arm nodes know (each has a WRT library `<wrts_dir>/<object>.toml`).
 pub const OBJECTS: &[&str] = &["box", "pitcher"];
 
-/// Where the arm's configuration comes from.
+/// Where the arm's configuration comes from. A path under `config/` (each default) is found as
+/// [`wrt::shipped::locate`] says: `$WRT_CONFIG_DIR`, the working directory, else the copy built
+/// into the binary, so the nodes run from any directory.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ArmFiles {
     /// The object (one of [`OBJECTS`]).
@@ -85,20 +87,24 @@ pub fn file_params() -> Vec<ParamSpec> {
         },
         text(
             "scene",
-            "config/scene.toml",
+            wrt::shipped::SCENE,
             "the scene file: the table and the nominal object pose (its object is replaced by `object`)",
         ),
         text(
             "tables",
-            "config/tables.toml",
+            wrt::shipped::TABLES,
             "the off-line tables' file: reference placement, relative grid, observation quanta, sensor model",
         ),
         text(
             "experiment",
-            "config/experiment.toml",
+            wrt::shipped::EXPERIMENT,
             "the experiment file: belief grid, prune_below and the simulated arm's reporting noise",
         ),
-        text("wrts_dir", "config/wrts", "the folder of the WRT libraries"),
+        text(
+            "wrts_dir",
+            wrt::shipped::WRTS_DIR,
+            "the folder of the WRT libraries",
+        ),
     ]
 }
 
@@ -149,7 +155,7 @@ impl ArmFiles {
                 format!("{} is not in [0, 1)", exp.prune_below),
             ));
         }
-        let lib_path = self.wrts_dir.join(format!("{}.toml", self.object));
+        let lib_path = wrt::shipped::wrt_library_path(&self.wrts_dir, &self.object);
         let library = WrtLibrary::load(&lib_path)
             .map_err(|e| Error::model(format!("WRT library {}", shown(&lib_path)), e))?;
         Ok(ArmWorld {

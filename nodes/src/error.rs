@@ -65,23 +65,16 @@ enum Repr {
     Name { name: String, reason: String },
     #[error("{what}: {reason}")]
     Ros { what: String, reason: String },
-    #[error("{what}: {source}")]
-    Model {
-        what: String,
-        #[source]
-        source: wrt::Error,
-    },
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path}: MCAP: {source}")]
+    // Each cause is in the message and deliberately not a `source()`: chain printers (anyhow's
+    // `{:#}`, `Debug`) would print it a second time, and `{}` alone must still tell the reason.
+    #[error("{what}: {cause}")]
+    Model { what: String, cause: wrt::Error },
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
+    #[error("{path}: MCAP: {cause}")]
     Mcap {
         path: String,
-        #[source]
-        source: mcap::McapError,
+        cause: mcap::McapError,
     },
     #[error("no .msg definition for {type_name}{context}")]
     UnknownType { type_name: String, context: String },
@@ -178,7 +171,7 @@ impl Error {
     pub(crate) fn model(what: impl Into<String>, source: wrt::Error) -> Self {
         Repr::Model {
             what: what.into(),
-            source,
+            cause: source,
         }
         .into()
     }
@@ -186,7 +179,7 @@ impl Error {
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
         Repr::Io {
             path: path.display().to_string(),
-            source,
+            cause: source,
         }
         .into()
     }
@@ -194,7 +187,7 @@ impl Error {
     pub(crate) fn mcap(path: &Path, source: mcap::McapError) -> Self {
         Repr::Mcap {
             path: path.display().to_string(),
-            source,
+            cause: source,
         }
         .into()
     }

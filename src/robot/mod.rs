@@ -88,7 +88,7 @@ pub fn home() -> ArmConfig {
 }
 
 /// The project's robot model, embedded at compile time.
-const WAM_BH8_URDF: &str = include_str!("../../assets/urdf/wam7_bh8.urdf");
+const WAM_BH8_URDF: &str = crate::shipped::WAM_BH8_URDF;
 
 /// Poses of one finger's two links in the tool frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

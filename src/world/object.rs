@@ -16,12 +16,6 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
 
-/// The shipped object definitions, by name.
-const SHIPPED: &[(&str, &str)] = &[
-    ("box", include_str!("../../assets/objects/box.toml")),
-    ("pitcher", include_str!("../../assets/objects/pitcher.toml")),
-];
-
 /// How far (metres) the lowest vertex of a user mesh may be from z = 0.
 const BOTTOM_TOLERANCE: f64 = 1e-6;
 
@@ -159,7 +153,7 @@ impl std::fmt::Debug for Object {
 impl Object {
     /// The names of the shipped objects, for [`Object::load`].
     pub fn shipped_names() -> Vec<&'static str> {
-        SHIPPED.iter().map(|(n, _)| *n).collect()
+        crate::shipped::object_names()
     }
 
     /// Loads an object by shipped name (`"box"`, `"pitcher"`) or from a definition file path.
@@ -177,8 +171,9 @@ impl Object {
     /// assert_eq!(pitcher.name(), "pitcher");
     /// ```
     pub fn load(name_or_path: &str) -> Result<Object> {
-        if let Some((name, text)) = SHIPPED.iter().find(|(n, _)| *n == name_or_path) {
-            return Object::from_toml_str(text, &format!("assets/objects/{name}.toml"), None);
+        if let Some(text) = crate::shipped::object_text(name_or_path) {
+            let origin = format!("assets/objects/{name_or_path}.toml");
+            return Object::from_toml_str(text, &origin, None);
         }
         let path = Path::new(name_or_path);
         if !path.is_file() {

@@ -83,9 +83,7 @@ impl Scene {
     /// `Io`, `Parse` (unknown fields included), `InvalidConfig` for table values or the pose,
     /// and those of [`Object::load`].
     pub fn load(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path.display(), e))?;
-        let config: SceneConfig =
-            toml::from_str(&text).map_err(|e| Error::parse(path.display(), e))?;
+        let config: SceneConfig = crate::config::load_toml(path)?;
         let table = Table::try_from(config.table)?;
         let object = if Object::shipped_names().contains(&config.object.as_str()) {
             Object::load(&config.object)?

@@ -104,9 +104,8 @@ impl WrtLibrary {
     /// (unknown fields included) naming the file; [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig)
     /// naming the file, the trajectory and the field for bad values (see [`WrtLibrary::validate`]).
     pub fn load(path: &Path) -> Result<WrtLibrary> {
-        let lib: WrtLibrary = crate::config::load_toml(path)?;
-        lib.validate(&path.display().to_string())?;
-        Ok(lib)
+        let source = crate::shipped::locate(path);
+        WrtLibrary::parse(&source.read()?, &source.origin())
     }
 
     /// Parses and validates library text; `origin` names it in errors.

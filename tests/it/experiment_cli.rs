@@ -26,7 +26,7 @@ fn edit(text: String, from: &str, to: &str) -> String {
 
 /// The shipped configs made small enough for a debug build: a 3 x 3 x 3 relative table grid,
 /// a 7 x 7 x 7 belief grid and the two smallest levels. Returns (experiment, tables) paths.
-fn small_configs(dir: &Path) -> (String, String) {
+pub(crate) fn small_configs(dir: &Path) -> (String, String) {
     let mut experiment = shipped("experiment.toml");
     for (from, to) in [
         (

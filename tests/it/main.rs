@@ -1,5 +1,6 @@
 //! The integration tests, compiled as one test binary: a module per concept.
 
+mod anywhere_cli;
 mod belief_picture;
 mod belief_update;
 mod decision_rules;

@@ -1,7 +1,5 @@
 //! `wrt render scene`: writes a picture; bad arguments fail with messages naming them.
 
-use std::process::Command;
-
 use crate::support::run_wrt as wrt;
 
 #[test]
@@ -55,13 +53,7 @@ fn render_scene_refuses_bad_arguments_naming_them() {
 fn render_omega_draws_the_matrix_and_names_an_unknown_wrt() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("omega.png");
-    let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_wrt"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(args)
-            .output()
-            .expect("the wrt binary runs")
-    };
+    let run = wrt;
     let o = run(&[
         "render",
         "omega",

@@ -76,13 +76,22 @@ pub fn coarse_tables_config(dir: &std::path::Path, xy: (f64, f64), theta: (f64, 
     path.to_str().unwrap().to_owned()
 }
 
-/// Runs the `wrt` binary in the repository with `args`.
+/// Runs the `wrt` binary with `args` from a fresh empty folder, without a user configuration
+/// folder, so that every command is shown to work away from the repository.
 pub fn run_wrt(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_wrt"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let cwd = tempfile::tempdir().unwrap();
+    wrt_command(env!("CARGO_BIN_EXE_wrt").as_ref(), cwd.path())
         .args(args)
         .output()
         .expect("the wrt binary runs")
+}
+
+/// The `wrt` program `exe` to run in `cwd`, with no `WRT_CONFIG_DIR` from the caller's
+/// environment.
+pub fn wrt_command(exe: &std::path::Path, cwd: &std::path::Path) -> std::process::Command {
+    let mut c = std::process::Command::new(exe);
+    c.current_dir(cwd).env_remove(wrt::shipped::CONFIG_DIR_VAR);
+    c
 }
 
 /// An RGB PNG's width, height and pixels.

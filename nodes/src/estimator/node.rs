@@ -46,7 +46,7 @@ pub fn params_table() -> ParamTable {
         ParamSpec {
             name: "probe_scenario",
             kind: ParamKind::String,
-            default: V::String("config/demo.toml".into()),
+            default: V::String(wrt::shipped::DEMO.into()),
             range: ParamRange::NonEmpty,
             description: "model probe: the demo scenario file (grid, sensor model, box, probes)",
             read_only: true,

@@ -4,8 +4,6 @@ use anyhow::Context;
 use std::path::PathBuf;
 use wrt::probe::demo::{self, Scenario};
 
-const DEFAULT_SCENARIO: &str = include_str!("../../../config/demo.toml");
-
 #[derive(clap::Args)]
 pub struct Args {
     /// The scenario file (default: the shipped config/demo.toml).
@@ -17,14 +15,9 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let mut s: Scenario = match &args.config {
-        Some(path) => wrt::config::load_toml(path)?,
-        None => wrt::config::parse_toml(DEFAULT_SCENARIO, "config/demo.toml (built in)")?,
-    };
-    let origin = args
-        .config
-        .as_ref()
-        .map_or("config/demo.toml".into(), |p| p.display().to_string());
+    let path = crate::shipped::path_or(args.config.as_deref(), wrt::shipped::DEMO);
+    let mut s: Scenario = wrt::config::load_toml(path)?;
+    let origin = crate::shipped::origin(path);
     if let Some(seed) = args.seed {
         s.seed = seed;
     }

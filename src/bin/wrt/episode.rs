@@ -12,7 +12,7 @@ use wrt::render::episode::{StepPicture, contact_picture, step_png};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
+    /// The object (`box`, `pitcher`); its library is the shipped config/wrts/<object>.toml.
     #[arg(long)]
     object: String,
     /// The uncertainty level, 1-based: 1..4 are the paper's (1 cm/3 deg ... 5 cm/30 deg).

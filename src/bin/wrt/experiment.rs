@@ -15,9 +15,6 @@ use wrt::policy::controller::{ControllerKind, ControllerParams};
 use wrt::policy::script::{GuardedScript, ScriptConfig};
 use wrt::sim::{SensorNoise, Simulator};
 use wrt::world::{Object, Pose2, Scene};
-use wrt::wrt::WrtLibrary;
-
-const DEFAULT_EXPERIMENT: &str = include_str!("../../../config/experiment.toml");
 
 /// `config/experiment.toml`.
 #[derive(Deserialize)]
@@ -39,7 +36,7 @@ pub struct ExperimentConfig {
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
+    /// The object (`box`, `pitcher`); its library is the shipped config/wrts/<object>.toml.
     #[arg(long, required_unless_present = "bench")]
     object: Option<String>,
     /// Trials per controller and level (default: the config's).
@@ -78,13 +75,8 @@ pub struct Prepared {
 /// The experiment config of `path`, or the shipped `config/experiment.toml`, and the name its
 /// errors give it.
 pub fn load_config(path: Option<&Path>) -> anyhow::Result<(ExperimentConfig, String)> {
-    Ok(match path {
-        Some(p) => (wrt::config::load_toml(p)?, p.display().to_string()),
-        None => (
-            wrt::config::parse_toml(DEFAULT_EXPERIMENT, "config/experiment.toml (built in)")?,
-            "config/experiment.toml".to_owned(),
-        ),
-    })
+    let path = crate::shipped::path_or(path, wrt::shipped::EXPERIMENT);
+    Ok((wrt::config::load_toml(path)?, crate::shipped::origin(path)))
 }
 
 fn load_args_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
@@ -117,8 +109,7 @@ pub fn prepare(
         .map(|s| GuardedScript::new(s, &format!("{origin}: guarded_script.{object}")))
         .transpose()?;
     let tables_cfg = crate::shipped::tables_config(tables_config)?;
-    let lib_path = PathBuf::from(format!("config/wrts/{object}.toml"));
-    let library = WrtLibrary::load(&lib_path)?;
+    let (library, lib_origin) = crate::shipped::wrt_library(None, object)?;
     let scene = Scene::new(
         crate::shipped::table()?,
         Object::load(object)?,
@@ -126,7 +117,7 @@ pub fn prepare(
     )?;
     let sim = Simulator::wam_bh8();
     let loaded = tables::load_or_build(&sim, &scene, &library, &tables_cfg, cache, &|_, _| {})
-        .with_context(|| format!("the tables of {}", lib_path.display()))?;
+        .with_context(|| format!("the tables of {lib_origin}"))?;
     let grid = Arc::new(Grid::new(&cfg.grid)?);
     let models = ArmModels::new(
         sim,

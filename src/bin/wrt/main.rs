@@ -18,6 +18,11 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(version, about)]
 struct Cli {
+    /// A folder of your own configuration files laid out as the shipped config/ (scene.toml,
+    /// tables.toml, experiment.toml, wrts/<object>.toml, ...); each file it holds replaces the
+    /// shipped one. Default: $WRT_CONFIG_DIR, if set.
+    #[arg(long, global = true, value_name = "DIR")]
+    config_dir: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -54,6 +59,21 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    if let Some(dir) = &cli.config_dir {
+        // The library and `wrt replay`'s child read the folder from the environment.
+        // SAFETY: no other thread exists yet to read the environment concurrently.
+        unsafe { std::env::set_var(wrt::shipped::CONFIG_DIR_VAR, dir) };
+    }
+    // A mistyped folder would otherwise fall back to the shipped files without a word.
+    if let Some(dir) = wrt::shipped::user_config_dir().filter(|d| !d.is_dir()) {
+        let given = if cli.config_dir.is_some() {
+            "--config-dir".to_owned()
+        } else {
+            wrt::shipped::CONFIG_DIR_VAR.to_owned()
+        };
+        eprintln!("error: {given} {}: not a folder", dir.display());
+        return ExitCode::FAILURE;
+    }
     let result = match cli.command {
         Command::Demo(a) => demo::run(&a),
         Command::Bench(a) => bench::run(&a),

@@ -21,7 +21,7 @@ pub enum Command {
 /// Arguments of `wrt render omega`.
 #[derive(ClapArgs)]
 pub struct OmegaArgs {
-    /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
+    /// The object (`box`, `pitcher`); its library is the shipped config/wrts/<object>.toml.
     #[arg(long)]
     object: String,
     /// The WRT of the library to draw.
@@ -168,13 +168,12 @@ fn omega(a: &OmegaArgs) -> Result<()> {
     if !(a.offset.is_finite() && a.offset > 0.0 && a.offset <= 0.2) {
         bail!("--offset: {} is not in (0, 0.2] metres", a.offset);
     }
-    let path = PathBuf::from(format!("config/wrts/{}.toml", a.object));
-    let library = wrt::wrt::WrtLibrary::load(&path)?;
+    let (library, origin) = crate::shipped::wrt_library(None, &a.object)?;
     let Some(w) = library.get(&a.wrt) else {
         let names: Vec<&str> = library.wrts.iter().map(|w| w.name.as_str()).collect();
         bail!(
             "{}: no WRT named {:?} (it has {})",
-            path.display(),
+            origin,
             a.wrt,
             names.join(", ")
         );

@@ -1,28 +1,26 @@
-//! The configuration files shipped in `config/`, embedded so that the command line works from
-//! any folder; each command takes a path to override them.
+//! The configuration files a command reads by default: the shipped `config/...` paths, found as
+//! [`wrt::shipped`] says (the user's `WRT_CONFIG_DIR` or `--config-dir`, the working directory,
+//! else the copy built in), so every command works from any folder and once installed. Each
+//! command takes an explicit path to override them.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use wrt::model::tables::TablesConfig;
 use wrt::world::{SceneConfig, Table};
+use wrt::wrt::WrtLibrary;
 
-const SCENE: &str = include_str!("../../../config/scene.toml");
-const TABLES: &str = include_str!("../../../config/tables.toml");
+/// `explicit`, or the shipped path `default`.
+pub fn path_or<'a>(explicit: Option<&'a Path>, default: &'static str) -> &'a Path {
+    explicit.unwrap_or(Path::new(default))
+}
 
-/// `path`, or the embedded file `name` with text `text`.
-fn load<T: serde::de::DeserializeOwned>(
-    path: Option<&Path>,
-    text: &str,
-    name: &str,
-) -> wrt::Result<T> {
-    match path {
-        Some(p) => wrt::config::load_toml(p),
-        None => wrt::config::parse_toml(text, &format!("{name} (built in)")),
-    }
+/// The name errors and reports give the file `path` is read from.
+pub fn origin(path: &Path) -> String {
+    wrt::shipped::locate(path).origin()
 }
 
 /// The scene of `path`, or the shipped `config/scene.toml`.
 pub fn scene_config(path: Option<&Path>) -> wrt::Result<SceneConfig> {
-    load(path, SCENE, "config/scene.toml")
+    wrt::config::load_toml(path_or(path, wrt::shipped::SCENE))
 }
 
 /// The shipped scene's table.
@@ -32,7 +30,17 @@ pub fn table() -> wrt::Result<Table> {
 
 /// The table parameters of `path`, or the shipped `config/tables.toml`, checked.
 pub fn tables_config(path: Option<&Path>) -> wrt::Result<TablesConfig> {
-    let cfg: TablesConfig = load(path, TABLES, "config/tables.toml")?;
+    let cfg: TablesConfig = wrt::config::load_toml(path_or(path, wrt::shipped::TABLES))?;
     cfg.validate()?;
     Ok(cfg)
+}
+
+/// The WRT library of `path`, or `object`'s shipped `config/wrts/<object>.toml`, and the name
+/// of the file it was read from.
+pub fn wrt_library(path: Option<&Path>, object: &str) -> wrt::Result<(WrtLibrary, String)> {
+    let default: PathBuf =
+        wrt::shipped::wrt_library_path(Path::new(wrt::shipped::WRTS_DIR), object);
+    let source = wrt::shipped::locate(path.unwrap_or(&default));
+    let origin = source.origin();
+    Ok((WrtLibrary::parse(&source.read()?, &origin)?, origin))
 }

@@ -7,11 +7,10 @@ use wrt::model::tables;
 use wrt::policy::Outcome;
 use wrt::sim::Simulator;
 use wrt::world::{Object, Scene};
-use wrt::wrt::WrtLibrary;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The object (`box`, `pitcher`); its library is config/wrts/<object>.toml.
+    /// The object (`box`, `pitcher`); its library is the shipped config/wrts/<object>.toml.
     #[arg(long)]
     object: String,
     /// The WRT library (default: config/wrts/<object>.toml).
@@ -34,11 +33,7 @@ pub fn cache_dir(explicit: Option<&PathBuf>) -> PathBuf {
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let cfg = crate::shipped::tables_config(args.config.as_deref())?;
-    let lib_path = args
-        .wrts
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("config/wrts/{}.toml", args.object)));
-    let library = WrtLibrary::load(&lib_path)?;
+    let (library, lib_origin) = crate::shipped::wrt_library(args.wrts.as_deref(), &args.object)?;
     let table = crate::shipped::table()?;
     let scene = Scene::new(table, Object::load(&args.object)?, cfg.reference)?;
     let sim = Simulator::wam_bh8();
@@ -63,12 +58,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let loaded = tables::load_or_build(&sim, &scene, &library, &cfg, &cache, &|i, n| {
         bars[i].set_position(n)
     })
-    .with_context(|| format!("building the tables of {}", lib_path.display()))?;
+    .with_context(|| format!("building the tables of {lib_origin}"))?;
     bars.iter().for_each(ProgressBar::finish_and_clear);
 
     println!(
         "tables of {} ({} relative transforms each), cache {}",
-        lib_path.display(),
+        lib_origin,
         cells,
         cache.display()
     );

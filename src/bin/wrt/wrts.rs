@@ -9,8 +9,6 @@ use wrt::sim::Simulator;
 use wrt::world::{Object, Pose2, Scene};
 use wrt::wrt::generate::{self, GenerateConfig};
 
-const DEFAULT_GENERATE: &str = include_str!("../../../config/generate.toml");
-
 #[derive(clap::Args)]
 pub struct Args {
     /// The object (`box`, `pitcher`, or a definition file).
@@ -31,10 +29,10 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let cfg = match &args.config {
-        Some(p) => GenerateConfig::load(p)?,
-        None => GenerateConfig::parse(DEFAULT_GENERATE, "config/generate.toml (built in)")?,
-    };
+    let cfg = GenerateConfig::load(crate::shipped::path_or(
+        args.config.as_deref(),
+        wrt::shipped::GENERATE,
+    ))?;
     let tables = crate::shipped::tables_config(None)?;
     let table = crate::shipped::table()?;
     let object = Object::load(&args.object)?;

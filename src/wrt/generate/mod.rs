@@ -152,10 +152,8 @@ impl GenerateConfig {
     /// `Io` or `Parse` (unknown fields included) naming the file; `InvalidConfig` naming the file
     /// and the field (see [`GenerateConfig::validate`]).
     pub fn load(path: &Path) -> Result<GenerateConfig> {
-        let mut config: GenerateConfig = crate::config::load_toml(path)?;
-        config.origin = path.display().to_string();
-        config.validate()?;
-        Ok(config)
+        let source = crate::shipped::locate(path);
+        GenerateConfig::parse(&source.read()?, &source.origin())
     }
 
     /// Parses and validates config text; `origin` names it in errors.
