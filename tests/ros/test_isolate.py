@@ -1,9 +1,13 @@
 """launch-scripts/isolate: a loopback-only namespace, deleted afterwards whatever happens."""
 
 import os
+import shutil
 import signal
 import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -74,12 +78,45 @@ def test_bad_arguments_are_refused(args, message):
 
 
 def test_refuses_to_run_without_root():
-    r = subprocess.run(
-        ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", ISOLATE, "--", "true"],
-        capture_output=True, text=True, timeout=30,
-    )
-    assert r.returncode == 1
+    # The unprivileged user may not be able to enter the checkout (a clone in root's home, or
+    # under `mktemp -d`, is 0700; so is pytest's tmp_path): it runs a copy from a folder anyone
+    # can enter, from /.
+    with tempfile.TemporaryDirectory(prefix="wrt-isolate-") as shared:
+        os.chmod(shared, 0o755)
+        script = Path(shared) / "isolate"
+        shutil.copy(ISOLATE, script)
+        script.chmod(0o755)
+        unprivileged = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+        r = subprocess.run([*unprivileged, "test", "-x", str(script)], cwd="/", timeout=30)
+        assert r.returncode == 0, f"uid 65534 cannot run {script}: the refusal would go untested"
+        r = subprocess.run(
+            [*unprivileged, str(script), "--", "true"],
+            cwd="/", capture_output=True, text=True, timeout=30,
+        )
+    assert r.returncode == 1, r.stderr
     assert "must run as root" in r.stderr
+
+
+def test_the_isolation_tests_pass_in_a_checkout_others_cannot_enter():
+    # As a clone in root's home or under `mktemp -d`: a 0700 folder. Runs this file's other
+    # tests from a copy of the files they use there.
+    private = Path(tempfile.mkdtemp(prefix="wrt-private-"))
+    try:
+        assert private.stat().st_mode & 0o077 == 0
+        for rel in ["launch-scripts/isolate", "tests/ros/conftest.py", "tests/ros/pytest.ini",
+                    "tests/ros/test_isolate.py"]:
+            (private / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, private / rel)
+        r = subprocess.run(
+            [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-v",
+             "-k", "not in_a_checkout_others_cannot_enter",
+             str(private / "tests/ros/test_isolate.py")],
+            cwd=private, capture_output=True, text=True, timeout=120,
+        )
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert "test_refuses_to_run_without_root PASSED" in r.stdout, r.stdout
+    finally:
+        shutil.rmtree(private)
 
 
 def test_runs_isolated_itself():
