@@ -6,6 +6,9 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::{Duration, Instant};
 
 use serde::Deserialize;
 use wrt::belief::{Grid, GridConfig};
@@ -186,22 +189,47 @@ impl ArmWorld {
     /// [`ErrorKind::Model`](crate::ErrorKind::Model) when a table cannot be built or stored.
     pub fn models(&self, cache_dir: &Path, log: &dyn Fn(&str)) -> Result<ArmModels> {
         let sim = Simulator::wam_bh8();
+        let cells = self.tables.relative.grid().map(|g| g.len()).unwrap_or(0);
+        let wrts = &self.library.wrts;
         log(&format!(
-            "loading the tables of {} WRTs of {} from {} (building those not cached: {} relative \
-             transforms each)",
-            self.library.wrts.len(),
+            "loading the tables of {} WRTs of {} from {} (building those not cached: {cells} \
+             relative transforms each)",
+            wrts.len(),
             self.library.object,
             cache_dir.display(),
-            self.tables.relative.grid().map(|g| g.len()).unwrap_or(0),
         ));
-        let loaded = tables::load_or_build(
-            &sim,
-            &self.scene,
-            &self.library,
-            &self.tables,
-            cache_dir,
-            &|_, _| {},
-        )
+        let mut table_start: Option<(usize, Instant, u64)> = None;
+        let report = |i: usize, done: u64| {
+            let now = Instant::now();
+            let rate = match table_start {
+                Some((j, t, n)) if j == i => {
+                    let rate = (done - n) as f64 / (now - t).as_secs_f64().max(1e-9);
+                    format!(", {rate:.0} per second")
+                }
+                _ => {
+                    table_start = Some((i, now, done));
+                    String::new()
+                }
+            };
+            log(&format!(
+                "building the table of {} ({} of {}): {:.0} % ({done} of {cells} relative \
+                 transforms){rate}",
+                wrts[i].name,
+                i + 1,
+                wrts.len(),
+                100.0 * done as f64 / cells.max(1) as f64,
+            ));
+        };
+        let loaded = report_progress(PROGRESS_EVERY, report, |progress| {
+            tables::load_or_build(
+                &sim,
+                &self.scene,
+                &self.library,
+                &self.tables,
+                cache_dir,
+                progress,
+            )
+        })
         .map_err(|e| Error::model(format!("the tables of {}", self.library.object), e))?;
         for (w, l) in self.library.wrts.iter().zip(&loaded) {
             let how = match &l.rebuilt {
@@ -225,6 +253,51 @@ impl ArmWorld {
         )
         .map_err(|e| Error::model("arm models", e))
     }
+}
+
+/// How often a table build's progress is logged: a newcomer watching the first run must be
+/// able to tell work from a hang.
+pub const PROGRESS_EVERY: Duration = Duration::from_secs(5);
+
+/// Runs `work` on a thread of its own, giving it a progress callback (an index and a count,
+/// from any thread, each call at least as far as the last), and calls `report` on this thread
+/// with the latest progress every `every` while it changes. `report` need not be `Sync` (a
+/// node's logger is not), which the library's callback must be.
+///
+/// Indices and counts must fit in 32 bits each.
+pub fn report_progress<T: Send>(
+    every: Duration,
+    mut report: impl FnMut(usize, u64),
+    work: impl FnOnce(&(dyn Fn(usize, u64) + Sync)) -> T + Send,
+) -> T {
+    // Index and count packed into one word, so one `fetch_max` keeps the furthest of both.
+    let latest = AtomicU64::new(0);
+    let progress = |i: usize, n: u64| {
+        latest.fetch_max(((i as u64) << 32) | (n & 0xffff_ffff), Ordering::Relaxed);
+    };
+    let result = std::thread::scope(|s| {
+        let (tx, rx) = mpsc::channel();
+        s.spawn(move || {
+            // The receiver outlives this thread; a send cannot fail.
+            let _ = tx.send(work(&progress));
+        });
+        let mut shown = 0;
+        loop {
+            match rx.recv_timeout(every) {
+                Ok(result) => return Some(result),
+                Err(RecvTimeoutError::Timeout) => {
+                    let now = latest.load(Ordering::Relaxed);
+                    if now != shown {
+                        shown = now;
+                        report((now >> 32) as usize, now & 0xffff_ffff);
+                    }
+                }
+                // The work panicked: the scope passes that panic on as it ends.
+                Err(RecvTimeoutError::Disconnected) => return None,
+            }
+        }
+    });
+    result.expect("thread::scope re-raises the panic of a thread that sent no result")
 }
 
 /// The parameter `tables_cache`, an empty value meaning the `wrt` command line's default
@@ -306,6 +379,60 @@ mod tests {
         f.experiment = f.scene.clone();
         let e = f.load().unwrap_err();
         assert!(e.to_string().contains("experiment"), "{e}");
+    }
+
+    #[test]
+    fn the_declared_defaults_load_without_the_repositorys_config_folder() {
+        // Tests run in nodes/, which has no config/: the defaults come built in.
+        assert!(!Path::new("config").exists());
+        let table = crate::ros::params::ParamTable::new(file_params()).unwrap();
+        let p = table.resolve([]).unwrap();
+        let files = ArmFiles::from_params(&p).unwrap();
+        assert_eq!(files.scene, Path::new(wrt::shipped::SCENE));
+        let w = files.load().unwrap();
+        assert_eq!(w.library.object, "pitcher");
+        assert!(w.library.get("handle_grasp").is_some());
+    }
+
+    #[test]
+    fn progress_is_reported_while_it_changes_in_order_and_once_each() {
+        // The work waits until each step has been reported, so no step can be missed.
+        let (seen_tx, seen_rx) = mpsc::channel::<(usize, u64)>();
+        let mut reports = Vec::new();
+        let steps = [(0, 1), (0, 2), (1, 1), (1, 3)];
+        let every = Duration::from_millis(2);
+        let out = report_progress(
+            every,
+            |i, n| {
+                reports.push((i, n));
+                seen_tx.send((i, n)).unwrap();
+            },
+            move |progress| {
+                for (i, n) in steps {
+                    progress(i, n);
+                    // A stale call from another worker must not move it back.
+                    progress(i, n.saturating_sub(1));
+                    assert_eq!(seen_rx.recv().unwrap(), (i, n));
+                }
+                // Nothing changes for many periods: nothing more is reported.
+                std::thread::sleep(every * 20);
+                "done"
+            },
+        );
+        assert_eq!(out, "done");
+        assert_eq!(reports, steps);
+    }
+
+    #[test]
+    fn a_panic_in_the_reported_work_is_passed_on() {
+        let r = std::panic::catch_unwind(|| {
+            report_progress(
+                Duration::from_millis(1),
+                |_, _| {},
+                |_| -> () { panic!("boom") },
+            )
+        });
+        assert!(r.is_err());
     }
 
     #[test]
