@@ -14,6 +14,8 @@
 //! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
 //!   behind the topics and services a real WAM driver's adapter would offer.
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
+//! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
+//!   shows.
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
 //!   (binary `wrt-replay`, also `wrt replay`).
 //!
@@ -24,6 +26,7 @@
 
 pub mod arm;
 pub mod bag;
+pub mod endpoints;
 pub mod error;
 pub mod estimator;
 pub mod replay;

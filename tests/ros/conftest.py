@@ -242,3 +242,72 @@ def plain(v):
     if hasattr(v, "__slots__"):
         return {k: plain(getattr(v, k)) for k in v.__slots__}
     raise TypeError(f"cannot flatten {type(v)}")
+
+
+class NodeProcess:
+    """A Rust node started as a subprocess whose stderr (its console log) is read on a thread,
+    so the pipe never fills and the lines are there for assertions and failure messages.
+
+    `wait_ready(marker)` returns once the node has logged a line containing `marker` (its
+    endpoints are created by then). Starting the rclpy participant only after that keeps the
+    rclpy side from being up before the node, which is the order the discovery race of
+    issue 12 needs (an rclpy participant up before the Rust one can miss it)."""
+
+    def __init__(self, cmd, env, cwd=ROOT):
+        import threading
+
+        self.cmd = cmd
+        self.proc = subprocess.Popen(
+            cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        )
+        self.lines = []
+        self._cond = threading.Condition()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self):
+        for line in self.proc.stderr:
+            with self._cond:
+                self.lines.append(line.rstrip("\n"))
+                self._cond.notify_all()
+        with self._cond:
+            self._cond.notify_all()
+
+    def log(self, last=40):
+        with self._cond:
+            return "\n".join(self.lines[-last:])
+
+    def wait_ready(self, marker, timeout):
+        """Waits until a stderr line contains `marker`; raises RuntimeError naming the command
+        and its log when the node exits or `timeout` seconds pass first."""
+        import time
+
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while not any(marker in line for line in self.lines):
+                left = deadline - time.monotonic()
+                if self.proc.poll() is not None and not self._reader.is_alive():
+                    raise RuntimeError(
+                        f"{self.cmd[0]} exited ({self.proc.returncode}) before {marker!r}:\n"
+                        + "\n".join(self.lines[-40:])
+                    )
+                if left <= 0:
+                    raise RuntimeError(
+                        f"{self.cmd[0]} did not log {marker!r} within {timeout} s:\n"
+                        + "\n".join(self.lines[-40:])
+                    )
+                self._cond.wait(min(left, 0.2))
+
+    def stop(self, timeout=15):
+        """SIGINT, then SIGKILL after `timeout` s; returns the exit status."""
+        import signal
+
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+        try:
+            self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self._reader.join(timeout=5)
+        return self.proc.returncode

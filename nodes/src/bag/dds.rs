@@ -13,6 +13,7 @@ use ros2_client::dds::rustdds::{
 };
 
 use super::metadata::{OfferedQos, QosTime};
+use crate::ros::qos::{Endpoint, EndpointQos, Kind};
 use crate::{Error, Result};
 
 /// One message's CDR bytes with the 4-byte encapsulation header in front.
@@ -193,10 +194,25 @@ pub fn discovered_publishers(
     out
 }
 
+/// Keep-last depth of every raw reader: deep enough for bursts at 500 Hz.
+pub const READER_DEPTH: usize = 1000;
+
+/// The recorder's endpoint table: one raw reader per recorded topic, of the type and with a QoS
+/// taken from the publishers discovery finds ([`reader_qos`]), so any publisher matches.
+pub const RECORDED: Endpoint = Endpoint {
+    name: "each recorded topic",
+    type_name: "as discovered",
+    kind: Kind::Subscription,
+    qos: EndpointQos::AsOffered {
+        depth: READER_DEPTH,
+    },
+};
+
 /// The QoS a recorder subscribes with, given its publishers' offered ones: reliable only if all
 /// offer reliable, transient-local only if all offer it (so every publisher matches and latched
 /// topics are replayed), and a deep keep-last history so bursts are not dropped.
-pub fn reader_qos(offered: &[OfferedQos], depth: i32) -> QosPolicies {
+pub fn reader_qos(offered: &[OfferedQos], depth: usize) -> QosPolicies {
+    let depth = i32::try_from(depth).unwrap_or(i32::MAX);
     let reliable = !offered.is_empty() && offered.iter().all(|q| q.reliability == "reliable");
     let latched = !offered.is_empty() && offered.iter().all(|q| q.durability == "transient_local");
     QosPolicyBuilder::new()

@@ -42,6 +42,9 @@ mod schema;
 mod writer;
 
 pub use metadata::{BagInfo, OfferedQos};
+
+/// The recorder node's default name (`-r __node:=...` changes it).
+pub const NODE_NAME: &str = "bag_recorder";
 pub use reindex::{Reindexed, find_mcap, reindex};
 pub use schema::{AddedDefinitions, Definitions, SCHEMA_RULE, split_type_name};
 pub use writer::{

@@ -30,15 +30,13 @@ use clap::{CommandFactory, FromArgMatches, Parser};
 use futures::StreamExt;
 use ros2_client::{Context, ParameterValue};
 use wrt_nodes::ErrorKind;
-use wrt_nodes::bag::dds::{self, RawReader};
+use wrt_nodes::bag::NODE_NAME;
+use wrt_nodes::bag::dds::{self, READER_DEPTH, RawReader};
 use wrt_nodes::bag::{BagInfo, BagWriter, Definitions, TopicId, TopicSpec, WriterOptions, reindex};
 use wrt_nodes::ros::log::Logger;
 use wrt_nodes::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
 use wrt_nodes::ros::shutdown::Signals;
 use wrt_nodes::ros::{NodeSetup, RosNode, args, participant};
-
-/// The node's default name (`-r __node:=...` changes it).
-const NODE_NAME: &str = "bag_recorder";
 
 /// The node set's topics, recorded when neither `--topics` nor the `topics` parameter is given.
 const DEFAULT_TOPICS: &[&str] = &[
@@ -56,8 +54,6 @@ const DEFAULT_TOPICS: &[&str] = &[
 
 /// How often discovery is polled for new publishers.
 const DISCOVERY_PERIOD: Duration = Duration::from_millis(100);
-/// Keep-last depth of every raw reader: deep enough for bursts at 500 Hz.
-const READER_DEPTH: i32 = 1000;
 
 #[derive(Debug, Parser)]
 #[command(

@@ -26,7 +26,7 @@ fn main() -> anyhow::Result<()> {
         print!("{USAGE}{}", estimator::params_table().help());
         return Ok(());
     }
-    let setup = NodeSetup::new("belief_estimator", estimator::params_table(), &line)
+    let setup = NodeSetup::new(estimator::node::NODE_NAME, estimator::params_table(), &line)
         .context("belief_estimator set-up")?;
     if let Some(extra) = setup.user_args.first() {
         anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");

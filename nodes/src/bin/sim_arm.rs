@@ -29,8 +29,12 @@ fn main() -> anyhow::Result<()> {
         print!("{USAGE}{}", sim_arm::node::params_table().help());
         return Ok(());
     }
-    let setup = NodeSetup::new("sim_arm", sim_arm::node::params_table(), &line)
-        .context("sim_arm set-up")?;
+    let setup = NodeSetup::new(
+        sim_arm::node::NODE_NAME,
+        sim_arm::node::params_table(),
+        &line,
+    )
+    .context("sim_arm set-up")?;
     if let Some(extra) = setup.user_args.first() {
         anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
     }

@@ -100,8 +100,12 @@ fn setup() -> anyhow::Result<(Cli, NodeSetup)> {
     line.ros.params_files.extend(plain.ros.params_files);
     line.ros.params.extend(plain.ros.params);
     line.user.clear();
-    let setup = NodeSetup::new("belief_estimator", estimator::params_table(), &line)
-        .context("belief_estimator parameters")?;
+    let setup = NodeSetup::new(
+        wrt_nodes::estimator::node::NODE_NAME,
+        estimator::params_table(),
+        &line,
+    )
+    .context("belief_estimator parameters")?;
     Ok((cli, setup))
 }
 

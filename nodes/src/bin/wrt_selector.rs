@@ -33,8 +33,12 @@ fn main() -> anyhow::Result<ExitCode> {
         print!("{USAGE}{}", selector::params_table().help());
         return Ok(ExitCode::SUCCESS);
     }
-    let setup = NodeSetup::new("wrt_selector", selector::params_table(), &line)
-        .context("wrt_selector set-up")?;
+    let setup = NodeSetup::new(
+        wrt_nodes::selector::node::NODE_NAME,
+        selector::params_table(),
+        &line,
+    )
+    .context("wrt_selector set-up")?;
     if let Some(extra) = setup.user_args.first() {
         anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
     }

@@ -4,6 +4,7 @@ use futures::StreamExt;
 use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
 use wrt::policy::controller::WrtModels;
+use wrt_msgs::RosType;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};
 use wrt_msgs::visualization_msgs::MarkerArray;
@@ -11,10 +12,12 @@ use wrt_msgs::visualization_msgs::MarkerArray;
 use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
 use crate::ros::RosNode;
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
-use crate::ros::qos::{reliable_volatile, transient_local_latched};
+use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
 use crate::{Error, Result};
 
+/// The node's default name (`-r __node:=...` changes it).
+pub const NODE_NAME: &str = "belief_estimator";
 /// Topic of the vision estimate the prior is made from.
 pub const INITIAL_ESTIMATE: &str = "/wrt/initial_estimate";
 /// Topic of the executive's commands.
@@ -27,6 +30,32 @@ pub const BELIEF: &str = "/wrt/belief";
 pub const POSE_ESTIMATE: &str = "/wrt/pose_estimate";
 /// Topic of the belief's marker spheres (transient local).
 pub const BELIEF_MARKERS: &str = "/wrt/belief_markers";
+
+/// Every endpoint the node creates (besides ros2-client's own,
+/// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: the node creates
+/// each from its row here.
+pub const ENDPOINTS: [Endpoint; 6] = [
+    // Latched outputs: a late joiner (RViz, a recorder, a restarted executive) gets the latest.
+    Endpoint::publisher(BELIEF, BeliefMsg::TYPE_NAME, LATCHED),
+    Endpoint::publisher(POSE_ESTIMATE, PoseWithCovarianceStamped::TYPE_NAME, LATCHED),
+    Endpoint::publisher(BELIEF_MARKERS, MarkerArray::TYPE_NAME, LATCHED),
+    // Transient local: the vision's latest estimate, even one published before the node started.
+    Endpoint::subscription(
+        INITIAL_ESTIMATE,
+        PoseWithCovarianceStamped::TYPE_NAME,
+        LATCHED,
+    ),
+    Endpoint::subscription(
+        TRAJECTORY_COMMAND,
+        TrajectoryCommand::TYPE_NAME,
+        reliable_volatile(100),
+    ),
+    Endpoint::subscription(
+        CONTACT_OBSERVATION,
+        ContactObservation::TYPE_NAME,
+        reliable_volatile(100),
+    ),
+];
 
 /// The node's parameter declarations (the one place that lists them).
 ///
@@ -194,16 +223,13 @@ async fn run_with<M: WrtModels + ContactReader>(
     mut est: Estimator<M>,
 ) -> Result<()> {
     let mut signals = Signals::install()?;
-    let belief_pub = node.publisher::<BeliefMsg>(BELIEF, transient_local_latched())?;
-    let pose_pub =
-        node.publisher::<PoseWithCovarianceStamped>(POSE_ESTIMATE, transient_local_latched())?;
-    let marker_pub = node.publisher::<MarkerArray>(BELIEF_MARKERS, transient_local_latched())?;
-    let estimate_sub = node
-        .subscription::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
-    let command_sub =
-        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
-    let contact_sub =
-        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+    let [belief, pose, markers, estimate, command, contact] = &ENDPOINTS;
+    let belief_pub = node.publisher::<BeliefMsg>(belief)?;
+    let pose_pub = node.publisher::<PoseWithCovarianceStamped>(pose)?;
+    let marker_pub = node.publisher::<MarkerArray>(markers)?;
+    let estimate_sub = node.subscription::<PoseWithCovarianceStamped>(estimate)?;
+    let command_sub = node.subscription::<TrajectoryCommand>(command)?;
+    let contact_sub = node.subscription::<ContactObservation>(contact)?;
     let mut estimates = std::pin::pin!(estimate_sub.async_stream());
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());

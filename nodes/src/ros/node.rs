@@ -15,6 +15,7 @@ use super::args::{CommandLine, LogLevel};
 use super::log::Logger;
 use super::names::Names;
 use super::params::{ParamTable, Params, read_params_file};
+use super::qos::{Endpoint, EndpointQos, Kind};
 use crate::{Error, Result};
 
 /// Everything a node needs before it touches DDS, checked: names, parameters, log level.
@@ -140,50 +141,84 @@ impl RosNode {
             .map_err(|e| Error::ros(format!("topic {full}"), e))
     }
 
-    /// A publisher of `M` on topic `name` (resolved and remapped) with `qos`.
+    /// Checks that `endpoint` is a `kind` of `type_name` with a fixed QoS, and returns that QoS:
+    /// the node's code and its endpoint table must agree (the table is what docs/qos.md shows).
+    fn check(endpoint: &Endpoint, kind: Kind, type_name: &str) -> Result<QosProfile> {
+        let what = format!("endpoint {}", endpoint.name);
+        if endpoint.kind != kind {
+            return Err(Error::invalid(
+                what,
+                format!(
+                    "the table says {:?}, the node creates a {kind:?}",
+                    endpoint.kind
+                ),
+            ));
+        }
+        if endpoint.type_name != type_name {
+            return Err(Error::invalid(
+                what,
+                format!(
+                    "the table says type {}, the node uses {type_name}",
+                    endpoint.type_name
+                ),
+            ));
+        }
+        match endpoint.qos {
+            EndpointQos::Fixed(q) => Ok(q.profile()),
+            EndpointQos::AsOffered { .. } => Err(Error::invalid(
+                what,
+                "a QoS taken from the publishers is not made here",
+            )),
+        }
+    }
+
+    /// A publisher of `M` on `endpoint`'s topic (resolved and remapped) with its QoS.
     ///
     /// # Errors
-    /// [`ErrorKind::Name`](crate::ErrorKind::Name) for a bad name,
+    /// [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) when `endpoint` is not a publisher of
+    /// `M`, [`ErrorKind::Name`](crate::ErrorKind::Name) for a bad name,
     /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when DDS refuses.
-    pub fn publisher<M: RosType + Message>(
-        &mut self,
-        name: &str,
-        qos: QosProfile,
-    ) -> Result<Publisher<M>> {
+    pub fn publisher<M: RosType + Message>(&mut self, endpoint: &Endpoint) -> Result<Publisher<M>> {
+        let qos = Self::check(endpoint, Kind::Publisher, M::TYPE_NAME)?;
+        let name = endpoint.name;
         let topic = self.topic::<M>(name, &qos)?;
         self.node
             .create_publisher(&topic, Some(qos))
             .map_err(|e| Error::ros(format!("publisher on {name}"), e))
     }
 
-    /// A subscription to `M` on topic `name` (resolved and remapped) with `qos`.
+    /// A subscription to `M` on `endpoint`'s topic (resolved and remapped) with its QoS.
     ///
     /// # Errors
     /// As [`RosNode::publisher`].
     pub fn subscription<M: RosType + Message + 'static>(
         &mut self,
-        name: &str,
-        qos: QosProfile,
+        endpoint: &Endpoint,
     ) -> Result<Subscription<M>> {
+        let qos = Self::check(endpoint, Kind::Subscription, M::TYPE_NAME)?;
+        let name = endpoint.name;
         let topic = self.topic::<M>(name, &qos)?;
         self.node
             .create_subscription(&topic, Some(qos))
             .map_err(|e| Error::ros(format!("subscription to {name}"), e))
     }
 
-    /// A server of service `S` at `name` (resolved and remapped), reliable and volatile both ways
-    /// (rclpy's service default), in the request/reply mapping of ROS 2 since Dashing.
+    /// A server of service `S` at `endpoint`'s name (resolved and remapped), with its QoS for
+    /// requests and replies, in the request/reply mapping of ROS 2 since Dashing.
     ///
     /// # Errors
     /// As [`RosNode::publisher`].
-    pub fn server<S: RosService>(&mut self, name: &str) -> Result<Server<S::Request, S::Response>>
+    pub fn server<S: RosService>(
+        &mut self,
+        endpoint: &Endpoint,
+    ) -> Result<Server<S::Request, S::Response>>
     where
         S::Request: Message,
         S::Response: Message,
     {
-        let full = self.names.resolve(name)?;
+        let qos = Self::check(endpoint, Kind::Server, S::TYPE_NAME)?;
+        let full = self.names.resolve(endpoint.name)?;
         let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
-        let qos = super::qos::reliable_volatile(10);
         self.node
             .create_server::<S::Request, S::Response>(
                 ServiceMapping::Enhanced,

@@ -4,7 +4,6 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use futures::StreamExt;
-use ros2_client::qos::History;
 use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
 use wrt::belief::{Delta, Grid};
@@ -12,20 +11,48 @@ use wrt::policy::SelectionParams;
 use wrt::policy::controller::{ControllerKind, ControllerParams, WrtModels};
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
+use wrt_msgs::{RosService, RosType};
 
 use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
 use crate::estimator::Backend;
 use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION, TRAJECTORY_COMMAND};
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
-use crate::ros::qos::{reliable_volatile, transient_local_latched};
+use crate::ros::qos::{Endpoint, reliable_volatile, transient_local};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now, wait_for_match};
 use crate::{Error, Result};
 
+/// The node's default name (`-r __node:=...` changes it).
+pub const NODE_NAME: &str = "wrt_selector";
 /// Topic of the executive's statuses, one per decision and one at the end.
 pub const EXECUTION_STATUS: &str = "/wrt/execution_status";
 /// The service that starts an episode (`std_srvs/Trigger`), under the node's name.
 pub const START_EPISODE: &str = "~/start_episode";
+
+/// Every endpoint the node creates (besides ros2-client's own,
+/// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: the node creates
+/// each from its row here.
+pub const ENDPOINTS: [Endpoint; 5] = [
+    Endpoint::publisher(
+        TRAJECTORY_COMMAND,
+        TrajectoryCommand::TYPE_NAME,
+        reliable_volatile(100),
+    ),
+    // Transient local with a deep history: a watcher that joins late (or matches after the
+    // first decision, discovery taking about a second) still gets the whole episode.
+    Endpoint::publisher(
+        EXECUTION_STATUS,
+        ExecutionStatus::TYPE_NAME,
+        transient_local(1000),
+    ),
+    Endpoint::subscription(BELIEF, BeliefMsg::TYPE_NAME, transient_local(10)),
+    Endpoint::subscription(
+        CONTACT_OBSERVATION,
+        ContactObservation::TYPE_NAME,
+        reliable_volatile(100),
+    ),
+    Endpoint::server(START_EPISODE, Trigger::TYPE_NAME, reliable_volatile(10)),
+];
 
 /// The controllers the node runs (the `controller` parameter).
 pub const CONTROLLERS: &[&str] = &["robust", "robust-ig"];
@@ -265,19 +292,13 @@ async fn run_with<M: WrtModels + CommandWriter>(
     let autostart = start_params.bool("autostart")?;
     let exit_when_done = start_params.bool("exit_when_done")?;
     let mut signals = Signals::install()?;
-    let command_pub =
-        node.publisher::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
-    // Transient local with a deep history: a watcher that joins late (or matches after the
-    // first decision, discovery taking about a second) still gets the whole episode.
-    let status_qos = transient_local_latched().history(History::KeepLast { depth: 1000 });
-    let status_pub = node.publisher::<ExecutionStatus>(EXECUTION_STATUS, status_qos)?;
-    let belief_qos =
-        transient_local_latched().history(ros2_client::qos::History::KeepLast { depth: 10 });
-    let belief_sub = node.subscription::<BeliefMsg>(BELIEF, belief_qos)?;
-    let contact_sub =
-        node.subscription::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
+    let [command, status, belief, contact, start] = &ENDPOINTS;
+    let command_pub = node.publisher::<TrajectoryCommand>(command)?;
+    let status_pub = node.publisher::<ExecutionStatus>(status)?;
+    let belief_sub = node.subscription::<BeliefMsg>(belief)?;
+    let contact_sub = node.subscription::<ContactObservation>(contact)?;
     let service = node.names.resolve(START_EPISODE)?;
-    let server = node.server::<Trigger>(START_EPISODE)?;
+    let server = node.server::<Trigger>(start)?;
     let mut beliefs = std::pin::pin!(belief_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
     let mut requests = std::pin::pin!(server.receive_request_stream());

@@ -9,16 +9,19 @@ use wrt_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 use wrt_msgs::sensor_msgs::JointState;
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
+use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
 use crate::arm::ArmWorld;
 use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable, Params};
-use crate::ros::qos::{reliable_volatile, transient_local_latched};
+use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now};
 use crate::{Error, Result};
 
+/// The node's default name (`-r __node:=...` changes it).
+pub const NODE_NAME: &str = "sim_arm";
 /// The WAM's joint states (the seven arm joints), as the real driver names the topic.
 pub const WAM_JOINT_STATES: &str = "/wam/joint_states";
 /// The hand's joint states (every hand joint of the URDF), as the real driver names the topic.
@@ -29,6 +32,41 @@ pub const WAM_POSE: &str = "/wam/pose";
 pub const GO_HOME: &str = "/wam/go_home";
 /// A new trial: a new hidden true pose, the object standing, the arm at home.
 pub const RESET: &str = "/sim_arm/reset";
+
+/// Every endpoint the node creates (besides ros2-client's own,
+/// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: [`run`] creates each
+/// from its row here.
+pub const ENDPOINTS: [Endpoint; 8] = [
+    // Latched: the estimator reads it whenever it starts.
+    Endpoint::publisher(
+        INITIAL_ESTIMATE,
+        PoseWithCovarianceStamped::TYPE_NAME,
+        LATCHED,
+    ),
+    Endpoint::publisher(
+        WAM_JOINT_STATES,
+        JointState::TYPE_NAME,
+        reliable_volatile(10),
+    ),
+    Endpoint::publisher(
+        BHAND_JOINT_STATES,
+        JointState::TYPE_NAME,
+        reliable_volatile(10),
+    ),
+    Endpoint::publisher(WAM_POSE, PoseStamped::TYPE_NAME, reliable_volatile(10)),
+    Endpoint::publisher(
+        CONTACT_OBSERVATION,
+        ContactObservation::TYPE_NAME,
+        reliable_volatile(100),
+    ),
+    Endpoint::subscription(
+        TRAJECTORY_COMMAND,
+        TrajectoryCommand::TYPE_NAME,
+        reliable_volatile(100),
+    ),
+    Endpoint::server(GO_HOME, Trigger::TYPE_NAME, reliable_volatile(10)),
+    Endpoint::server(RESET, Trigger::TYPE_NAME, reliable_volatile(10)),
+];
 
 /// The node's parameter declarations (the one place that lists them).
 ///
@@ -238,17 +276,15 @@ async fn publish<M: Message + Serialize + std::fmt::Debug>(
 /// handlers cannot be installed.
 pub async fn run(mut node: RosNode, mut arm: SimArm) -> Result<()> {
     let mut signals = Signals::install()?;
-    let estimate_pub =
-        node.publisher::<PoseWithCovarianceStamped>(INITIAL_ESTIMATE, transient_local_latched())?;
-    let wam_pub = node.publisher::<JointState>(WAM_JOINT_STATES, reliable_volatile(10))?;
-    let bhand_pub = node.publisher::<JointState>(BHAND_JOINT_STATES, reliable_volatile(10))?;
-    let pose_pub = node.publisher::<PoseStamped>(WAM_POSE, reliable_volatile(10))?;
-    let contact_pub =
-        node.publisher::<ContactObservation>(CONTACT_OBSERVATION, reliable_volatile(100))?;
-    let command_sub =
-        node.subscription::<TrajectoryCommand>(TRAJECTORY_COMMAND, reliable_volatile(100))?;
-    let go_home = node.server::<Trigger>(GO_HOME)?;
-    let reset = node.server::<Trigger>(RESET)?;
+    let [estimate, wam, bhand, pose, contact, command, home, reset] = &ENDPOINTS;
+    let estimate_pub = node.publisher::<PoseWithCovarianceStamped>(estimate)?;
+    let wam_pub = node.publisher::<JointState>(wam)?;
+    let bhand_pub = node.publisher::<JointState>(bhand)?;
+    let pose_pub = node.publisher::<PoseStamped>(pose)?;
+    let contact_pub = node.publisher::<ContactObservation>(contact)?;
+    let command_sub = node.subscription::<TrajectoryCommand>(command)?;
+    let go_home = node.server::<Trigger>(home)?;
+    let reset = node.server::<Trigger>(reset)?;
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut home_requests = std::pin::pin!(go_home.receive_request_stream());
     let mut reset_requests = std::pin::pin!(reset.receive_request_stream());

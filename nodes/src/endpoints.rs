@@ -1,0 +1,242 @@
+//! Every DDS endpoint of every node of the set, with its QoS: the one table `docs/qos.md` shows.
+//!
+//! Each node creates its publishers, subscriptions and servers from its own rows
+//! ([`crate::sim_arm::node::ENDPOINTS`], [`crate::estimator::node::ENDPOINTS`],
+//! [`crate::selector::node::ENDPOINTS`], [`crate::bag::dds::RECORDED`]), so the table cannot
+//! drift from the code; [`EVERY_NODE`] lists what ros2-client creates for every node on its own.
+//! A unit test checks that `docs/qos.md` holds [`markdown_table`] exactly, and
+//! `tests/ros/test_qos.py` reads that table and checks each promised outcome over DDS from rclpy.
+
+use crate::ros::qos::{
+    Durability, Endpoint, EndpointQos, Kind, LATCHED, Reliability, USER_PROFILES,
+    reliable_volatile, user_outcome,
+};
+
+/// The endpoints of one node, under its default name.
+#[derive(Debug, Clone, Copy)]
+pub struct NodeEndpoints {
+    /// The node's default name, or `every node` for [`EVERY_NODE`].
+    pub node: &'static str,
+    /// Its endpoints, in the order the node creates them.
+    pub endpoints: &'static [Endpoint],
+}
+
+/// The request and reply QoS of ros2-client 0.12's parameter services (`Node::spinner`:
+/// reliable, volatile, keep last 1).
+const PARAMETER_SERVICE: crate::ros::qos::Qos = reliable_volatile(1);
+
+/// What ros2-client 0.12 creates for every node (`NodeOptions::enable_rosout`,
+/// `start_parameter_services`): `/rosout` (also a 10 s lifespan), `/parameter_events` and the
+/// six standard parameter services. Not created from this table (ros2-client makes them); copied
+/// from its source (`builtin_topics.rs`, `node.rs`) and checked from rclpy by
+/// `tests/ros/test_qos.py`.
+pub const EVERY_NODE: [Endpoint; 8] = [
+    Endpoint::publisher("/rosout", "rcl_interfaces/msg/Log", LATCHED),
+    Endpoint::publisher(
+        "/parameter_events",
+        "rcl_interfaces/msg/ParameterEvent",
+        LATCHED,
+    ),
+    Endpoint::server(
+        "~/describe_parameters",
+        "rcl_interfaces/srv/DescribeParameters",
+        PARAMETER_SERVICE,
+    ),
+    Endpoint::server(
+        "~/get_parameter_types",
+        "rcl_interfaces/srv/GetParameterTypes",
+        PARAMETER_SERVICE,
+    ),
+    Endpoint::server(
+        "~/get_parameters",
+        "rcl_interfaces/srv/GetParameters",
+        PARAMETER_SERVICE,
+    ),
+    Endpoint::server(
+        "~/list_parameters",
+        "rcl_interfaces/srv/ListParameters",
+        PARAMETER_SERVICE,
+    ),
+    Endpoint::server(
+        "~/set_parameters",
+        "rcl_interfaces/srv/SetParameters",
+        PARAMETER_SERVICE,
+    ),
+    Endpoint::server(
+        "~/set_parameters_atomically",
+        "rcl_interfaces/srv/SetParametersAtomically",
+        PARAMETER_SERVICE,
+    ),
+];
+
+/// The node name [`NodeEndpoints::node`] has for [`EVERY_NODE`].
+pub const EVERY_NODE_NAME: &str = "every node";
+
+/// Every node's endpoints: the four nodes of the set, then what each of them also has.
+pub const TABLE: [NodeEndpoints; 5] = [
+    NodeEndpoints {
+        node: crate::sim_arm::node::NODE_NAME,
+        endpoints: &crate::sim_arm::node::ENDPOINTS,
+    },
+    NodeEndpoints {
+        node: crate::estimator::node::NODE_NAME,
+        endpoints: &crate::estimator::node::ENDPOINTS,
+    },
+    NodeEndpoints {
+        node: crate::selector::node::NODE_NAME,
+        endpoints: &crate::selector::node::ENDPOINTS,
+    },
+    NodeEndpoints {
+        node: crate::bag::NODE_NAME,
+        endpoints: &[crate::bag::dds::RECORDED],
+    },
+    NodeEndpoints {
+        node: EVERY_NODE_NAME,
+        endpoints: &EVERY_NODE,
+    },
+];
+
+/// The first line of the table in `docs/qos.md` (the rclpy test finds the table by it).
+pub const TABLE_HEADER: &str = "| node | name | kind | type | reliability | durability | history | default | sensor_data | transient_local |";
+
+fn kind_cell(k: Kind) -> &'static str {
+    match k {
+        Kind::Publisher => "publisher",
+        Kind::Subscription => "subscription",
+        Kind::Server => "server",
+    }
+}
+
+fn qos_cells(q: EndpointQos) -> [String; 3] {
+    match q {
+        EndpointQos::Fixed(q) => [
+            match q.reliability {
+                Reliability::Reliable => "reliable",
+                Reliability::BestEffort => "best effort",
+            }
+            .to_owned(),
+            match q.durability {
+                Durability::Volatile => "volatile",
+                Durability::TransientLocal => "transient local",
+            }
+            .to_owned(),
+            format!("keep last {}", q.depth),
+        ],
+        EndpointQos::AsOffered { depth } => [
+            "as offered".to_owned(),
+            "as offered".to_owned(),
+            format!("keep last {depth}"),
+        ],
+    }
+}
+
+/// The table as `docs/qos.md` shows it: one row per endpoint, its QoS, and for each rclpy
+/// profile a user reaches for ([`USER_PROFILES`]) whether it matches (`yes`), is refused (`no:`
+/// and the policies), or does not apply (`-`: rclpy's clients use the default profile only).
+pub fn markdown_table() -> String {
+    let mut out = String::from(TABLE_HEADER);
+    out.push('\n');
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for n in &TABLE {
+        for e in n.endpoints {
+            let [rel, dur, hist] = qos_cells(e.qos);
+            let outcomes: Vec<String> = USER_PROFILES
+                .iter()
+                .map(|u| match user_outcome(e, u) {
+                    None => "-".to_owned(),
+                    Some(Ok(())) => "yes".to_owned(),
+                    Some(Err(policies)) => format!(
+                        "no: {}",
+                        policies
+                            .iter()
+                            .map(|p| p.rclpy_name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                })
+                .collect();
+            out.push_str(&format!(
+                "| {} | `{}` | {} | `{}` | {rel} | {dur} | {hist} | {} |\n",
+                n.node,
+                e.name,
+                kind_cell(e.kind),
+                e.type_name,
+                outcomes.join(" | ")
+            ));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// `docs/qos.md` holds the table the code declares. With `WRT_BLESS=1` the test rewrites the
+    /// table in the page instead (review the diff).
+    #[test]
+    fn docs_qos_table_is_the_code() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/qos.md");
+        let page = std::fs::read_to_string(&path).unwrap();
+        let want = markdown_table();
+        let start = page
+            .find(TABLE_HEADER)
+            .expect("docs/qos.md has the table header");
+        let len = page[start..]
+            .find("\n\n")
+            .map_or(page.len() - start, |i| i + 1);
+        let have = &page[start..start + len];
+        if have != want && std::env::var_os("WRT_BLESS").is_some() {
+            let new = format!("{}{want}{}", &page[..start], &page[start + len..]);
+            std::fs::write(&path, new).unwrap();
+            return;
+        }
+        assert_eq!(
+            have, want,
+            "docs/qos.md's table is not the code's (rerun with WRT_BLESS=1 to rewrite it)"
+        );
+    }
+
+    #[test]
+    fn names_are_unique_per_node_and_types_well_formed() {
+        for n in &TABLE {
+            let mut names: Vec<_> = n.endpoints.iter().map(|e| (e.name, e.kind)).collect();
+            names.sort_by_key(|(name, _)| *name);
+            names.dedup();
+            assert_eq!(names.len(), n.endpoints.len(), "{}", n.node);
+            for e in n.endpoints {
+                if let EndpointQos::Fixed(_) = e.qos {
+                    let want = if e.kind == Kind::Server { "srv" } else { "msg" };
+                    let parts: Vec<_> = e.type_name.split('/').collect();
+                    assert!(parts.len() == 3 && parts[1] == want, "{}", e.type_name);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_promises_the_issue_names() {
+        let row = |node: &str, name: &str, kind: Kind| {
+            let line = markdown_table()
+                .lines()
+                .find(|l| l.starts_with(&format!("| {node} | `{name}` | {} |", kind_cell(kind))))
+                .map(str::to_owned);
+            line.unwrap_or_else(|| panic!("no row for {node} {name}"))
+        };
+        // A volatile publisher of the estimate is refused by the estimator: the bench's bug.
+        assert!(
+            row(
+                "belief_estimator",
+                "/wrt/initial_estimate",
+                Kind::Subscription
+            )
+            .ends_with("| no: DURABILITY | no: RELIABILITY, DURABILITY | yes |")
+        );
+        // Joint states can be read with qos_profile_sensor_data.
+        assert!(
+            row("sim_arm", "/wam/joint_states", Kind::Publisher)
+                .ends_with("| yes | yes | no: DURABILITY |")
+        );
+    }
+}
