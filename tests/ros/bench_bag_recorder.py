@@ -4,19 +4,21 @@ Not a pytest test (the file name keeps pytest away): a benchmark that needs DDS,
 launch-scripts/isolate with the test venv:
 
     launch-scripts/isolate -- .venv/bin/python tests/ros/bench_bag_recorder.py \
-        [--recorder target/release/bag_recorder] [--seconds 10]
+        [--recorder target/release/bag_recorder] [--seconds 10] [--scale 1] [--smoke]
 
 rclpy publishes on a wall-clock schedule for --seconds, then the recorder is stopped with SIGINT
-and the bag read back with rosbags. Prints published vs recorded counts per topic, messages per
-second and MB/s of recorded CDR; exits 1 if any message was lost.
+and the bag read back with rosbags. Prints one JSON object on stdout: published vs recorded
+counts per topic, messages per second and MB/s of recorded CDR; exits 1 if any message was lost.
+`--smoke` (for CI: it checks that the bench runs, not how fast) is `--seconds 1`.
+
+The rclpy participant starts only once the recorder has logged that it is writing (the order
+that avoids the discovery race of issue 12).
 """
 
 import argparse
 import copy
 import json
 import os
-import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -25,7 +27,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import rclpy  # noqa: E402
-from conftest import ROOT  # noqa: E402
+from conftest import ROOT, NodeProcess  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
@@ -49,7 +51,10 @@ def main():
     ap.add_argument("--recorder", default=None)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--scale", type=float, default=1.0, help="multiply every rate")
+    ap.add_argument("--smoke", action="store_true", help="--seconds 1")
     a = ap.parse_args()
+    if a.smoke:
+        a.seconds = 1.0
     if not os.environ.get("WRT_NETNS"):
         sys.exit("run inside launch-scripts/isolate (WRT_NETNS unset): refusing to open DDS")
     recorder = a.recorder or str(ROOT / "target/release/bag_recorder")
@@ -63,13 +68,15 @@ def main():
 
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "bench"
-        rec = subprocess.Popen(
+        rec = NodeProcess(
             [recorder, "--output", str(bag), "--topics", ",".join(t for t, _, _ in TRAFFIC)],
             env=dict(os.environ, ROS_DOMAIN_ID=str(domain)),
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
         )
+        try:
+            rec.wait_ready("writing ", 30)
+        except RuntimeError as e:
+            rec.stop()
+            sys.exit(f"bench_bag_recorder: {e}")
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=domain)
         node = rclpy.create_node("bag_bench", context=ctx)
@@ -80,9 +87,9 @@ def main():
         deadline = time.monotonic() + 30
         while not all(p.get_subscription_count() > 0 for p in pubs.values()):
             exe.spin_once(timeout_sec=0.05)
-            if time.monotonic() > deadline or rec.poll() is not None:
-                rec.kill()
-                sys.exit(f"recorder did not subscribe: {rec.communicate()[1]}")
+            if time.monotonic() > deadline or rec.proc.poll() is not None:
+                rec.stop()
+                sys.exit(f"bench_bag_recorder: the recorder did not subscribe:\n{rec.log()}")
         sent = {t: 0 for t, _, _ in TRAFFIC}
         t0 = time.monotonic()
         next_at = {t: t0 for t, _, _ in TRAFFIC}
@@ -99,13 +106,12 @@ def main():
         end = time.monotonic() + 2.0
         while time.monotonic() < end:
             exe.spin_once(timeout_sec=0.05)
-        rec.send_signal(signal.SIGINT)
-        _, err = rec.communicate(timeout=30)
+        code = rec.stop(timeout=30)
         exe.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
-        if rec.returncode != 0:
-            sys.exit(f"recorder failed: {err}")
+        if code != 0:
+            sys.exit(f"bench_bag_recorder: the recorder failed ({code}):\n{rec.log()}")
         recorded = {}
         nbytes = 0
         with AnyReader([bag]) as reader:
@@ -125,6 +131,7 @@ def main():
         "messages_per_second": round(total_rec / elapsed, 1),
         "cdr_MB_per_second": round(nbytes / elapsed / 1e6, 4),
         "mcap_bytes": mcap_size,
+        "smoke": a.smoke,
     }
     print(json.dumps(result, indent=2))
     sys.exit(0 if total_sent == total_rec else 1)

@@ -6,7 +6,7 @@ launch-scripts/isolate with the test venv:
 
     cargo build --release -p wrt_nodes --bin belief_estimator
     launch-scripts/isolate -- .venv/bin/python tests/ros/bench_estimator_latency.py \
-        [--estimator target/release/belief_estimator] [--count 1000] [--batch 50]
+        [--estimator target/release/belief_estimator] [--count 1000] [--batch 50] [--smoke]
 
 The estimator runs the probe backend (config/belief_estimator.yaml, config/demo.toml). In
 batches of --batch: rclpy publishes an initial estimate (a fresh prior, not timed), the batch's
@@ -15,8 +15,14 @@ publish() to the callback of the /wrt/belief that follows it (the node publishes
 accepted contact; the readings alternate push_x_middle after 0.24 m and push_y after 0.215 m, the
 numbers of the estimator_expect example). After each batch, the same number of echo round trips:
 a ContactObservation published on /bench/ping, echoed by a second rclpy node in its own process
-on /bench/pong, timed to the callback of the echo. Prints p50 and p99 of both in ms, their ratios,
-and one JSON line; exits 1 if an answer did not come within --timeout.
+on /bench/pong, timed to the callback of the echo. Prints one JSON object on stdout (p50, p99,
+mean and count of both in ms, their ratios) and a readable summary on stderr; exits 1 if an
+answer did not come within --timeout. `--smoke` (a few observations, for CI: it checks that the
+bench runs, not how fast) is `--count 4 --batch 2 --warmup 2`.
+
+The initial estimate is published reliable and transient local, as the estimator subscribes to
+it (docs/qos.md): a volatile publisher is refused for DURABILITY and nothing arrives. The rclpy
+participant starts only once the estimator has logged that it is up.
 """
 
 import argparse
@@ -33,7 +39,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import rclpy  # noqa: E402
-from conftest import ROOT  # noqa: E402
+from conftest import ROOT, NodeProcess  # noqa: E402
 from geometry_msgs.msg import PoseWithCovarianceStamped  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import (  # noqa: E402
@@ -122,7 +128,7 @@ class Bench:
         n.create_subscription(
             ContactObservation, "/bench/pong", lambda _: self.pongs.append(time.perf_counter()), RELIABLE
         )
-        self.estimate_pub = n.create_publisher(PoseWithCovarianceStamped, "/wrt/initial_estimate", RELIABLE)
+        self.estimate_pub = n.create_publisher(PoseWithCovarianceStamped, "/wrt/initial_estimate", LATCHED)
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", RELIABLE)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", RELIABLE)
         self.ping_pub = n.create_publisher(ContactObservation, "/bench/ping", RELIABLE)
@@ -134,7 +140,7 @@ class Bench:
                 raise TimeoutError(f"timed out waiting for {what}")
             for p in procs:
                 if p.poll() is not None:
-                    raise RuntimeError(f"a process exited: {p.communicate()}")
+                    raise RuntimeError(f"{p.args[0]} exited with status {p.returncode}")
             self.ex.spin_once(timeout_sec=0.05)
 
     def spin_for(self, seconds):
@@ -178,8 +184,12 @@ def main():
     ap.add_argument("--count", type=int, default=1000, help="observations (and echoes) timed")
     ap.add_argument("--batch", type=int, default=50, help="contacts per prior")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds per answer")
+    ap.add_argument("--warmup", type=int, default=20, help="untimed echoes first")
+    ap.add_argument("--smoke", action="store_true", help="--count 4 --batch 2 --warmup 2")
     ap.add_argument("--pong", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args()
+    if a.smoke:
+        a.count, a.batch, a.warmup = 4, 2, 2
     if not os.environ.get("WRT_NETNS"):
         sys.exit("run inside launch-scripts/isolate (WRT_NETNS unset): refusing to open DDS")
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
@@ -188,16 +198,16 @@ def main():
         return
     estimator = a.estimator or str(ROOT / "target/release/belief_estimator")
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    est = subprocess.Popen(
-        [estimator, "--ros-args", "--params-file", "config/belief_estimator.yaml", "--log-level", "warn"],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
+    est = NodeProcess(
+        [estimator, "--ros-args", "--params-file", "config/belief_estimator.yaml"], env
     )
+    try:
+        est.wait_ready(" up: ", a.timeout)
+    except RuntimeError as e:
+        est.stop()
+        sys.exit(f"bench_estimator_latency: {e}")
     echo = subprocess.Popen([sys.executable, __file__, "--pong"], env=env)
-    procs = [est, echo]
+    procs = [est.proc, echo]
     b = Bench(domain, a.timeout)
     estimator_s, echo_s = [], []
     try:
@@ -211,7 +221,7 @@ def main():
             procs,
         )
         # The first echoes pay for discovery's last handshakes; not timed.
-        for _ in range(20):
+        for _ in range(a.warmup):
             b.timed(lambda: b.ping_pub.publish(contact_msg(0, 0.0)), b.pongs, "a warm-up echo", procs)
         next_id = 1
         while len(estimator_s) < a.count:
@@ -233,18 +243,21 @@ def main():
                 p = contact_msg(i, READINGS[i % 2][1])
                 echo_s.append(b.timed(lambda: b.ping_pub.publish(p), b.pongs, f"echo {i}", procs))
     except (TimeoutError, RuntimeError) as e:
-        print(f"bench_estimator_latency: {e}; {len(estimator_s)} observations timed", file=sys.stderr)
+        print(
+            f"bench_estimator_latency: {e}; {len(estimator_s)} observations timed\n"
+            f"estimator log:\n{est.log()}",
+            file=sys.stderr,
+        )
         sys.exit(1)
     finally:
         b.close()
-        for p in procs:
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        for p in procs:
-            try:
-                p.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        if echo.poll() is None:
+            echo.send_signal(signal.SIGINT)
+        est.stop()
+        try:
+            echo.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            echo.kill()
 
     e, r = summary(estimator_s), summary(echo_s)
     result = {
@@ -252,11 +265,14 @@ def main():
         "echo": r,
         "ratio_p50": round(e["p50_ms"] / r["p50_ms"], 2),
         "ratio_p99": round(e["p99_ms"] / r["p99_ms"], 2),
+        "count": len(estimator_s),
+        "smoke": a.smoke,
         "estimator_binary": estimator,
     }
-    print(f"contact -> belief  p50 {e['p50_ms']:.3f} ms  p99 {e['p99_ms']:.3f} ms  (n={e['n']})")
-    print(f"echo round trip    p50 {r['p50_ms']:.3f} ms  p99 {r['p99_ms']:.3f} ms  (n={r['n']})")
-    print(f"ratio              p50 {result['ratio_p50']:.2f}x  p99 {result['ratio_p99']:.2f}x")
+    err = sys.stderr
+    print(f"contact -> belief  p50 {e['p50_ms']:.3f} ms  p99 {e['p99_ms']:.3f} ms  (n={e['n']})", file=err)
+    print(f"echo round trip    p50 {r['p50_ms']:.3f} ms  p99 {r['p99_ms']:.3f} ms  (n={r['n']})", file=err)
+    print(f"ratio              p50 {result['ratio_p50']:.2f}x  p99 {result['ratio_p99']:.2f}x", file=err)
     print(json.dumps(result))
 
 
