@@ -16,6 +16,8 @@
 //! - [`wire`]: the one check of each incoming message type and the bounds on what a node
 //!   accepts and holds (`docs/limits.md`).
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
+//! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
+//!   shows.
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
 //!   (binary `wrt-replay`, also `wrt replay`).
 //!
@@ -26,6 +28,7 @@
 
 pub mod arm;
 pub mod bag;
+pub mod endpoints;
 pub mod error;
 pub mod estimator;
 pub mod replay;
