@@ -744,6 +744,8 @@ class TwoHosts:
         self.a, self.b = f"wrtchaos-{tag}-a", f"wrtchaos-{tag}-b"
         self.relay = None
         self.made = []
+        self.loss = 0
+        self.stats = {}
         for n in (self.a, self.b):
             sh("ip", "netns", "add", n)
             self.made.append(n)
@@ -775,13 +777,23 @@ class TwoHosts:
                    "add chain inet wrtchaos out { type filter hook output priority 0; }")
                 sh("ip", "netns", "exec", n, "nft",
                    f"add rule inet wrtchaos out oifname {dev} udp dport 7400-65535 "
-                   f"numgen random mod 100 < {loss} drop")
+                   f"numgen random mod 100 < {loss} counter drop")
+        self.loss = loss
+        self.stats = {}
 
     def close(self):
+        """Ends the relay, deletes the namespaces; self.stats says what the link did."""
+        if self.loss:
+            for n in (self.a, self.b):
+                out = subprocess.run(["ip", "netns", "exec", n, "nft", "list", "table", "inet",
+                                      "wrtchaos"], capture_output=True, text=True, timeout=30)
+                m = re.search(r"counter packets (\d+)", out.stdout)
+                self.stats[f"dropped leaving {n[-1].upper()}"] = int(m.group(1)) if m else None
         if self.relay is not None:
             self.relay.send_signal(signal.SIGTERM)
             try:
-                self.relay.wait(timeout=10)
+                out, _ = self.relay.communicate(timeout=10)
+                self.stats["relay"] = out.strip().splitlines()[-1] if out.strip() else None
             except subprocess.TimeoutExpired:
                 self.relay.kill()
                 self.relay.wait()
@@ -1051,6 +1063,7 @@ def run_hosts(a, conditions, episodes, results):
             if link is not None:
                 link.close()
         rec.update(c)
+        rec["link_stats"] = link.stats if link is not None else None
         rec["logs"] = logs
         eps = rec.get("episodes", [])
         times = [e["seconds"] for e in eps if e.get("ok")]
@@ -1062,6 +1075,7 @@ def run_hosts(a, conditions, episodes, results):
             "clean": all(e.get("ok") or e.get("status") for e in eps),
             "median_s": round(statistics.median(times), 3) if times else None,
             "bag_ok": (rec.get("bag") or {}).get("ok"),
+            "link": rec["link_stats"],
             "error": rec.get("error"),
         }
         results["hosts"].append(rec)
