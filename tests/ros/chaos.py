@@ -96,6 +96,9 @@ CAUSES = ("restarted", "contact_timeout", "belief_timeout", "match_timeout")
 CPU_WINDOW = 2.0
 CPU_SPIN = 0.5
 EPISODE_DEADLINE = 90.0
+# --smoke skips the warm-up episode that measures an episode's time: about this (from the start
+# call to the end, on the coarse set-up, debug builds).
+SMOKE_EPISODE_S = 3.0
 # Topics whose messages start with a std_msgs/Header: compared by header stamp in the bag check.
 STAMPED = {
     "/wrt/initial_estimate": "geometry_msgs/msg/PoseWithCovarianceStamped",
@@ -174,7 +177,8 @@ def coarse_params(d):
 def executable(name, bin_dir):
     if bin_dir:
         return str(Path(bin_dir) / name)
-    return os.environ.get(ENV_EXE[name]) or str(ROOT / "target" / "debug" / name)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    return os.environ.get(ENV_EXE[name]) or str(target / "debug" / name)
 
 
 def cpu_seconds(pid):
@@ -442,9 +446,12 @@ def episode(w, ns, deadline=EPISODE_DEADLINE, reset=True):
     if fin is None:
         return {"ok": False, "why": f"no final status within {deadline} s", "dead": ns.dead()}
     at, s = fin
+    first = next((a for a, x in w.statuses if a >= t and x.attempt == 1), at)
     return {
         "ok": s.success,
-        "seconds": round(at - t, 3),
+        # From the episode's first decision to its end: the service's reply time left out.
+        "seconds": round(at - first, 3),
+        "from_call_s": round(at - t, 3),
         "with_reset_s": round(time.monotonic() - t0, 3),
         "status": describe(s),
     }
@@ -538,8 +545,8 @@ def inner_kill(plan):
     params = coarse_params(logs)
     ns = NodeSet(logs, params, plan["bin_dir"])
     w = Watcher(domain)
-    victim = plan["node"]
-    rec = {"node": victim, "episodes": [], "bags": []}
+    victims = plan["nodes"]
+    rec = {"node": "+".join(victims), "episodes": [], "bags": []}
     try:
         for n in NODES:
             ns.start(n)
@@ -548,15 +555,19 @@ def inner_kill(plan):
             rec["error"] = f"not up: {missing}; dead: {ns.dead()}"
             rec["tails"] = {n: ns.tail(n) for n in NODES}
             return rec
-        warm = episode(w, ns)
-        rec["warm_up"] = warm
-        if not warm["ok"]:
-            rec["error"] = f"the warm-up episode did not succeed: {warm}"
-            rec["tails"] = {n: ns.tail(n) for n in NODES}
-            return rec
-        T = warm["seconds"]
+        if plan["warm_up"]:
+            warm = episode(w, ns)
+            rec["warm_up"] = warm
+            if not warm["ok"]:
+                rec["error"] = f"the warm-up episode did not succeed: {warm}"
+                rec["tails"] = {n: ns.tail(n) for n in NODES}
+                return rec
+            T = warm["from_call_s"]
+        else:
+            T = SMOKE_EPISODE_S
         for i in range(plan["episodes"]):
-            e = {"i": i}
+            victim = victims[i % len(victims)]
+            e = {"i": i, "node": victim}
             rec["episodes"].append(e)
             if not w.reset():
                 e["error"] = "reset or prior failed before the kill episode"
@@ -942,9 +953,10 @@ def inner_peer(plan):
         # 20 s) runs out, with no SPDP from it.
         noticed = {}
         t_end = time.monotonic() + 60
-        while len(noticed) < 2 and time.monotonic() < t_end:
+        watched = ("sim_arm", "belief_estimator", "bag_recorder")
+        while len(noticed) < len(watched) and time.monotonic() < t_end:
             w.spin(0.5)
-            for n in ("sim_arm", "belief_estimator"):
+            for n in watched:
                 if n not in noticed:
                     t = lost_after(ns.procs[n].log_path, kill_t)
                     if t is not None:
@@ -956,7 +968,7 @@ def inner_peer(plan):
         ns.start("wrt_selector")
         wait_up(w, ns, ["wrt_selector"], 60)
         rec["next_episode"] = episode(w, ns)
-        rec["dead"] = [n for n in ns.dead() if n != "wrt_selector" or ns.starts["wrt_selector"] == 1]
+        rec["dead"] = ns.dead()
     finally:
         if peer is not None and peer.poll() is None:
             peer.kill()
@@ -967,9 +979,10 @@ def inner_peer(plan):
         not rec.get("error")
         and rec.get("last_contact_after_kill_s") is not None
         and rec.get("belief_including_it_after_kill_s") is not None
-        and len(rec.get("noticed_after_s", {})) == 2
+        and len(rec.get("noticed_after_s", {})) == 3
         and all(v <= CPU_SPIN for v in rec.get("cpu", {}).values() if v is not None)
         and rec.get("next_episode", {}).get("ok", False)
+        and not rec.get("dead")
     )
     return rec
 
@@ -1013,11 +1026,13 @@ def parse_inner(out):
         return {"error": f"the run printed no record (exit {out.returncode}): {out.stderr[-1500:]}"}
 
 
-def run_kill(a, rng, nodes, episodes, results):
-    for k, node in enumerate(nodes):
+def run_kill(a, rng, runs, episodes, results, warm_up=True):
+    """One namespace per entry of `runs` (the nodes it kills, in turn)."""
+    for k, nodes in enumerate(runs):
+        node = "+".join(nodes)
         logs = tempfile.mkdtemp(prefix=f"wrt-chaos-kill-{node}-")
-        plan = {"node": node, "episodes": episodes, "seed": rng.randrange(2**32), "logs": logs,
-                "bin_dir": a.bin_dir}
+        plan = {"nodes": nodes, "episodes": episodes, "seed": rng.randrange(2**32), "logs": logs,
+                "bin_dir": a.bin_dir, "warm_up": warm_up}
         log(f"kill {node}: {episodes} episode(s), logs in {logs}")
         rec = isolated("kill", plan, 10 + k, timeout=120 + episodes * 120)
         rec.setdefault("node", node)
@@ -1181,12 +1196,12 @@ def main():
     parts = [a.only] if a.only else ["kill", "hosts", "peer"]
     if a.smoke:
         if "kill" in parts:
-            run_kill(a, rng, ["belief_estimator"], 1, results)
+            run_kill(a, rng, [["belief_estimator", "bag_recorder"]], 2, results, warm_up=False)
         if "hosts" in parts:
             run_hosts(a, CONDITIONS[:1], 1, results)
     else:
         if "kill" in parts:
-            run_kill(a, rng, NODES, a.episodes_per_node, results)
+            run_kill(a, rng, [[n] for n in NODES], a.episodes_per_node, results)
         if "hosts" in parts:
             run_hosts(a, CONDITIONS, a.episodes_per_link, results)
         if "peer" in parts:
