@@ -521,10 +521,15 @@ def check_bag(bag, w, bin_dir, killed_at=None, stopped_at=None):
             continue
         first = min(t for t, _, _ in got[topic])
         have = {(s, ns) for _, s, ns in got[topic]}
-        want = [(s, ns) for at, s, ns in seen if first + BAG_MARGIN <= at <= last - BAG_MARGIN]
-        lost = [x for x in want if x not in have]
+        want = [(at, s, ns) for at, s, ns in seen if first + BAG_MARGIN <= at <= last - BAG_MARGIN]
+        lost = [(at, s, ns) for at, s, ns in want if (s, ns) not in have]
         if lost:
-            missing[topic] = {"missing": len(lost), "expected": len(want)}
+            missing[topic] = {
+                "missing": len(lost),
+                "expected": len(want),
+                # For diagnosis: when the watcher received them, and their stamps.
+                "first": [{"received": at, "stamp": s + ns / 1e9} for at, s, ns in lost[:10]],
+            }
     rec["missing"] = missing
     ok = not missing
     if killed_at is not None and killed_at - last > CHUNK_INTERVAL + 1.0:
@@ -583,6 +588,7 @@ def inner_kill(plan):
             w.spin(max(0.0, t_start + delay - time.time()))
             ended_before = w.final_after(t_start) is not None
             kill_t = time.time()
+            e["killed_at"] = kill_t
             ns.kill(victim)
             killed_bag = ns.bags[-1] if victim == "bag_recorder" else None
             ns.start(victim)
@@ -1158,6 +1164,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--smoke", action="store_true", help="the CI variant: well under 60 s")
     ap.add_argument("--only", choices=["kill", "hosts", "peer"])
+    ap.add_argument("--kill", type=lambda v: v.split(","), default=list(NODES),
+                    help="the nodes the kill part kills, comma-separated (default: all four)")
     ap.add_argument("--json", help="write every run's record to this file")
     ap.add_argument("--bin-dir", help="the node binaries' folder (default: $WRT_SIM_ARM etc., "
                     "else target/debug)")
@@ -1201,7 +1209,7 @@ def main():
             run_hosts(a, CONDITIONS[:1], 1, results)
     else:
         if "kill" in parts:
-            run_kill(a, rng, [[n] for n in NODES], a.episodes_per_node, results)
+            run_kill(a, rng, [[n] for n in a.kill], a.episodes_per_node, results)
         if "hosts" in parts:
             run_hosts(a, CONDITIONS, a.episodes_per_link, results)
         if "peer" in parts:
