@@ -49,7 +49,8 @@ def one_run(profile, deadline):
     settle = time.monotonic() + 2.0
     while time.monotonic() < settle:
         ex.spin_once(timeout_sec=0.01)
-    exe = os.environ.get("WRT_SIM_ARM") or str(ROOT / "target" / profile / "sim_arm")
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    exe = os.environ.get("WRT_SIM_ARM") or str(target / profile / "sim_arm")
     t0 = time.monotonic()
     arm = subprocess.Popen(
         [exe, "--ros-args", "--params-file", "config/sim_arm.yaml"],

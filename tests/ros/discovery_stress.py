@@ -113,7 +113,8 @@ def endpoints_seen(node):
 
 
 def executable(name, profile):
-    return os.environ.get(ENV_EXE[name]) or str(ROOT / "target" / profile / name)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    return os.environ.get(ENV_EXE[name]) or str(target / profile / name)
 
 
 def one_run(order, delays, deadline, profile, logs, domain=None):
