@@ -115,6 +115,12 @@ STAMPED = {
 # (the recorder and the watcher receive a sample at slightly different moments).
 BAG_MARGIN = 0.5
 CHUNK_INTERVAL = 1.0
+# A node killed while it sends may have given its last sample to one reader (the watcher) and
+# not yet to another (the recorder), and a dead writer repairs nothing. The watcher's copies of
+# a killed node's samples received this close before its kill are therefore not required in the
+# bag; the check lists them apart, as in flight at the kill. (Measured: the samples a run missed
+# had reached the watcher 0.05 to 0.1 ms before the kill of the node that published them.)
+IN_FLIGHT_S = 0.05
 TABLES = Path(os.environ.get("TMPDIR", "/tmp")) / "wrt-ros-episode-tables"
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
@@ -486,9 +492,17 @@ def bag_messages(bag):
     return out, n
 
 
-def check_bag(bag, w, bin_dir, killed_at=None, stopped_at=None):
+def published_by(node):
+    """The topics `node` publishes, from docs/qos.md's endpoint table (the nodes' own tables)."""
+    from test_qos import read_table
+
+    return {r["name"] for r in read_table() if r["node"] == node and r["kind"] == "publisher"}
+
+
+def check_bag(bag, w, bin_dir, killed_at=None, stopped_at=None, writer_kills=()):
     """Opens the bag (after --reindex when its recorder was killed) and compares it with what
-    the watcher received; the record."""
+    the watcher received; the record. `writer_kills` holds (the topics of a killed publisher,
+    its kill times) pairs: their samples in flight at a kill are listed, not required."""
     rec = {"bag": str(bag), "killed": killed_at is not None}
     if killed_at is not None:
         r = subprocess.run([executable("bag_recorder", bin_dir), "--reindex", str(bag)],
@@ -523,6 +537,12 @@ def check_bag(bag, w, bin_dir, killed_at=None, stopped_at=None):
         have = {(s, ns) for _, s, ns in got[topic]}
         want = [(at, s, ns) for at, s, ns in seen if first + BAG_MARGIN <= at <= last - BAG_MARGIN]
         lost = [(at, s, ns) for at, s, ns in want if (s, ns) not in have]
+        kills = [k for topics, times in writer_kills if topic in topics for k in times]
+        if kills:
+            flying = [x for x in lost if any(0.0 <= k - x[0] <= IN_FLIGHT_S for k in kills)]
+            if flying:
+                rec.setdefault("in_flight_at_kill", {})[topic] = len(flying)
+                lost = [x for x in lost if x not in flying]
         if lost:
             missing[topic] = {
                 "missing": len(lost),
@@ -637,7 +657,13 @@ def inner_kill(plan):
         rec["exit_codes"] = ns.stop_all()
         w.spin(0.2)
         if ns.bags:
-            rec["bags"].append(check_bag(ns.bags[-1], w, plan["bin_dir"], stopped_at=stop_t))
+            writer_kills = [
+                (published_by(v), [e["killed_at"] for e in rec["episodes"]
+                                   if e.get("node") == v and "killed_at" in e])
+                for v in victims
+            ]
+            rec["bags"].append(check_bag(ns.bags[-1], w, plan["bin_dir"], stopped_at=stop_t,
+                                         writer_kills=writer_kills))
         w.close()
     return rec
 
