@@ -116,10 +116,11 @@ STAMPED = {
 BAG_MARGIN = 0.5
 CHUNK_INTERVAL = 1.0
 # A node killed while it sends may have given its last sample to one reader (the watcher) and
-# not yet to another (the recorder), and a dead writer repairs nothing. The watcher's copies of
-# a killed node's samples received this close before its kill are therefore not required in the
-# bag; the check lists them apart, as in flight at the kill. (Measured: the samples a run missed
-# had reached the watcher 0.05 to 0.1 ms before the kill of the node that published them.)
+# not yet to another (the recorder), and a dead writer repairs nothing. A killed node's samples
+# stamped this close before its kill are therefore not required in the bag; the check lists
+# them apart, as in flight at the kill. (Measured: each sample three runs missed was stamped
+# 0.6 to 1.1 ms before the kill of the node that published it, and reached the watcher between
+# 0.1 ms before and 5 ms after the kill.)
 IN_FLIGHT_S = 0.05
 TABLES = Path(os.environ.get("TMPDIR", "/tmp")) / "wrt-ros-episode-tables"
 CLK_TCK = os.sysconf("SC_CLK_TCK")
@@ -539,7 +540,9 @@ def check_bag(bag, w, bin_dir, killed_at=None, stopped_at=None, writer_kills=())
         lost = [(at, s, ns) for at, s, ns in want if (s, ns) not in have]
         kills = [k for topics, times in writer_kills if topic in topics for k in times]
         if kills:
-            flying = [x for x in lost if any(0.0 <= k - x[0] <= IN_FLIGHT_S for k in kills)]
+            flying = [
+                x for x in lost if any(0.0 <= k - (x[1] + x[2] / 1e9) <= IN_FLIGHT_S for k in kills)
+            ]
             if flying:
                 rec.setdefault("in_flight_at_kill", {})[topic] = len(flying)
                 lost = [x for x in lost if x not in flying]
