@@ -42,7 +42,7 @@ pub const ENDPOINTS: [Endpoint; 5] = [
         reliable_volatile(100),
     ),
     // Transient local with a deep history: a watcher that joins late (or matches after the
-    // first decision, discovery taking about a second) still gets the whole episode.
+    // first decision) still gets the whole episode.
     Endpoint::publisher(
         EXECUTION_STATUS,
         ExecutionStatus::TYPE_NAME,
