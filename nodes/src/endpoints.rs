@@ -11,6 +11,7 @@ use crate::ros::qos::{
     Durability, Endpoint, EndpointQos, Kind, LATCHED, Reliability, USER_PROFILES,
     reliable_volatile, user_outcome,
 };
+use crate::topics::{PARAMETER_EVENTS, ROSOUT};
 
 /// The endpoints of one node, under its default name.
 #[derive(Debug, Clone, Copy)]
@@ -31,9 +32,9 @@ const PARAMETER_SERVICE: crate::ros::qos::Qos = reliable_volatile(1);
 /// from its source (`builtin_topics.rs`, `node.rs`) and checked from rclpy by
 /// `tests/ros/test_qos.py`.
 pub const EVERY_NODE: [Endpoint; 8] = [
-    Endpoint::publisher("/rosout", "rcl_interfaces/msg/Log", LATCHED),
+    Endpoint::publisher(ROSOUT, "rcl_interfaces/msg/Log", LATCHED),
     Endpoint::publisher(
-        "/parameter_events",
+        PARAMETER_EVENTS,
         "rcl_interfaces/msg/ParameterEvent",
         LATCHED,
     ),

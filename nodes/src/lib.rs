@@ -16,6 +16,8 @@
 //! - [`wire`]: the one check of each incoming message type and the bounds on what a node
 //!   accepts and holds (`docs/limits.md`).
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
+//! - [`topics`]: every topic and service name of the node set, once, with who publishes and
+//!   who subscribes.
 //! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
 //!   shows.
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
@@ -35,6 +37,7 @@ pub mod replay;
 pub mod ros;
 pub mod selector;
 pub mod sim_arm;
+pub mod topics;
 pub mod wire;
 
 pub use error::{Error, ErrorKind, Result};

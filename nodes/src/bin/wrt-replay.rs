@@ -17,14 +17,12 @@ use clap::Parser;
 use wrt::policy::controller::WrtModels;
 use wrt::render::belief::{BeliefPicture, belief_png};
 use wrt_nodes::ErrorKind;
-use wrt_nodes::estimator::node::{
-    BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND,
-};
 use wrt_nodes::estimator::{
     self, Backend, ContactReader, Estimator, OutputSettings, max_pending_commands, output_settings,
 };
 use wrt_nodes::replay::{Recorded, Recording, Replay, StepKind, TABLE_HEADER, Topics, row};
 use wrt_nodes::ros::{NodeSetup, args};
+use wrt_nodes::topics::{BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 
 /// Replays a rosbag2 bag of the belief_estimator's topics through the same estimator code and
 /// checks that every recorded /wrt/belief is reproduced: the same most likely cell, the same

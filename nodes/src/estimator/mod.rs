@@ -42,8 +42,8 @@ use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 
+use crate::topics::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 use crate::wire::{self, Limits, check_names, refused};
-use node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 
 /// Why a message was not used; the belief is unchanged. Its text is the `/rosout` warning.
 #[derive(Debug, Clone, PartialEq, Eq)]

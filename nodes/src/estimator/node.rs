@@ -16,23 +16,15 @@ use crate::ros::params::{
 };
 use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
+use crate::topics::{
+    BELIEF, BELIEF_MARKERS, CONTACT_OBSERVATION, INITIAL_ESTIMATE, POSE_ESTIMATE,
+    TRAJECTORY_COMMAND,
+};
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
 
 /// The node's default name (`-r __node:=...` changes it).
 pub const NODE_NAME: &str = "belief_estimator";
-/// Topic of the vision estimate the prior is made from.
-pub const INITIAL_ESTIMATE: &str = "/wrt/initial_estimate";
-/// Topic of the executive's commands.
-pub const TRAJECTORY_COMMAND: &str = "/wrt/trajectory_command";
-/// Topic of the arm's readings.
-pub const CONTACT_OBSERVATION: &str = "/wrt/contact_observation";
-/// Topic of the belief (transient local).
-pub const BELIEF: &str = "/wrt/belief";
-/// Topic of the belief's mean and covariance (transient local).
-pub const POSE_ESTIMATE: &str = "/wrt/pose_estimate";
-/// Topic of the belief's marker spheres (transient local).
-pub const BELIEF_MARKERS: &str = "/wrt/belief_markers";
 
 /// Every endpoint the node creates (besides ros2-client's own,
 /// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: the node creates

@@ -8,7 +8,7 @@ use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};
 use wrt_msgs::{RosType, from_cdr};
 
 use crate::bag::find_mcap;
-use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
+use crate::topics::{BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 use crate::{Error, Result};
 
 /// The names of the four topics a replay reads, as the recorded node resolved them.

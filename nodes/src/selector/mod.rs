@@ -46,8 +46,8 @@ use wrt_msgs::geometry_msgs::Pose2D;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
 use wrt_msgs::std_msgs::Header;
 
-use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION};
 use crate::estimator::{Rejected, grid_msg};
+use crate::topics::{BELIEF, CONTACT_OBSERVATION};
 use crate::wire::{self, Limits, refused};
 
 /// The `ending` of an episode the selector stopped itself (a timeout, a lost belief).

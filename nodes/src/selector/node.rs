@@ -15,22 +15,20 @@ use wrt_msgs::{RosService, RosType};
 
 use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
 use crate::estimator::Backend;
-use crate::estimator::node::{BELIEF, CONTACT_OBSERVATION, TRAJECTORY_COMMAND};
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
 };
 use crate::ros::qos::{Endpoint, reliable_volatile, transient_local};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now, wait_for_match};
+use crate::topics::{
+    BELIEF, CONTACT_OBSERVATION, EXECUTION_STATUS, START_EPISODE, TRAJECTORY_COMMAND,
+};
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
 
 /// The node's default name (`-r __node:=...` changes it).
 pub const NODE_NAME: &str = "wrt_selector";
-/// Topic of the executive's statuses, one per decision and one at the end.
-pub const EXECUTION_STATUS: &str = "/wrt/execution_status";
-/// The service that starts an episode (`std_srvs/Trigger`), under the node's name.
-pub const START_EPISODE: &str = "~/start_episode";
 
 /// Every endpoint the node creates (besides ros2-client's own,
 /// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: the node creates

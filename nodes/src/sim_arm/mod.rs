@@ -50,7 +50,7 @@ use wrt_msgs::std_msgs::Header;
 
 use crate::arm::ArmWorld;
 use crate::estimator::Rejected;
-use crate::estimator::node::TRAJECTORY_COMMAND;
+use crate::topics::TRAJECTORY_COMMAND;
 use crate::wire::{Limits, refused};
 
 /// Where the hidden true pose comes from.

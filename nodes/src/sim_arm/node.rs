@@ -13,28 +13,21 @@ use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
 use crate::arm::ArmWorld;
-use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
 };
 use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now};
+use crate::topics::{
+    BHAND_JOINT_STATES, CONTACT_OBSERVATION, GO_HOME, INITIAL_ESTIMATE, RESET, TRAJECTORY_COMMAND,
+    WAM_JOINT_STATES, WAM_POSE,
+};
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
 
 /// The node's default name (`-r __node:=...` changes it).
 pub const NODE_NAME: &str = "sim_arm";
-/// The WAM's joint states (the seven arm joints), as the real driver names the topic.
-pub const WAM_JOINT_STATES: &str = "/wam/joint_states";
-/// The hand's joint states (every hand joint of the URDF), as the real driver names the topic.
-pub const BHAND_JOINT_STATES: &str = "/bhand/joint_states";
-/// The tool frame in the base frame.
-pub const WAM_POSE: &str = "/wam/pose";
-/// Back to the home posture, as the real driver names the service.
-pub const GO_HOME: &str = "/wam/go_home";
-/// A new trial: a new hidden true pose, the object standing, the arm at home.
-pub const RESET: &str = "/sim_arm/reset";
 
 /// Every endpoint the node creates (besides ros2-client's own,
 /// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: [`run`] creates each
