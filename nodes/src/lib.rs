@@ -16,6 +16,8 @@
 //! - [`wire`]: the one check of each incoming message type and the bounds on what a node
 //!   accepts and holds (`docs/limits.md`).
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
+//! - [`convert`]: the message <-> core conversions several nodes share (stamps, headers, poses,
+//!   yaw quaternions, the belief grid).
 //! - [`topics`]: every topic and service name of the node set, once, with who publishes and
 //!   who subscribes.
 //! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
@@ -30,6 +32,7 @@
 
 pub mod arm;
 pub mod bag;
+pub mod convert;
 pub mod endpoints;
 pub mod error;
 pub mod estimator;

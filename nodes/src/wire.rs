@@ -10,7 +10,7 @@
 //!
 //! The refusal is a [`BadField`], whose text names the field (`joint_names has duplicate
 //! "wam/elbow_pitch_joint"`); the node prefixes it with [`refused`] (the topic) and logs it as a
-//! `/rosout` warning. `docs/limits.md` states every bound and why.
+//! `/rosout` warning, as a [`Rejected`]. `docs/limits.md` states every bound and why.
 
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{Belief, ContactObservation, TrajectoryCommand};
@@ -138,6 +138,17 @@ pub enum BadField {
         /// The allowed values, e.g. `0..=3`.
         allowed: &'static str,
     },
+}
+
+/// Why a message was not used; the node's state is unchanged. Its text is the `/rosout`
+/// warning, usually made by [`refused`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Rejected(pub String);
+
+impl std::fmt::Display for Rejected {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
 }
 
 /// The warning text of a refused message on `topic`: `refused TOPIC (what): why`.

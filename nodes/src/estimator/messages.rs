@@ -1,7 +1,7 @@
 //! Conversions between the estimator's state and ROS messages.
 
 use nalgebra::Matrix3;
-use wrt::belief::{Belief, GaussianPrior, Grid};
+use wrt::belief::{Belief, GaussianPrior};
 use wrt::policy::controller::WrtModels;
 use wrt::policy::{Role, goal_probability};
 use wrt::world::Pose2;
@@ -9,11 +9,13 @@ use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::geometry_msgs::{
     Point, Pose, Pose2D, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion, Vector3,
 };
-use wrt_msgs::msg::{Belief as BeliefMsg, BeliefGrid};
+use wrt_msgs::msg::Belief as BeliefMsg;
 use wrt_msgs::std_msgs::{ColorRGBA, Header};
 use wrt_msgs::visualization_msgs::{Marker, MarkerArray};
 
-use super::{ContactReader, Estimator, Rejected};
+use super::{ContactReader, Estimator};
+use crate::convert::{grid_msg, header, pose2d, quaternion_yaw, yaw_quaternion};
+use crate::wire::Rejected;
 
 /// Rows (and columns) of x, y and yaw in a ROS 6 x 6 pose covariance (x, y, z, roll, pitch, yaw).
 const XY_YAW: [usize; 3] = [0, 1, 5];
@@ -57,7 +59,7 @@ pub fn prior_from_estimate(msg: &PoseWithCovarianceStamped) -> Result<GaussianPr
             q.x, q.y, q.z, q.w
         )));
     }
-    let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+    let yaw = quaternion_yaw(q);
     let c = &msg.pose.covariance;
     if let Some((i, v)) = c.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(reject(format!("pose.covariance[{i}] is {v}")));
@@ -113,33 +115,6 @@ pub struct Outputs {
     pub markers: MarkerArray,
 }
 
-/// The grid as the message describes it.
-pub fn grid_msg(g: &Grid) -> BeliefGrid {
-    BeliefGrid {
-        origin: Pose2D {
-            x: g.x.first,
-            y: g.y.first,
-            theta: g.theta.first,
-        },
-        x_step: g.x.step,
-        y_step: g.y.step,
-        theta_step: g.theta.step,
-        x_count: g.x.n as u32,
-        y_count: g.y.n as u32,
-        theta_count: g.theta.n as u32,
-    }
-}
-
-fn quaternion(yaw: f64) -> Quaternion {
-    let (s, c) = (yaw / 2.0).sin_cos();
-    Quaternion {
-        x: 0.0,
-        y: 0.0,
-        z: s,
-        w: c,
-    }
-}
-
 impl<M: WrtModels + ContactReader> Estimator<M> {
     /// `P_b(G)` of the first goal WRT placed at the most likely pose (0 without a goal WRT or
     /// when all mass is on the knocked state): what the executive's goal test reads.
@@ -154,23 +129,10 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// The messages describing the current belief, stamped `stamp`, or `None` before a prior.
     pub fn outputs(&self, stamp: Time, settings: &OutputSettings) -> Option<Outputs> {
         let b = self.belief.as_ref()?;
-        let header = Header {
-            stamp,
-            frame_id: settings.frame_id.clone(),
-        };
+        let header = header(stamp, &settings.frame_id);
         let g = b.grid();
         let (ml_pose, ml_p) = match b.most_likely() {
-            Some(c) => {
-                let p = g.center(c);
-                (
-                    Pose2D {
-                        x: p.x,
-                        y: p.y,
-                        theta: p.theta,
-                    },
-                    b.prob(c),
-                )
-            }
+            Some(c) => (pose2d(&g.center(c)), b.prob(c)),
             None => (Pose2D::default(), 0.0),
         };
         let belief = BeliefMsg {
@@ -201,7 +163,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
                             y: m.mean.y,
                             z: 0.0,
                         },
-                        orientation: quaternion(m.mean.theta),
+                        orientation: yaw_quaternion(m.mean.theta),
                     },
                     covariance,
                 },

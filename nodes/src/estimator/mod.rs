@@ -29,7 +29,7 @@ pub mod node;
 
 pub use arm_reader::ArmReader;
 pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
-pub use messages::{OutputSettings, Outputs, grid_msg, prior_from_estimate};
+pub use messages::{OutputSettings, Outputs, prior_from_estimate};
 pub use node::{max_pending_commands, output_settings, params_table, run};
 
 use std::collections::BTreeMap;
@@ -43,17 +43,7 @@ use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 
 use crate::topics::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
-use crate::wire::{self, Limits, check_names, refused};
-
-/// Why a message was not used; the belief is unchanged. Its text is the `/rosout` warning.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Rejected(pub String);
-
-impl std::fmt::Display for Rejected {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
+use crate::wire::{self, Limits, Rejected, check_names, refused};
 
 /// What a contact observation did.
 #[derive(Debug, Clone, Copy, PartialEq)]

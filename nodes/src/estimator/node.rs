@@ -285,7 +285,7 @@ async fn run_with<M: WrtModels + ContactReader>(
             },
         };
         if changed {
-            let stamp = crate::ros::stamp_now();
+            let stamp = crate::convert::stamp_now();
             let out = match settings(&node) {
                 Ok(settings) => est.outputs(stamp, &settings),
                 Err(e) => {

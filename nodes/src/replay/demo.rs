@@ -13,7 +13,7 @@ use wrt::probe::models::ProbeModels;
 use wrt::world::Pose2;
 
 use wrt::probe::demo::Scenario;
-use wrt_msgs::geometry_msgs::{Pose2D, PoseWithCovarianceStamped};
+use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 use wrt_msgs::{RosType, to_cdr};
 
@@ -108,7 +108,7 @@ pub fn demo_events(s: &Scenario) -> Result<Vec<(u64, Recorded)>> {
         let t = DEMO_START + out.len() as u64 * DEMO_PERIOD;
         out.push((t, m));
     };
-    let refused = |r: crate::estimator::Rejected| Error::invalid("demo episode", r);
+    let refused = |r: crate::wire::Rejected| Error::invalid("demo episode", r);
     let estimate = estimate_msg(s);
     est.on_initial_estimate(&estimate).map_err(refused)?;
     push(Recorded::Estimate(estimate));
@@ -123,11 +123,7 @@ pub fn demo_events(s: &Scenario) -> Result<Vec<(u64, Recorded)>> {
         let command = TrajectoryCommand {
             command_id: id,
             wrt_name: names[d.wrt].clone(),
-            estimated_pose: Pose2D {
-                x: e.x,
-                y: e.y,
-                theta: e.theta,
-            },
+            estimated_pose: crate::convert::pose2d(&e),
             guarded: true,
             ..TrajectoryCommand::default()
         };

@@ -15,4 +15,4 @@ pub mod participant;
 pub mod qos;
 pub mod shutdown;
 
-pub use node::{NodeSetup, RosNode, stamp_now, wait_for_match};
+pub use node::{NodeSetup, RosNode, wait_for_match};

@@ -241,17 +241,6 @@ impl RosNode {
     }
 }
 
-/// The wall-clock time now as a message stamp (this node set has no simulated time).
-pub fn stamp_now() -> wrt_msgs::builtin_interfaces::Time {
-    let d = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap_or_default();
-    wrt_msgs::builtin_interfaces::Time {
-        sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
-        nanosec: d.subsec_nanos(),
-    }
-}
-
 /// Waits until `matched()` holds, checking every 20 ms, for at most `within`: returns whether
 /// it did. For "the executive's subscriber is there" before a volatile publish, instead of a fixed
 /// sleep: e.g. `wait_for_match(d, || publisher.get_subscription_count(&node) > 0)`.

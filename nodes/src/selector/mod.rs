@@ -42,13 +42,11 @@ use wrt::policy::controller::{
     ControllerParams, Ending, Planned, Robust, Step, Verdict, WrtModels,
 };
 use wrt_msgs::builtin_interfaces::Time;
-use wrt_msgs::geometry_msgs::Pose2D;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
-use wrt_msgs::std_msgs::Header;
 
-use crate::estimator::{Rejected, grid_msg};
+use crate::convert::{grid_msg, header, pose2d};
 use crate::topics::{BELIEF, CONTACT_OBSERVATION};
-use crate::wire::{self, Limits, refused};
+use crate::wire::{self, Limits, Rejected, refused};
 
 /// The `ending` of an episode the selector stopped itself (a timeout, a lost belief).
 pub const ABORTED: &str = "aborted";
@@ -422,20 +420,13 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         };
         let id = self.next_id;
         self.next_id += 1;
-        let header = Header {
-            stamp,
-            frame_id: self.settings.frame_id.clone(),
-        };
+        let header = header(stamp, &self.settings.frame_id);
         let name = self.models.wrt_name(wrt).to_owned();
         let command = TrajectoryCommand {
             header: header.clone(),
             command_id: id,
             wrt_name: name.clone(),
-            estimated_pose: Pose2D {
-                x: e.x,
-                y: e.y,
-                theta: e.theta,
-            },
+            estimated_pose: pose2d(&e),
             trajectory,
             guarded: true,
             close_hand: self.models.close_hand(wrt),
@@ -493,10 +484,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             None => (ExecutionStatus::MODE_GOAL, String::new(), 0, 0.0, 0.0),
         };
         let status = ExecutionStatus {
-            header: Header {
-                stamp,
-                frame_id: self.settings.frame_id.clone(),
-            },
+            header: header(stamp, &self.settings.frame_id),
             mode,
             wrt_name,
             command_id,

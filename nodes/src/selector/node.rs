@@ -14,13 +14,14 @@ use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use wrt_msgs::{RosService, RosType};
 
 use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
+use crate::convert::stamp_now;
 use crate::estimator::Backend;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
 };
 use crate::ros::qos::{Endpoint, reliable_volatile, transient_local};
 use crate::ros::shutdown::Signals;
-use crate::ros::{RosNode, stamp_now, wait_for_match};
+use crate::ros::{RosNode, wait_for_match};
 use crate::topics::{
     BELIEF, CONTACT_OBSERVATION, EXECUTION_STATUS, START_EPISODE, TRAJECTORY_COMMAND,
 };

@@ -49,8 +49,9 @@ use wrt_msgs::sensor_msgs::JointState;
 use wrt_msgs::std_msgs::Header;
 
 use crate::arm::ArmWorld;
-use crate::estimator::Rejected;
+use crate::convert::{header, pose2d, yaw_quaternion};
 use crate::topics::TRAJECTORY_COMMAND;
+use crate::wire::Rejected;
 use crate::wire::{Limits, refused};
 
 /// Where the hidden true pose comes from.
@@ -715,23 +716,6 @@ impl SimArm {
     }
 }
 
-fn header(stamp: Time, frame_id: &str) -> Header {
-    Header {
-        stamp,
-        frame_id: frame_id.into(),
-    }
-}
-
-fn yaw_quaternion(yaw: f64) -> Quaternion {
-    let (s, c) = (yaw / 2.0).sin_cos();
-    Quaternion {
-        x: 0.0,
-        y: 0.0,
-        z: s,
-        w: c,
-    }
-}
-
 /// The command an executive sends for `wrt` placed at `e` (on a table at `table_height`): its
 /// joint via-points from home by `sim`'s inverse kinematics, each solve seeded by the previous
 /// via-point, the seven WAM joints by name, guarded, closing when the WRT closes.
@@ -753,11 +737,7 @@ pub fn trajectory_command(
     Ok(TrajectoryCommand {
         command_id,
         wrt_name: wrt.name.clone(),
-        estimated_pose: wrt_msgs::geometry_msgs::Pose2D {
-            x: e.x,
-            y: e.y,
-            theta: e.theta,
-        },
+        estimated_pose: pose2d(e),
         trajectory: wrt_msgs::trajectory_msgs::JointTrajectory {
             joint_names: robot.arm_joint_names().to_vec(),
             points: path

@@ -13,12 +13,13 @@ use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
 use crate::arm::ArmWorld;
+use crate::convert::stamp_now;
+use crate::ros::RosNode;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
 };
 use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
-use crate::ros::{RosNode, stamp_now};
 use crate::topics::{
     BHAND_JOINT_STATES, CONTACT_OBSERVATION, GO_HOME, INITIAL_ESTIMATE, RESET, TRAJECTORY_COMMAND,
     WAM_JOINT_STATES, WAM_POSE,
