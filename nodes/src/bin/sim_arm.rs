@@ -6,9 +6,10 @@
 //! sim_arm --ros-args --params-file config/sim_arm.yaml -p object:=box -p level:=2
 //! ```
 
-use anyhow::Context as _;
+#![warn(missing_docs)]
+
 use wrt_nodes::arm::ArmFiles;
-use wrt_nodes::ros::{NodeSetup, args, participant};
+use wrt_nodes::ros::{self, NodeMain};
 use wrt_nodes::sim_arm::{self, SimArm};
 
 const USAGE: &str = "\
@@ -24,31 +25,19 @@ parameters:
 ";
 
 fn main() -> anyhow::Result<()> {
-    let line = args::parse(std::env::args().skip(1)).context("command line")?;
-    if line.user.iter().any(|a| a == "--help" || a == "-h") {
-        print!("{USAGE}{}", sim_arm::node::params_table().help());
-        return Ok(());
-    }
-    let setup = NodeSetup::new(
-        sim_arm::node::NODE_NAME,
-        sim_arm::node::params_table(),
-        &line,
-    )
-    .context("sim_arm set-up")?;
-    if let Some(extra) = setup.user_args.first() {
-        anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
-    }
-    let world = ArmFiles::from_params(&setup.params)?.load()?;
-    let settings = sim_arm::node::settings(&setup.params, &world)?;
-    let arm = SimArm::new(world, settings).map_err(|r| anyhow::anyhow!("sim_arm: {r}"))?;
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .context("tokio runtime")?;
-    runtime.block_on(async {
-        let ctx = participant::context_from_env()?;
-        let node = setup.create(&ctx)?;
-        sim_arm::node::run(node, arm).await
-    })?;
+    let node = NodeMain {
+        name: sim_arm::node::NODE_NAME,
+        usage: USAGE,
+        table: sim_arm::node::params_table(),
+    };
+    ros::main(
+        node,
+        |setup| {
+            let world = ArmFiles::from_params(&setup.params)?.load()?;
+            let settings = sim_arm::node::settings(&setup.params, &world)?;
+            SimArm::new(world, settings).map_err(|r| anyhow::anyhow!("sim_arm: {r}"))
+        },
+        |node, arm| async move { Ok(sim_arm::node::run(node, arm).await?) },
+    )?;
     Ok(())
 }

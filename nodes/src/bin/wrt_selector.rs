@@ -8,11 +8,12 @@
 //! With `exit_when_done`, the exit status is 0 when the episode ended with the goal condition
 //! holding, 1 when it ended otherwise.
 
+#![warn(missing_docs)]
+
 use std::process::ExitCode;
 
-use anyhow::Context as _;
 use wrt_nodes::estimator::Backend;
-use wrt_nodes::ros::{NodeSetup, args, participant};
+use wrt_nodes::ros::{self, NodeMain};
 use wrt_nodes::selector::{self, node::Finished};
 
 const USAGE: &str = "\
@@ -28,35 +29,23 @@ parameters:
 ";
 
 fn main() -> anyhow::Result<ExitCode> {
-    let line = args::parse(std::env::args().skip(1)).context("command line")?;
-    if line.user.iter().any(|a| a == "--help" || a == "-h") {
-        print!("{USAGE}{}", selector::params_table().help());
-        return Ok(ExitCode::SUCCESS);
-    }
-    let setup = NodeSetup::new(
-        wrt_nodes::selector::node::NODE_NAME,
-        selector::params_table(),
-        &line,
-    )
-    .context("wrt_selector set-up")?;
-    if let Some(extra) = setup.user_args.first() {
-        anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
-    }
-    // Refuse bad controller parameters before touching DDS.
-    selector::node::settings(&setup.params)?;
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .context("tokio runtime")?;
-    let finished = runtime.block_on(async {
-        let ctx = participant::context_from_env()?;
-        let node = setup.create(&ctx)?;
-        // The node exists first so that a long table build is reported on /rosout too.
-        let backend = Backend::from_params(&node.params(), &|m| node.log.info(m))?;
-        selector::run(node, backend).await
-    })?;
+    let node = NodeMain {
+        name: selector::node::NODE_NAME,
+        usage: USAGE,
+        table: selector::params_table(),
+    };
+    let finished = ros::main(
+        node,
+        // Refuse bad controller parameters before touching DDS.
+        |setup| selector::node::settings(&setup.params).map(drop),
+        |node, ()| async move {
+            // The node exists first so that a long table build is reported on /rosout too.
+            let backend = Backend::from_params(&node.params(), &|m| node.log.info(m))?;
+            selector::run(node, backend).await
+        },
+    )?;
     Ok(match finished {
-        Finished::Episode(s) if !s.success => ExitCode::FAILURE,
+        Some(Finished::Episode(s)) if !s.success => ExitCode::FAILURE,
         _ => ExitCode::SUCCESS,
     })
 }

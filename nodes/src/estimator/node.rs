@@ -1,8 +1,7 @@
 //! The `belief_estimator` node's parameters and its run loop.
 
 use futures::StreamExt;
-use ros2_client::{Message, ParameterValue, Publisher};
-use serde::Serialize;
+use ros2_client::ParameterValue;
 use wrt::policy::controller::WrtModels;
 use wrt_msgs::RosType;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
@@ -203,18 +202,6 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
     }
 }
 
-async fn publish<M: Message + Serialize + std::fmt::Debug>(
-    node: &RosNode,
-    publisher: &Publisher<M>,
-    topic: &str,
-    m: M,
-) {
-    if let Err(e) = publisher.async_publish(m).await {
-        node.log
-            .error(&format!("publishing on {topic} failed: {e:?}"));
-    }
-}
-
 async fn run_with<M: WrtModels + ContactReader>(
     mut node: RosNode,
     mut est: Estimator<M>,
@@ -294,11 +281,11 @@ async fn run_with<M: WrtModels + ContactReader>(
                 }
             };
             if let Some(out) = out {
-                publish(&node, &belief_pub, BELIEF, out.belief).await;
+                node.publish(&belief_pub, BELIEF, out.belief).await;
                 if let Some(p) = out.pose {
-                    publish(&node, &pose_pub, POSE_ESTIMATE, p).await;
+                    node.publish(&pose_pub, POSE_ESTIMATE, p).await;
                 }
-                publish(&node, &marker_pub, BELIEF_MARKERS, out.markers).await;
+                node.publish(&marker_pub, BELIEF_MARKERS, out.markers).await;
             }
         }
     }

@@ -9,6 +9,7 @@ use ros2_client::{
     Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
 };
 use ros2_client::{Publisher, Server, ServiceMapping, Subscription};
+use serde::Serialize;
 use wrt_msgs::{RosService, RosType, message_type_name, service_type_name};
 
 use super::args::{CommandLine, LogLevel};
@@ -228,6 +229,20 @@ impl RosNode {
                 qos,
             )
             .map_err(|e| Error::ros(format!("service server {full}"), e))
+    }
+
+    /// Publishes `m` on `publisher` (of `topic`). A failure is logged as an error on `/rosout`
+    /// and the node goes on, as it does for a sample lost on the way.
+    pub async fn publish<M: Message + Serialize + std::fmt::Debug>(
+        &self,
+        publisher: &Publisher<M>,
+        topic: &str,
+        m: M,
+    ) {
+        if let Err(e) = publisher.async_publish(m).await {
+            self.log
+                .error(&format!("publishing on {topic} failed: {e:?}"));
+        }
     }
 
     /// The current value of parameter `name` (set at start or through the parameter services).

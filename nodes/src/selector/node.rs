@@ -4,8 +4,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use futures::StreamExt;
-use ros2_client::{Message, ParameterValue, Publisher};
-use serde::Serialize;
+use ros2_client::ParameterValue;
 use wrt::belief::{Delta, Grid};
 use wrt::policy::SelectionParams;
 use wrt::policy::controller::{ControllerKind, ControllerParams, WrtModels};
@@ -252,18 +251,6 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<Finished> {
     }
 }
 
-async fn publish<M: Message + Serialize + std::fmt::Debug>(
-    node: &RosNode,
-    publisher: &Publisher<M>,
-    topic: &str,
-    m: M,
-) {
-    if let Err(e) = publisher.async_publish(m).await {
-        node.log
-            .error(&format!("publishing on {topic} failed: {e:?}"));
-    }
-}
-
 /// One line per status on stdout, for the launch script and a person watching.
 pub fn status_line(s: &ExecutionStatus) -> String {
     let mode = if s.mode == ExecutionStatus::MODE_GOAL {
@@ -345,7 +332,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 for a in actions {
                     if let Action::Status(s) = a {
                         println!("{}", status_line(&s));
-                        publish(&node, &status_pub, EXECUTION_STATUS, s).await;
+                        node.publish(&status_pub, EXECUTION_STATUS, s).await;
                     }
                 }
                 return Ok(Finished::Stopped);
@@ -410,7 +397,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     if s.done {
                         node.log.info(&status_line(&s));
                     }
-                    publish(&node, &status_pub, EXECUTION_STATUS, s).await;
+                    node.publish(&status_pub, EXECUTION_STATUS, s).await;
                 }
                 Action::Command(c) => {
                     if !matched {
@@ -432,7 +419,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                             continue;
                         }
                     }
-                    publish(&node, &command_pub, TRAJECTORY_COMMAND, c).await;
+                    node.publish(&command_pub, TRAJECTORY_COMMAND, c).await;
                 }
             }
         }

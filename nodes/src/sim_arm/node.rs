@@ -1,8 +1,7 @@
 //! The `sim_arm` node's parameters and its run loop.
 
 use futures::StreamExt;
-use ros2_client::{Message, ParameterValue, Publisher};
-use serde::Serialize;
+use ros2_client::ParameterValue;
 use wrt::experiment::Level;
 use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
@@ -246,18 +245,6 @@ pub fn settings(p: &Params, world: &ArmWorld) -> Result<Settings> {
     })
 }
 
-async fn publish<M: Message + Serialize + std::fmt::Debug>(
-    node: &RosNode,
-    publisher: &Publisher<M>,
-    topic: &str,
-    m: M,
-) {
-    if let Err(e) = publisher.async_publish(m).await {
-        node.log
-            .error(&format!("publishing on {topic} failed: {e:?}"));
-    }
-}
-
 /// Runs the node on `arm` until SIGINT or SIGTERM.
 ///
 /// # Behaviour
@@ -291,8 +278,7 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
     let mut ticker = tokio::time::interval(arm.period());
     ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
 
-    publish(
-        &node,
+    node.publish(
         &estimate_pub,
         INITIAL_ESTIMATE,
         arm.initial_estimate(stamp_now()),
@@ -351,7 +337,7 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                             node.log.info(&format!("{RESET}: {message}"));
                             let t = arm.true_pose();
                             node.log.debug(&format!("hidden true pose ({:.4}, {:.4}, {:.4})", t.x, t.y, t.theta));
-                            publish(&node, &estimate_pub, INITIAL_ESTIMATE, arm.initial_estimate(stamp_now())).await;
+                            node.publish(&estimate_pub, INITIAL_ESTIMATE, arm.initial_estimate(stamp_now())).await;
                             TriggerResponse { success: true, message }
                         }
                         Err(why) => {
@@ -371,15 +357,15 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                     Some(step) => (step.sample, step.answer),
                 };
                 let m = arm.state_messages(&sample, stamp_now());
-                publish(&node, &wam_pub, WAM_JOINT_STATES, m.wam).await;
-                publish(&node, &bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
-                publish(&node, &pose_pub, WAM_POSE, m.pose).await;
+                node.publish(&wam_pub, WAM_JOINT_STATES, m.wam).await;
+                node.publish(&bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
+                node.publish(&pose_pub, WAM_POSE, m.pose).await;
                 if let Some(a) = answer {
                     node.log.info(&format!(
                         "command {} answered: outcome {} at via-point {}",
                         a.command_id, a.outcome, a.waypoint_index
                     ));
-                    publish(&node, &contact_pub, CONTACT_OBSERVATION, a).await;
+                    node.publish(&contact_pub, CONTACT_OBSERVATION, a).await;
                 }
             }
         }
