@@ -1,4 +1,4 @@
-# Parameters of the bag recorder (nodes/src/bin/bag_recorder.rs), in the ROS 2 params-file form:
+# Parameters of the bag recorder (nodes/src/bag/recorder.rs), in the ROS 2 params-file form:
 #   bag_recorder --output BAG --ros-args --params-file config/bag_recorder.yaml
 # `-p name:=value` overrides these; the flags --output and --topics win over them, --definitions
 # adds to them.

@@ -97,6 +97,21 @@ pub const TABLE: [NodeEndpoints; 5] = [
     },
 ];
 
+/// Every topic a node of the set publishes (the nodes' own endpoints, not ros2-client's
+/// [`EVERY_NODE`]), once each, in [`TABLE`]'s order: what the bag recorder records by default.
+pub fn node_set_topics() -> Vec<&'static str> {
+    let mut out: Vec<&'static str> = Vec::new();
+    let nodes = TABLE
+        .iter()
+        .filter(|n| n.node != EVERY_NODE_NAME && n.node != crate::bag::NODE_NAME);
+    for e in nodes.flat_map(|n| n.endpoints) {
+        if e.kind == Kind::Publisher && !out.contains(&e.name) {
+            out.push(e.name);
+        }
+    }
+    out
+}
+
 /// The first line of the table in `docs/qos.md` (the rclpy test finds the table by it).
 pub const TABLE_HEADER: &str = "| node | name | kind | type | reliability | durability | history | default | sensor_data | transient_local |";
 
@@ -214,6 +229,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_recorded_defaults_are_every_topic_the_nodes_publish() {
+        use crate::topics::*;
+        let mut got = node_set_topics();
+        got.sort_unstable();
+        let mut want = vec![
+            INITIAL_ESTIMATE,
+            TRAJECTORY_COMMAND,
+            CONTACT_OBSERVATION,
+            BELIEF,
+            POSE_ESTIMATE,
+            BELIEF_MARKERS,
+            EXECUTION_STATUS,
+            WAM_JOINT_STATES,
+            WAM_POSE,
+            BHAND_JOINT_STATES,
+        ];
+        want.sort_unstable();
+        assert_eq!(got, want);
     }
 
     #[test]

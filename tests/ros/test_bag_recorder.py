@@ -1,4 +1,4 @@
-"""The bag recorder (nodes/src/bin/bag_recorder.rs) records rclpy publishers into a rosbag2 bag.
+"""The bag recorder (nodes/src/bag/recorder.rs) records rclpy publishers into a rosbag2 bag.
 
 Bags are opened with two independent readers, rosbags (the bag folder with metadata.yaml) and
 mcap-ros2-support (the .mcap file), and must give back the published values. A recorder killed

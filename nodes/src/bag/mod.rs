@@ -9,6 +9,8 @@
 //! - [`Definitions`]: `.msg` texts by type name and the schemas built from them.
 //! - [`BagWriter`]: the writer (chunking and crash safety are described there).
 //! - [`reindex`]: rebuilds the summary and `metadata.yaml` of a bag whose recorder was killed.
+//! - [`recorder`]: the `bag_recorder` program: its flags and parameters, discovery, the
+//!   writer thread.
 //! - [`dds`]: raw (undecoded) DDS readers, so any type with a known definition is recorded.
 //!
 //! Errors are the crate's [`Error`](crate::Error).
@@ -37,6 +39,7 @@
 
 pub mod dds;
 pub mod metadata;
+pub mod recorder;
 mod reindex;
 mod schema;
 mod writer;
