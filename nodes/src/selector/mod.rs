@@ -30,9 +30,11 @@
 
 mod commands;
 pub mod node;
+mod session;
 
 pub use commands::CommandWriter;
 pub use node::{params_table, run};
+pub use session::{Aborted, Timeouts};
 
 use std::sync::Arc;
 
@@ -116,6 +118,7 @@ pub struct Selector<'m, M: WrtModels + CommandWriter> {
     next_id: u64,
     last_status: Option<ExecutionStatus>,
     limits: Limits,
+    session: session::Session,
 }
 
 impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
@@ -142,6 +145,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             next_id: first_id.max(1),
             last_status: None,
             limits: Limits::default(),
+            session: session::Session::default(),
         }
     }
 
@@ -198,11 +202,13 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         ));
         self.standing_on = standing_on;
         self.sent = None;
+        self.session.started_once = true;
         Ok(self.decide(&b, stamp))
     }
 
     /// Takes a belief: remembers it and, when it is the one the episode waits for, lets the
-    /// controller judge it and decide again.
+    /// controller judge it and decide again. With [`Selector::with_autostart`], the first
+    /// belief also starts the first episode.
     ///
     /// # Errors
     /// [`Rejected`] for a message [`wire::check_belief`] refuses (a frame id over the limit,
@@ -215,6 +221,8 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         let id = msg.command_id;
         self.latest = Some((id, b.clone()));
         match self.phase {
+            // Cannot fail: no episode runs and a belief was just taken.
+            Phase::Idle if self.autostarts() => self.start(stamp),
             Phase::Idle => Ok(vec![]),
             Phase::AwaitBelief { id: want, knocked } if id == want => {
                 self.standing_on = id;

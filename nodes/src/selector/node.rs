@@ -12,7 +12,7 @@ use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, Tr
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use wrt_msgs::{RosService, RosType};
 
-use super::{Action, Awaiting, CommandWriter, Selector, SelectorSettings};
+use super::{Action, CommandWriter, Selector, SelectorSettings, Timeouts};
 use crate::convert::stamp_now;
 use crate::estimator::Backend;
 use crate::ros::params::{
@@ -303,7 +303,9 @@ async fn run_with<M: WrtModels + CommandWriter>(
     )
     .unwrap_or(1)
         * 1000;
-    let mut sel = Selector::new(models, grid, prune_below, settings, first_id).with_limits(limits);
+    let mut sel = Selector::new(models, grid, prune_below, settings, first_id)
+        .with_limits(limits)
+        .with_autostart(autostart);
     node.log.info(&format!(
         "wrt_selector {} up: controller {}, {} WRTs; {}",
         node.names.fully_qualified(),
@@ -315,13 +317,11 @@ async fn run_with<M: WrtModels + CommandWriter>(
             format!("call {service} to start an episode")
         }
     ));
-    let mut matched = false;
-    let mut deadline: Option<(Awaiting, tokio::time::Instant)> = None;
-    let mut started_once = false;
+    let mut deadline = None;
     loop {
         let timer = async {
             match deadline {
-                Some((_, at)) => tokio::time::sleep_until(at).await,
+                Some(at) => tokio::time::sleep_until(tokio::time::Instant::from_std(at)).await,
                 None => std::future::pending().await,
             }
         };
@@ -338,19 +338,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 return Ok(Finished::Stopped);
             }
             Some(m) = beliefs.next() => match m {
-                Ok((msg, _)) => match sel.on_belief(&msg, stamp_now()) {
-                    Ok(mut a) => {
-                        if autostart && !started_once && !sel.running() {
-                            started_once = true;
-                            match sel.start(stamp_now()) {
-                                Ok(more) => a.extend(more),
-                                Err(r) => node.log.warn(&r.0),
-                            }
-                        }
-                        a
-                    }
-                    Err(r) => { node.log.warn(&r.0); vec![] }
-                },
+                Ok((msg, _)) => sel.on_belief(&msg, stamp_now()).unwrap_or_else(|r| { node.log.warn(&r.0); vec![] }),
                 Err(e) => { node.log.warn(&format!("{BELIEF}: unreadable message: {e:?}")); vec![] }
             },
             Some(m) = contacts.next() => match m {
@@ -360,10 +348,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
             Some(r) = requests.next() => match r {
                 Ok((id, _)) => {
                     let (reply, actions) = match sel.start(stamp_now()) {
-                        Ok(a) => {
-                            started_once = true;
-                            (TriggerResponse { success: true, message: "episode started".into() }, a)
-                        }
+                        Ok(a) => (TriggerResponse { success: true, message: "episode started".into() }, a),
                         Err(r) => (TriggerResponse { success: false, message: r.0 }, vec![]),
                     };
                     if let Err(e) = server.async_send_response(id, reply).await {
@@ -374,19 +359,9 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 Err(e) => { node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
             },
             () = timer => {
-                let what = match deadline.map(|d| d.0) {
-                    Some(Awaiting::Contact(id)) => format!(
-                        "no {CONTACT_OBSERVATION} for command {id} within contact_timeout = {} s",
-                        node.params().f64("contact_timeout")?
-                    ),
-                    Some(Awaiting::Belief(id)) => format!(
-                        "no {BELIEF} including command {id} within belief_timeout = {} s",
-                        node.params().f64("belief_timeout")?
-                    ),
-                    _ => "timeout".to_owned(),
-                };
-                node.log.error(&what);
-                sel.abort(&what, stamp_now())
+                let aborted = sel.on_timeout(&Timeouts::from_params(&node.params())?, stamp_now());
+                node.log.error(&aborted.why);
+                aborted.actions
             }
         };
         let mut queue: std::collections::VecDeque<Action> = actions.into();
@@ -400,22 +375,18 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     node.publish(&status_pub, EXECUTION_STATUS, s).await;
                 }
                 Action::Command(c) => {
-                    if !matched {
+                    if sel.must_wait_for_match() {
                         let p = node.params();
                         let want = usize::try_from(p.i64("command_subscribers")?).unwrap_or(0);
                         let within = Duration::from_secs_f64(p.f64("match_timeout")?);
-                        matched = wait_for_match(within, || {
+                        wait_for_match(within, || {
                             command_pub.get_subscription_count(&node.node) >= want
                         })
                         .await;
-                        if !matched {
-                            let why = format!(
-                                "{} of {want} subscribers of {TRAJECTORY_COMMAND} matched within match_timeout = {} s",
-                                command_pub.get_subscription_count(&node.node),
-                                within.as_secs_f64()
-                            );
-                            node.log.error(&why);
-                            queue.extend(sel.abort(&why, stamp_now()));
+                        let found = command_pub.get_subscription_count(&node.node);
+                        if let Err(aborted) = sel.on_match(found, want, within, stamp_now()) {
+                            node.log.error(&aborted.why);
+                            queue.extend(aborted.actions);
                             continue;
                         }
                     }
@@ -423,25 +394,11 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 }
             }
         }
-        let awaiting = sel.awaiting();
-        if deadline.map(|d| d.0) != Some(awaiting) {
-            let p = node.params();
-            deadline = match awaiting {
-                Awaiting::Nothing => None,
-                Awaiting::Contact(_) => Some(p.f64("contact_timeout")?),
-                Awaiting::Belief(_) => Some(p.f64("belief_timeout")?),
-            }
-            .map(|s| {
-                (
-                    awaiting,
-                    tokio::time::Instant::now() + Duration::from_secs_f64(s),
-                )
-            });
-        }
-        if let Some(s) = sel.last_status().filter(|s| s.done)
+        deadline = sel.deadline(std::time::Instant::now(), || {
+            Timeouts::from_params(&node.params())
+        })?;
+        if let Some(s) = sel.finished()
             && exit_when_done
-            && started_once
-            && !sel.running()
         {
             // Let the final status reach late readers before the participant goes.
             tokio::time::sleep(Duration::from_millis(300)).await;

@@ -1,5 +1,6 @@
 use super::*;
 use crate::estimator::{Backend, ContactOutcome, ContactReader, Estimator, OutputSettings};
+use std::time::Duration;
 use wrt::policy::Outcome;
 use wrt::policy::controller::{TrueWorld, run_robust};
 use wrt::probe::demo::Scenario;
@@ -499,4 +500,140 @@ fn bad_input_on_the_wire_leaves_the_episode_as_it_was() {
 
     sel.on_contact(&good, Time::default()).unwrap();
     assert_eq!(sel.awaiting(), Awaiting::Belief(id));
+}
+
+/// With autostart the first belief starts the first episode, once; without it a belief starts
+/// nothing. Later episodes start through the service only.
+#[test]
+fn autostart_starts_the_first_episode_only() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    est.on_initial_estimate(&estimate(&scenario())).unwrap();
+    let b = belief_msg(&est);
+
+    let mut manual = Selector::new(&models, grid.clone(), prune, settings(false, 3), 1);
+    assert!(manual.on_belief(&b, Time::default()).unwrap().is_empty());
+    assert!(!manual.running() && !manual.started_once());
+
+    let mut sel = Selector::new(&models, grid, prune, settings(false, 3), 1).with_autostart(true);
+    assert!(!sel.started_once());
+    let a = sel.on_belief(&b, Time::default()).unwrap();
+    let c = commands(&a);
+    assert_eq!((statuses(&a).len(), c.len()), (1, 1), "{a:?}");
+    assert!(sel.started_once());
+    assert_eq!(sel.awaiting(), Awaiting::Contact(c[0].command_id));
+    // The episode running: the same belief again only updates the latest.
+    assert!(sel.on_belief(&b, Time::default()).unwrap().is_empty());
+    assert_eq!(sel.awaiting(), Awaiting::Contact(c[0].command_id));
+    sel.abort("test", Time::default());
+    assert!(!sel.running());
+    assert!(
+        sel.on_belief(&b, Time::default()).unwrap().is_empty(),
+        "autostart starts the first episode only"
+    );
+    assert!(!sel.running());
+    assert_eq!(commands(&sel.start(Time::default()).unwrap()).len(), 1);
+}
+
+/// Every command waits for the subscribers until one wait succeeds; a failed wait aborts the
+/// episode naming the counts and the timeout.
+#[test]
+fn the_first_command_waits_for_its_subscribers_and_a_failed_wait_aborts() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid, prune, 100);
+    let (mut sel, c) = started(&models, &mut est, false, 3);
+    assert!(sel.must_wait_for_match());
+    let within = Duration::from_millis(1500);
+    let aborted = sel.on_match(1, 2, within, Time::default()).unwrap_err();
+    assert_eq!(
+        aborted.why,
+        "1 of 2 subscribers of /wrt/trajectory_command matched within match_timeout = 1.5 s"
+    );
+    let st = statuses(&aborted.actions);
+    assert_eq!(st.len(), 1);
+    assert!(
+        st[0].done && !st[0].success && st[0].ending == ABORTED,
+        "{st:?}"
+    );
+    assert_eq!(st[0].command_id, c.command_id);
+    assert!(st[0].detail.starts_with(&aborted.why), "{}", st[0].detail);
+    assert!(!sel.running());
+    assert!(sel.must_wait_for_match(), "the next command waits again");
+
+    sel.start(Time::default()).unwrap();
+    sel.on_match(2, 2, within, Time::default()).unwrap();
+    assert!(sel.running());
+    assert!(!sel.must_wait_for_match(), "matched once: no more waits");
+}
+
+/// The deadline follows what the episode waits for: armed with the contact timeout, kept while
+/// the same answer is awaited, re-armed with the belief timeout, gone when the episode ends;
+/// an expired one aborts the episode naming what was missing.
+#[test]
+fn deadlines_follow_the_awaited_answer_and_expire_into_an_abort() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid, prune, 100);
+    let (mut sel, c) = started(&models, &mut est, false, 3);
+    let id = c.command_id;
+    let t = Timeouts {
+        contact: 5.0,
+        belief: 0.25,
+    };
+    let t0 = std::time::Instant::now();
+    let ok = || Ok::<_, ()>(t);
+    assert_eq!(
+        sel.deadline(t0, ok).unwrap(),
+        Some(t0 + Duration::from_secs(5))
+    );
+    let later = t0 + Duration::from_secs(1);
+    let unread = || -> Result<Timeouts, ()> { panic!("the timeouts are read only on a change") };
+    assert_eq!(
+        sel.deadline(later, unread).unwrap(),
+        Some(t0 + Duration::from_secs(5)),
+        "the same command: the deadline is kept"
+    );
+    sel.on_contact(
+        &contact(id, &reading(true, 0.2), Outcome::Ended { goal: false }),
+        Time::default(),
+    )
+    .unwrap();
+    assert_eq!(sel.awaiting(), Awaiting::Belief(id));
+    assert_eq!(
+        sel.deadline(later, ok).unwrap(),
+        Some(later + Duration::from_millis(250))
+    );
+    let aborted = sel.on_timeout(&t, Time::default());
+    assert_eq!(
+        aborted.why,
+        format!("no /wrt/belief including command {id} within belief_timeout = 0.25 s")
+    );
+    assert!(statuses(&aborted.actions)[0].done);
+    assert_eq!(sel.deadline(later, ok).unwrap(), None);
+    assert_eq!(sel.deadline(later, || Err("unread")), Ok(None));
+    let (mut sel, c) = started(&models, &mut est, false, 3);
+    sel.deadline(t0, ok).unwrap();
+    let aborted = sel.on_timeout(&t, Time::default());
+    assert_eq!(
+        aborted.why,
+        format!(
+            "no /wrt/contact_observation for command {} within contact_timeout = 5 s",
+            c.command_id
+        )
+    );
+    assert_eq!(sel.deadline(t0, || Err("e")), Ok(None));
+}
+
+/// `finished` gives the final status only once a started episode is over.
+#[test]
+fn finished_is_the_final_status_of_a_started_episode() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let idle = Selector::new(&models, grid, prune, settings(false, 3), 1);
+    assert_eq!(idle.finished(), None);
+    let (mut sel, _) = started(&models, &mut est, false, 3);
+    assert!(sel.last_status().is_some());
+    assert_eq!(sel.finished(), None, "running");
+    let a = sel.abort("stop", Time::default());
+    let done = statuses(&a)[0].clone();
+    assert_eq!(sel.finished(), Some(&done));
 }
