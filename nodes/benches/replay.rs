@@ -1,4 +1,4 @@
-//! `wrt-replay`'s work on the demo episode's bag (41 x 41 x 21 cells, 4 contacts): reading and
+//! `wrt_replay`'s work on the demo episode's bag (41 x 41 x 21 cells, 4 contacts): reading and
 //! decoding the bag, and replaying it through the estimator with every belief compared.
 
 use std::hint::black_box;

@@ -1,9 +1,9 @@
 //! Writes the demo episode of `config/demo.toml` as a bag the node set would have recorded
-//! (see `wrt_nodes::replay::demo`), to try `wrt-replay` without a robot or DDS:
+//! (see `wrt_nodes::replay::demo`), to try `wrt_replay` without a robot or DDS:
 //!
 //! ```text
 //! cargo run -p wrt_nodes --example demo_bag -- /tmp/demo_bag
-//! cargo run -p wrt_nodes --bin wrt-replay -- /tmp/demo_bag --params-file config/belief_estimator.yaml
+//! cargo run -p wrt_nodes --bin wrt_replay -- /tmp/demo_bag --params-file config/belief_estimator.yaml
 //! ```
 
 use std::path::PathBuf;

@@ -23,7 +23,7 @@
 //! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
 //!   shows.
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
-//!   (binary `wrt-replay`, also `wrt replay`).
+//!   (binary `wrt_replay`, also `wrt replay`).
 //!
 //! Each binary's `main` only sets up (arguments, participant, node) and hands over to a testable
 //! `run`.

@@ -164,7 +164,7 @@ def test_a_full_episode_of_the_three_nodes_succeeds_and_is_recorded(
     assert topics.get("/wrt/contact_observation", 0) >= len(ongoing), topics
     assert topics.get("/wrt/belief", 0) >= 1 and topics.get("/wam/joint_states", 0) > 0, topics
     # the recorded episode replays through the estimator's code to the same beliefs, bit for bit
-    replay = os.environ.get("WRT_REPLAY", str(ROOT / "target/debug/wrt-replay"))
+    replay = os.environ.get("WRT_REPLAY", str(ROOT / "target/debug/wrt_replay"))
     rep = subprocess.run(
         [
             replay, str(record / "bag"),

@@ -1,8 +1,8 @@
-"""wrt-replay (nodes/src/bin/wrt-replay.rs) on a bag recorded from the running node set.
+"""wrt_replay (nodes/src/bin/wrt_replay.rs) on a bag recorded from the running node set.
 
 The belief_estimator and the bag_recorder run as processes; rclpy plays the vision node and the
 executive (an initial estimate, two commands with their contacts, and a contact for an unknown
-command that the node refuses). The recorder is stopped with SIGINT, then `wrt-replay` feeds
+command that the node refuses). The recorder is stopped with SIGINT, then `wrt_replay` feeds
 the bag through the estimator code again: every recorded belief must be reproduced (exit 0) and
 the table must list every recorded input, in order.
 """
@@ -37,7 +37,7 @@ def replay_cmd():
     path = os.environ.get("WRT_REPLAY")
     if path:
         return [path]
-    return ["cargo", "run", "-q", "-p", "wrt_nodes", "--bin", "wrt-replay", "--"]
+    return ["cargo", "run", "-q", "-p", "wrt_nodes", "--bin", "wrt_replay", "--"]
 
 
 def start_recorder(domain, bag):

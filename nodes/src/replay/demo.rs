@@ -1,5 +1,5 @@
 //! Bags without a robot or DDS: the demo episode of `wrt demo` as the node set would have
-//! recorded it, for trying `wrt-replay` and for tests.
+//! recorded it, for trying `wrt_replay` and for tests.
 //!
 //! [`demo_events`] runs the scenario's episode (the core's controller on the simulated point
 //! robot) and feeds its prior, commands and readings to an [`Estimator`], which gives the

@@ -1,4 +1,4 @@
-//! # Replaying a recorded bag through the estimator (`wrt-replay`, `wrt replay`)
+//! # Replaying a recorded bag through the estimator (`wrt_replay`, `wrt replay`)
 //!
 //! A bag recorded from a running `belief_estimator` holds its inputs (`/wrt/initial_estimate`,
 //! `/wrt/trajectory_command`, `/wrt/contact_observation`) and its outputs (`/wrt/belief`).
@@ -8,7 +8,7 @@
 //! involved: the bag is read with the `mcap` crate and decoded with `wrt_msgs`.
 //!
 //! A bag does not store the estimator's parameters: they are given as to the node
-//! (`--params-file`, `-p`), see the `wrt-replay` binary.
+//! (`--params-file`, `-p`), see the `wrt_replay` binary.
 //!
 //! # Pairing
 //! Replayed and recorded beliefs are paired by order: the k-th belief the replay makes is

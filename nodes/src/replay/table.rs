@@ -1,4 +1,4 @@
-//! The per-step table `wrt-replay` prints.
+//! The per-step table `wrt_replay` prints.
 
 use super::{Step, Verdict, cell_text};
 

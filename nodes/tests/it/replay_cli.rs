@@ -1,4 +1,4 @@
-//! The `wrt-replay` program on bags of the demo episode: its table, exit status and errors.
+//! The `wrt_replay` program on bags of the demo episode: its table, exit status and errors.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -20,13 +20,13 @@ fn events() -> &'static [(u64, Recorded)] {
 }
 
 fn replay(bag: &Path, extra: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wrt-replay"))
+    Command::new(env!("CARGO_BIN_EXE_wrt_replay"))
         .arg(bag)
         .args(["--params-file", "config/belief_estimator.yaml"])
         .args(extra)
         .current_dir(root())
         .output()
-        .expect("wrt-replay runs")
+        .expect("wrt_replay runs")
 }
 
 fn text(o: &Output) -> (String, String) {

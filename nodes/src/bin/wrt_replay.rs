@@ -1,8 +1,8 @@
-//! `wrt-replay`: feeds a recorded bag's estimator inputs through the estimator again and checks
+//! `wrt_replay`: feeds a recorded bag's estimator inputs through the estimator again and checks
 //! every recorded `/wrt/belief` (see `wrt_nodes::replay`). Also run as `wrt replay`.
 //!
 //! ```text
-//! wrt-replay BAG [--params-file config/belief_estimator.yaml] [-p name:=value]...
+//! wrt_replay BAG [--params-file config/belief_estimator.yaml] [-p name:=value]...
 //!                [--render DIR] [--ros-args [-r from:=to] [-r __node:=name] [-p ...] [--params-file ...]]
 //! ```
 //!
@@ -33,7 +33,7 @@ use wrt_nodes::topics::{BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTOR
 /// --params-file and -p (or inside --ros-args, where -r remaps and __node apply too).
 /// Beliefs are paired with the replay's by order.
 #[derive(Parser, Debug)]
-#[command(name = "wrt-replay", version)]
+#[command(name = "wrt_replay", version)]
 struct Cli {
     /// The bag folder (or its .mcap file).
     bag: PathBuf,
@@ -62,7 +62,7 @@ fn main() -> ExitCode {
                     text = format!("{text}: {c}");
                 }
             }
-            eprintln!("wrt-replay: error: {text}");
+            eprintln!("wrt_replay: error: {text}");
             ExitCode::from(2)
         }
     }
@@ -80,7 +80,7 @@ fn setup() -> anyhow::Result<(Cli, NodeSetup)> {
         .collect::<anyhow::Result<Vec<String>>>()?;
     let mut line = args::parse(argv).context("command line")?;
     let cli = match Cli::try_parse_from(
-        std::iter::once("wrt-replay".to_owned()).chain(line.user.clone()),
+        std::iter::once("wrt_replay".to_owned()).chain(line.user.clone()),
     ) {
         Ok(cli) => cli,
         Err(e) => e.exit(),
@@ -208,7 +208,7 @@ fn replay<M: WrtModels + ContactReader>(
                 (kind, None) => kind.name().to_owned(),
             };
             eprintln!(
-                "wrt-replay: mismatch at step {} ({which}): {what}",
+                "wrt_replay: mismatch at step {} ({which}): {what}",
                 step.index
             );
             return Ok(false);
