@@ -1,4 +1,4 @@
-//! `wrt replay`: forwards its arguments to the `wrt-replay` program found beside the `wrt`
+//! `wrt replay`: forwards its arguments to the `wrt_replay` program found beside the `wrt`
 //! executable or on PATH, and passes its exit status on; names the build command when missing.
 
 use std::path::{Path, PathBuf};
@@ -15,10 +15,10 @@ fn wrt_in_own_folder() -> (tempfile::TempDir, PathBuf) {
     (dir, wrt)
 }
 
-/// A stand-in `wrt-replay` in `dir` that prints its arguments and exits with status 3.
+/// A stand-in `wrt_replay` in `dir` that prints its arguments and exits with status 3.
 fn fake_replay(dir: &Path) {
     use std::os::unix::fs::PermissionsExt;
-    let p = dir.join("wrt-replay");
+    let p = dir.join("wrt_replay");
     std::fs::write(
         &p,
         "#!/bin/sh\nprintf 'args:'\nprintf ' [%s]' \"$@\"\nexit 3\n",
@@ -80,13 +80,13 @@ fn replay_falls_back_to_path() {
 fn replay_without_the_program_names_the_build_command() {
     let (dir, wrt) = wrt_in_own_folder();
     // Not executable: not a program to run.
-    std::fs::write(dir.path().join("wrt-replay"), "").unwrap();
+    std::fs::write(dir.path().join("wrt_replay"), "").unwrap();
     let empty = tempfile::tempdir().unwrap();
     let o = run(&wrt, empty.path(), &["bag"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("cargo build -p wrt_nodes --bin wrt-replay") && err.contains("PATH"),
+        err.contains("cargo build -p wrt_nodes --bin wrt_replay") && err.contains("PATH"),
         "{err}"
     );
 }

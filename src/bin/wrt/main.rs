@@ -45,7 +45,7 @@ enum Command {
     /// Generate an object's information grasps (Section 3.7) and score them: robustness, IG, FP.
     Wrts(wrts::Args),
     /// Replay a recorded bag through the belief estimator and check every recorded belief
-    /// (runs the wrt-replay program of the wrt_nodes crate; `wrt replay --help` for its options).
+    /// (runs the wrt_replay program of the wrt_nodes crate; `wrt replay --help` for its options).
     #[command(disable_help_flag = true)]
     Replay(replay::Args),
 }

@@ -1,4 +1,4 @@
-//! `wrt replay ARGS...`: runs the `wrt-replay` program with ARGS, the way git and cargo run
+//! `wrt replay ARGS...`: runs the `wrt_replay` program with ARGS, the way git and cargo run
 //! their external subcommands. Replay drives the ROS nodes' estimator, which lives in the
 //! `wrt_nodes` crate; that crate depends on this one, so the code cannot be linked in here.
 
@@ -8,11 +8,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, bail};
 
 /// The program `wrt replay` runs.
-const PROGRAM: &str = "wrt-replay";
+const PROGRAM: &str = "wrt_replay";
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The arguments of wrt-replay: BAG [--params-file FILE] [-p NAME:=VALUE]... (see `wrt replay --help`).
+    /// The arguments of wrt_replay: BAG [--params-file FILE] [-p NAME:=VALUE]... (see `wrt replay --help`).
     #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
     args: Vec<OsString>,
 }
@@ -33,7 +33,7 @@ fn is_executable(p: &Path) -> bool {
     }
 }
 
-/// `wrt-replay` in the folder of `exe` (a build puts both binaries in `target/<profile>/`, an
+/// `wrt_replay` in the folder of `exe` (a build puts both binaries in `target/<profile>/`, an
 /// install in the same `bin/`), else the first one on `path` (the `PATH` variable's value).
 fn find(exe: Option<&Path>, path: Option<&OsStr>) -> Option<PathBuf> {
     let name = format!("{PROGRAM}{}", std::env::consts::EXE_SUFFIX);
@@ -45,7 +45,7 @@ fn find(exe: Option<&Path>, path: Option<&OsStr>) -> Option<PathBuf> {
     beside.into_iter().chain(on_path).find(|p| is_executable(p))
 }
 
-/// Runs `wrt-replay` with the arguments; on Unix it replaces this process, so its exit status
+/// Runs `wrt_replay` with the arguments; on Unix it replaces this process, so its exit status
 /// (0 all reproduced, 1 a mismatch, 2 unusable input) is `wrt replay`'s.
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let exe = std::env::current_exe().ok();
