@@ -28,6 +28,8 @@
 //! assert_eq!(from_cdr::<Quaternion>(&bytes).unwrap(), q);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod cdr;
 pub mod error;
 pub mod idl;

@@ -9,6 +9,8 @@
 //! Exit status: 0 when every recorded belief is reproduced, 1 at the first mismatch, 2 when the
 //! bag or the parameters cannot be used.
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
