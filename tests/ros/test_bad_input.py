@@ -16,6 +16,7 @@ import subprocess
 
 import pytest
 from conftest import ROOT
+from peer import exe
 from test_belief_estimator import Peer as EstimatorPeer
 from test_belief_estimator import assert_state, command_msg, contact_msg, estimate_msg, send_step
 from test_sim_arm import ARGS as ARM_ARGS
@@ -23,7 +24,6 @@ from test_sim_arm import Peer as ArmPeer
 from test_sim_arm import command_msg as arm_command_msg
 from test_selector import LATCHED as SELECTOR_LATCHED
 from test_selector import SCENARIO, TRUE_POSE, Graph, point_belief
-from test_sim_arm import exe
 
 import probe_world
 from wrt_msgs.msg import Belief
@@ -34,7 +34,7 @@ MILLION = 1_000_000
 def library(var, name, args=()):
     """What the library computes for the same input (the nodes' `*_expect` examples)."""
     out = subprocess.run(
-        exe(var, "example", name) + list(args),
+        exe(var, name, kind="example") + list(args),
         cwd=ROOT,
         check=True,
         capture_output=True,

@@ -15,13 +15,12 @@ import sys
 import time
 from pathlib import Path
 
-import rclpy
 from conftest import ROOT, plain
 from geometry_msgs.msg import Twist, Vector3
 from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader, make_reader
 from mcap_ros2.decoder import DecoderFactory
-from rclpy.executors import SingleThreadedExecutor
+from peer import Peer as PeerBase
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
@@ -54,15 +53,11 @@ def start_recorder(domain, *args):
     )
 
 
-class Peer:
-    """An rclpy node on its own domain, with publishers and an executor."""
+class Peer(PeerBase):
+    """An rclpy node on its own domain, with publishers, beside a recorder it does not own."""
 
     def __init__(self, domain):
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain)
-        self.node = rclpy.create_node("bag_test_peer", context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
+        super().__init__(domain, "bag_test_peer", rosout=False)
 
     def publisher(self, cls, topic, latched=False):
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -71,18 +66,15 @@ class Peer:
         return self.node.create_publisher(cls, topic, qos)
 
     def wait_matched(self, pubs, recorder, timeout=30):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
+        def running():
             assert recorder.poll() is None, recorder.communicate()[1]
-            self.ex.spin_once(timeout_sec=0.05)
-            if all(p.get_subscription_count() > 0 for p in pubs):
-                return
-        raise AssertionError("the recorder did not subscribe to every topic in time")
 
-    def close(self):
-        self.ex.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.ctx)
+        self.spin_until(
+            lambda: all(p.get_subscription_count() > 0 for p in pubs),
+            "the recorder's subscription to every topic",
+            timeout,
+            alive=running,
+        )
 
 
 def stop(recorder, sig=signal.SIGINT):

@@ -15,38 +15,23 @@ import subprocess
 import time
 
 import pytest
-import rclpy
 from conftest import ROOT
 from geometry_msgs.msg import PoseWithCovarianceStamped
-from rcl_interfaces.msg import Log, Parameter, ParameterType, ParameterValue
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from peer import LATCHED, exe
+from peer import Peer as PeerBase
 from visualization_msgs.msg import MarkerArray
 from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand
 
 NODE = "belief_estimator"
-DEADLINE = 30.0
-LATCHED = QoSProfile(
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-    history=HistoryPolicy.KEEP_LAST,
-)
-WARN = 30
-
-
-def exe(var, kind, name):
-    path = os.environ.get(var)
-    if path:
-        return [path]
-    return ["cargo", "run", "-q", "-p", "wrt_nodes", f"--{kind}", name, "--"]
+DEADLINE = PeerBase.deadline
 
 
 @pytest.fixture(scope="module")
 def expected():
     out = subprocess.run(
-        exe("WRT_ESTIMATOR_EXPECT", "example", "estimator_expect"),
+        exe("WRT_ESTIMATOR_EXPECT", "estimator_expect", kind="example"),
         cwd=ROOT,
         check=True,
         capture_output=True,
@@ -55,49 +40,26 @@ def expected():
     return json.loads(out.stdout)
 
 
-class Peer:
+class Peer(PeerBase):
     """An rclpy node beside a running belief_estimator process."""
 
     def __init__(self, domain, extra_args=()):
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain)
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
         args = ["--ros-args", "--params-file", "config/belief_estimator.yaml", *extra_args]
-        self.proc = subprocess.Popen(
-            exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator") + args,
-            cwd=ROOT,
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        self.node = rclpy.create_node("wrt_test_peer", context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-        self.beliefs, self.poses, self.markers, self.logs = [], [], [], []
+        cmd = exe("WRT_BELIEF_ESTIMATOR", "belief_estimator") + args
+        super().__init__(domain, "wrt_test_peer", procs=[(NODE, cmd)])
+        self.beliefs, self.poses, self.markers = [], [], []
         n = self.node
         n.create_subscription(Belief, "/wrt/belief", self.beliefs.append, LATCHED)
         n.create_subscription(
             PoseWithCovarianceStamped, "/wrt/pose_estimate", self.poses.append, LATCHED
         )
         n.create_subscription(MarkerArray, "/wrt/belief_markers", self.markers.append, LATCHED)
-        n.create_subscription(Log, "/rosout", self.logs.append, 100)
         # The estimator reads the vision estimate as latched (transient local) state.
         self.estimate_pub = n.create_publisher(
             PoseWithCovarianceStamped, "/wrt/initial_estimate", LATCHED
         )
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", 10)
-
-    def spin_until(self, pred, what, timeout=DEADLINE):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            assert self.proc.poll() is None, f"the node exited: {self.proc.communicate()}"
-            self.ex.spin_once(timeout_sec=0.05)
-            if pred():
-                return
-        logs = [(log.level, log.msg) for log in self.logs]
-        pytest.fail(f"timed out waiting for {what}; /rosout: {logs}")
 
     def wait_matched(self):
         pubs = [self.estimate_pub, self.command_pub, self.contact_pub]
@@ -106,47 +68,20 @@ class Peer:
         )
 
     def warnings(self):
-        return [log.msg for log in self.logs if log.level == WARN and log.name == NODE]
+        return super().warnings(NODE)
 
     def wait_warning(self, needle):
         self.spin_until(
             lambda: any(needle in w for w in self.warnings()), f"a /rosout warning with {needle!r}"
         )
 
-    def call(self, srv_type, name, request, timeout=DEADLINE):
-        """A service call with retries: the first reply from a new server may be lost."""
-        client = self.node.create_client(srv_type, name)
-        deadline = time.monotonic() + timeout
-        self.spin_until(lambda: client.service_is_ready(), f"service {name}")
-        while time.monotonic() < deadline:
-            future = client.call_async(request)
-            attempt_end = min(deadline, time.monotonic() + 3.0)
-            while time.monotonic() < attempt_end and not future.done():
-                self.ex.spin_once(timeout_sec=0.05)
-            if future.done():
-                self.node.destroy_client(client)
-                return future.result()
-        pytest.fail(f"no reply from {name}")
+    def call(self, srv_type, name, request):
+        return super().call(srv_type, name, request, attempt=3.0)
 
     def stop(self, sig=signal.SIGINT):
-        """SIGINT (or `sig`), then the node must exit 0 (a clean shutdown)."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-        try:
-            out, err = self.proc.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out, err = self.proc.communicate()
-            pytest.fail(f"the node ignored {sig!r}: {err}")
-        return self.proc.returncode, err
-
-    def close(self):
-        if self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait()
-        self.ex.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.ctx)
+        """SIGINT (or `sig`), then the node must exit (a clean shutdown: the caller checks 0)."""
+        code, _, err = super().stop(NODE, sig)
+        return code, err
 
 
 @pytest.fixture
@@ -372,7 +307,7 @@ def test_ros_tools_see_the_node_topics_and_parameters(peer_factory):
 def test_bad_command_line_is_a_clear_error(dds_domain):
     env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
     helped = subprocess.run(
-        exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator") + ["--help"],
+        exe("WRT_BELIEF_ESTIMATOR", "belief_estimator") + ["--help"],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -388,7 +323,7 @@ def test_bad_command_line_is_a_clear_error(dds_domain):
         (["--ros-args", "-p", "model:=arm", "-p", "object:=cup"], "cup"),
     ]:
         out = subprocess.run(
-            exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator") + args,
+            exe("WRT_BELIEF_ESTIMATOR", "belief_estimator") + args,
             cwd=ROOT,
             env=env,
             capture_output=True,
@@ -399,7 +334,7 @@ def test_bad_command_line_is_a_clear_error(dds_domain):
         assert needle in out.stderr, out.stderr
     env["ROS_DOMAIN_ID"] = "300"
     out = subprocess.run(
-        exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator"),
+        exe("WRT_BELIEF_ESTIMATOR", "belief_estimator"),
         cwd=ROOT,
         env=env,
         capture_output=True,

@@ -15,13 +15,12 @@ states, the tool pose, the latched estimate to a transient-local reader).
 """
 
 import os
-import time
 
 import pytest
-import rclpy
 from conftest import ROOT, NodeProcess, message_class
+from peer import Peer as PeerBase
+from peer import exe
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import (
     DurabilityPolicy,
     QoSPolicyKind,
@@ -98,13 +97,6 @@ def expect(cell):
     return False, {p.strip() for p in cell[len("no: ") :].split(",")}
 
 
-def exe(var, name):
-    path = os.environ.get(var)
-    if path:
-        return [path]
-    return ["cargo", "run", "-q", "-p", "wrt_nodes", "--bin", name, "--"]
-
-
 class Probe:
     """One rclpy counterpart of one row under one profile, and what it saw."""
 
@@ -132,23 +124,28 @@ class Probe:
         return f"{self.row['kind']} {self.row['name']} with {self.profile}"
 
 
-class Peer:
-    """The rclpy participant, created after the node is up."""
+class Peer(PeerBase):
+    """The rclpy participant, created after the node (a conftest.NodeProcess) is up."""
+
+    deadline = DEADLINE
 
     def __init__(self, domain, node):
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain)
-        # No /rosout writer of our own, and no /parameter_events writer below: a reader of those
-        # topics must match the Rust node's writer, not this participant's.
-        self.node = rclpy.create_node(
-            PEER, context=self.ctx, enable_rosout=False, start_parameter_services=False
+        # No /rosout writer or reader of our own, and no /parameter_events writer below: a
+        # reader of those topics must match the Rust node's writer, not this participant's.
+        super().__init__(
+            domain, PEER, rosout=False, enable_rosout=False, start_parameter_services=False
         )
         if self.node._parameter_event_publisher is not None:
             self.node.destroy_publisher(self.node._parameter_event_publisher)
             self.node._parameter_event_publisher = None
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
         self.proc = node
+
+    def check_alive(self, names=None):
+        if self.proc.proc.poll() is not None:
+            pytest.fail(f"the node exited ({self.proc.proc.returncode}):\n{self.proc.log()}")
+
+    def failure_context(self):
+        return f"node log:\n{self.proc.log()}"
 
     def probe(self, row, profile_name):
         p = Probe(row, profile_name)
@@ -179,20 +176,6 @@ class Peer:
             p.entity = n.create_client(srv, row["name"])
         return p
 
-    def spin_until(self, pred, what):
-        deadline = time.monotonic() + DEADLINE
-        while time.monotonic() < deadline:
-            if self.proc.proc.poll() is not None:
-                pytest.fail(f"the node exited ({self.proc.proc.returncode}):\n{self.proc.log()}")
-            self.ex.spin_once(timeout_sec=0.05)
-            if pred():
-                return
-        pytest.fail(f"timed out waiting for {what()}\nnode log:\n{self.proc.log()}")
-
-    def close(self):
-        self.ex.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.ctx)
 
 
 def advertised(peer, row):

@@ -14,13 +14,13 @@ import subprocess
 import time
 
 from conftest import ROOT
+from peer import exe
 from test_belief_estimator import (  # noqa: F401  (expected is a fixture)
     DEADLINE,
     Peer,
     command_msg,
     contact_msg,
     estimate_msg,
-    exe,
     expected,
 )
 
@@ -42,7 +42,7 @@ def replay_cmd():
 
 def start_recorder(domain, bag):
     return subprocess.Popen(
-        exe("WRT_BAG_RECORDER", "bin", "bag_recorder")
+        exe("WRT_BAG_RECORDER", "bag_recorder")
         + ["--output", str(bag), "--topics", ",".join(TOPICS)],
         cwd=ROOT,
         env=dict(os.environ, ROS_DOMAIN_ID=str(domain)),

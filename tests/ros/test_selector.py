@@ -6,29 +6,18 @@ the estimator and the selector over DDS with rclpy as the arm, ROS tools listing
 the estimator killed and restarted mid-episode (the selector aborts with a status that says so).
 """
 
-import os
 import signal
-import subprocess
 import time
 
 import probe_world
 import pytest
-import rclpy
-from conftest import ROOT
 from geometry_msgs.msg import PoseWithCovarianceStamped
-from rcl_interfaces.msg import Log
-from rclpy.executors import SingleThreadedExecutor
+from peer import LATCHED, Peer, exe
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 from wrt_msgs.msg import Belief, ContactObservation, ExecutionStatus, TrajectoryCommand
 
 DEADLINE = 60.0
-LATCHED = QoSProfile(
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-    history=HistoryPolicy.KEEP_LAST,
-)
 # The selector's statuses are transient local: a late watcher gets the whole episode.
 STATUS_QOS = QoSProfile(
     depth=1000,
@@ -47,75 +36,33 @@ SCENARIO = probe_world.load()
 TRUE_POSE = tuple(SCENARIO["true_pose"][k] for k in ("x", "y", "theta"))
 
 
-def exe(var, name):
-    path = os.environ.get(var)
-    if path:
-        return [path]
-    return ["cargo", "run", "-q", "-p", "wrt_nodes", "--bin", name, "--"]
-
-
-class Graph:
+class Graph(Peer):
     """An rclpy node beside node processes of this test's domain."""
 
+    deadline = DEADLINE
+
     def __init__(self, domain):
-        self.domain = domain
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain)
-        self.procs = {}
-        self.node = rclpy.create_node("wrt_test_peer", context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-        self.statuses, self.commands, self.beliefs, self.logs = [], [], [], []
+        super().__init__(domain, "wrt_test_peer", watch=("wrt_selector",))
+        self.statuses, self.commands, self.beliefs = [], [], []
         n = self.node
         n.create_subscription(ExecutionStatus, "/wrt/execution_status", self.statuses.append, STATUS_QOS)
         n.create_subscription(TrajectoryCommand, "/wrt/trajectory_command", self.commands.append, RELIABLE)
         n.create_subscription(Belief, "/wrt/belief", self.beliefs.append, LATCHED)
-        n.create_subscription(Log, "/rosout", self.logs.append, 100)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", RELIABLE)
 
-    def start(self, name, var, params_file, *args):
-        env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
-        cmd = exe(var, name) + ["--ros-args", "--params-file", params_file, *args]
-        self.procs[name] = subprocess.Popen(
-            cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-        )
+    def start_node(self, name, var, params_file, *args):
+        self.start(name, exe(var, name) + ["--ros-args", "--params-file", params_file, *args])
 
     def start_selector(self, *params):
         args = [a for p in params for a in ("-p", p)]
-        self.start("wrt_selector", "WRT_SELECTOR", "config/wrt_selector.yaml", *args)
+        self.start_node("wrt_selector", "WRT_SELECTOR", "config/wrt_selector.yaml", *args)
 
     def start_estimator(self):
-        self.start("belief_estimator", "WRT_BELIEF_ESTIMATOR", "config/belief_estimator.yaml")
+        self.start_node("belief_estimator", "WRT_BELIEF_ESTIMATOR", "config/belief_estimator.yaml")
 
-    def spin_until(self, pred, what, timeout=DEADLINE, alive=("wrt_selector",)):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            for name in alive:
-                p = self.procs.get(name)
-                if p is not None and p.poll() is not None:
-                    out, err = p.communicate()
-                    pytest.fail(f"{name} exited ({p.returncode}): {out}\n{err}")
-            self.ex.spin_once(timeout_sec=0.05)
-            if pred():
-                return
-        logs = [(log.name, log.msg) for log in self.logs]
-        nodes = self.node.get_node_names_and_namespaces()
-        pytest.fail(f"timed out waiting for {what}; nodes {nodes}; /rosout: {logs}")
-
-    def call_start(self, timeout=DEADLINE):
+    def call_start(self):
         """~/start_episode with a timeout per try and retries: a reply can be lost."""
-        client = self.node.create_client(Trigger, "/wrt_selector/start_episode")
-        self.spin_until(client.service_is_ready, "service /wrt_selector/start_episode")
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            future = client.call_async(Trigger.Request())
-            end = min(deadline, time.monotonic() + 4.0)
-            while time.monotonic() < end and not future.done():
-                self.ex.spin_once(timeout_sec=0.05)
-            if future.done():
-                self.node.destroy_client(client)
-                return future.result()
-        pytest.fail("no reply from /wrt_selector/start_episode")
+        return self.call(Trigger, "/wrt_selector/start_episode", Trigger.Request(), attempt=4.0)
 
     def answer(self, command, subscribers=1):
         """The arm's answer to `command`, once `subscribers` readers match (no fixed sleeps)."""
@@ -126,25 +73,7 @@ class Graph:
         self.contact_pub.publish(probe_world.answer(SCENARIO, command, TRUE_POSE))
 
     def stop(self, name, sig=signal.SIGINT):
-        p = self.procs[name]
-        if p.poll() is None:
-            p.send_signal(sig)
-        try:
-            out, err = p.communicate(timeout=20)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            out, err = p.communicate()
-            pytest.fail(f"{name} ignored {sig!r}: {err}")
-        return p.returncode, out, err
-
-    def close(self):
-        for p in self.procs.values():
-            if p.poll() is None:
-                p.kill()
-                p.wait()
-        self.ex.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.ctx)
+        return super().stop(name, sig, timeout=20)
 
 
 @pytest.fixture

@@ -13,29 +13,18 @@ import math
 import os
 import signal
 import subprocess
-import time
 
 import pytest
-import rclpy
 from conftest import ROOT
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
-from rcl_interfaces.msg import Log
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from peer import LATCHED, exe
+from peer import Peer as PeerBase
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectoryPoint
 from wrt_msgs.msg import ContactObservation, TrajectoryCommand
 
 NODE = "sim_arm"
-DEADLINE = 30.0
-LATCHED = QoSProfile(
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-    history=HistoryPolicy.KEEP_LAST,
-)
-WARN = 30
 WAM_JOINTS = [
     "wam/base_yaw_joint",
     "wam/shoulder_pitch_joint",
@@ -65,17 +54,10 @@ ARGS = [
 ]
 
 
-def exe(var, kind, name):
-    path = os.environ.get(var)
-    if path:
-        return [path]
-    return ["cargo", "run", "-q", "-p", "wrt_nodes", f"--{kind}", name, "--"]
-
-
 @pytest.fixture(scope="module")
 def expected():
     out = subprocess.run(
-        exe("WRT_SIM_ARM_EXPECT", "example", "sim_arm_expect") + ["handle_grasp"] + ARGS,
+        exe("WRT_SIM_ARM_EXPECT", "sim_arm_expect", kind="example") + ["handle_grasp"] + ARGS,
         cwd=ROOT,
         check=True,
         capture_output=True,
@@ -84,30 +66,15 @@ def expected():
     return json.loads(out.stdout)
 
 
-class Peer:
+class Peer(PeerBase):
     """An rclpy node beside a running sim_arm process."""
 
     def __init__(self, domain, extra_args=()):
-        self.domain = domain
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain)
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
         # Fast playback: the test waits for the answer, not for a realistic motion.
         args = [*ARGS, "-p", "joint_speed:=20.0", "-p", "joint_state_rate_hz:=100.0", *extra_args]
-        self.proc = subprocess.Popen(
-            exe("WRT_SIM_ARM", "bin", "sim_arm") + args,
-            cwd=ROOT,
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        self.node = rclpy.create_node("wrt_test_executive", context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-        self.joints, self.hand, self.poses, self.estimates, self.contacts, self.logs = (
-            [], [], [], [], [], []
-        )
+        cmd = exe("WRT_SIM_ARM", "sim_arm") + args
+        super().__init__(domain, "wrt_test_executive", procs=[(NODE, cmd)])
+        self.joints, self.hand, self.poses, self.estimates, self.contacts = [], [], [], [], []
         n = self.node
         n.create_subscription(JointState, "/wam/joint_states", self.joints.append, 10)
         n.create_subscription(JointState, "/bhand/joint_states", self.hand.append, 10)
@@ -118,56 +85,19 @@ class Peer:
         n.create_subscription(
             ContactObservation, "/wrt/contact_observation", self.contacts.append, 10
         )
-        n.create_subscription(Log, "/rosout", self.logs.append, 100)
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
 
-    def spin_until(self, pred, what, timeout=DEADLINE):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            assert self.proc.poll() is None, f"the node exited: {self.proc.communicate()}"
-            self.ex.spin_once(timeout_sec=0.05)
-            if pred():
-                return
-        logs = [(log.level, log.msg) for log in self.logs]
-        pytest.fail(f"timed out waiting for {what}; /rosout: {logs}")
-
     def warnings(self):
-        return [log.msg for log in self.logs if log.level == WARN and log.name == NODE]
+        return super().warnings(NODE)
 
-    def call(self, name, timeout=DEADLINE):
-        """A Trigger call with a timeout and retries. The first reply to a new client can take
-        about 3 s, so an attempt waits 10 s: retrying sooner would run a reset twice."""
-        client = self.node.create_client(Trigger, name)
-        deadline = time.monotonic() + timeout
-        self.spin_until(lambda: client.service_is_ready(), f"service {name}")
-        while time.monotonic() < deadline:
-            future = client.call_async(Trigger.Request())
-            attempt_end = min(deadline, time.monotonic() + 10.0)
-            while time.monotonic() < attempt_end and not future.done():
-                self.ex.spin_once(timeout_sec=0.05)
-            if future.done():
-                self.node.destroy_client(client)
-                return future.result()
-        pytest.fail(f"no reply from {name}")
+    def call(self, name, timeout=None):
+        """A Trigger call. The first reply to a new client can take about 3 s, so an attempt
+        waits 10 s: retrying sooner would run a reset twice."""
+        return super().call(Trigger, name, Trigger.Request(), attempt=10.0, timeout=timeout)
 
     def stop(self, sig=signal.SIGINT):
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-        try:
-            out, err = self.proc.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out, err = self.proc.communicate()
-            pytest.fail(f"the node ignored {sig!r}: {err}")
-        return self.proc.returncode, err
-
-    def close(self):
-        if self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait()
-        self.ex.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.ctx)
+        code, _, err = super().stop(NODE, sig)
+        return code, err
 
 
 @pytest.fixture
@@ -304,7 +234,7 @@ def test_ros_tools_see_the_topics_types_and_services(peer_factory):
 def test_bad_parameters_are_a_clear_error(dds_domain):
     env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
     helped = subprocess.run(
-        exe("WRT_SIM_ARM", "bin", "sim_arm") + ["--help"],
+        exe("WRT_SIM_ARM", "sim_arm") + ["--help"],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -318,7 +248,7 @@ def test_bad_parameters_are_a_clear_error(dds_domain):
         (["--ros-args", "-p", "sample_seed:=-1", "-p", "true_x:=1.9"], "true pose"),
     ]:
         out = subprocess.run(
-            exe("WRT_SIM_ARM", "bin", "sim_arm") + args,
+            exe("WRT_SIM_ARM", "sim_arm") + args,
             cwd=ROOT,
             env=env,
             capture_output=True,
@@ -357,7 +287,7 @@ def test_the_arm_estimator_updates_from_sim_arms_answer(peer_factory, expected, 
     peer = peer_factory(["-p", f"tables:={tables}"])
     env = dict(os.environ, ROS_DOMAIN_ID=str(peer.domain))
     estimator = subprocess.Popen(
-        exe("WRT_BELIEF_ESTIMATOR", "bin", "belief_estimator")
+        exe("WRT_BELIEF_ESTIMATOR", "belief_estimator")
         + [
             "--ros-args",
             "--params-file",
