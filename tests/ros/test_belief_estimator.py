@@ -61,6 +61,11 @@ class Peer(PeerBase):
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", 10)
 
+    @property
+    def proc(self):
+        """The node's process."""
+        return self.procs[NODE]
+
     def wait_matched(self):
         pubs = [self.estimate_pub, self.command_pub, self.contact_pub]
         self.spin_until(

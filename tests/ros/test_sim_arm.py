@@ -87,6 +87,11 @@ class Peer(PeerBase):
         )
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
 
+    @property
+    def proc(self):
+        """The node's process."""
+        return self.procs[NODE]
+
     def warnings(self):
         return super().warnings(NODE)
 

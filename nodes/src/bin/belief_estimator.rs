@@ -10,21 +10,16 @@
 use wrt_nodes::estimator::{self, Backend};
 use wrt_nodes::ros::{self, NodeMain};
 
-const USAGE: &str = "\
+const ABOUT: &str = "\
 belief_estimator: the belief over the object's pose, from /wrt/initial_estimate and each
 /wrt/contact_observation answering a /wrt/trajectory_command; publishes /wrt/belief,
 /wrt/pose_estimate and /wrt/belief_markers.
-
-usage: belief_estimator [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]
-                        [-p name:=value] [--params-file file.yaml] [--log-level level]]
-
-parameters:
 ";
 
 fn main() -> anyhow::Result<()> {
     let node = NodeMain {
         name: estimator::node::NODE_NAME,
-        usage: USAGE,
+        about: ABOUT,
         table: estimator::params_table(),
     };
     ros::main(

@@ -12,22 +12,17 @@ use wrt_nodes::arm::ArmFiles;
 use wrt_nodes::ros::{self, NodeMain};
 use wrt_nodes::sim_arm::{self, SimArm};
 
-const USAGE: &str = "\
+const ABOUT: &str = "\
 sim_arm: the simulated WAM + BH8 with the object at a hidden true pose. Publishes the vision
 stand-in /wrt/initial_estimate, runs each /wrt/trajectory_command as guarded moves, streams
 /wam/joint_states, /bhand/joint_states and /wam/pose, answers on /wrt/contact_observation;
 services /wam/go_home and /sim_arm/reset (std_srvs/Trigger).
-
-usage: sim_arm [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]
-               [-p name:=value] [--params-file file.yaml] [--log-level level]]
-
-parameters:
 ";
 
 fn main() -> anyhow::Result<()> {
     let node = NodeMain {
         name: sim_arm::node::NODE_NAME,
-        usage: USAGE,
+        about: ABOUT,
         table: sim_arm::node::params_table(),
     };
     ros::main(

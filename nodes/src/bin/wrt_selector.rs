@@ -16,22 +16,17 @@ use wrt_nodes::estimator::Backend;
 use wrt_nodes::ros::{self, NodeMain};
 use wrt_nodes::selector::{self, node::Finished};
 
-const USAGE: &str = "\
+const ABOUT: &str = "\
 wrt_selector: the executive. Runs controller robust or robust-ig on /wrt/belief: publishes a
 /wrt/trajectory_command at the most likely pose, waits for its /wrt/contact_observation and the
 updated belief, repeats until the goal condition holds or it gives up; publishes
 /wrt/execution_status and serves ~/start_episode (std_srvs/Trigger).
-
-usage: wrt_selector [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]
-                    [-p name:=value] [--params-file file.yaml] [--log-level level]]
-
-parameters:
 ";
 
 fn main() -> anyhow::Result<ExitCode> {
     let node = NodeMain {
         name: selector::node::NODE_NAME,
-        usage: USAGE,
+        about: ABOUT,
         table: selector::params_table(),
     };
     let finished = ros::main(

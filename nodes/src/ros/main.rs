@@ -14,14 +14,26 @@ use crate::Error;
 pub struct NodeMain {
     /// The node's default name (`-r __node:=...` changes it).
     pub name: &'static str,
-    /// The `--help` text: what the node does and its usage line, ending with the heading of the
-    /// parameter list that follows it.
-    pub usage: &'static str,
+    /// What the node does, the first paragraph of `--help`.
+    pub about: &'static str,
     /// The node's parameter declarations.
     pub table: ParamTable,
 }
 
 impl NodeMain {
+    /// The `--help` text: what the node does, its usage (the ROS arguments every node takes)
+    /// and its parameters.
+    pub fn help(&self) -> String {
+        let usage = format!("usage: {} ", self.name);
+        format!(
+            "{}\n\n{usage}[--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]\n{:w$}[-p name:=value] [--params-file file.yaml] [--log-level level]]\n\nparameters:\n{}",
+            self.about.trim_end(),
+            "",
+            self.table.help(),
+            w = usage.len(),
+        )
+    }
+
     /// The node's set-up from the arguments after the program name, or `None` after writing the
     /// help to `out` for `--help` / `-h`.
     ///
@@ -36,7 +48,7 @@ impl NodeMain {
     ) -> crate::Result<Option<NodeSetup>> {
         let line = args::parse(argv)?;
         if line.user.iter().any(|a| a == "--help" || a == "-h") {
-            write!(out, "{}{}", self.usage, self.table.help())
+            write!(out, "{}", self.help())
                 .map_err(|e| Error::io(std::path::Path::new("standard output"), e))?;
             return Ok(None);
         }
@@ -96,7 +108,7 @@ mod tests {
     fn node() -> NodeMain {
         NodeMain {
             name: "n",
-            usage: "n: a node\n\nparameters:\n",
+            about: "n: a node",
             table: ParamTable::new(vec![ParamSpec {
                 name: "k",
                 kind: ParamKind::Integer,
@@ -120,7 +132,13 @@ mod tests {
         for flag in ["--help", "-h"] {
             let (r, out) = setup(&[flag]);
             assert!(r.unwrap().is_none());
-            assert!(out.starts_with("n: a node\n\nparameters:\n  k ("), "{out}");
+            assert!(
+                out.starts_with(
+                    "n: a node\n\nusage: n [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]\n          [-p name:=value]"
+                ),
+                "{out}"
+            );
+            assert!(out.contains("\n\nparameters:\n  k ("), "{out}");
             assert!(out.contains("a count"), "{out}");
         }
     }
