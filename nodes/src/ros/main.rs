@@ -134,7 +134,7 @@ mod tests {
             assert!(r.unwrap().is_none());
             assert!(
                 out.starts_with(
-                    "n: a node\n\nusage: n [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]\n          [-p name:=value]"
+                    "n: a node\n\nusage: n [--ros-args [-r from:=to] [-r __ns:=/ns] [-r __node:=name]\n         [-p name:=value]"
                 ),
                 "{out}"
             );
