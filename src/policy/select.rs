@@ -37,7 +37,8 @@ pub struct SelectionParams {
     pub failure_penalty: f64,
     /// When no goal trajectory has the belief in its pre-image, whether goal trajectories compete
     /// with the information ones on `IG - c * FP`, as in the paper's pseudo-code (`argmax` over
-    /// every trajectory). Off by default: only information trajectories compete.
+    /// every trajectory). Off when a file leaves the key out (as `config/demo.toml` does); the
+    /// shipped `config/experiment.toml` and `wrt_selector`'s parameter default turn it on.
     #[serde(default)]
     pub goals_inform: bool,
 }
