@@ -3,24 +3,18 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
+use wrt::generate::{Clearance, GenerateConfig, face_pairs, generate, preshape};
 use wrt::robot::{Robot, home};
-use wrt::world::{Object, Pose2, Scene, Table};
-use wrt::wrt::generate::{Clearance, GenerateConfig, face_pairs, generate, preshape};
-
-fn table() -> Table {
-    Table::new(-0.35, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap()
-}
+use wrt::world::{Object, Scene};
 
 fn generation(c: &mut Criterion) {
     let robot = Robot::wam_bh8();
-    let object = Object::load("box").unwrap();
     let pitcher = Object::load("pitcher").unwrap();
     c.bench_function("face_pairs_pitcher", |b| {
         b.iter(|| face_pairs(black_box(&pitcher), 0.13, 0.1).unwrap())
     });
-    let world = Scene::new(table(), object.clone(), Pose2::new(0.55, 0.0, 0.0))
-        .unwrap()
-        .bodies();
+    let scene = Scene::shipped("box").unwrap();
+    let world = scene.bodies();
     let check = Clearance::new(&robot, preshape(1.0), &world, 0.005).unwrap();
     c.bench_function("clearance_distance_home", |b| {
         b.iter(|| check.distance(black_box(&home())))
@@ -38,7 +32,7 @@ fn generation(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     group.bench_function("box_shipped_config", |b| {
-        b.iter(|| generate(black_box(&object), &robot, &table(), &config).unwrap())
+        b.iter(|| generate(black_box(&scene), &robot, &config).unwrap())
     });
     group.finish();
 }

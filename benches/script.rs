@@ -6,11 +6,11 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::path::Path;
-use wrt::model::script::run_script;
-use wrt::policy::script::{GuardedScript, ScriptConfig, ScriptEnd};
+use wrt::model::arm_script::run_script;
+use wrt::policy::{GuardedScript, ScriptConfig, ScriptEnd};
 use wrt::sim::{Environment, Simulator, Trajectory};
 use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
-use wrt::wrt::WrtLibrary;
+use wrt::wrt::Library;
 
 #[derive(serde::Deserialize)]
 struct Scripts {
@@ -31,7 +31,7 @@ fn bench(c: &mut Criterion) {
         estimate,
     )
     .unwrap();
-    let lib = WrtLibrary::load(&root.join("config/wrts/pitcher.toml")).unwrap();
+    let lib = Library::load(&root.join("config/wrts/pitcher.toml")).unwrap();
     let goal = lib.goals().next().unwrap();
     let sim = Simulator::wam_bh8();
     let h = scene.table().height();

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vect
 use std::f64::consts::FRAC_PI_4;
 use std::hint::black_box;
 use wrt::robot::HandConfig;
-use wrt::sim::{Environment, Outcome, Simulator, Trajectory};
+use wrt::sim::{Environment, MotionEnd, Simulator, Trajectory};
 use wrt::world::{Object, Pose2, Scene, Table};
 
 const TABLE_TOP: f64 = -0.35;
@@ -55,14 +55,14 @@ fn execution(c: &mut Criterion) {
     let short = grasp(BAR_X - 0.09, false);
     assert_eq!(
         sim.execute(&moving, &env).unwrap().outcome,
-        Outcome::Completed
+        MotionEnd::Completed
     );
     let closed = sim.execute(&closing, &env).unwrap();
-    assert_eq!(closed.outcome, Outcome::Completed);
+    assert_eq!(closed.outcome, MotionEnd::Completed);
     assert_eq!(closed.closing.unwrap().readings.len(), 3);
     assert!(matches!(
         sim.execute(&short, &env).unwrap().outcome,
-        Outcome::Contact(_)
+        MotionEnd::Contact(_)
     ));
     c.bench_function("sim/pitcher_grasp_4_via_moves", |b| {
         b.iter(|| sim.execute(black_box(&moving), black_box(&env)))

@@ -11,10 +11,10 @@ mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
-use wrt::belief::AxisConfig;
-use wrt::model::arm::build_table;
-use wrt::model::tables::RelativeGridConfig;
+use wrt::belief::{AxisConfig, Grid, GridAxes};
+use wrt::model::build_table;
 use wrt::sim::{Environment, Simulator, Trajectory};
+use wrt::world::Pose2;
 
 fn bench(c: &mut Criterion) {
     let (tables, scene, library) = common::shipped_pitcher();
@@ -28,19 +28,18 @@ fn bench(c: &mut Criterion) {
         resolution,
         half_extent,
     };
-    let cube = RelativeGridConfig {
+    let cube = GridAxes {
         x: axis(0.005, 0.075),
         y: axis(0.005, 0.075),
         theta: axis(2f64.to_radians(), 30f64.to_radians()),
-    }
-    .grid()
-    .unwrap();
-    let shipped = tables.relative.grid().unwrap();
+    };
+    let cube = Grid::new(&cube.around(Pose2::IDENTITY)).unwrap();
+    let shipped = tables.relative_grid().unwrap();
     let height = scene.table().height();
 
     let mut g = c.benchmark_group("tables");
-    let placed = Trajectory::from_wrt(wrt, &tables.reference, height).unwrap();
-    let env = Environment::from_scene_at(&scene, &tables.reference).unwrap();
+    let placed = Trajectory::from_wrt(wrt, &scene.pose(), height).unwrap();
+    let env = Environment::from_scene_at(&scene, &scene.pose()).unwrap();
     g.bench_function("one execution of handle_grasp (baseline)", |b| {
         b.iter(|| sim.execute(black_box(&placed), &env).unwrap())
     });
@@ -58,7 +57,7 @@ fn bench(c: &mut Criterion) {
                     &sim,
                     &scene,
                     wrt,
-                    &tables.reference,
+                    &scene.pose(),
                     &tables.observation,
                     grid.clone(),
                     &|_| {},

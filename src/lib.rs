@@ -17,6 +17,7 @@ pub mod bench;
 pub mod config;
 pub mod error;
 pub mod experiment;
+pub mod generate;
 pub mod model;
 pub mod policy;
 pub mod probe;

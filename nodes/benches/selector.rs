@@ -7,8 +7,8 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use wrt::belief::Delta;
+use wrt::policy::ControllerParams;
 use wrt::policy::SelectionParams;
-use wrt::policy::controller::ControllerParams;
 use wrt::world::Pose2;
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_nodes::estimator::{Backend, Estimator, OutputSettings};

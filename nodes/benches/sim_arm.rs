@@ -6,19 +6,19 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use wrt::experiment::ArmFiles;
 use wrt::experiment::Level;
 use wrt::world::Pose2;
-use wrt_nodes::arm::ArmFiles;
 use wrt_nodes::sim_arm::{Settings, SimArm, Truth, trajectory_command};
 
 fn bench(c: &mut Criterion) {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let world = ArmFiles {
-        object: "pitcher".into(),
         scene: root.join("config/scene.toml"),
         tables: root.join("config/tables.toml"),
         experiment: root.join("config/experiment.toml"),
         wrts_dir: root.join("config/wrts"),
+        ..ArmFiles::shipped("pitcher")
     }
     .load()
     .unwrap();
@@ -28,7 +28,7 @@ fn bench(c: &mut Criterion) {
         estimate: nominal,
         level: Level::paper()[1],
         level_index: 2,
-        noise: world.noise,
+        noise: world.experiment.noise,
         joint_speed: 1.0,
         rate_hz: 50.0,
         frame_id: "wam/base_link".into(),

@@ -10,7 +10,6 @@
 //!
 //! Run from the repository root (the parameters' default paths are relative to it).
 
-use wrt_nodes::arm::ArmFiles;
 use wrt_nodes::ros::{NodeSetup, args};
 use wrt_nodes::sim_arm::{self, SimArm, trajectory_command};
 
@@ -33,9 +32,7 @@ fn main() {
         .first()
         .expect("the WRT to run, before --ros-args")
         .clone();
-    let world = ArmFiles::from_params(&setup.params)
-        .and_then(|f| f.load())
-        .expect("run from the repository root");
+    let world = wrt_nodes::arm::load(&setup.params).expect("run from the repository root");
     let settings = sim_arm::node::settings(&setup.params, &world).expect("valid settings");
     let estimate = settings.estimate;
     let mut arm = SimArm::new(world, settings).expect("a valid true pose");

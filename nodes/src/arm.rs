@@ -1,22 +1,17 @@
 //! The simulated WAM + BH8 as the nodes load it: the scene, the object's WRT library, the belief
 //! grid and the reporting noise from the shipped configuration files, and the off-line tables.
 //!
-//! The `belief_estimator` (`model: arm`) and `sim_arm` read the same files through
-//! [`ArmFiles::load`], so they agree on the table, the object and the grid.
+//! The `belief_estimator` (`model: arm`) and `sim_arm` read the same files through the core's
+//! assembly ([`ArmFiles::load`]), as the `wrt` command line does, so they agree on the table,
+//! the object, the nominal pose and the grid.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
-use serde::Deserialize;
-use wrt::belief::{Grid, GridConfig};
-use wrt::model::arm::ArmModels;
-use wrt::model::tables::{self, TablesConfig};
-use wrt::sim::{SensorNoise, Simulator};
-use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
-use wrt::wrt::WrtLibrary;
+use wrt::experiment::{ArmFiles, ArmParts};
+use wrt::model::ArmModels;
 
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, Params};
 use crate::{Error, Result};
@@ -24,52 +19,7 @@ use crate::{Error, Result};
 /// The objects the arm nodes know (each has a WRT library `<wrts_dir>/<object>.toml`).
 pub const OBJECTS: &[&str] = &["box", "pitcher"];
 
-/// Where the arm's configuration comes from. A path under `config/` (each default) is found as
-/// [`wrt::shipped::locate`] says: `$WRT_CONFIG_DIR`, the working directory, else the copy built
-/// into the binary, so the nodes run from any directory.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ArmFiles {
-    /// The object (one of [`OBJECTS`]).
-    pub object: String,
-    /// The scene file (`config/scene.toml`): its table and nominal object pose are used, its
-    /// object is replaced by [`ArmFiles::object`].
-    pub scene: PathBuf,
-    /// The tables file (`config/tables.toml`): reference placement, relative grid, observation
-    /// quanta and sensor model.
-    pub tables: PathBuf,
-    /// The experiment file (`config/experiment.toml`): the belief grid, the pruning threshold
-    /// and the simulator's reporting noise.
-    pub experiment: PathBuf,
-    /// The folder of the WRT libraries (`config/wrts`).
-    pub wrts_dir: PathBuf,
-}
-
-/// The parts of `config/experiment.toml` the nodes use (the rest is the experiment's own).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-struct ExperimentPart {
-    prune_below: f64,
-    grid: GridConfig,
-    noise: SensorNoise,
-}
-
-/// The arm's configuration, read and checked.
-#[derive(Debug, Clone)]
-pub struct ArmWorld {
-    /// The table and the object at the scene's nominal pose.
-    pub scene: Scene,
-    /// The object's WRT library.
-    pub library: WrtLibrary,
-    /// The off-line tables' configuration.
-    pub tables: TablesConfig,
-    /// The belief grid.
-    pub grid: Arc<Grid>,
-    /// Cells below this probability are pruned.
-    pub prune_below: f64,
-    /// The simulator's noise on what the arm reports (its seed is the node's to choose).
-    pub noise: SensorNoise,
-}
-
-/// The declarations of the parameters [`ArmFiles::from_params`] reads, read-only.
+/// The declarations of the parameters [`files_from_params`] reads, read-only.
 pub fn file_params() -> Vec<ParamSpec> {
     let text = |name: &'static str, default: &str, description: &'static str| ParamSpec {
         name,
@@ -111,91 +61,51 @@ pub fn file_params() -> Vec<ParamSpec> {
     ]
 }
 
-impl ArmFiles {
-    /// The files the parameters `object`, `scene`, `tables`, `experiment` and `wrts_dir` name.
-    ///
-    /// # Errors
-    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when one is missing or of the
-    /// wrong type.
-    pub fn from_params(p: &Params) -> Result<ArmFiles> {
-        Ok(ArmFiles {
-            object: p.str("object")?.to_owned(),
-            scene: p.str("scene")?.into(),
-            tables: p.str("tables")?.into(),
-            experiment: p.str("experiment")?.into(),
-            wrts_dir: p.str("wrts_dir")?.into(),
-        })
-    }
-
-    /// Reads and checks every file.
-    ///
-    /// # Errors
-    /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for an unknown object;
-    /// [`ErrorKind::Model`](crate::ErrorKind::Model) naming the file the core refused.
-    pub fn load(&self) -> Result<ArmWorld> {
-        if !OBJECTS.contains(&self.object.as_str()) {
-            return Err(Error::parameter(
-                "object",
-                format!("{:?} is not one of {}", self.object, OBJECTS.join(", ")),
-            ));
-        }
-        let shown = |p: &Path| p.display().to_string();
-        let scene_cfg: SceneConfig = wrt::config::load_toml(&self.scene)
-            .map_err(|e| Error::model(format!("scene {}", shown(&self.scene)), e))?;
-        let scene = Table::try_from(scene_cfg.table)
-            .and_then(|t| Scene::new(t, Object::load(&self.object)?, scene_cfg.pose))
-            .map_err(|e| Error::model(format!("scene {}", shown(&self.scene)), e))?;
-        let tables: TablesConfig = wrt::config::load_toml(&self.tables)
-            .and_then(|t: TablesConfig| t.validate().map(|()| t))
-            .map_err(|e| Error::model(format!("tables {}", shown(&self.tables)), e))?;
-        let exp_err = |e| Error::model(format!("experiment {}", shown(&self.experiment)), e);
-        let exp: ExperimentPart = wrt::config::load_toml(&self.experiment).map_err(exp_err)?;
-        let grid = Grid::new(&exp.grid).map_err(exp_err)?;
-        exp.noise.validate().map_err(exp_err)?;
-        if !(exp.prune_below.is_finite() && (0.0..1.0).contains(&exp.prune_below)) {
-            return Err(Error::invalid(
-                format!("experiment {}: prune_below", shown(&self.experiment)),
-                format!("{} is not in [0, 1)", exp.prune_below),
-            ));
-        }
-        let lib_path = wrt::shipped::wrt_library_path(&self.wrts_dir, &self.object);
-        let library = WrtLibrary::load(&lib_path)
-            .map_err(|e| Error::model(format!("WRT library {}", shown(&lib_path)), e))?;
-        Ok(ArmWorld {
-            scene,
-            library,
-            tables,
-            grid: Arc::new(grid),
-            prune_below: exp.prune_below,
-            noise: exp.noise,
-        })
-    }
+/// The files the parameters `object`, `scene`, `tables`, `experiment` and `wrts_dir` name.
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) when one is missing or of the wrong
+/// type (the declaration refuses an object not among [`OBJECTS`]).
+pub fn files_from_params(p: &Params) -> Result<ArmFiles> {
+    let object = p.str("object")?;
+    Ok(ArmFiles {
+        scene: p.str("scene")?.into(),
+        tables: p.str("tables")?.into(),
+        experiment: p.str("experiment")?.into(),
+        wrts_dir: p.str("wrts_dir")?.into(),
+        ..ArmFiles::shipped(object)
+    })
 }
 
-impl ArmWorld {
-    /// The nominal object pose of the scene: the default vision estimate.
-    pub fn nominal(&self) -> Pose2 {
-        self.scene.pose()
-    }
+/// Reads and checks every file the parameters name ([`ArmFiles::load`]).
+///
+/// # Errors
+/// As [`files_from_params`]; [`ErrorKind::Model`](crate::ErrorKind::Model) with the core's
+/// error, which names the file and the field.
+pub fn load(p: &Params) -> Result<ArmParts> {
+    files_from_params(p)?
+        .load()
+        .map_err(|e| Error::model("the arm's configuration", e))
+}
 
-    /// The arm's models: the tables of every WRT, from `cache_dir` when cached, otherwise built
-    /// with the simulator (which takes minutes for the shipped 31^3 grid) and stored.
-    ///
-    /// # Arguments
-    /// * `log`: told before the tables are loaded and, per WRT, whether it was built or
-    ///   cached and how long it took.
-    ///
-    /// # Errors
-    /// [`ErrorKind::Model`](crate::ErrorKind::Model) when a table cannot be built or stored.
-    pub fn models(&self, cache_dir: &Path, log: &dyn Fn(&str)) -> Result<ArmModels> {
-        let sim = Simulator::wam_bh8();
-        let cells = self.tables.relative.grid().map(|g| g.len()).unwrap_or(0);
-        let wrts = &self.library.wrts;
+/// The arm's models: the tables of every WRT, from `cache_dir` when cached, otherwise built
+/// with the simulator (which takes minutes for the shipped grid) and stored.
+///
+/// # Arguments
+/// * `log`: told before the tables are loaded, every [`PROGRESS_EVERY`] while they are built
+///   and, per WRT, whether it was built or cached and how long it took.
+///
+/// # Errors
+/// [`ErrorKind::Model`](crate::ErrorKind::Model) when a table cannot be built or stored.
+pub fn models(parts: &ArmParts, cache_dir: &Path, log: &dyn Fn(&str)) -> Result<ArmModels> {
+    {
+        let cells = parts.tables.relative_grid().map(|g| g.len()).unwrap_or(0);
+        let wrts = &parts.library.wrts;
         log(&format!(
             "loading the tables of {} WRTs of {} from {} (building those not cached: {cells} \
              relative transforms each)",
             wrts.len(),
-            self.library.object,
+            parts.library.object,
             cache_dir.display(),
         ));
         let mut table_start: Option<(usize, Instant, u64)> = None;
@@ -221,17 +131,10 @@ impl ArmWorld {
             ));
         };
         let loaded = report_progress(PROGRESS_EVERY, report, |progress| {
-            tables::load_or_build(
-                &sim,
-                &self.scene,
-                &self.library,
-                &self.tables,
-                cache_dir,
-                progress,
-            )
+            parts.load_tables(cache_dir, progress)
         })
-        .map_err(|e| Error::model(format!("the tables of {}", self.library.object), e))?;
-        for (w, l) in self.library.wrts.iter().zip(&loaded) {
+        .map_err(|e| Error::model(format!("the tables of {}", parts.library.object), e))?;
+        for (w, l) in parts.library.wrts.iter().zip(&loaded) {
             let how = match &l.rebuilt {
                 Some(miss) => format!("built ({miss:?})"),
                 None => "cached".into(),
@@ -243,15 +146,9 @@ impl ArmWorld {
                 l.path.display()
             ));
         }
-        ArmModels::new(
-            sim,
-            self.library.wrts.clone(),
-            loaded.into_iter().map(|l| l.table).collect(),
-            self.grid.clone(),
-            self.scene.table().height(),
-            self.tables.sensor.clone(),
-        )
-        .map_err(|e| Error::model("arm models", e))
+        parts
+            .models(loaded)
+            .map_err(|e| Error::model("arm models", e))
     }
 }
 
@@ -321,16 +218,16 @@ pub(crate) mod testing {
     pub fn files(object: &str) -> ArmFiles {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         ArmFiles {
-            object: object.into(),
             scene: root.join("config/scene.toml"),
             tables: root.join("config/tables.toml"),
             experiment: root.join("config/experiment.toml"),
             wrts_dir: root.join("config/wrts"),
+            ..ArmFiles::shipped(object)
         }
     }
 
     /// The pitcher's world with a coarse relative grid (1 cm and 0.05 rad steps).
-    pub fn world() -> ArmWorld {
+    pub fn world() -> ArmParts {
         let mut w = files("pitcher").load().unwrap();
         let axis = |resolution| AxisConfig {
             resolution,
@@ -344,9 +241,9 @@ pub(crate) mod testing {
 
     /// The coarse world's models, the tables cached across test runs (they are keyed by
     /// everything they depend on, so a stale file is rebuilt).
-    pub fn models(w: &ArmWorld) -> ArmModels {
+    pub fn models(w: &ArmParts) -> ArmModels {
         let dir = std::env::temp_dir().join("wrt-nodes-test-tables");
-        w.models(&dir, &|_| {}).unwrap()
+        super::models(w, &dir, &|_| {}).unwrap()
     }
 }
 
@@ -356,42 +253,33 @@ mod tests {
     use crate::ErrorKind;
 
     #[test]
-    fn the_shipped_files_load_and_bad_ones_are_named() {
-        let w = testing::files("box").load().unwrap();
-        assert_eq!(w.library.object, "box");
-        assert_eq!(w.scene.object().name(), "box");
-        assert!(w.grid.len() > 1 && w.prune_below > 0.0);
-
-        let mut f = testing::files("cup");
-        let e = f.load().unwrap_err();
-        assert_eq!(e.kind(), ErrorKind::Parameter);
-        assert!(e.to_string().contains("\"cup\""), "{e}");
-        f = testing::files("box");
-        f.tables = "/nonexistent/tables.toml".into();
-        let e = f.load().unwrap_err();
-        assert_eq!(e.kind(), ErrorKind::Model);
-        assert!(e.to_string().contains("/nonexistent/tables.toml"), "{e}");
-        f = testing::files("box");
-        f.wrts_dir = "/nonexistent".into();
-        let e = f.load().unwrap_err();
-        assert!(e.to_string().contains("/nonexistent/box.toml"), "{e}");
-        f = testing::files("box");
-        f.experiment = f.scene.clone();
-        let e = f.load().unwrap_err();
-        assert!(e.to_string().contains("experiment"), "{e}");
-    }
-
-    #[test]
     fn the_declared_defaults_load_without_the_repositorys_config_folder() {
         // Tests run in nodes/, which has no config/: the defaults come built in.
         assert!(!Path::new("config").exists());
         let table = crate::ros::params::ParamTable::new(file_params()).unwrap();
         let p = table.resolve([]).unwrap();
-        let files = ArmFiles::from_params(&p).unwrap();
+        let files = files_from_params(&p).unwrap();
         assert_eq!(files.scene, Path::new(wrt::shipped::SCENE));
-        let w = files.load().unwrap();
+        let w = load(&p).unwrap();
         assert_eq!(w.library.object, "pitcher");
         assert!(w.library.get("handle_grasp").is_some());
+    }
+
+    #[test]
+    fn an_unknown_object_or_a_bad_file_is_refused_naming_it() {
+        let table = crate::ros::params::ParamTable::new(file_params()).unwrap();
+        let string = |v: &str| ros2_client::ParameterValue::String(v.into());
+        let e = table
+            .resolve([("object".into(), string("cup"))])
+            .unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Parameter);
+        assert!(e.to_string().contains("cup"), "{e}");
+        let p = table
+            .resolve([("tables".into(), string("/nonexistent/tables.toml"))])
+            .unwrap();
+        let e = load(&p).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Model);
+        assert!(e.to_string().contains("/nonexistent/tables.toml"), "{e}");
     }
 
     #[test]

@@ -40,6 +40,32 @@ pub struct GridConfig {
     pub theta: AxisConfig,
 }
 
+/// The three axes of a grid without its centre, as written in a config file whose grid is
+/// centred on a pose given elsewhere (the scene's nominal object pose, or the identity for
+/// relative transforms).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridAxes {
+    /// Discretisation of x, metres.
+    pub x: AxisConfig,
+    /// Discretisation of y, metres.
+    pub y: AxisConfig,
+    /// Discretisation of theta, radians.
+    pub theta: AxisConfig,
+}
+
+impl GridAxes {
+    /// The grid of these axes centred on `nominal`.
+    pub fn around(&self, nominal: Pose2) -> GridConfig {
+        GridConfig {
+            nominal,
+            x: self.x,
+            y: self.y,
+            theta: self.theta,
+        }
+    }
+}
+
 /// One axis of a [`Grid`]: `n` cells of width `step`, the first centred at `first`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Axis {

@@ -32,7 +32,7 @@ mod prior;
 mod query;
 mod transition;
 
-pub use grid::{Axis, AxisConfig, CellIndex, Grid, GridConfig, MAX_CELLS};
+pub use grid::{Axis, AxisConfig, CellIndex, Grid, GridAxes, GridConfig, MAX_CELLS};
 pub use observation::{
     GaussianLikelihood, Likelihood, MAX_SENSORS, Observation, ObservationFn, PreparedSensorModel,
     SensorModel, TabulatedObservationFn,

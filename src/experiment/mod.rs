@@ -6,21 +6,23 @@
 //! and the same true pose, and scores success in the true world. Trials are paired: trial `i` of
 //! one level has the same true pose for every controller, which makes the comparison sharper.
 
+mod assembly;
 mod chart;
-pub mod episode;
 mod output;
+mod setups;
 mod stats;
 
+pub use assembly::{ArmFiles, ArmParts, ExperimentConfig};
 pub use chart::bar_chart_png;
 pub use output::{write_decisions_csv, write_trials_csv};
+pub use setups::ArmSetup;
 pub use stats::{Summary, summarise, wilson_interval};
 
 use crate::belief::{Belief, GaussianPrior, Grid};
-use crate::policy::controller::{
-    ControllerKind, ControllerParams, Ending, Episode, Robust, Step, TrueWorld, WrtModels,
-    run_open_loop, run_robust_from,
+use crate::policy::{
+    ControllerKind, ControllerParams, Ending, Episode, GuardedScript, Next, Robust, ScriptWorld,
+    TrueWorld, WrtModels, run_guarded_script, run_open_loop, run_robust_from,
 };
-use crate::policy::script::{GuardedScript, run_guarded_script};
 use crate::world::Pose2;
 use crate::{Error, Result};
 use rand::SeedableRng;
@@ -88,8 +90,8 @@ impl Level {
 pub trait Setup: Sync {
     /// The off-line models of the trajectories.
     type Models: WrtModels + Sync;
-    /// The true world of one trial.
-    type World: TrueWorld;
+    /// The true world of one trial (which may refuse scripts: see [`Setup::supports`]).
+    type World: TrueWorld + ScriptWorld;
 
     /// The models.
     fn models(&self) -> &Self::Models;
@@ -287,11 +289,11 @@ pub struct Trial {
 /// every trial of a level starts from that same prior, so [`Robust::next`] would decide the same
 /// in each. Its measured time counts for every trial that opens with it.
 ///
-/// [`Robust::next`]: crate::policy::controller::Robust::next
+/// [`Robust::next`]: crate::policy::Robust::next
 fn openings(
     setup: &impl Setup,
     params: &ExperimentParams,
-) -> Result<Vec<((usize, ControllerKind), Step)>> {
+) -> Result<Vec<((usize, ControllerKind), Next)>> {
     let keys: Vec<(usize, ControllerKind)> = (0..params.levels.len())
         .flat_map(|l| {
             params
@@ -360,7 +362,11 @@ fn record(level_index: usize, controller: ControllerKind, trial: usize, t: Trial
         executions: episode.executions(),
         information_actions: episode.information_actions(),
         final_entropy: episode.belief.entropy(),
-        decide_seconds: episode.decisions.iter().map(|d| d.decide_seconds).collect(),
+        decide_seconds: episode
+            .decisions
+            .iter()
+            .map(|d| d.planned.decide_seconds)
+            .collect(),
     }
 }
 
@@ -389,7 +395,7 @@ fn run_episode_from(
     level_index: usize,
     controller: ControllerKind,
     trial: usize,
-    opening: Option<&Step>,
+    opening: Option<&Next>,
 ) -> Result<Trial> {
     let Some(level) = params.levels.get(level_index) else {
         return Err(Error::invalid_config(

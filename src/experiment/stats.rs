@@ -1,7 +1,7 @@
 //! Success rates with 95 % confidence intervals, per controller and level.
 
 use super::TrialRecord;
-use crate::policy::controller::ControllerKind;
+use crate::policy::ControllerKind;
 use serde::Serialize;
 
 /// z for a two-sided 95 % interval.

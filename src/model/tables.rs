@@ -2,53 +2,24 @@
 //! and cached on disk under a key of everything that affects it.
 
 use super::RelativeTable;
-use super::arm::{self, MODEL_VERSION, ObservationSpec, SENSORS};
 use super::cache::{self, CacheKey, Miss};
-use crate::belief::{AxisConfig, Grid, GridConfig, SensorModel};
+use super::{MODEL_VERSION, ObservationSpec, SENSORS, build_table};
+use crate::belief::{Grid, GridAxes, SensorModel};
 use crate::sim::Simulator;
 use crate::world::{Object, Pose2, Scene};
-use crate::wrt::{Wrt, WrtLibrary};
+use crate::wrt::{Library, Wrt};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// The grid of relative transforms `e^-1 w` the tables cover, centred on the identity.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RelativeGridConfig {
-    /// Along the estimate's x, metres.
-    pub x: AxisConfig,
-    /// Along the estimate's y, metres.
-    pub y: AxisConfig,
-    /// Heading difference, radians.
-    pub theta: AxisConfig,
-}
-
-impl RelativeGridConfig {
-    /// The grid.
-    ///
-    /// # Errors
-    /// As [`Grid::new`], naming `relative.*`.
-    pub fn grid(&self) -> Result<Grid> {
-        Grid::new(&GridConfig {
-            nominal: Pose2::IDENTITY,
-            x: self.x,
-            y: self.y,
-            theta: self.theta,
-        })
-        .map_err(|e| Error::invalid_config("relative", e))
-    }
-}
-
-/// `config/tables.toml`: what the off-line tables are computed on.
+/// `config/tables.toml`: what the off-line tables are computed on. They are simulated with the
+/// trajectories placed at the nominal object pose of the scene they are built for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TablesConfig {
-    /// The reference placement the tables are simulated at (the nominal object pose).
-    pub reference: Pose2,
-    /// The relative transforms covered.
-    pub relative: RelativeGridConfig,
+    /// The relative transforms `e^-1 w` covered, a grid centred on the identity.
+    pub relative: GridAxes,
     /// How executions become observations.
     pub observation: ObservationSpec,
     /// The observation model `N(Omega, Sigma)` and the sensor error rate; it must cover the
@@ -57,13 +28,22 @@ pub struct TablesConfig {
 }
 
 impl TablesConfig {
+    /// The grid of relative transforms.
+    ///
+    /// # Errors
+    /// As [`Grid::new`], naming `relative.*`.
+    pub fn relative_grid(&self) -> Result<Grid> {
+        Grid::new(&self.relative.around(Pose2::IDENTITY))
+            .map_err(|e| Error::invalid_config("relative", e))
+    }
+
     /// Checks every part, including that the sensor model reads arm observations (six values,
     /// [`SENSORS`] touched flags).
     ///
     /// # Errors
     /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) naming the field.
     pub fn validate(&self) -> Result<()> {
-        self.relative.grid()?;
+        self.relative_grid()?;
         self.observation.validate()?;
         self.sensor.validate()?;
         if self.sensor.sigma.len() != 6 {
@@ -90,7 +70,7 @@ impl TablesConfig {
 
 /// The cache key of one trajectory's table: the robot model, the simulator's parameters and
 /// model version, the object's geometry, the table height, the trajectory, the reference
-/// placement, the relative grid and the observation spec.
+/// placement (the scene's nominal object pose), the relative grid and the observation spec.
 ///
 /// # Errors
 /// Encoding errors only.
@@ -107,7 +87,7 @@ pub fn table_key(
     add_object(&mut key, scene.object())?;
     key.add("table height", &scene.table().height().to_le_bytes());
     key.add_value("wrt", wrt)?;
-    key.add_value("reference", &cfg.reference)?;
+    key.add_value("reference", &scene.pose())?;
     key.add_value("relative grid", &cfg.relative)?;
     key.add_value("observation", &cfg.observation)?;
     Ok(key)
@@ -150,7 +130,7 @@ pub struct Loaded {
 pub fn load_or_build(
     sim: &Simulator,
     scene: &Scene,
-    library: &WrtLibrary,
+    library: &Library,
     cfg: &TablesConfig,
     cache_dir: &Path,
     progress: &(dyn Fn(usize, u64) + Sync),
@@ -170,13 +150,13 @@ pub fn load_or_build(
             ));
             let start = Instant::now();
             let (table, rebuilt) = cache::load_or_build(&path, &key, || {
-                arm::build_table(
+                build_table(
                     sim,
                     scene,
                     wrt,
-                    &cfg.reference,
+                    &scene.pose(),
                     &cfg.observation,
-                    cfg.relative.grid()?,
+                    cfg.relative_grid()?,
                     &|n| progress(i, n),
                 )
             })?;

@@ -9,14 +9,35 @@
 //! the most likely state `w*(b)`): its result function `R_tau(e, .)` and observation function
 //! `Omega_tau(., e)` over true states.
 
-pub mod controller;
+//!
+//! On top of the rules: the seams a controller works through ([`WrtModels`], [`TrueWorld`]),
+//! the belief update they all share ([`observe`]), the controllers of the experiment
+//! ([`run_open_loop`], [`Robust`], [`run_guarded_script`]), what an episode records
+//! ([`Episode`]) and its replay ([`replay`]).
+
+mod controllers;
+mod guarded_script;
 mod info_gain;
+mod observe;
 mod preimage;
+mod records;
+mod replay;
 mod result;
-pub mod script;
+mod robust;
+mod seams;
 mod select;
 
+pub use controllers::{ControllerKind, ControllerParams, run_open_loop};
+pub use guarded_script::{
+    GuardedScript, MAX_MOVE, ScriptConfig, ScriptEnd, ScriptRun, ScriptStep, ScriptStepConfig,
+    ScriptWorld, run_guarded_script,
+};
 pub use info_gain::{info_gain, info_gain_naive};
+pub use observe::{observe, observe_placed};
 pub use preimage::{belief_preimage, failure_probability, goal_probability};
+pub use records::{Decision, Ending, Episode, Planned};
+pub use replay::{ReplayedStep, replay, updates_belief};
 pub use result::{FailuresOf, Outcome, ResultFn, TabulatedResultFn};
+pub use robust::{Conclusion, Next, Robust, run_robust, run_robust_from};
+pub use seams::{Executed, TrueWorld, WrtModels};
 pub use select::{Candidate, Choice, Role, Score, Selection, SelectionParams, select};

@@ -10,7 +10,7 @@ use super::{Probe, ProbeWorld};
 use crate::Result;
 use crate::belief::{Belief, GaussianPrior, Grid, GridConfig, SensorModel};
 use crate::policy::SelectionParams;
-use crate::policy::controller::{ControllerParams, Episode, run_robust};
+use crate::policy::{ControllerParams, Episode, run_robust};
 use crate::world::Pose2;
 use serde::Deserialize;
 use std::sync::Arc;

@@ -4,7 +4,7 @@ use super::{Probe, ProbeWorld};
 use crate::belief::{
     CellIndex, Grid, Observation, ObservationFn, SensorModel, TabulatedObservationFn,
 };
-use crate::policy::controller::{Executed, TrueWorld, WrtModels};
+use crate::policy::{Executed, TrueWorld, WrtModels};
 use crate::policy::{Outcome, ResultFn, Role, TabulatedResultFn};
 use crate::world::Pose2;
 use crate::{Error, Result};
@@ -185,29 +185,4 @@ pub struct ProbeSetup {
     pub prune_below: f64,
     /// Standard deviation of the simulated reading noise, metres.
     pub reading_noise: f64,
-}
-
-impl crate::experiment::Setup for ProbeSetup {
-    type Models = ProbeModels;
-    type World = ProbeTrueWorld;
-
-    fn models(&self) -> &ProbeModels {
-        &self.models
-    }
-
-    fn grid(&self) -> &Arc<Grid> {
-        &self.grid
-    }
-
-    fn estimate(&self) -> Pose2 {
-        self.estimate
-    }
-
-    fn prune_below(&self) -> f64 {
-        self.prune_below
-    }
-
-    fn world(&self, true_pose: Pose2, seed: u64) -> Result<ProbeTrueWorld> {
-        ProbeTrueWorld::new(&self.models, true_pose, self.reading_noise, seed)
-    }
 }

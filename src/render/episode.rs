@@ -8,8 +8,8 @@
 use super::belief::{BeliefPicture, CellValues, draw_cells};
 use super::omega::hull;
 use super::{Item, RenderOptions, Rgb, Role, render_rgb, write_png};
-use crate::experiment::episode::Step;
-use crate::sim::{Environment, Execution, Outcome, Simulator, Trajectory};
+use crate::policy::ReplayedStep;
+use crate::sim::{Environment, Execution, MotionEnd, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
 use crate::wrt::Wrt;
 use crate::{Error, Result};
@@ -84,7 +84,7 @@ impl StepPicture {
 /// [`cells_rgb`](super::belief::cells_rgb) (nothing to draw) and of [`write_png`] (the path).
 pub fn step_png(
     path: &Path,
-    step: &Step,
+    step: &ReplayedStep,
     contact: Option<&Picture>,
     opts: &StepPicture,
 ) -> Result<()> {
@@ -96,7 +96,11 @@ pub fn step_png(
 ///
 /// # Errors
 /// As [`step_png`], without the file.
-pub fn step_picture(step: &Step, contact: Option<&Picture>, opts: &StepPicture) -> Result<Picture> {
+pub fn step_picture(
+    step: &ReplayedStep,
+    contact: Option<&Picture>,
+    opts: &StepPicture,
+) -> Result<Picture> {
     if opts.panel < 200 {
         return Err(Error::invalid_config(
             "step picture panel",
@@ -237,10 +241,10 @@ pub fn contact_picture(
     let lo = tool.inf(&object) - Vector3::new(0.15, 0.15, 0.04);
     let hi = tool.sup(&object) + Vector3::new(0.15, 0.15, 0.15);
     let stop = match &exec.outcome {
-        Outcome::Contact(_) => "sensed contact",
-        Outcome::Completed => "path completed",
-        Outcome::Failed { .. } => "unsensed contact: knocked",
-        Outcome::Infeasible { .. } => "infeasible",
+        MotionEnd::Contact(_) => "sensed contact",
+        MotionEnd::Completed => "path completed",
+        MotionEnd::Failed { .. } => "unsensed contact: knocked",
+        MotionEnd::Infeasible { .. } => "infeasible",
     };
     let options = RenderOptions {
         width,
@@ -299,14 +303,14 @@ pub fn contact_picture(
                 continue;
             }
             match &exec.outcome {
-                Outcome::Contact(_) => {
+                MotionEnd::Contact(_) => {
                     root.draw(&Circle::new(end, 7, RGBColor(240, 200, 0).filled()))
                 }
-                Outcome::Completed => {
+                MotionEnd::Completed => {
                     root.draw(&Circle::new(end, 6, RGBColor(40, 170, 60).filled()))
                 }
-                Outcome::Failed { .. } => root.draw(&Cross::new(end, 7, RED.stroke_width(3))),
-                Outcome::Infeasible { .. } => root.draw(&Rectangle::new(
+                MotionEnd::Failed { .. } => root.draw(&Cross::new(end, 7, RED.stroke_width(3))),
+                MotionEnd::Infeasible { .. } => root.draw(&Rectangle::new(
                     [(end.0 - 6, end.1 - 6), (end.0 + 6, end.1 + 6)],
                     RGBColor(128, 128, 128).filled(),
                 )),

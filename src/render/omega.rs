@@ -7,7 +7,7 @@
 //! unsensed contact knocked the object, a grey square where the arm could not follow the path.
 
 use super::write_png;
-use crate::sim::{Environment, Outcome, Simulator, Trajectory};
+use crate::sim::{Environment, MotionEnd, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
 use crate::wrt::Wrt;
 use crate::{Error, Result};
@@ -18,7 +18,7 @@ use std::path::Path;
 /// One panel's simulation: the tool path and how it ended.
 struct Panel {
     path: Vec<(f64, f64)>,
-    outcome: Outcome,
+    outcome: MotionEnd,
 }
 
 /// Draws `Omega_tau(w, e)` for every pair of `poses` (rows true, columns estimated) and writes the
@@ -142,28 +142,28 @@ pub fn omega_png(
             )))?;
             if let Some(&stop) = panel.path.last() {
                 match &panel.outcome {
-                    Outcome::Contact(_) => {
+                    MotionEnd::Contact(_) => {
                         chart.draw_series(std::iter::once(Circle::new(
                             stop,
                             7,
                             RGBColor(240, 200, 0).filled(),
                         )))?;
                     }
-                    Outcome::Completed => {
+                    MotionEnd::Completed => {
                         chart.draw_series(std::iter::once(Circle::new(
                             stop,
                             6,
                             RGBColor(40, 170, 60).filled(),
                         )))?;
                     }
-                    Outcome::Failed { .. } => {
+                    MotionEnd::Failed { .. } => {
                         chart.draw_series(std::iter::once(Cross::new(
                             stop,
                             7,
                             RED.stroke_width(3),
                         )))?;
                     }
-                    Outcome::Infeasible { .. } => {
+                    MotionEnd::Infeasible { .. } => {
                         chart.draw_series(std::iter::once(Rectangle::new(
                             [
                                 (stop.0 - 0.01, stop.1 - 0.01),

@@ -32,13 +32,13 @@
 //! See [`body`]: the inner pads of every finger link and the fingertips are sensed, the palm is
 //! not (as in the paper's hand); a contact on anything unsensed knocks the object.
 
-pub mod arm;
 pub mod body;
+pub mod chain;
 pub mod hand;
 pub mod tree;
 
-pub use arm::{ARM_DOF, ArmChain, ArmConfig, IK_POSITION_TOLERANCE, IK_ROTATION_TOLERANCE};
 pub use body::{Body, SensorId, Surface};
+pub use chain::{ARM_DOF, ArmChain, ArmConfig, IK_POSITION_TOLERANCE, IK_ROTATION_TOLERANCE};
 pub use hand::{Closing, Finger, FingerStop, Hand, HandConfig};
 pub use tree::{Joint, JointKind, Link, Mimic, Tree};
 

@@ -1,8 +1,8 @@
 //! `guardedExecute` and `traceBack`: the simulator proper.
 
-use super::arm::{ArmBody, ArmWalker, Stuck, Walk};
 use super::closing::{self, CONTACT_DISTANCE, FingerBody, FingerTouch};
 use super::environment::Environment;
+use super::links::{ArmBody, ArmWalker, Stuck, Walk};
 use super::reading::SensorReading;
 use super::sweep::{self, HandBody, Hit, Segment};
 use super::trajectory::Trajectory;
@@ -30,7 +30,7 @@ pub struct SimConfig {
     /// flip the arm cannot follow (the move is infeasible).
     pub max_joint_step: f64,
     /// Resolution of arm-link contacts, metres: an arm link closer than this to an obstacle
-    /// touches it (see [`super::arm`] for the bound).
+    /// touches it (see [`super::links`] for the bound).
     pub arm_tolerance: f64,
 }
 
@@ -86,7 +86,7 @@ pub enum Phase {
 
 /// How an execution ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum Outcome {
+pub enum MotionEnd {
     /// A sensed surface touched first and the guarded move stopped there: the readings of
     /// every sensor in contact (the observation).
     Contact(Vec<SensorReading>),
@@ -127,7 +127,7 @@ pub struct FingerClosing {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Execution {
     /// How it ended; for a contact, the sensor readings.
-    pub outcome: Outcome,
+    pub outcome: MotionEnd,
     /// Arm joint angles where the motion stopped (phi).
     pub joints: ArmConfig,
     /// Hand configuration at the end (the preshape, or the closed fingers).
@@ -162,16 +162,16 @@ pub struct Execution {
 /// off-line observation tables rely on; with joint interpolation it would hold only
 /// approximately. The fingers keep their preshape while moving. The arm links follow inverse
 /// kinematics along the path (each sample seeded by the previous one) and are checked for
-/// contact by sampling with a proven bound (see [`super::arm`]); any arm-link contact is a
+/// contact by sampling with a proven bound (see [`super::links`]); any arm-link contact is a
 /// failure.
 ///
 /// # Contacts
 /// The earliest time of impact over all hand bodies, arm bodies and obstacles decides. Hits
 /// within [`sweep::TIE_DISTANCE`] of travel of the first count as simultaneous. If any of
-/// them is on a sensed surface the guard stops the move: [`Outcome::Contact`] with a reading
+/// them is on a sensed surface the guard stops the move: [`MotionEnd::Contact`] with a reading
 /// per sensed hit (an unsensed element touching at the same instant, e.g. the back of a
 /// finger next to its pad, is not reported). Otherwise the motion does not stop and knocks
-/// the object: [`Outcome::Failed`]. Touching the table with a pad is a contact like any other.
+/// the object: [`MotionEnd::Failed`]. Touching the table with a pad is a contact like any other.
 /// Hand-arm and finger-finger self-contacts are not modelled.
 ///
 /// # Closing
@@ -179,14 +179,14 @@ pub struct Execution {
 /// closes from its preshape towards its upper limit until its first contact, found by
 /// conservative advancement to within [`closing::CONTACT_DISTANCE`] (see [`super::closing`]).
 /// A finger whose first contact is unsensed (its back or side body) makes the execution
-/// [`Outcome::Failed`] with [`Phase::Closing`].
+/// [`MotionEnd::Failed`] with [`Phase::Closing`].
 ///
 /// # Example
 /// ```
 /// use nalgebra::{Isometry3, Vector3};
 /// use parry3d_f64::shape::SharedShape;
 /// use wrt::robot::{HandConfig, home};
-/// use wrt::sim::{Environment, Outcome, Simulator, Trajectory};
+/// use wrt::sim::{Environment, MotionEnd, Simulator, Trajectory};
 /// use wrt::world::{BodyKind, WorldBody};
 ///
 /// let sim = Simulator::wam_bh8();
@@ -201,7 +201,7 @@ pub struct Execution {
 /// let down = Isometry3::translation(0.0, 0.0, -0.05) * sim.robot().tool_pose(&home());
 /// let t = Trajectory::new(vec![down], HandConfig::OPEN, false)?;
 /// let run = sim.execute(&t, &env)?;
-/// assert_eq!(run.outcome, Outcome::Completed);
+/// assert_eq!(run.outcome, MotionEnd::Completed);
 /// assert!((run.travelled - 0.05).abs() < 1e-9);
 /// # Ok::<(), wrt::Error>(())
 /// ```
@@ -298,7 +298,7 @@ impl Simulator {
     /// # Errors
     /// `InvalidTrajectory` for a malformed trajectory, `InvalidConfig` if `start` is not
     /// finite or parry cannot handle an obstacle's shape. An unreachable via-point is not an
-    /// error but [`Outcome::Infeasible`].
+    /// error but [`MotionEnd::Infeasible`].
     ///
     /// # Performance
     /// Per segment: one shape cast per hand body and nearby obstacle, and one IK solve per
@@ -347,7 +347,7 @@ impl Simulator {
                     // the controller checks a segment before moving, so the arm stays at its
                     // start; only the part up to the hand's first contact is checked.
                     return Ok(stop(
-                        Outcome::Infeasible {
+                        MotionEnd::Infeasible {
                             via_point: k,
                             reason,
                         },
@@ -361,7 +361,7 @@ impl Simulator {
                 Ok(Walk::Touched(at, hit)) => {
                     let body = &bodies[self.arm_bodies[hit.arm_body].body];
                     return Ok(stop(
-                        Outcome::Failed {
+                        MotionEnd::Failed {
                             link: body.link_name.clone(),
                             element: body.name.clone(),
                             touched: env.parts()[hit.obstacle].name.clone(),
@@ -394,7 +394,14 @@ impl Simulator {
             }
         }
         let segment = trajectory.via_points().len() - 1;
-        let mut run = ended(Outcome::Completed, sample.q, tool, segment, travelled, path);
+        let mut run = ended(
+            MotionEnd::Completed,
+            sample.q,
+            tool,
+            segment,
+            travelled,
+            path,
+        );
         if trajectory.closes() {
             self.close(&mut run, env)?;
         }
@@ -489,7 +496,7 @@ impl Simulator {
         hand: &[HandBody],
         env: &Environment,
         preshape: &HandConfig,
-    ) -> Outcome {
+    ) -> MotionEnd {
         let bodies = self.robot.bodies();
         let readings: Vec<SensorReading> = hits
             .iter()
@@ -510,11 +517,11 @@ impl Simulator {
             })
             .collect();
         if !readings.is_empty() {
-            return Outcome::Contact(readings);
+            return MotionEnd::Contact(readings);
         }
         let h = &hits[0];
         let body = &bodies[hand[h.hand].body];
-        Outcome::Failed {
+        MotionEnd::Failed {
             link: body.link_name.clone(),
             element: body.name.clone(),
             touched: env.parts()[h.obstacle].name.clone(),
@@ -641,11 +648,11 @@ impl Simulator {
                 ));
             }
             if !sensed
-                && run.outcome == Outcome::Completed
+                && run.outcome == MotionEnd::Completed
                 && let Some(t) = touches[k].first()
             {
                 let body = &bodies[self.fingers[k][t.finger_body].body];
-                run.outcome = Outcome::Failed {
+                run.outcome = MotionEnd::Failed {
                     link: body.link_name.clone(),
                     element: body.name.clone(),
                     touched: env.parts()[t.obstacle].name.clone(),

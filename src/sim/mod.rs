@@ -9,21 +9,21 @@
 //! without changing what happened.
 //!
 //! - [`sweep`]: exact times of impact of the rigid hand along straight Cartesian segments.
-//! - [`arm`]: the arm links along the path, sampled with a proven clearance bound.
+//! - [`links`]: the arm links along the path, sampled with a proven clearance bound.
 //! - [`closing`]: closing the fingers until first contact by conservative advancement.
 
-pub mod arm;
 pub mod closing;
 mod environment;
 mod exact;
 mod execute;
+pub mod links;
 mod noise;
 mod reading;
 pub mod sweep;
 mod trajectory;
 
 pub use environment::Environment;
-pub use execute::{Execution, FingerClosing, Outcome, Phase, SimConfig, Simulator};
+pub use execute::{Execution, FingerClosing, MotionEnd, Phase, SimConfig, Simulator};
 pub use noise::SensorNoise;
 pub use reading::SensorReading;
 pub use trajectory::Trajectory;

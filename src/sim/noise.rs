@@ -1,6 +1,6 @@
 //! Seeded sensor noise on what an execution reports, never on what happened.
 
-use super::execute::{Execution, Outcome};
+use super::execute::{Execution, MotionEnd};
 use crate::error::{Error, Result};
 use nalgebra::{Unit, Vector3};
 use rand::SeedableRng;
@@ -93,7 +93,7 @@ impl SensorNoise {
             *p += gauss(self.joint_sigma);
         }
         let readings = match &mut out.outcome {
-            Outcome::Contact(r) => Some(r),
+            MotionEnd::Contact(r) => Some(r),
             _ => None,
         }
         .into_iter()

@@ -43,7 +43,7 @@ impl std::fmt::Debug for WorldBody {
 }
 
 /// A scene file (`config/scene.toml`): the table, the object's name or definition path, and
-/// its true pose.
+/// its pose, the nominal object pose every other configuration refers to.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneConfig {
@@ -53,6 +53,17 @@ pub struct SceneConfig {
     pub pose: Pose2,
     /// The table.
     pub table: TableConfig,
+}
+
+impl SceneConfig {
+    /// The scene's table with `object` at the scene's pose.
+    ///
+    /// # Errors
+    /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a bad table or a pose
+    /// off the table.
+    pub fn with_object(&self, object: Object) -> Result<Scene> {
+        Scene::new(Table::try_from(self.table)?, object, self.pose)
+    }
 }
 
 /// The table and one object resting on its top at a [`Pose2`].
@@ -94,6 +105,16 @@ impl Scene {
             Object::load(&relative.to_string_lossy())?
         };
         Scene::new(table, object, config.pose)
+    }
+
+    /// The shipped scene (`config/scene.toml`, found as [`crate::shipped::locate`] says): its
+    /// table, with `object` at its nominal pose.
+    ///
+    /// # Errors
+    /// As [`Scene::load`]; [`ErrorKind::UnknownObject`](crate::ErrorKind::UnknownObject).
+    pub fn shipped(object: &str) -> Result<Scene> {
+        let config: SceneConfig = crate::config::load_toml(Path::new(crate::shipped::SCENE))?;
+        config.with_object(Object::load(object)?)
     }
 
     /// The table.

@@ -6,11 +6,9 @@
 //! the placed poses into joint via-points ([`Wrt::joint_path`]). Every execution starts from the
 //! fixed home pose in the robot frame.
 //!
-//! WRT libraries are TOML files in `config/wrts/`, one per object: see [`WrtLibrary`]. Units are
+//! WRT libraries are TOML files in `config/wrts/`, one per object: see [`Library`]. Units are
 //! REP 103, metres and radians; values that only make sense in millimetres or degrees are refused
 //! with an error that says so.
-
-pub mod generate;
 
 use crate::policy::Role;
 use crate::robot::{ArmConfig, HandConfig, Robot};
@@ -88,7 +86,7 @@ pub struct Wrt {
 /// The WRTs of one object, as read from `config/wrts/<object>.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct WrtLibrary {
+pub struct Library {
     /// The object the trajectories are defined on (a name `world::Object::load` knows).
     pub object: String,
     /// The trajectories.
@@ -96,24 +94,24 @@ pub struct WrtLibrary {
     pub wrts: Vec<Wrt>,
 }
 
-impl WrtLibrary {
+impl Library {
     /// Reads and validates a library file.
     ///
     /// # Errors
     /// [`ErrorKind::Io`](crate::ErrorKind::Io) or [`ErrorKind::Parse`](crate::ErrorKind::Parse)
     /// (unknown fields included) naming the file; [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig)
-    /// naming the file, the trajectory and the field for bad values (see [`WrtLibrary::validate`]).
-    pub fn load(path: &Path) -> Result<WrtLibrary> {
+    /// naming the file, the trajectory and the field for bad values (see [`Library::validate`]).
+    pub fn load(path: &Path) -> Result<Library> {
         let source = crate::shipped::locate(path);
-        WrtLibrary::parse(&source.read()?, &source.origin())
+        Library::parse(&source.read()?, &source.origin())
     }
 
     /// Parses and validates library text; `origin` names it in errors.
     ///
     /// # Errors
-    /// As [`WrtLibrary::load`].
-    pub fn parse(text: &str, origin: &str) -> Result<WrtLibrary> {
-        let lib: WrtLibrary = crate::config::parse_toml(text, origin)?;
+    /// As [`Library::load`].
+    pub fn parse(text: &str, origin: &str) -> Result<Library> {
+        let lib: Library = crate::config::parse_toml(text, origin)?;
         lib.validate(origin)?;
         Ok(lib)
     }
@@ -245,6 +243,23 @@ fn check_angles(field: &str, v: &[f64]) -> Result<()> {
 }
 
 impl Wrt {
+    /// The goal predicate `G` of a goal WRT on the result of a completed, closed execution:
+    /// `relative` is the final tool pose in the true object's frame, `touching` says whether a
+    /// collision element (a URDF name) is in contact after closing. The grasp holds when the tool
+    /// lies within the tolerances of the last via-point and every listed element touches. An
+    /// information WRT (no predicate) never satisfies it.
+    pub fn goal_holds(&self, relative: &Isometry3<f64>, touching: impl Fn(&str) -> bool) -> bool {
+        let (Some(goal), Some(last)) = (&self.goal, self.via.last()) else {
+            return false;
+        };
+        let intended = last.isometry();
+        let position = (relative.translation.vector - intended.translation.vector).norm();
+        let angle = relative.rotation.angle_to(&intended.rotation);
+        position <= goal.position_tolerance
+            && angle <= goal.angle_tolerance
+            && goal.contacts.iter().all(|c| touching(c))
+    }
+
     /// `tau(e)`: the tool poses in the robot frame for the object estimated at `e`, resting on a
     /// table whose top is at `table_height`.
     pub fn place(&self, e: &Pose2, table_height: f64) -> Vec<Isometry3<f64>> {

@@ -1,8 +1,8 @@
 //! The scripted demo episode on the point robot, and bad scenario files.
 
 use std::path::{Path, PathBuf};
+use wrt::policy::Ending;
 use wrt::policy::Role;
-use wrt::policy::controller::Ending;
 use wrt::probe::demo::{self, Scenario};
 use wrt::{ErrorKind, config};
 
@@ -17,8 +17,8 @@ fn shipped_scenario_localises_the_box_then_reaches_the_goal() {
     let ep = &demo.episode;
     assert_eq!(ep.ending, Ending::Success);
     let last = ep.decisions.last().unwrap();
-    assert_eq!(s.probes[last.wrt].name, "touch_face_centre");
-    assert_eq!(last.role, Role::Goal);
+    assert_eq!(s.probes[last.planned.wrt].name, "touch_face_centre");
+    assert_eq!(last.planned.role, Role::Goal);
     // information first: the prior is too wide for the goal's pre-image
     assert!(ep.information_actions() >= 1);
     let mut h = demo.prior.entropy();
@@ -26,7 +26,7 @@ fn shipped_scenario_localises_the_box_then_reaches_the_goal() {
         assert!(
             d.entropy_after < h,
             "{} did not reduce entropy",
-            s.probes[d.wrt].name
+            s.probes[d.planned.wrt].name
         );
         h = d.entropy_after;
     }
@@ -49,7 +49,7 @@ fn same_seed_same_episode() {
         d.episode
             .decisions
             .iter_mut()
-            .for_each(|d| d.decide_seconds = 0.0);
+            .for_each(|d| d.planned.decide_seconds = 0.0);
         d
     };
     assert!(untimed() == untimed(), "two runs with one seed differ");

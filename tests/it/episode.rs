@@ -4,9 +4,9 @@
 use super::experiment::{params, setup};
 use std::collections::HashSet;
 use wrt::ErrorKind;
-use wrt::experiment::episode::{replay, updates_belief};
 use wrt::experiment::{run_episode, run_trial};
-use wrt::policy::controller::{ControllerKind, Ending};
+use wrt::policy::{ControllerKind, Ending};
+use wrt::policy::{replay, updates_belief};
 use wrt::render::episode::{Picture, StepPicture, step_picture, step_png};
 
 #[test]
@@ -42,8 +42,8 @@ fn the_episode_is_the_experiments_trial_and_its_replay_chains_to_the_final_belie
                 assert_eq!(step.goal_probabilities.len(), 1);
                 let (g, pg) = step.goal_probabilities[0];
                 assert!((0.0..=1.0).contains(&pg));
-                if d.wrt == g {
-                    assert_eq!(pg, d.goal_probability);
+                if d.planned.wrt == g {
+                    assert_eq!(pg, d.planned.goal_probability);
                 }
                 if step.posterior.entropy() < step.prior.entropy() - 0.1 {
                     informative += 1;

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::Arc;
 use wrt::belief::{AxisConfig, Grid};
 use wrt::experiment::{self, ExperimentParams, Level, summarise};
-use wrt::policy::controller::{ControllerKind, ControllerParams, Ending};
+use wrt::policy::{ControllerKind, ControllerParams, Ending};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeSetup};
 
@@ -171,15 +171,17 @@ fn bad_parameters_are_refused() {
 
 #[test]
 fn controller_names_agree_with_config_and_command_line_spellings() {
-    use clap::ValueEnum;
-    for k in ControllerKind::value_variants() {
+    for k in ControllerKind::ALL {
         assert_eq!(serde_json::to_value(k).unwrap(), k.name());
-        assert_eq!(k.to_possible_value().unwrap().get_name(), k.name());
+        assert_eq!(k.name().parse::<ControllerKind>().unwrap(), k);
     }
+    let e = "robust_ig".parse::<ControllerKind>().unwrap_err();
+    assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
+    assert!(e.to_string().contains("robust-ig"), "{e}");
 }
 
 /// The trial CSV of seed 1 (both selection readings) against the golden files recorded before
-/// the robust controller became step-wise (`policy::controller::Robust`): the refactor must not
+/// the robust controller became step-wise (`policy::Robust`): the refactor must not
 /// change a single bit. `WRT_BLESS=1` rewrites them (only for an intended change of behaviour).
 #[test]
 fn experiment_records_equal_the_golden_files() {
@@ -251,7 +253,7 @@ impl experiment::Setup for EveryController {
 
 #[test]
 fn the_guarded_script_needs_a_script_and_a_world_that_runs_it() {
-    use wrt::policy::script::{GuardedScript, ScriptConfig};
+    use wrt::policy::{GuardedScript, ScriptConfig};
     let s = EveryController(setup());
     let mut p = params(1);
     p.controllers = vec![ControllerKind::GuardedScript];

@@ -5,18 +5,24 @@ use nalgebra::{Isometry3, Vector3};
 use std::path::Path;
 use std::sync::OnceLock;
 use wrt::ErrorKind;
-use wrt::belief::AxisConfig;
+use wrt::belief::{AxisConfig, GridAxes};
+use wrt::generate::{
+    Clearance, GenerateConfig, Generated, HandGeometry, RrtConfig, face_pairs, feasible_fraction,
+    generate, grasp_points, hand_frames, preshape, rrt_connect,
+};
 use wrt::policy::Role;
 use wrt::robot::{ArmConfig, Finger, Robot, home};
-use wrt::world::{BodyKind, Object, Pose2, Table, WorldBody};
-use wrt::wrt::WrtLibrary;
-use wrt::wrt::generate::{
-    Clearance, GenerateConfig, Generated, HandGeometry, RegionConfig, RrtConfig, face_pairs,
-    feasible_fraction, generate, grasp_points, hand_frames, preshape, rrt_connect,
-};
+use wrt::world::{BodyKind, Object, Pose2, Scene, Table, WorldBody};
+use wrt::wrt::Library;
+
+/// The shipped scene with `object` on it at the nominal pose of config/scene.toml.
+fn scene_of(object: &Object) -> Scene {
+    let shipped = Scene::shipped("box").unwrap();
+    Scene::new(*shipped.table(), object.clone(), shipped.pose()).unwrap()
+}
 
 fn table() -> Table {
-    Table::new(-0.35, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap()
+    *Scene::shipped("box").unwrap().table()
 }
 
 fn repo(path: &str) -> std::path::PathBuf {
@@ -32,7 +38,7 @@ fn small_config() -> GenerateConfig {
     };
     GenerateConfig {
         spacing: 0.08,
-        region: RegionConfig {
+        region: GridAxes {
             x: axis(0.02, 0.02),
             y: axis(0.02, 0.0),
             theta: axis(0.1, 0.0),
@@ -46,9 +52,8 @@ fn small_box_run() -> &'static Generated {
     static RUN: OnceLock<Generated> = OnceLock::new();
     RUN.get_or_init(|| {
         generate(
-            &Object::load("box").unwrap(),
+            &scene_of(&Object::load("box").unwrap()),
             &Robot::wam_bh8(),
-            &table(),
             &small_config(),
         )
         .unwrap()
@@ -206,11 +211,10 @@ fn box_generation_finds_end_and_middle_grasps_with_free_plans() {
     // The paper's box grasps come from above.
     assert!(out.candidates.iter().any(|c| c.azimuth == 0));
 
-    let nominal = config.nominal;
+    let scene = scene_of(&object);
+    let nominal = scene.pose();
     let object_pose = nominal.to_isometry(table().height());
-    let world = wrt::world::Scene::new(table(), object.clone(), nominal)
-        .unwrap()
-        .bodies();
+    let world = scene.bodies();
     let mut names = std::collections::HashSet::new();
     for c in &out.candidates {
         let w = &c.wrt;
@@ -258,7 +262,7 @@ fn generated_wrts_round_trip_through_a_library_file() {
     let library = out.to_library("box");
     assert_eq!(library.wrts.len(), out.candidates.len());
     let text = toml::to_string(&library).unwrap();
-    let back = WrtLibrary::parse(&text, "generated.toml").unwrap();
+    let back = Library::parse(&text, "generated.toml").unwrap();
     assert_eq!(back.wrts.len(), library.wrts.len());
     for (a, b) in library.wrts.iter().zip(&back.wrts) {
         assert_eq!(a.name, b.name);
@@ -282,7 +286,7 @@ fn a_box_wider_than_the_hand_has_no_pair() {
         "{msg}"
     );
     let robot = Robot::wam_bh8();
-    let e = generate(&object, &robot, &table(), &small_config()).unwrap_err();
+    let e = generate(&scene_of(&object), &robot, &small_config()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::NoCandidate);
     let msg = e.to_string();
     assert!(
@@ -433,14 +437,13 @@ fn rrt_connect_goes_round_a_wall_deterministically() {
 #[test]
 fn feasible_fraction_counts_reachable_placements() {
     let robot = Robot::wam_bh8();
-    let config = small_config();
     let wrt = &small_box_run().candidates[0].wrt;
     let h = table().height();
-    let nominal = [config.nominal];
+    let nominal = [scene_of(&Object::load("box").unwrap()).pose()];
     let fraction = |r: &[Pose2]| feasible_fraction(wrt, &robot, r, h, &home(), 0.5);
     assert_eq!(fraction(&nominal).unwrap(), 1.0);
     // Two metres away the arm cannot reach: half of this region is infeasible.
-    let far = [config.nominal, Pose2::new(2.5, 0.0, 0.0)];
+    let far = [nominal[0], Pose2::new(2.5, 0.0, 0.0)];
     assert_eq!(fraction(&far).unwrap(), 0.5);
     for bad in [&[][..], &[Pose2::new(f64::NAN, 0.0, 0.0)][..]] {
         let e = fraction(bad).unwrap_err();
@@ -495,13 +498,9 @@ fn tapered_sides_pair_at_their_mean_distance() {
 fn a_home_posture_inside_the_table_is_refused() {
     // A table top 2.5 cm above the palm at home: the hand starts inside the slab.
     let high = Table::new(0.1, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
-    let e = generate(
-        &Object::load("box").unwrap(),
-        &Robot::wam_bh8(),
-        &high,
-        &small_config(),
-    )
-    .unwrap_err();
+    let nominal = scene_of(&Object::load("box").unwrap()).pose();
+    let scene = Scene::new(high, Object::load("box").unwrap(), nominal).unwrap();
+    let e = generate(&scene, &Robot::wam_bh8(), &small_config()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::InvalidConfig);
     assert!(e.to_string().contains("home posture"), "{e}");
 }

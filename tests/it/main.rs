@@ -10,6 +10,7 @@ mod episode_cli;
 mod experiment;
 mod experiment_cli;
 mod generate;
+mod layers;
 mod open_loop;
 mod properties;
 mod render;

@@ -5,7 +5,7 @@ use wrt::belief::{
     AxisConfig, Belief, CellIndex, Grid, GridConfig, Observation, ObservationFn, SensorModel,
     TabulatedObservationFn,
 };
-use wrt::policy::controller::{Ending, Executed, TrueWorld, WrtModels, run_open_loop};
+use wrt::policy::{Ending, Executed, TrueWorld, WrtModels, run_open_loop};
 use wrt::policy::{Outcome, ResultFn, Role, TabulatedResultFn};
 use wrt::world::Pose2;
 
@@ -109,6 +109,6 @@ fn open_loop_falls_back_to_the_next_goal_wrt_where_the_first_is_infeasible() {
     let mut world = Recorder(vec![]);
     let ep = run_open_loop(&models, &mut world, b, &Pose2::new(0.01, 0.0, 0.0)).unwrap();
     assert_eq!(world.0, vec![1]);
-    assert_eq!(ep.decisions[0].wrt, 1);
+    assert_eq!(ep.decisions[0].planned.wrt, 1);
     assert_eq!(ep.ending, Ending::Success);
 }

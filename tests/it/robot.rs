@@ -118,7 +118,7 @@ fn jacobian_matches_finite_differences() {
             let h = 1e-6;
             let mut qp = q;
             qp[i] += h;
-            let e = wrt::robot::arm::pose_error(&robot.tool_pose(&qp), &pose) / h;
+            let e = wrt::robot::chain::pose_error(&robot.tool_pose(&qp), &pose) / h;
             assert!((e - jac.column(i)).norm() < 1e-5, "column {i}");
         }
     }

@@ -4,13 +4,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 use wrt::ErrorKind;
-use wrt::model::arm::outcome;
-use wrt::model::script::run_script;
+use wrt::model::arm_outcome::outcome;
+use wrt::model::arm_script::run_script;
 use wrt::policy::Outcome as Result_;
-use wrt::policy::script::{GuardedScript, ScriptConfig, ScriptEnd, ScriptRun};
+use wrt::policy::{GuardedScript, ScriptConfig, ScriptEnd, ScriptRun};
 use wrt::sim::{Environment, Simulator, Trajectory};
 use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
-use wrt::wrt::{Wrt, WrtLibrary};
+use wrt::wrt::{Library, Wrt};
 
 /// The estimate every case places the script at: the nominal pose of config/scene.toml.
 const ESTIMATE: Pose2 = Pose2 {
@@ -46,7 +46,7 @@ impl Case {
     fn new(object: &str) -> Case {
         let sc: SceneConfig = wrt::config::load_toml(&manifest("config/scene.toml")).unwrap();
         let table = Table::try_from(sc.table).unwrap();
-        let lib = WrtLibrary::load(&manifest(&format!("config/wrts/{object}.toml"))).unwrap();
+        let lib = Library::load(&manifest(&format!("config/wrts/{object}.toml"))).unwrap();
         Case {
             sim: Simulator::wam_bh8(),
             scene: Scene::new(table, Object::load(object).unwrap(), ESTIMATE).unwrap(),
@@ -154,10 +154,7 @@ fn a_pregrasp_out_of_reach_is_infeasible_before_any_step() {
     let far = Pose2::new(1.6, 0.0, 0.0);
     let run = c.script(&shipped_script("box"), &far, &ESTIMATE);
     assert_eq!(run.end, ScriptEnd::Infeasible { step: None });
-    assert_eq!(
-        run.end.ending(),
-        wrt::policy::controller::Ending::Infeasible
-    );
+    assert_eq!(run.end.ending(), wrt::policy::Ending::Infeasible);
 }
 
 fn parse(text: &str) -> wrt::Result<GuardedScript> {
@@ -174,7 +171,7 @@ fn a_touch_on_a_move_that_expects_none_abandons_the_script() {
     .unwrap();
     let run = c.script(&script, &ESTIMATE, &ESTIMATE);
     assert_eq!(run.end, ScriptEnd::UnexpectedTouch { step: Some(1) });
-    assert_eq!(run.end.ending(), wrt::policy::controller::Ending::GaveUp);
+    assert_eq!(run.end.ending(), wrt::policy::Ending::GaveUp);
 }
 
 #[test]

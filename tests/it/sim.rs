@@ -6,7 +6,7 @@ use parry3d_f64::shape::SharedShape;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use wrt::ErrorKind;
 use wrt::robot::{Finger, FingerStop, HandConfig, Robot, SensorId, home};
-use wrt::sim::{Environment, Outcome, Phase, SensorNoise, SimConfig, Simulator, Trajectory};
+use wrt::sim::{Environment, MotionEnd, Phase, SensorNoise, SimConfig, Simulator, Trajectory};
 use wrt::world::{BodyKind, WorldBody};
 
 /// Table top height used by these scenes (the world's default scene uses the same).
@@ -62,9 +62,9 @@ fn element_depth(robot: &Robot, hand: &HandConfig, element: &str) -> f64 {
         .unwrap()
 }
 
-fn sensors(outcome: &Outcome) -> Vec<SensorId> {
+fn sensors(outcome: &MotionEnd) -> Vec<SensorId> {
     match outcome {
-        Outcome::Contact(r) => r.iter().map(|r| r.sensor).collect(),
+        MotionEnd::Contact(r) => r.iter().map(|r| r.sensor).collect(),
         other => panic!("expected a contact, got {other:?}"),
     }
 }
@@ -104,7 +104,7 @@ fn straight_down_onto_the_box_top_stops_at_its_height_on_the_fingertips() {
         - sim.robot().tool_pose(&home()).translation.vector)
         .norm();
     assert!((run.travelled - first - (-0.05 - stop_z)).abs() < 1e-6);
-    if let Outcome::Contact(readings) = &run.outcome {
+    if let MotionEnd::Contact(readings) = &run.outcome {
         for r in readings {
             assert_eq!(r.touched, "box");
             // the tips press along the approach axis: normal along tool +z (into the box).
@@ -135,7 +135,7 @@ fn the_stop_height_is_exact_at_many_box_heights() {
         let t = Trajectory::new(vec![palm_down(0.55, 0.0, -0.25)], hand, false).unwrap();
         let run = sim.execute(&t, &env).unwrap();
         assert!(
-            matches!(run.outcome, Outcome::Contact(_)),
+            matches!(run.outcome, MotionEnd::Contact(_)),
             "{:?}",
             run.outcome
         );
@@ -159,7 +159,7 @@ fn a_flat_hand_onto_the_table_is_felt_by_the_fingertips() {
     let tip = element_depth(sim.robot(), &HandConfig::OPEN, "f1_tip");
     assert!((run.tool_pose.translation.z - tip - TABLE_TOP).abs() < 1e-3);
     assert!(got.contains(&SensorId::Fingertip(Finger::F1)), "{got:?}");
-    if let Outcome::Contact(r) = &run.outcome {
+    if let MotionEnd::Contact(r) = &run.outcome {
         assert!(r.iter().all(|r| r.touched == "table"));
     }
 }
@@ -181,7 +181,7 @@ fn moving_sideways_into_a_box_hits_the_back_of_a_finger_and_fails() {
     .unwrap();
     let run = sim.execute(&t, &env).unwrap();
     match &run.outcome {
-        Outcome::Failed {
+        MotionEnd::Failed {
             element,
             touched,
             phase,
@@ -221,7 +221,7 @@ fn the_palm_on_a_box_top_fails() {
     let t = Trajectory::new(vec![palm_down(0.55, 0.0, -0.25)], HandConfig::OPEN, false).unwrap();
     let run = sim.execute(&t, &env).unwrap();
     match &run.outcome {
-        Outcome::Failed {
+        MotionEnd::Failed {
             link,
             element,
             touched,
@@ -245,7 +245,7 @@ fn a_trajectory_that_misses_completes() {
     let via = vec![palm_down(0.55, 0.0, -0.05), palm_down(0.5, -0.05, -0.15)];
     let t = Trajectory::new(via.clone(), fingers_down(), false).unwrap();
     let run = sim.execute(&t, &env).unwrap();
-    assert_eq!(run.outcome, Outcome::Completed);
+    assert_eq!(run.outcome, MotionEnd::Completed);
     assert_eq!(run.segment, 1);
     assert!(run.closing.is_none());
     let fk = sim.robot().tool_pose(&run.joints);
@@ -271,7 +271,7 @@ fn rotating_segments_are_cast_exactly_too() {
     let t = Trajectory::new(vec![turned, down], hand, false).unwrap();
     let run = sim.execute(&t, &env_turned).unwrap();
     assert!(
-        matches!(run.outcome, Outcome::Contact(_)),
+        matches!(run.outcome, MotionEnd::Contact(_)),
         "{:?}",
         run.outcome
     );
@@ -289,7 +289,7 @@ fn rotating_segments_are_cast_exactly_too() {
     .unwrap();
     let run = sim.execute(&t, &env_down).unwrap();
     match &run.outcome {
-        Outcome::Contact(r) => {
+        MotionEnd::Contact(r) => {
             // the lowest reading lies on the box top plane
             let world = r
                 .iter()
@@ -331,7 +331,7 @@ fn closing_on_a_handle_bar_touches_it_with_every_finger() {
     let env = Environment::new(vec![table(), handle_bar()]).unwrap();
     let t = Trajectory::new(over_the_bar(), fingers_down(), true).unwrap();
     let run = sim.execute(&t, &env).unwrap();
-    assert_eq!(run.outcome, Outcome::Completed, "{run:?}");
+    assert_eq!(run.outcome, MotionEnd::Completed, "{run:?}");
     let closing = run.closing.as_ref().unwrap();
     for f in Finger::ALL {
         let FingerStop::Contact(a) = closing.stops[f.index()] else {
@@ -370,7 +370,7 @@ fn closing_on_nothing_reaches_the_limits() {
     let env = Environment::new(vec![table()]).unwrap();
     let t = Trajectory::new(vec![palm_down(0.55, 0.0, -0.05)], fingers_down(), true).unwrap();
     let run = sim.execute(&t, &env).unwrap();
-    assert_eq!(run.outcome, Outcome::Completed);
+    assert_eq!(run.outcome, MotionEnd::Completed);
     let closing = run.closing.unwrap();
     assert_eq!(closing.stops, [FingerStop::Limit; 3]);
     assert!(closing.readings.is_empty());
@@ -401,7 +401,7 @@ fn closing_with_an_unsensed_finger_surface_first_fails() {
     let t = Trajectory::new(over_the_bar(), fingers_down(), true).unwrap();
     let run = sim.execute(&t, &env).unwrap();
     match &run.outcome {
-        Outcome::Failed {
+        MotionEnd::Failed {
             link,
             element,
             touched,
@@ -438,7 +438,7 @@ fn trace_back_returns_home_without_new_contacts() {
     )
     .unwrap();
     let run = sim.execute(&t, &env).unwrap();
-    assert!(matches!(run.outcome, Outcome::Contact(_)));
+    assert!(matches!(run.outcome, MotionEnd::Contact(_)));
     let q = sim.trace_back(&run, &env).unwrap();
     let back = sim.robot().tool_pose(&q);
     let home_tool = sim.robot().tool_pose(&home());
@@ -457,7 +457,7 @@ fn trace_back_reports_an_obstacle_that_appeared_on_the_path() {
     )
     .unwrap();
     let run = sim.execute(&t, &env).unwrap();
-    assert_eq!(run.outcome, Outcome::Completed);
+    assert_eq!(run.outcome, MotionEnd::Completed);
     // something was put on the way back (above the hand's final pose).
     let blocked = Environment::new(vec![
         table(),
@@ -499,7 +499,7 @@ fn an_arm_link_touching_fails_naming_the_link() {
     let t = Trajectory::new(vec![target], hand, false).unwrap();
     let run = sim.execute(&t, &env).unwrap();
     match &run.outcome {
-        Outcome::Failed {
+        MotionEnd::Failed {
             link,
             touched,
             phase,
@@ -605,7 +605,7 @@ fn arm_sampling_misses_no_contact_that_dense_sampling_finds() {
             .fold(f64::INFINITY, f64::min);
         let env = Environment::new(vec![table(), post]).unwrap();
         let run = sim.execute(&t, &env).unwrap();
-        let failed = matches!(run.outcome, Outcome::Failed { .. });
+        let failed = matches!(run.outcome, MotionEnd::Failed { .. });
         if touch {
             assert!(
                 dense_min <= 0.0 + 1e-9,
@@ -618,7 +618,7 @@ fn arm_sampling_misses_no_contact_that_dense_sampling_finds() {
             );
         } else {
             assert!(dense_min > 0.05, "{dense_min}");
-            assert_eq!(run.outcome, Outcome::Completed);
+            assert_eq!(run.outcome, MotionEnd::Completed);
         }
     }
 }
@@ -651,7 +651,7 @@ fn noise_changes_reported_values_only_and_is_seeded() {
     assert_ne!(a.joints, run.joints);
     let dq = (a.joints - run.joints).amax();
     assert!(dq > 0.0 && dq < 0.06, "{dq}");
-    if let (Outcome::Contact(x), Outcome::Contact(y)) = (&a.outcome, &run.outcome) {
+    if let (MotionEnd::Contact(x), MotionEnd::Contact(y)) = (&a.outcome, &run.outcome) {
         for (x, y) in x.iter().zip(y) {
             assert_ne!(x.force, y.force);
             assert!(x.force >= 0.0);
@@ -693,7 +693,7 @@ fn an_unreachable_via_point_is_infeasible() {
     .unwrap();
     let run = sim.execute(&t, &env).unwrap();
     match &run.outcome {
-        Outcome::Infeasible { via_point, reason } => {
+        MotionEnd::Infeasible { via_point, reason } => {
             assert_eq!(*via_point, 1);
             assert!(!reason.is_empty());
         }
@@ -814,7 +814,7 @@ fn placed_trajectories_move_with_the_object_frame() {
         ])
         .unwrap();
         let run = sim.execute(&local.placed(&frame).unwrap(), &env).unwrap();
-        let Outcome::Contact(r) = run.outcome else {
+        let MotionEnd::Contact(r) = run.outcome else {
             panic!("{:?}", run.outcome);
         };
         let mut r = r;
@@ -881,7 +881,7 @@ fn closing_on_the_pitcher_handle_touches_it_with_every_finger() {
     )
     .unwrap();
     let run = sim.execute(&t, &env).unwrap();
-    assert_eq!(run.outcome, Outcome::Completed, "{run:?}");
+    assert_eq!(run.outcome, MotionEnd::Completed, "{run:?}");
     let closing = run.closing.as_ref().unwrap();
     assert!(
         closing
@@ -964,8 +964,8 @@ fn a_straight_approach_onto_the_shipped_box_stops_at_its_top() {
 #[test]
 fn a_library_wrt_placed_at_the_object_pose_runs_in_the_simulator() {
     use wrt::world::{Object, Pose2, Scene, Table};
-    use wrt::wrt::WrtLibrary;
-    let lib = WrtLibrary::parse(
+    use wrt::wrt::Library;
+    let lib = Library::parse(
         r#"
 object = "box"
 

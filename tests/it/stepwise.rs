@@ -1,12 +1,10 @@
-//! The step-wise robust controller (`policy::controller::Robust`) on the point robot: the loop a
+//! The step-wise robust controller (`policy::Robust`) on the point robot: the loop a
 //! ROS node runs by hand gives the episode `run_robust` gives, and calls out of order are refused.
 
 use std::path::Path;
 use std::sync::Arc;
 use wrt::belief::{Belief, Delta, Grid};
-use wrt::policy::controller::{
-    ControllerParams, Ending, Robust, Step, TrueWorld, Verdict, run_robust,
-};
+use wrt::policy::{Conclusion, ControllerParams, Ending, Next, Robust, TrueWorld, run_robust};
 use wrt::policy::{Outcome, Role, SelectionParams};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
@@ -50,8 +48,8 @@ fn the_hand_driven_loop_is_run_robust() {
     let mut chosen = Vec::new();
     let ending = loop {
         let planned = match ctl.next(&b).unwrap() {
-            Step::Execute(p) => p,
-            Step::Done(e) => break e,
+            Next::Execute(p) => p,
+            Next::Done(e) => break e,
         };
         assert_eq!(ctl.pending(), Some(planned.wrt));
         assert_eq!(planned.placed_at, b.most_likely_pose().unwrap());
@@ -62,9 +60,9 @@ fn the_hand_driven_loop_is_run_robust() {
             .observed(&b, executed.outcome == Outcome::Failed)
             .unwrap()
         {
-            Verdict::Continue => assert_eq!(ctl.pending(), None),
-            Verdict::Knocked => break Ending::Knocked,
-            Verdict::GoalReached => {
+            Conclusion::Continue => assert_eq!(ctl.pending(), None),
+            Conclusion::Knocked => break Ending::Knocked,
+            Conclusion::GoalReached => {
                 assert_eq!(planned.role, Role::Goal);
                 break match executed.outcome {
                     Outcome::Ended { goal: true } => Ending::Success,
@@ -78,7 +76,7 @@ fn the_hand_driven_loop_is_run_robust() {
     let want: Vec<_> = episode
         .decisions
         .iter()
-        .map(|d| (d.wrt, d.role, d.info_gain))
+        .map(|d| (d.planned.wrt, d.planned.role, d.planned.info_gain))
         .collect();
     assert_eq!(chosen, want);
     assert_eq!(b, episode.belief);
@@ -97,22 +95,22 @@ fn out_of_order_calls_are_refused_and_the_budget_holds() {
     assert_eq!(e.kind(), wrt::ErrorKind::OutOfOrder);
     assert_eq!(b, prior, "a refused update leaves the belief");
 
-    let Step::Execute(p) = ctl.next(&prior).unwrap() else {
+    let Next::Execute(p) = ctl.next(&prior).unwrap() else {
         panic!("the nominal goal probe is always feasible")
     };
     assert_eq!(p.role, Role::Goal);
     assert_eq!(p.info_gain, None);
     // an unsensed contact ends the episode whatever the belief says
-    assert_eq!(ctl.observed(&prior, true).unwrap(), Verdict::Knocked);
+    assert_eq!(ctl.observed(&prior, true).unwrap(), Conclusion::Knocked);
     assert_eq!(
         ctl.observed(&prior, false).unwrap_err().kind(),
         wrt::ErrorKind::OutOfOrder,
         "the decision was consumed"
     );
     // one attempt allowed, one made
-    assert_eq!(ctl.next(&prior).unwrap(), Step::Done(Ending::GaveUp));
+    assert_eq!(ctl.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
     let mut none = Robust::new(&models, params(0), true);
-    assert_eq!(none.next(&prior).unwrap(), Step::Done(Ending::GaveUp));
+    assert_eq!(none.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
 }
 
 #[test]

@@ -5,12 +5,12 @@ use std::path::Path;
 use std::sync::{Arc, OnceLock};
 use wrt::belief::{AxisConfig, GaussianLikelihood, Grid, GridConfig, Likelihood, ObservationFn};
 use wrt::model::RelativeTable;
-use wrt::model::arm::{self, ObservationSpec};
 use wrt::model::cache::{self, CacheKey, Miss};
+use wrt::model::{self, ObservationSpec, arm_outcome};
 use wrt::policy::{Outcome, ResultFn};
 use wrt::sim::{Environment, Simulator, Trajectory};
 use wrt::world::{Object, Pose2, Scene, Table};
-use wrt::wrt::{Wrt, WrtLibrary};
+use wrt::wrt::{Library, Wrt};
 
 const NOMINAL: Pose2 = Pose2 {
     x: 0.55,
@@ -29,7 +29,7 @@ fn scene() -> Scene {
 
 fn handle_grasp() -> Wrt {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/wrts/pitcher.toml");
-    WrtLibrary::load(&path)
+    Library::load(&path)
         .unwrap()
         .get("handle_grasp")
         .unwrap()
@@ -58,7 +58,7 @@ fn table() -> &'static (Simulator, Scene, Wrt, RelativeTable) {
     static T: OnceLock<(Simulator, Scene, Wrt, RelativeTable)> = OnceLock::new();
     T.get_or_init(|| {
         let (sim, scene, wrt) = (Simulator::wam_bh8(), scene(), handle_grasp());
-        let t = arm::build_table(
+        let t = model::build_table(
             &sim,
             &scene,
             &wrt,
@@ -112,7 +112,7 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
             }
             assert_eq!(
                 placed.outcome(w_cell),
-                arm::outcome(&exec, wrt, &w.to_isometry(h))
+                arm_outcome::outcome(&exec, wrt, &w.to_isometry(h))
             );
         }
     }
@@ -127,7 +127,7 @@ fn goal_predicate_by_hand() {
         let exec = sim
             .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
             .unwrap();
-        arm::outcome(&exec, wrt, &w.to_isometry(h))
+        arm_outcome::outcome(&exec, wrt, &w.to_isometry(h))
     };
     // on target: F1 and F3 pinch the bar, the tool ends where the WRT says
     assert_eq!(run(NOMINAL), Outcome::Ended { goal: true });
@@ -148,7 +148,7 @@ fn a_simulated_contact_is_most_likely_at_its_own_cell() {
     let (sim, scene, wrt, rel) = table();
     let cells = Arc::new(grid(NOMINAL));
     let h = scene.table().height();
-    let sensor = arm::sensor_model(0.003, 0.05, 0.02, 5.0, 0.01);
+    let sensor = model::sensor_model(0.003, 0.05, 0.02, 5.0, 0.01);
     let traj = Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap();
     let placed = rel.placed(&cells, NOMINAL);
     for true_cell in [12u32, 60, 87, 111] {
@@ -206,7 +206,7 @@ fn the_shipped_tables_config_is_valid_and_bad_ones_are_named() {
     let text = std::fs::read_to_string(&path).unwrap();
     let cfg: TablesConfig = wrt::config::parse_toml(&text, "tables.toml").unwrap();
     cfg.validate().unwrap();
-    assert_eq!(cfg.relative.grid().unwrap().len(), 41 * 41 * 45);
+    assert_eq!(cfg.relative_grid().unwrap().len(), 41 * 41 * 45);
     let edit = |from: &str, to: &str| {
         assert!(text.contains(from), "{from}");
         let t = text.replacen(from, to, 1);
@@ -241,9 +241,9 @@ fn the_shipped_tables_config_is_valid_and_bad_ones_are_named() {
 
 #[test]
 fn sensor_elements_name_their_bits() {
-    for (bit, name) in arm::SENSOR_ELEMENTS.iter().enumerate() {
+    for (bit, name) in model::SENSOR_ELEMENTS.iter().enumerate() {
         let sensor = wrt::robot::SensorId::from_element_name(name).unwrap();
-        assert_eq!(arm::sensor_bit(sensor), bit as u32, "{name}");
+        assert_eq!(model::sensor_bit(sensor), bit as u32, "{name}");
     }
 }
 
@@ -259,19 +259,19 @@ fn an_observation_from_the_reported_stop_is_the_tables_observation() {
             &Environment::from_scene_at(scene, &w).unwrap(),
         )
         .unwrap();
-    let stop = arm::Stop::of(&exec);
-    assert_eq!(stop.touched, arm::touched_flags(&exec));
-    let from_stop = arm::observation_from_stop(&SPEC, sim.robot(), &stop, &e, h).unwrap();
+    let stop = model::Stop::of(&exec);
+    assert_eq!(stop.touched, model::touched_flags(&exec));
+    let from_stop = model::observation_from_stop(&SPEC, sim.robot(), &stop, &e, h).unwrap();
     let tool = sim.robot().tool_pose(&exec.joints);
     assert_eq!(from_stop, SPEC.observe(&exec, &tool, &e.to_isometry(h)));
 
     let mut bad = stop;
     bad.joints[3] = f64::NAN;
-    let err = arm::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
+    let err = model::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
     assert_eq!(err.kind(), wrt::ErrorKind::NonFiniteObservation, "{err}");
     let mut bad = stop;
     bad.proximal[1] = f64::INFINITY;
-    let err = arm::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
+    let err = model::observation_from_stop(&SPEC, sim.robot(), &bad, &e, h).unwrap_err();
     assert!(err.to_string().contains("observation value 4"), "{err}");
 }
 
@@ -298,7 +298,7 @@ fn regression_a_reading_that_changes_inside_a_cell_is_possible_at_the_true_cell(
         theta: fine(0.034907, 0.069814),
     })
     .unwrap();
-    let rel = arm::build_table(sim, scene, wrt, &NOMINAL, &SPEC, rel_grid, &|_| {}).unwrap();
+    let rel = model::build_table(sim, scene, wrt, &NOMINAL, &SPEC, rel_grid, &|_| {}).unwrap();
     // the 1 cm / 3 degree belief cell at NOMINAL * centre, and its neighbours
     let cells = Grid::new(&GridConfig {
         nominal: NOMINAL.compose(&centre),
@@ -319,7 +319,7 @@ fn regression_a_reading_that_changes_inside_a_cell_is_possible_at_the_true_cell(
         .unwrap();
     let tool = sim.robot().tool_pose(&exec.joints);
     let o = SPEC.observe(&exec, &tool, &NOMINAL.to_isometry(h));
-    let sensor = arm::sensor_model(0.004, 0.05, 0.02, 5.0, 0.01);
+    let sensor = model::sensor_model(0.004, 0.05, 0.02, 5.0, 0.01);
     // the bug's premise: the true cell's centre prediction rules the reading out
     let centre_only = sensor.likelihood(&o, placed.nominal(true_cell));
     assert_eq!(

@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 use wrt::ErrorKind;
 use wrt::policy::Role;
 use wrt::world::Pose2;
-use wrt::wrt::WrtLibrary;
+use wrt::wrt::Library;
 
 const LIB: &str = r#"
 object = "box"
@@ -30,12 +30,12 @@ close = true
 
 fn edited(from: &str, to: &str) -> wrt::Error {
     assert!(LIB.contains(from), "{from}");
-    WrtLibrary::parse(&LIB.replacen(from, to, 1), "box.toml").unwrap_err()
+    Library::parse(&LIB.replacen(from, to, 1), "box.toml").unwrap_err()
 }
 
 #[test]
 fn a_valid_library_parses() {
-    let lib = WrtLibrary::parse(LIB, "box.toml").unwrap();
+    let lib = Library::parse(LIB, "box.toml").unwrap();
     assert_eq!(lib.wrts.len(), 2);
     assert_eq!(lib.get("end_grasp").unwrap().role, Role::Information);
     assert_eq!(lib.goals().count(), 1);
@@ -108,7 +108,7 @@ fn structural_mistakes_are_named() {
 
 #[test]
 fn placement_is_the_object_frame_pose_carried_by_the_estimate() {
-    let lib = WrtLibrary::parse(LIB, "box.toml").unwrap();
+    let lib = Library::parse(LIB, "box.toml").unwrap();
     let w = lib.get("top_grasp").unwrap();
     let e = Pose2::new(0.6, -0.1, PI / 2.0);
     let placed = w.place(&e, -0.3);
@@ -128,7 +128,7 @@ fn the_shipped_libraries_load_and_their_goal_grasps_work_at_the_nominal_pose() {
     for (object, goals, infos) in [("box", 1, 2), ("pitcher", 2, 3)] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(format!("config/wrts/{object}.toml"));
-        let lib = WrtLibrary::load(&path).unwrap();
+        let lib = Library::load(&path).unwrap();
         assert_eq!(lib.object, object);
         assert_eq!(lib.goals().count(), goals, "{object}");
         assert_eq!(
@@ -147,7 +147,7 @@ fn the_shipped_libraries_load_and_their_goal_grasps_work_at_the_nominal_pose() {
             let exec = sim
                 .execute(&Trajectory::from_wrt(g, &nominal, -0.35).unwrap(), &env)
                 .unwrap();
-            let outcome = wrt::model::arm::outcome(&exec, g, &nominal.to_isometry(-0.35));
+            let outcome = wrt::model::arm_outcome::outcome(&exec, g, &nominal.to_isometry(-0.35));
             assert_eq!(
                 outcome,
                 wrt::policy::Outcome::Ended { goal: true },

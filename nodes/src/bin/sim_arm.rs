@@ -7,7 +7,6 @@
 //! ```
 
 use anyhow::Context as _;
-use wrt_nodes::arm::ArmFiles;
 use wrt_nodes::ros::{NodeSetup, args, participant};
 use wrt_nodes::sim_arm::{self, SimArm};
 
@@ -38,7 +37,7 @@ fn main() -> anyhow::Result<()> {
     if let Some(extra) = setup.user_args.first() {
         anyhow::bail!("unexpected argument {extra:?} (ROS arguments go after --ros-args)");
     }
-    let world = ArmFiles::from_params(&setup.params)?.load()?;
+    let world = wrt_nodes::arm::load(&setup.params)?;
     let settings = sim_arm::node::settings(&setup.params, &world)?;
     let arm = SimArm::new(world, settings).map_err(|r| anyhow::anyhow!("sim_arm: {r}"))?;
     let runtime = tokio::runtime::Builder::new_current_thread()

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::Parser;
-use wrt::policy::controller::WrtModels;
+use wrt::policy::WrtModels;
 use wrt::render::belief::{BeliefPicture, belief_png};
 use wrt_nodes::ErrorKind;
 use wrt_nodes::estimator::node::{

@@ -1,9 +1,9 @@
 //! How the estimator reads the simulated (or a real) WAM + BH8's contact reports.
 
 use wrt::belief::{Observation, SensorModel};
-use wrt::model::arm::{self, ArmModels, ObservationSpec, SENSOR_ELEMENTS, Stop};
+use wrt::model::{self, ArmModels, ObservationSpec, SENSOR_ELEMENTS, Stop};
 use wrt::policy::Role;
-use wrt::policy::controller::WrtModels;
+use wrt::policy::WrtModels;
 use wrt::robot::{ArmConfig, SensorId};
 use wrt::world::Pose2;
 use wrt_msgs::msg::ContactObservation;
@@ -12,7 +12,7 @@ use super::ContactReader;
 
 /// The arm's models with the quanta their tables were built with: a `ContactObservation`
 /// becomes the observation the tables predict through the library's
-/// [`arm::observation_from_stop`], the function the simulated true world observes with.
+/// [`model::observation_from_stop`], the function the simulated true world observes with.
 ///
 /// # Reading a report
 /// - `joint_names` / `joint_positions`: each of the seven WAM joints (URDF names, any order)
@@ -76,7 +76,7 @@ impl ArmReader {
                 )
             })?;
             if t {
-                touched |= 1 << arm::sensor_bit(sensor);
+                touched |= 1 << model::sensor_bit(sensor);
             }
         }
         let proximal = match msg.finger_angles.as_slice() {
@@ -143,7 +143,7 @@ impl ContactReader for ArmReader {
         msg: &ContactObservation,
     ) -> Result<Observation, String> {
         let stop = self.stop(wrt, msg)?;
-        arm::observation_from_stop(
+        model::observation_from_stop(
             &self.spec,
             self.models.simulator().robot(),
             &stop,

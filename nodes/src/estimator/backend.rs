@@ -1,6 +1,6 @@
 //! The models behind the estimator, chosen by the `model` parameter.
 //!
-//! A backend gives the core's [`WrtModels`](wrt::policy::controller::WrtModels) (the observation and result functions of each WRT
+//! A backend gives the core's [`WrtModels`](wrt::policy::WrtModels) (the observation and result functions of each WRT
 //! placed at an estimate) plus how to read a [`ContactObservation`] as the core's
 //! [`Observation`] `<phi, c>`. Two backends: the point robot of `config/demo.toml`
 //! (`model: probe`) and the simulated WAM + BH8 with its off-line tables (`model: arm`, see
@@ -16,7 +16,7 @@ use wrt::world::Pose2;
 use wrt_msgs::msg::ContactObservation;
 
 use super::ArmReader;
-use crate::arm::{ArmFiles, cache_dir_param};
+use crate::arm::cache_dir_param;
 use crate::ros::params::Params;
 use crate::{Error, Result};
 
@@ -134,22 +134,23 @@ pub const MODELS: &[&str] = &["probe", "arm"];
 impl Backend {
     /// The backend the node's parameters describe: `model` and, for `probe`,
     /// `probe_scenario`; for `arm`, `object`, `scene`, `tables`, `experiment`, `wrts_dir` and
-    /// `tables_cache` (see [`ArmFiles`]).
+    /// `tables_cache` (see [`crate::arm::files_from_params`]).
     ///
     /// # Arguments
     /// * `log`: progress of a long load (the arm's tables are built when not cached).
     ///
     /// # Errors
-    /// As [`Backend::load`] and [`ArmFiles::load`].
+    /// As [`Backend::load`] and [`crate::arm::load`].
     pub fn from_params(p: &Params, log: &dyn Fn(&str)) -> Result<Backend> {
         match p.str("model")? {
             "arm" => {
-                let world = ArmFiles::from_params(p)?.load()?;
-                let models = world.models(&cache_dir_param(p.str("tables_cache")?), log)?;
+                let world = crate::arm::load(p)?;
+                let models =
+                    crate::arm::models(&world, &cache_dir_param(p.str("tables_cache")?), log)?;
                 Ok(Backend::Arm {
                     models: Box::new(ArmReader::new(models, world.tables.observation)),
                     grid: world.grid,
-                    prune_below: world.prune_below,
+                    prune_below: world.experiment.prune_below,
                 })
             }
             model => Backend::load(model, Path::new(p.str("probe_scenario")?)),

@@ -2,7 +2,7 @@
 
 use nalgebra::Matrix3;
 use wrt::belief::{Belief, GaussianPrior, Grid};
-use wrt::policy::controller::WrtModels;
+use wrt::policy::WrtModels;
 use wrt::policy::{Role, goal_probability};
 use wrt::world::Pose2;
 use wrt_msgs::builtin_interfaces::Time;

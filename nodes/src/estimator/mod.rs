@@ -12,7 +12,7 @@
 //!   at which estimate `e`.
 //! - `/wrt/contact_observation` (`wrt_msgs/ContactObservation`): the reading `<phi, c>` of the
 //!   command it answers; the belief becomes `UB(b, tau(e), o)` (Eq. 1 of the paper) through the
-//!   core's `Belief::update`.
+//!   core's `policy::observe`, the update the controllers and the replay use.
 //!
 //! Bad input is a [`Rejected`]: the node logs it as a warning on `/rosout` naming the topic and
 //! the field, keeps its belief and its pending commands, and goes on. Each message first passes
@@ -35,9 +35,8 @@ pub use node::{max_pending_commands, output_settings, params_table, run};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use wrt::belief::{Belief, GaussianLikelihood, Grid, UpdateReport};
-use wrt::policy::FailuresOf;
-use wrt::policy::controller::WrtModels;
+use wrt::belief::{Belief, Grid, UpdateReport};
+use wrt::policy::{WrtModels, observe};
 use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
@@ -249,15 +248,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             .models
             .observation(wrt, &estimate, msg)
             .map_err(reject)?;
-        let sensor = self.models.sensor();
-        sensor
-            .check(&observation)
-            .map_err(|e| reject(e.to_string()))?;
-        let placed = self.models.placed(wrt, &estimate);
-        let likelihood = GaussianLikelihood::new(&placed, sensor, &observation)
-            .map_err(|e| reject(e.to_string()))?;
-        let report = belief
-            .update(self.models.transition(), &FailuresOf(&placed), &likelihood)
+        let report = observe(&self.models, wrt, &estimate, &observation, belief)
             .map_err(|e| reject(e.to_string()))?;
         self.commands.remove(&id);
         self.last_command = id;

@@ -3,7 +3,7 @@
 use futures::StreamExt;
 use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
-use wrt::policy::controller::WrtModels;
+use wrt::policy::WrtModels;
 use wrt_msgs::RosType;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};

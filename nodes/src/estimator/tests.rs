@@ -1,5 +1,6 @@
 use super::*;
 use wrt::belief::{Belief, GaussianLikelihood, GaussianPrior, Observation};
+use wrt::policy::FailuresOf;
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::ProbeModels;
 use wrt_msgs::geometry_msgs::Pose2D;

@@ -119,10 +119,10 @@ pub fn demo_events(s: &Scenario) -> Result<Vec<(u64, Recorded)>> {
     push(belief(&est).ok_or_else(|| Error::invalid("demo episode", "no prior"))?);
     for (i, d) in demo.episode.decisions.iter().enumerate() {
         let id = i as u64 + 1;
-        let e = d.placed_at;
+        let e = d.planned.placed_at;
         let command = TrajectoryCommand {
             command_id: id,
-            wrt_name: names[d.wrt].clone(),
+            wrt_name: names[d.planned.wrt].clone(),
             estimated_pose: Pose2D {
                 x: e.x,
                 y: e.y,

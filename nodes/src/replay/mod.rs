@@ -52,7 +52,7 @@ pub use recording::{Event, Recorded, Recording, Topics};
 pub use table::{TABLE_HEADER, row};
 
 use wrt::belief::CellIndex;
-use wrt::policy::controller::WrtModels;
+use wrt::policy::WrtModels;
 
 use crate::estimator::{ContactOutcome, ContactReader, Estimator, OutputSettings};
 

@@ -38,9 +38,7 @@ use std::sync::Arc;
 
 use wrt::belief::{Belief, Grid};
 use wrt::policy::Role;
-use wrt::policy::controller::{
-    ControllerParams, Ending, Planned, Robust, Step, Verdict, WrtModels,
-};
+use wrt::policy::{Conclusion, ControllerParams, Ending, Next, Planned, Robust, WrtModels};
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::geometry_msgs::Pose2D;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
@@ -362,14 +360,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         };
         let id = self.sent.as_ref().map_or(0, |s| s.id);
         match ctl.observed(b, knocked) {
-            Ok(Verdict::Continue) => self.decide(b, stamp),
-            Ok(Verdict::Knocked) => self.end(
+            Ok(Conclusion::Continue) => self.decide(b, stamp),
+            Ok(Conclusion::Knocked) => self.end(
                 Ending::Knocked.name(),
                 false,
                 format!("command {id} made an unsensed contact: the object was knocked"),
                 stamp,
             ),
-            Ok(Verdict::GoalReached) => {
+            Ok(Conclusion::GoalReached) => {
                 let p = self.sent.as_ref().map_or(0.0, |s| {
                     wrt::policy::goal_probability(
                         b,
@@ -396,8 +394,8 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             return vec![];
         };
         let planned = match ctl.next(b) {
-            Ok(Step::Execute(p)) => p,
-            Ok(Step::Done(ending)) => {
+            Ok(Next::Execute(p)) => p,
+            Ok(Next::Done(ending)) => {
                 let why = match (ending, b.most_likely_pose()) {
                     (_, None) => "all the belief's mass is on the knocked state".to_owned(),
                     (Ending::Infeasible, Some(e)) => format!(

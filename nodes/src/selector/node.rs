@@ -8,7 +8,7 @@ use ros2_client::{Message, ParameterValue, Publisher};
 use serde::Serialize;
 use wrt::belief::{Delta, Grid};
 use wrt::policy::SelectionParams;
-use wrt::policy::controller::{ControllerKind, ControllerParams, WrtModels};
+use wrt::policy::{ControllerKind, ControllerParams, WrtModels};
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use wrt_msgs::{RosService, RosType};

@@ -1,7 +1,7 @@
 use super::*;
 use crate::estimator::{Backend, ContactOutcome, ContactReader, Estimator, OutputSettings};
 use wrt::policy::Outcome;
-use wrt::policy::controller::{TrueWorld, run_robust};
+use wrt::policy::{TrueWorld, run_robust};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
 use wrt::world::Pose2;
@@ -166,7 +166,7 @@ fn an_episode_through_messages_is_run_robust() {
         true,
     )
     .unwrap();
-    let want: Vec<usize> = episode.decisions.iter().map(|d| d.wrt).collect();
+    let want: Vec<usize> = episode.decisions.iter().map(|d| d.planned.wrt).collect();
     assert_eq!(seen, want, "the same decisions as the library loop");
     assert!(
         want.len() >= 2,

@@ -35,11 +35,11 @@ use std::time::Duration;
 
 use rand_chacha::ChaCha8Rng;
 use wrt::experiment::{Level, sample_true_pose};
-use wrt::model::arm::{SENSOR_ELEMENTS, sensor_bit};
+use wrt::model::{SENSOR_ELEMENTS, sensor_bit};
 use wrt::robot::{ARM_DOF, ArmConfig, HandConfig, PROXIMAL_JOINTS, Robot, SPREAD_JOINT, home};
-use wrt::sim::{Environment, Execution, Outcome, SensorNoise, Simulator, Trajectory};
+use wrt::sim::{Environment, Execution, MotionEnd, SensorNoise, Simulator, Trajectory};
 use wrt::world::{Pose2, Scene};
-use wrt::wrt::WrtLibrary;
+use wrt::wrt::Library;
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::geometry_msgs::{
     Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
@@ -48,10 +48,10 @@ use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 use wrt_msgs::sensor_msgs::JointState;
 use wrt_msgs::std_msgs::Header;
 
-use crate::arm::ArmWorld;
 use crate::estimator::Rejected;
 use crate::estimator::node::TRAJECTORY_COMMAND;
 use crate::wire::{Limits, refused};
+use wrt::experiment::ArmParts;
 
 /// Where the hidden true pose comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,7 +132,7 @@ struct Playback {
 pub struct SimArm {
     sim: Simulator,
     scene: Scene,
-    library: WrtLibrary,
+    library: Library,
     grid: std::sync::Arc<wrt::belief::Grid>,
     settings: Settings,
     true_pose: Pose2,
@@ -171,7 +171,7 @@ impl SimArm {
     /// # Errors
     /// [`Rejected`] naming the setting: a true pose off the table or the grid, bad noise, a
     /// non-positive speed or rate.
-    pub fn new(world: ArmWorld, settings: Settings) -> Result<SimArm, Rejected> {
+    pub fn new(world: ArmParts, settings: Settings) -> Result<SimArm, Rejected> {
         if !(settings.joint_speed.is_finite() && settings.joint_speed > 0.0) {
             return Err(Rejected(format!(
                 "joint_speed {} is not a positive speed (rad/s)",
@@ -283,7 +283,7 @@ impl SimArm {
     }
 
     /// The object's WRT library.
-    pub fn library(&self) -> &WrtLibrary {
+    pub fn library(&self) -> &Library {
         &self.library
     }
 
@@ -371,7 +371,7 @@ impl SimArm {
             .noise
             .apply(&exec, &mut self.rng)
             .map_err(|e| reject(e.to_string()))?;
-        if matches!(exec.outcome, Outcome::Failed { .. }) {
+        if matches!(exec.outcome, MotionEnd::Failed { .. }) {
             self.knocked = Some(id);
         }
         let answer =
@@ -493,7 +493,7 @@ impl SimArm {
         reported: &Execution,
     ) -> Vec<Sample> {
         let reached = exec.segment.min(points.len());
-        let reached = if matches!(exec.outcome, Outcome::Completed) {
+        let reached = if matches!(exec.outcome, MotionEnd::Completed) {
             points.len()
         } else {
             reached
@@ -793,7 +793,7 @@ pub fn contact_observation(
     let mut forces = vec![0.0f64; SENSOR_ELEMENTS.len()];
     let mut touched = vec![false; SENSOR_ELEMENTS.len()];
     let stop = match &exec.outcome {
-        Outcome::Contact(r) => r.as_slice(),
+        MotionEnd::Contact(r) => r.as_slice(),
         _ => &[],
     };
     let closing = exec.closing.as_ref().map_or(&[][..], |c| &c.readings[..]);
@@ -806,10 +806,10 @@ pub fn contact_observation(
         header,
         command_id,
         outcome: match exec.outcome {
-            Outcome::Contact(_) => ContactObservation::OUTCOME_CONTACT,
-            Outcome::Completed => ContactObservation::OUTCOME_COMPLETED,
-            Outcome::Failed { .. } => ContactObservation::OUTCOME_FAILED,
-            Outcome::Infeasible { .. } => ContactObservation::OUTCOME_INFEASIBLE,
+            MotionEnd::Contact(_) => ContactObservation::OUTCOME_CONTACT,
+            MotionEnd::Completed => ContactObservation::OUTCOME_COMPLETED,
+            MotionEnd::Failed { .. } => ContactObservation::OUTCOME_FAILED,
+            MotionEnd::Infeasible { .. } => ContactObservation::OUTCOME_INFEASIBLE,
         },
         waypoint_index: u32::try_from(exec.segment).unwrap_or(u32::MAX),
         joint_names: robot.arm_joint_names().to_vec(),

@@ -12,7 +12,6 @@ use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
-use crate::arm::ArmWorld;
 use crate::estimator::node::{CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
@@ -22,6 +21,7 @@ use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, stamp_now};
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
+use wrt::experiment::ArmParts;
 
 /// The node's default name (`-r __node:=...` changes it).
 pub const NODE_NAME: &str = "sim_arm";
@@ -227,7 +227,7 @@ pub fn truth(p: &Params) -> Result<Truth> {
 ///
 /// # Errors
 /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming the parameter.
-pub fn settings(p: &Params, world: &ArmWorld) -> Result<Settings> {
+pub fn settings(p: &Params, world: &ArmParts) -> Result<Settings> {
     let level_index = usize::try_from(p.i64("level")?)
         .ok()
         .filter(|l| (1..=4).contains(l))
@@ -238,7 +238,7 @@ pub fn settings(p: &Params, world: &ArmWorld) -> Result<Settings> {
     } else {
         pose_param(p, ["estimate_x", "estimate_y", "estimate_theta"])?
     };
-    let mut noise = world.noise;
+    let mut noise = world.experiment.noise;
     noise.seed = u64::try_from(p.i64("noise_seed")?).unwrap_or(0);
     Ok(Settings {
         truth: truth(p)?,

@@ -1,8 +1,8 @@
 use super::*;
 use crate::arm::testing;
 use crate::estimator::{ArmReader, ContactOutcome, ContactReader, Estimator};
-use wrt::model::arm::ArmTrueWorld;
-use wrt::policy::controller::TrueWorld;
+use wrt::model::ArmTrueWorld;
+use wrt::policy::TrueWorld;
 
 fn settings(truth: Truth, noise: SensorNoise) -> Settings {
     Settings {
@@ -19,7 +19,7 @@ fn settings(truth: Truth, noise: SensorNoise) -> Settings {
 
 fn arm(truth: Truth) -> SimArm {
     let w = testing::world();
-    let noise = w.noise;
+    let noise = w.experiment.noise;
     SimArm::new(w, settings(truth, noise)).unwrap()
 }
 
@@ -69,7 +69,7 @@ fn the_estimators_reading_of_the_message_is_the_true_worlds_observation() {
             wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 11, 2, trial).unwrap();
         let noise = SensorNoise {
             seed: 100 + trial as u64,
-            ..world.noise
+            ..world.experiment.noise
         };
         let mut library_world =
             ArmTrueWorld::new(&models, &world.scene, truth, spec, noise).unwrap();
@@ -103,7 +103,7 @@ fn the_estimators_reading_of_the_message_is_the_true_worlds_observation() {
 fn the_estimator_updates_on_what_sim_arm_publishes() {
     let world = testing::world();
     let reader = ArmReader::new(testing::models(&world), world.tables.observation);
-    let mut est = Estimator::new(reader, world.grid.clone(), world.prune_below, 10);
+    let mut est = Estimator::new(reader, world.grid.clone(), world.experiment.prune_below, 10);
     let mut sim = arm(Truth::Given(Pose2::new(0.56, 0.01, 0.03)));
     est.on_initial_estimate(&sim.initial_estimate(stamp()))
         .unwrap();
@@ -416,14 +416,14 @@ fn reset_draws_the_next_trial_or_takes_the_given_pose() {
 #[test]
 fn bad_settings_are_named() {
     let w = testing::world();
-    let mut s = settings(Truth::Given(NOMINAL), w.noise);
+    let mut s = settings(Truth::Given(NOMINAL), w.experiment.noise);
     s.joint_speed = 0.0;
     let e = SimArm::new(w.clone(), s).unwrap_err();
     assert!(e.0.contains("joint_speed"), "{e}");
-    let mut s = settings(Truth::Given(NOMINAL), w.noise);
+    let mut s = settings(Truth::Given(NOMINAL), w.experiment.noise);
     s.rate_hz = f64::NAN;
     assert!(SimArm::new(w.clone(), s).unwrap_err().0.contains("rate"));
-    let s = settings(Truth::Given(Pose2::new(5.0, 0.0, 0.0)), w.noise);
+    let s = settings(Truth::Given(Pose2::new(5.0, 0.0, 0.0)), w.experiment.noise);
     assert!(SimArm::new(w, s).unwrap_err().0.contains("true pose"));
 }
 
@@ -574,7 +574,7 @@ fn bad_input_on_the_wire_changes_no_motion() {
 fn the_estimator_refuses_a_contact_from_another_arm() {
     let world = testing::world();
     let reader = ArmReader::new(testing::models(&world), world.tables.observation);
-    let mut est = Estimator::new(reader, world.grid.clone(), world.prune_below, 10);
+    let mut est = Estimator::new(reader, world.grid.clone(), world.experiment.prune_below, 10);
     let mut sim = arm(Truth::Given(NOMINAL));
     est.on_initial_estimate(&sim.initial_estimate(stamp()))
         .unwrap();

@@ -48,7 +48,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "w* error"
     );
     for (i, d) in demo.episode.decisions.iter().enumerate() {
-        let p = d.placed_at;
+        let p = d.planned.placed_at;
         let o = &d.executed.observation;
         let reading = if o.touched() != 0 {
             format!("contact {:.4} m", o.values()[0])
@@ -56,7 +56,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             "no contact".to_string()
         };
         // the pose the next decision is placed at is w* after this update
-        let next = demo.episode.decisions.get(i + 1).map(|n| n.placed_at);
+        let next = demo
+            .episode
+            .decisions
+            .get(i + 1)
+            .map(|n| n.planned.placed_at);
         let after = next.or_else(|| demo.episode.belief.most_likely_pose());
         let err = after.map_or("-".into(), |m| {
             format!("{:.1} mm", 1000.0 * (m.x - t.x).hypot(m.y - t.y))
@@ -64,18 +68,19 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         println!(
             "{:>4} {:<11} {:<18} {:>24} {:>9.3} {:>7.3} {:>18} {:>8.3} {:>7} {:>10}",
             i + 1,
-            format!("{:?}", d.role).to_lowercase(),
-            s.probes[d.wrt].name,
+            format!("{:?}", d.planned.role).to_lowercase(),
+            s.probes[d.planned.wrt].name,
             format!("({:.3}, {:.3}, {:.1})", p.x, p.y, p.theta.to_degrees()),
-            d.goal_probability,
-            d.failure_probability,
+            d.planned.goal_probability,
+            d.planned.failure_probability,
             reading,
             d.entropy_after,
             d.support_after,
             err
         );
-        if !d.info_gains.is_empty() {
+        if !d.planned.info_gains.is_empty() {
             let gains: Vec<String> = d
+                .planned
                 .info_gains
                 .iter()
                 .map(|(k, g)| format!("{} {g:.3}", s.probes[*k].name))

@@ -5,8 +5,8 @@ use anyhow::{Context, bail};
 use std::path::PathBuf;
 use wrt::belief::Observation;
 use wrt::experiment;
-use wrt::experiment::episode::{replay, updates_belief};
-use wrt::policy::controller::ControllerKind;
+use wrt::policy::ControllerKind;
+use wrt::policy::{replay, updates_belief};
 use wrt::render::belief::BeliefPicture;
 use wrt::render::episode::{StepPicture, contact_picture, step_png};
 
@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long)]
     level: usize,
     /// The controller.
-    #[arg(long, value_enum, default_value = "robust-ig")]
+    #[arg(long, default_value = "robust-ig", value_parser = crate::controller_kind)]
     controller: ControllerKind,
     /// Master seed, as for `wrt experiment --seed` (default: the config's).
     #[arg(long)]
@@ -73,7 +73,7 @@ fn reading(o: &Observation) -> String {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let (mut cfg, origin) = crate::experiment::load_config(args.config.as_deref())?;
+    let mut cfg = crate::experiment::load_config(args.config.as_deref())?;
     if let Some(s) = args.seed {
         cfg.seed = s;
     }
@@ -93,8 +93,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let cache = crate::tables::cache_dir(args.cache.as_ref());
-    let crate::experiment::Prepared { setup, mut params } =
-        crate::experiment::prepare(&args.object, &cfg, &origin, args.tables.as_deref(), &cache)?;
+    let crate::experiment::Prepared { setup, mut params } = crate::experiment::prepare(
+        &args.object,
+        args.config.as_deref(),
+        &cfg,
+        args.tables.as_deref(),
+        &cache,
+    )?;
     params.controllers = vec![args.controller];
     params.trials = args.trial + 1;
     let level = args.level - 1;
@@ -154,9 +159,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut written = Vec::new();
     for (i, s) in steps.iter().enumerate() {
         let d = &s.decision;
-        let p = d.placed_at;
-        let mode = format!("{:?}", d.role).to_lowercase();
-        let wrt = &wrts[d.wrt];
+        let p = d.planned.placed_at;
+        let mode = format!("{:?}", d.planned.role).to_lowercase();
+        let wrt = &wrts[d.planned.wrt];
         let best_goal = s
             .goal_probabilities
             .iter()
@@ -170,7 +175,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             wrt.name,
             format!("({:.3}, {:.3}, {:.1})", p.x, p.y, p.theta.to_degrees()),
             reading(&d.executed.observation),
-            d.goal_probability,
+            d.planned.goal_probability,
             best_goal,
             s.prior.entropy(),
             s.posterior.entropy(),

@@ -3,36 +3,10 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use wrt::belief::{Grid, GridConfig};
-use wrt::experiment::{self, ExperimentParams, Level};
-use wrt::model::arm::{ArmModels, ArmSetup};
-use wrt::model::tables;
-use wrt::policy::controller::{ControllerKind, ControllerParams};
-use wrt::policy::script::{GuardedScript, ScriptConfig};
-use wrt::sim::{SensorNoise, Simulator};
-use wrt::world::{Object, Pose2, Scene};
-
-/// `config/experiment.toml`.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExperimentConfig {
-    pub seed: u64,
-    pub trials: usize,
-    pub controllers: Vec<ControllerKind>,
-    pub levels: Vec<Level>,
-    pub estimate: Pose2,
-    pub prune_below: f64,
-    pub grid: GridConfig,
-    pub controller: ControllerParams,
-    pub noise: SensorNoise,
-    /// Controller 3's script per object name.
-    #[serde(default)]
-    pub guarded_script: BTreeMap<String, ScriptConfig>,
-}
+use wrt::experiment::{self, ArmFiles, ArmSetup, ExperimentConfig, ExperimentParams};
+use wrt::policy::ControllerKind;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -72,18 +46,18 @@ pub struct Prepared {
     pub params: ExperimentParams,
 }
 
-/// The experiment config of `path`, or the shipped `config/experiment.toml`, and the name its
-/// errors give it.
-pub fn load_config(path: Option<&Path>) -> anyhow::Result<(ExperimentConfig, String)> {
-    let path = crate::shipped::path_or(path, wrt::shipped::EXPERIMENT);
-    Ok((wrt::config::load_toml(path)?, crate::shipped::origin(path)))
+/// The experiment config of `path`, or the shipped `config/experiment.toml`.
+pub fn load_config(path: Option<&Path>) -> anyhow::Result<ExperimentConfig> {
+    Ok(ExperimentConfig::load(crate::shipped::path_or(
+        path,
+        wrt::shipped::EXPERIMENT,
+    ))?)
 }
 
-fn load_args_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
-    let (mut cfg, origin) = load_config(args.config.as_deref())?;
+fn load_args_config(args: &Args) -> anyhow::Result<ExperimentConfig> {
+    let mut cfg = load_config(args.config.as_deref())?;
     if args.quick {
-        cfg.trials = 10;
-        cfg.levels.truncate(2);
+        cfg = cfg.quick();
     }
     if let Some(t) = args.trials {
         cfg.trials = t;
@@ -91,75 +65,48 @@ fn load_args_config(args: &Args) -> anyhow::Result<(ExperimentConfig, String)> {
     if let Some(s) = args.seed {
         cfg.seed = s;
     }
-    Ok((cfg, origin))
+    Ok(cfg)
 }
 
 /// The simulated arm with `object`'s library (config/wrts/<object>.toml), its tables (built or
-/// loaded from `cache`), and the experiment's parameters for it.
+/// loaded from `cache`), and the experiment's parameters `cfg` (the file `experiment`, as
+/// overridden on the command line) for it.
 pub fn prepare(
     object: &str,
+    experiment: Option<&Path>,
     cfg: &ExperimentConfig,
-    origin: &str,
     tables_config: Option<&Path>,
     cache: &Path,
 ) -> anyhow::Result<Prepared> {
-    let guarded_script = cfg
-        .guarded_script
-        .get(object)
-        .map(|s| GuardedScript::new(s, &format!("{origin}: guarded_script.{object}")))
-        .transpose()?;
-    let tables_cfg = crate::shipped::tables_config(tables_config)?;
-    let (library, lib_origin) = crate::shipped::wrt_library(None, object)?;
-    let scene = Scene::new(
-        crate::shipped::table()?,
-        Object::load(object)?,
-        tables_cfg.reference,
-    )?;
-    let sim = Simulator::wam_bh8();
-    let loaded = tables::load_or_build(&sim, &scene, &library, &tables_cfg, cache, &|_, _| {})
-        .with_context(|| format!("the tables of {lib_origin}"))?;
-    let grid = Arc::new(Grid::new(&cfg.grid)?);
-    let models = ArmModels::new(
-        sim,
-        library.wrts.clone(),
-        loaded.into_iter().map(|l| l.table).collect(),
-        grid.clone(),
-        scene.table().height(),
-        tables_cfg.sensor.clone(),
-    )?;
+    let files = ArmFiles {
+        experiment: crate::shipped::path_or(experiment, wrt::shipped::EXPERIMENT).into(),
+        tables: crate::shipped::path_or(tables_config, wrt::shipped::TABLES).into(),
+        ..ArmFiles::shipped(object)
+    };
+    let mut parts = files.load()?;
+    parts.experiment = cfg.clone();
+    let loaded = parts
+        .load_tables(cache, &|_, _| {})
+        .with_context(|| format!("the tables of {}", parts.library_origin))?;
+    let models = parts.models(loaded)?;
     Ok(Prepared {
-        setup: ArmSetup {
-            models,
-            scene,
-            grid,
-            estimate: cfg.estimate,
-            prune_below: cfg.prune_below,
-            spec: tables_cfg.observation,
-            noise: cfg.noise,
-        },
-        params: ExperimentParams {
-            levels: cfg.levels.clone(),
-            controllers: cfg.controllers.clone(),
-            trials: cfg.trials,
-            seed: cfg.seed,
-            controller: cfg.controller,
-            guarded_script,
-        },
+        params: parts.params()?,
+        setup: parts.setup(models),
     })
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let (cfg, origin) = load_args_config(args)?;
+    let cfg = load_args_config(args)?;
     let cache = crate::tables::cache_dir(args.cache.as_ref());
+    let (experiment, tables) = (args.config.as_deref(), args.tables_config.as_deref());
     if args.bench {
-        return bench(&cfg, &origin, args.tables_config.as_deref(), &cache);
+        return bench(experiment, &cfg, tables, &cache);
     }
     let object = args
         .object
         .as_deref()
         .expect("clap requires --object without --bench");
-    let Prepared { setup, params } =
-        prepare(object, &cfg, &origin, args.tables_config.as_deref(), &cache)?;
+    let Prepared { setup, params } = prepare(object, experiment, &cfg, tables, &cache)?;
     let total = (params.levels.len() * params.controllers.len() * params.trials) as u64;
     let bar = ProgressBar::new(total).with_style(
         ProgressStyle::with_template("trials [{bar:40}] {pos}/{len} {per_sec} eta {eta}")
@@ -224,7 +171,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     for c in &params.controllers {
         let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
         for r in records.iter().filter(|r| r.controller == *c && !r.success) {
-            *causes.entry(ending_name(r.ending)).or_default() += 1;
+            *causes.entry(r.ending.name()).or_default() += 1;
         }
         let listed: Vec<String> = causes.iter().map(|(k, n)| format!("{k} {n}")).collect();
         if !listed.is_empty() {
@@ -249,19 +196,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The CSV spelling of an ending (`wrong-grasp`, ...).
-fn ending_name(e: wrt::policy::controller::Ending) -> &'static str {
-    use wrt::policy::controller::Ending;
-    match e {
-        Ending::Success => "success",
-        Ending::WrongGrasp => "wrong-grasp",
-        Ending::Knocked => "knocked",
-        Ending::Infeasible => "infeasible",
-        Ending::GaveUp => "gave-up",
-        Ending::ImpossibleObservation => "impossible-observation",
-    }
-}
-
 /// Controller 5's decision wall times, sorted.
 fn decision_seconds(records: &[experiment::TrialRecord]) -> Vec<f64> {
     let mut d: Vec<f64> = records
@@ -284,14 +218,14 @@ const BENCH_OBJECTS: [&str; 2] = ["box", "pitcher"];
 /// `wrt experiment --bench`: the full run of both objects after their tables are loaded, and
 /// as a baseline the open-loop controller alone over the same levels and trials; one JSON line.
 fn bench(
+    experiment: Option<&Path>,
     cfg: &ExperimentConfig,
-    origin: &str,
     tables_config: Option<&Path>,
     cache: &Path,
 ) -> anyhow::Result<()> {
     let mut prepared = Vec::new();
     for object in BENCH_OBJECTS {
-        prepared.push(prepare(object, cfg, origin, tables_config, cache)?);
+        prepared.push(prepare(object, experiment, cfg, tables_config, cache)?);
     }
     let (mut trials, mut seconds, mut decide) = (0usize, 0.0, Vec::new());
     let (mut base_trials, mut base_seconds) = (0usize, 0.0);

@@ -50,6 +50,12 @@ enum Command {
     Replay(replay::Args),
 }
 
+/// `--controller NAME`: the library's names (`robust-ig`, ...), so that the command line, the
+/// config files and the CSV files spell them alike.
+fn controller_kind(name: &str) -> Result<wrt::policy::ControllerKind, String> {
+    name.parse().map_err(|e: wrt::Error| e.to_string())
+}
+
 fn main() -> ExitCode {
     // A reader that stops early (`wrt tables | head`) closes the pipe: end as other Unix tools
     // do, by SIGPIPE, rather than by println!'s panic on the write error.

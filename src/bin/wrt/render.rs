@@ -178,8 +178,8 @@ fn omega(a: &OmegaArgs) -> Result<()> {
             names.join(", ")
         );
     };
-    let nominal = crate::shipped::tables_config(None)?.reference;
-    let scene = Scene::new(crate::shipped::table()?, Object::load(&a.object)?, nominal)?;
+    let scene = wrt::world::Scene::shipped(&a.object)?;
+    let nominal = scene.pose();
     let poses: Vec<Pose2> = [-a.offset, 0.0, a.offset]
         .iter()
         .map(|d| Pose2::new(nominal.x + d, nominal.y, nominal.theta))

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 use wrt::model::tables::TablesConfig;
-use wrt::world::{SceneConfig, Table};
-use wrt::wrt::WrtLibrary;
+use wrt::world::SceneConfig;
+use wrt::wrt::Library;
 
 /// `explicit`, or the shipped path `default`.
 pub fn path_or<'a>(explicit: Option<&'a Path>, default: &'static str) -> &'a Path {
@@ -23,11 +23,6 @@ pub fn scene_config(path: Option<&Path>) -> wrt::Result<SceneConfig> {
     wrt::config::load_toml(path_or(path, wrt::shipped::SCENE))
 }
 
-/// The shipped scene's table.
-pub fn table() -> wrt::Result<Table> {
-    Table::try_from(scene_config(None)?.table)
-}
-
 /// The table parameters of `path`, or the shipped `config/tables.toml`, checked.
 pub fn tables_config(path: Option<&Path>) -> wrt::Result<TablesConfig> {
     let cfg: TablesConfig = wrt::config::load_toml(path_or(path, wrt::shipped::TABLES))?;
@@ -37,10 +32,10 @@ pub fn tables_config(path: Option<&Path>) -> wrt::Result<TablesConfig> {
 
 /// The WRT library of `path`, or `object`'s shipped `config/wrts/<object>.toml`, and the name
 /// of the file it was read from.
-pub fn wrt_library(path: Option<&Path>, object: &str) -> wrt::Result<(WrtLibrary, String)> {
+pub fn wrt_library(path: Option<&Path>, object: &str) -> wrt::Result<(Library, String)> {
     let default: PathBuf =
         wrt::shipped::wrt_library_path(Path::new(wrt::shipped::WRTS_DIR), object);
     let source = wrt::shipped::locate(path.unwrap_or(&default));
     let origin = source.origin();
-    Ok((WrtLibrary::parse(&source.read()?, &origin)?, origin))
+    Ok((Library::parse(&source.read()?, &origin)?, origin))
 }

@@ -3,10 +3,8 @@
 use anyhow::Context;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-use wrt::model::tables;
+use wrt::experiment::ArmFiles;
 use wrt::policy::Outcome;
-use wrt::sim::Simulator;
-use wrt::world::{Object, Scene};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -32,13 +30,15 @@ pub fn cache_dir(explicit: Option<&PathBuf>) -> PathBuf {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let cfg = crate::shipped::tables_config(args.config.as_deref())?;
-    let (library, lib_origin) = crate::shipped::wrt_library(args.wrts.as_deref(), &args.object)?;
-    let table = crate::shipped::table()?;
-    let scene = Scene::new(table, Object::load(&args.object)?, cfg.reference)?;
-    let sim = Simulator::wam_bh8();
+    let files = ArmFiles {
+        tables: crate::shipped::path_or(args.config.as_deref(), wrt::shipped::TABLES).into(),
+        library: args.wrts.clone(),
+        ..ArmFiles::shipped(&args.object)
+    };
+    let parts = files.load()?;
+    let (library, lib_origin) = (&parts.library, &parts.library_origin);
     let cache = cache_dir(args.cache.as_ref());
-    let cells = cfg.relative.grid()?.len() as u64;
+    let cells = parts.tables.relative_grid()?.len() as u64;
 
     let multi = MultiProgress::new();
     let style = ProgressStyle::with_template(
@@ -55,10 +55,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             b
         })
         .collect();
-    let loaded = tables::load_or_build(&sim, &scene, &library, &cfg, &cache, &|i, n| {
-        bars[i].set_position(n)
-    })
-    .with_context(|| format!("building the tables of {lib_origin}"))?;
+    let loaded = parts
+        .load_tables(&cache, &|i, n| bars[i].set_position(n))
+        .with_context(|| format!("building the tables of {lib_origin}"))?;
     bars.iter().for_each(ProgressBar::finish_and_clear);
 
     println!(

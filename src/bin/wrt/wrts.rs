@@ -3,11 +3,11 @@
 use anyhow::Context;
 use std::path::PathBuf;
 use wrt::belief::{AxisConfig, Grid, GridConfig};
-use wrt::model::score::{self, Scores};
+use wrt::generate::score::{self, Scores};
+use wrt::generate::{self, GenerateConfig};
 use wrt::robot::Robot;
 use wrt::sim::Simulator;
-use wrt::world::{Object, Pose2, Scene};
-use wrt::wrt::generate::{self, GenerateConfig};
+use wrt::world::Pose2;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -34,12 +34,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         wrt::shipped::GENERATE,
     ))?;
     let tables = crate::shipped::tables_config(None)?;
-    let table = crate::shipped::table()?;
-    let object = Object::load(&args.object)?;
+    let scene = wrt::world::Scene::shipped(&args.object)?;
+    let nominal = scene.pose();
     let robot = Robot::wam_bh8();
-    let generated = generate::generate(&object, &robot, &table, &cfg)
+    let generated = generate::generate(&scene, &robot, &cfg)
         .with_context(|| format!("generating information grasps for {}", args.object))?;
-    let scene = Scene::new(table, object, cfg.nominal)?;
     let sim = Simulator::wam_bh8();
     let region = Grid::new(&GridConfig {
         nominal: Pose2::IDENTITY,
@@ -62,9 +61,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.object,
         generated.pairs.len(),
         region.len(),
-        cfg.nominal.x,
-        cfg.nominal.y,
-        cfg.nominal.theta
+        nominal.x,
+        nominal.y,
+        nominal.theta
     );
     println!(
         "{:<22} {:>7} {:>7} {:>11} {:>9} {:>9} {:>9} {:>7}",
@@ -75,7 +74,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             &sim,
             &scene,
             &c.wrt,
-            &cfg.nominal,
+            &nominal,
             &tables.observation,
             &tables.sensor,
             &region,

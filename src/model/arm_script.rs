@@ -9,14 +9,37 @@
 //! `max_joint_step` makes the move infeasible. The hand keeps the goal WRT's orientation and
 //! preshape throughout; the script only translates it.
 
-use super::arm::outcome;
-use crate::policy::Outcome as Result_;
-use crate::policy::script::{GuardedScript, ScriptEnd, ScriptRun, Step};
-use crate::sim::{Environment, Outcome, Simulator, Trajectory};
+use super::ArmTrueWorld;
+use super::arm_outcome::outcome;
+use crate::policy::{GuardedScript, Outcome, ScriptEnd, ScriptRun, ScriptStep, ScriptWorld};
+use crate::sim::{Environment, MotionEnd, Simulator, Trajectory};
 use crate::world::Pose2;
 use crate::wrt::Wrt;
 use crate::{Error, Result};
 use nalgebra::{Isometry3, Translation3};
+
+/// The simulated arm runs guarded scripts.
+impl ScriptWorld for ArmTrueWorld<'_> {
+    /// Runs the script on the simulator (see [`run_script`]); reporting noise
+    /// plays no part, since the script reads no measurement.
+    fn execute_script(
+        &mut self,
+        script: &GuardedScript,
+        goal: usize,
+        e: &Pose2,
+    ) -> Result<ScriptRun> {
+        let height = self.table_height();
+        run_script(
+            self.models().simulator(),
+            self.environment(),
+            &self.models().wrts()[goal],
+            script,
+            e,
+            height,
+            &self.true_pose().to_isometry(height),
+        )
+    }
+}
 
 /// Runs `script` in `env` (the object at `true_object`): from the simulator's home pose to
 /// `goal`'s first via-point placed at `e` (the pre-grasp pose), then each step, scoring the
@@ -61,22 +84,22 @@ pub fn run_script(
     let moves = script.displacements();
     for (k, step) in script.steps().iter().enumerate() {
         let tool = exec.tool_pose;
-        let close = *step == Step::Close;
+        let close = *step == ScriptStep::Close;
         let shift = Translation3::from(frame.rotation * moves[k]);
         let target = Isometry3::from_parts(shift * tool.translation, tool.rotation);
         let t = Trajectory::new(vec![target], goal.preshape, close)?;
         exec = sim.execute_from(&t, env, &exec.joints)?;
         if close {
             let end = match outcome(&exec, goal, true_object) {
-                _ if matches!(exec.outcome, Outcome::Infeasible { .. }) => {
+                _ if matches!(exec.outcome, MotionEnd::Infeasible { .. }) => {
                     ScriptEnd::Infeasible { step: Some(k) }
                 }
-                Result_::Failed => ScriptEnd::Knocked { step: Some(k) },
-                Result_::Ended { goal } => ScriptEnd::Closed { goal },
+                Outcome::Failed => ScriptEnd::Knocked { step: Some(k) },
+                Outcome::Ended { goal } => ScriptEnd::Closed { goal },
             };
             return Ok(ended(end, &exec.tool_pose, touched));
         }
-        if matches!(exec.outcome, Outcome::Contact(_)) {
+        if matches!(exec.outcome, MotionEnd::Contact(_)) {
             touched.push(k);
         }
         if let Some(end) = stopped(&exec.outcome, Some(k), script.touch_expected(k)) {
@@ -87,12 +110,12 @@ pub fn run_script(
 }
 
 /// The end of the run if move `step`'s outcome stops the script.
-fn stopped(o: &Outcome, step: Option<usize>, touch_expected: bool) -> Option<ScriptEnd> {
+fn stopped(o: &MotionEnd, step: Option<usize>, touch_expected: bool) -> Option<ScriptEnd> {
     match o {
-        Outcome::Completed => None,
-        Outcome::Contact(_) if touch_expected => None,
-        Outcome::Contact(_) => Some(ScriptEnd::UnexpectedTouch { step }),
-        Outcome::Failed { .. } => Some(ScriptEnd::Knocked { step }),
-        Outcome::Infeasible { .. } => Some(ScriptEnd::Infeasible { step }),
+        MotionEnd::Completed => None,
+        MotionEnd::Contact(_) if touch_expected => None,
+        MotionEnd::Contact(_) => Some(ScriptEnd::UnexpectedTouch { step }),
+        MotionEnd::Failed { .. } => Some(ScriptEnd::Knocked { step }),
+        MotionEnd::Infeasible { .. } => Some(ScriptEnd::Infeasible { step }),
     }
 }

@@ -13,19 +13,20 @@
 //!    check's bound; the path finally checked is the one an execution follows, the inverse
 //!    kinematics of the WRT's via-points ([`Wrt::joint_path`]).
 //!
-//! [`generate`] runs them all and scores the survivors by kinematic robustness
-//! ([`feasible_fraction`]); scoring by information gain and failure probability needs the
-//! guarded-move simulator and is done elsewhere.
+//! 5. [`generate`] runs them all and scores the survivors by kinematic robustness
+//!    ([`feasible_fraction`]); [`score::score`] scores a survivor by information gain and
+//!    failure probability from its table, simulated with the guarded-move simulator.
 //!
 //! # Example
 //! ```no_run
 //! use wrt::robot::Robot;
 //! use wrt::world::{Object, Scene};
-//! use wrt::wrt::generate::{GenerateConfig, generate};
+//! use wrt::generate::{GenerateConfig, generate};
 //!
-//! let scene = Scene::load("config/scene.toml".as_ref())?;
+//! let shipped = Scene::load("config/scene.toml".as_ref())?;
+//! let scene = Scene::new(*shipped.table(), Object::load("box")?, shipped.pose())?;
 //! let config = GenerateConfig::load("config/generate.toml".as_ref())?;
-//! let generated = generate(&Object::load("box")?, &Robot::wam_bh8(), scene.table(), &config)?;
+//! let generated = generate(&scene, &Robot::wam_bh8(), &config)?;
 //! for c in &generated.candidates {
 //!     println!("{} robustness {:.2}", c.wrt.name, c.robustness);
 //! }
@@ -36,41 +37,28 @@ pub mod hand;
 pub mod motion;
 pub mod pairs;
 pub mod robustness;
+pub mod score;
 
 pub use hand::{HandFrame, HandGeometry, hand_frames, preshape};
 pub use motion::{Clearance, RrtConfig, rrt_connect};
 pub use pairs::{FacePair, GraspPoint, face_pairs, grasp_points};
 pub use robustness::{feasible_fraction, region_poses};
 
-use super::{ViaPoint, Wrt};
-use crate::belief::{AxisConfig, Grid, GridConfig};
+use crate::belief::{AxisConfig, Grid, GridAxes};
 use crate::policy::Role;
 use crate::robot::{ArmConfig, HandConfig, Robot, home};
-use crate::world::{Object, Pose2, Scene, Table};
+use crate::world::{Pose2, Scene};
+use crate::wrt::{ViaPoint, Wrt};
 use crate::{Error, Result};
 use nalgebra::{Isometry3, Translation3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The uncertainty region robustness is measured over: a grid around the nominal pose.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RegionConfig {
-    /// Along x, metres.
-    pub x: AxisConfig,
-    /// Along y, metres.
-    pub y: AxisConfig,
-    /// About z, radians.
-    pub theta: AxisConfig,
-}
-
 /// The parameters of [`generate`], as written in `config/generate.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GenerateConfig {
-    /// The object placement the trajectories are planned for, robot base frame.
-    pub nominal: Pose2,
     /// How far from exactly opposite two face normals may be, radians.
     pub max_angle: f64,
     /// The smallest proximal angle a grasp opens the fingers to, radians; the hand's opening
@@ -99,7 +87,7 @@ pub struct GenerateConfig {
     /// The planner for home -> pre-grasp when the direct and the lifted moves collide.
     pub rrt: RrtConfig,
     /// The uncertainty region of the kinematic robustness score.
-    pub region: RegionConfig,
+    pub region: GridAxes,
     /// Where the values came from, for error messages.
     #[serde(skip, default = "default_origin")]
     pub origin: String,
@@ -113,7 +101,6 @@ impl Default for GenerateConfig {
     /// The values of the shipped `config/generate.toml`.
     fn default() -> Self {
         GenerateConfig {
-            nominal: Pose2::new(0.65, 0.0, 0.0),
             max_angle: 0.1,
             min_proximal: std::f64::consts::FRAC_PI_4,
             clearance: 0.015,
@@ -126,7 +113,7 @@ impl Default for GenerateConfig {
             max_joint_step: 0.5,
             lift: 0.15,
             rrt: RrtConfig::default(),
-            region: RegionConfig {
+            region: GridAxes {
                 x: AxisConfig {
                     resolution: 0.01,
                     half_extent: 0.03,
@@ -231,30 +218,19 @@ impl GenerateConfig {
                 format!("must be between 1 and 64, got {}", self.approach_angles),
             ));
         }
-        if !self.nominal.is_finite() {
-            return Err(Error::invalid_config(
-                at("nominal"),
-                format!("must be finite, got {:?}", self.nominal),
-            ));
-        }
         self.rrt.validate(&self.origin)?;
-        self.region_grid().map_err(|e| {
+        self.region_grid(Pose2::IDENTITY).map_err(|e| {
             Error::invalid_config(at("region"), format!("is not a valid grid: {e}"))
         })?;
         Ok(())
     }
 
-    /// The uncertainty region as a grid around [`GenerateConfig::nominal`].
+    /// The uncertainty region as a grid around `nominal`.
     ///
     /// # Errors
     /// As [`Grid::new`].
-    pub fn region_grid(&self) -> Result<Grid> {
-        Grid::new(&GridConfig {
-            nominal: self.nominal,
-            x: self.region.x,
-            y: self.region.y,
-            theta: self.region.theta,
-        })
+    pub fn region_grid(&self, nominal: Pose2) -> Result<Grid> {
+        Grid::new(&self.region.around(nominal))
     }
 }
 
@@ -333,11 +309,11 @@ pub struct Generated {
 
 impl Generated {
     /// The candidates as a WRT library for `object` (a name [`Object::load`] knows), most
-    /// robust first; `toml::to_string` writes it in the format [`WrtLibrary::load`] reads.
+    /// robust first; `toml::to_string` writes it in the format [`Library::load`] reads.
     ///
-    /// [`WrtLibrary::load`]: super::WrtLibrary::load
-    pub fn to_library(&self, object: &str) -> super::WrtLibrary {
-        super::WrtLibrary {
+    /// [`Library::load`]: crate::wrt::Library::load
+    pub fn to_library(&self, object: &str) -> crate::wrt::Library {
+        crate::wrt::Library {
             object: object.into(),
             wrts: self.candidates.iter().map(|c| c.wrt.clone()).collect(),
         }
@@ -363,8 +339,8 @@ struct Task {
     preshape: HandConfig,
 }
 
-/// Runs steps (1)-(4) of Section 3.7 for `object` on `table` at `config.nominal`, and scores the
-/// survivors by kinematic robustness over `config.region`.
+/// Runs steps (1)-(4) of Section 3.7 for the object of `scene` on its table at its nominal pose,
+/// and scores the survivors by kinematic robustness over `config.region` around that pose.
 ///
 /// # Errors
 /// `InvalidConfig` for bad parameters (naming `config.origin` and the field) or a home posture
@@ -374,13 +350,9 @@ struct Task {
 ///
 /// # Performance
 /// The frames are planned in parallel (rayon); see `benches/generate.rs`.
-pub fn generate(
-    object: &Object,
-    robot: &Robot,
-    table: &Table,
-    config: &GenerateConfig,
-) -> Result<Generated> {
+pub fn generate(scene: &Scene, robot: &Robot, config: &GenerateConfig) -> Result<Generated> {
     config.validate()?;
+    let (object, table, nominal) = (scene.object(), scene.table(), scene.pose());
     let at = |field: &str| format!("{}: {field}", config.origin);
     let geometry = HandGeometry::new(robot)?;
     let opening = geometry.opening(config.min_proximal);
@@ -405,8 +377,6 @@ pub fn generate(
             ),
         ),
     })?;
-    let scene = Scene::new(*table, object.clone(), config.nominal)
-        .map_err(|e| Error::invalid_config(at("nominal"), e))?;
     let world = scene.bodies();
     let object_pose = scene.object_isometry();
 
@@ -452,9 +422,9 @@ pub fn generate(
     let home_check = Clearance::new(robot, preshape(0.0), &world, config.collision_margin)?;
     if !home_check.is_free(&home) {
         return Err(Error::invalid_config(
-            at("nominal"),
+            at("collision_margin"),
             format!(
-                "the robot's home posture is within collision_margin of the table or the object \
+                "the robot's home posture is within collision_margin of the table or the object at the scene's nominal pose \
                  (distance {:.4} m)",
                 home_check.distance(&home)
             ),
@@ -467,6 +437,7 @@ pub fn generate(
             let at = Placement {
                 world: &world,
                 object_pose: &object_pose,
+                nominal,
                 table_height: table.height(),
                 home: &home,
             };
@@ -502,7 +473,7 @@ pub fn generate(
             ),
         ));
     }
-    let region = region_poses(&config.region_grid()?);
+    let region = region_poses(&config.region_grid(nominal)?);
     for c in &mut candidates {
         c.robustness = feasible_fraction(
             &c.wrt,
@@ -530,6 +501,7 @@ pub fn generate(
 struct Placement<'a> {
     world: &'a [crate::world::WorldBody],
     object_pose: &'a Isometry3<f64>,
+    nominal: Pose2,
     table_height: f64,
     home: &'a ArmConfig,
 }
@@ -545,10 +517,11 @@ fn plan(
     let Placement {
         world,
         object_pose,
+        nominal,
         table_height,
         home,
     } = *at;
-    let nominal = &config.nominal;
+    let nominal = &nominal;
     let check = Clearance::new(robot, task.preshape, world, config.collision_margin)?;
     let grasp = task.frame.grasp;
     let pregrasp = grasp * Translation3::new(0.0, 0.0, -config.pregrasp_distance);

@@ -2,9 +2,9 @@
 //! uniform belief and from beliefs where one coordinate is already known, and its failure
 //! probability, computed from its simulated table.
 
-use super::arm::{self, ObservationSpec};
 use crate::Result;
 use crate::belief::{Belief, CellIndex, Grid, SensorModel, Transition};
+use crate::model::{self, ObservationSpec};
 use crate::policy::{FailuresOf, failure_probability, info_gain};
 use crate::sim::Simulator;
 use crate::world::{Pose2, Scene};
@@ -39,7 +39,7 @@ pub fn score(
     sensor: &SensorModel,
     relative: &Grid,
 ) -> Result<Scores> {
-    let table = arm::build_table(sim, scene, wrt, reference, spec, relative.clone(), &|_| {})?;
+    let table = model::build_table(sim, scene, wrt, reference, spec, relative.clone(), &|_| {})?;
     // The belief grid is the region itself placed at the reference.
     let cells = Arc::new(Grid {
         x: shifted(relative.x, reference.x),

@@ -10,8 +10,7 @@
 //! Scripts are written per object in the `[guarded_script.<object>]` tables of
 //! `config/experiment.toml`; see [`ScriptConfig`].
 
-use super::Role;
-use super::controller::{Ending, Episode, TrueWorld, WrtModels};
+use super::{Ending, Episode, Role, WrtModels};
 use crate::belief::Belief;
 use crate::world::Pose2;
 use crate::{Error, Result};
@@ -33,7 +32,7 @@ pub const MAX_MOVE: f64 = 1.0;
 /// ```
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct StepConfig {
+pub struct ScriptStepConfig {
     /// Hand translation `[dx, dy, dz]` in the estimate's object frame, metres.
     #[serde(rename = "move", default, skip_serializing_if = "Option::is_none")]
     pub move_by: Option<[f64; 3]>,
@@ -53,12 +52,12 @@ pub struct StepConfig {
 #[serde(deny_unknown_fields)]
 pub struct ScriptConfig {
     /// The steps.
-    pub steps: Vec<StepConfig>,
+    pub steps: Vec<ScriptStepConfig>,
 }
 
 /// One validated step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Step {
+pub enum ScriptStep {
     /// A guarded straight-line move of the hand by `by` (estimate frame, metres). A sensed touch
     /// always stops it; with `until_touch` the script goes on from there, without it the touch
     /// was not expected and the script is abandoned.
@@ -75,11 +74,11 @@ pub enum Step {
     Close,
 }
 
-/// A validated guarded script: moves and back-offs, ending with [`Step::Close`].
+/// A validated guarded script: moves and back-offs, ending with [`ScriptStep::Close`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ScriptConfig", into = "ScriptConfig")]
 pub struct GuardedScript {
-    steps: Vec<Step>,
+    steps: Vec<ScriptStep>,
 }
 
 impl GuardedScript {
@@ -115,7 +114,7 @@ impl GuardedScript {
                     let by = Vector3::from(m);
                     check_length(&at("move"), by.norm(), &m)?;
                     moved = by.norm() > 0.0;
-                    Step::Move {
+                    ScriptStep::Move {
                         by,
                         until_touch: s.until_touch.unwrap_or(false),
                     }
@@ -134,7 +133,7 @@ impl GuardedScript {
                             "must follow a non-zero `move` (it backs off along that move)",
                         ));
                     }
-                    Step::BackOff(d)
+                    ScriptStep::BackOff(d)
                 }
                 (.., Some(c)) => {
                     if !c {
@@ -149,13 +148,13 @@ impl GuardedScript {
                             "must be the last step: the script ends with the grasp",
                         ));
                     }
-                    Step::Close
+                    ScriptStep::Close
                 }
                 (None, None, None) => unreachable!("exactly one field is given (checked above)"),
             };
             steps.push(step);
         }
-        if steps.last() != Some(&Step::Close) {
+        if steps.last() != Some(&ScriptStep::Close) {
             return Err(Error::invalid_config(
                 format!("{origin}: steps"),
                 "a script must end with `{ close = true }`",
@@ -164,8 +163,8 @@ impl GuardedScript {
         Ok(GuardedScript { steps })
     }
 
-    /// The steps, in order; the last is [`Step::Close`].
-    pub fn steps(&self) -> &[Step] {
+    /// The steps, in order; the last is [`ScriptStep::Close`].
+    pub fn steps(&self) -> &[ScriptStep] {
         &self.steps
     }
 
@@ -176,14 +175,14 @@ impl GuardedScript {
         self.steps
             .iter()
             .map(|s| match *s {
-                Step::Move { by, .. } => {
+                ScriptStep::Move { by, .. } => {
                     if by.norm() > 0.0 {
                         last = by.normalize();
                     }
                     by
                 }
-                Step::BackOff(d) => -last * d,
-                Step::Close => Vector3::zeros(),
+                ScriptStep::BackOff(d) => -last * d,
+                ScriptStep::Close => Vector3::zeros(),
             })
             .collect()
     }
@@ -192,7 +191,7 @@ impl GuardedScript {
     pub fn touch_expected(&self, k: usize) -> bool {
         matches!(
             self.steps.get(k),
-            Some(Step::Move {
+            Some(ScriptStep::Move {
                 until_touch: true,
                 ..
             })
@@ -214,18 +213,18 @@ impl From<GuardedScript> for ScriptConfig {
             .steps
             .iter()
             .map(|s| match *s {
-                Step::Move { by, until_touch } => StepConfig {
+                ScriptStep::Move { by, until_touch } => ScriptStepConfig {
                     move_by: Some(by.into()),
                     until_touch: Some(until_touch),
-                    ..StepConfig::default()
+                    ..ScriptStepConfig::default()
                 },
-                Step::BackOff(d) => StepConfig {
+                ScriptStep::BackOff(d) => ScriptStepConfig {
                     back_off: Some(d),
-                    ..StepConfig::default()
+                    ..ScriptStepConfig::default()
                 },
-                Step::Close => StepConfig {
+                ScriptStep::Close => ScriptStepConfig {
                     close: Some(true),
-                    ..StepConfig::default()
+                    ..ScriptStepConfig::default()
                 },
             })
             .collect();
@@ -307,6 +306,29 @@ pub struct ScriptRun {
     pub final_position: Vector3<f64>,
 }
 
+/// A world that can run a guarded script: the simulated arm, or a real one.
+pub trait ScriptWorld {
+    /// Runs `script` from the pre-grasp pose of goal WRT `goal` placed at `e`, scored by that
+    /// WRT's goal predicate.
+    ///
+    /// # Errors
+    /// By default [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig): the world
+    /// cannot run scripts (the point robot). Implementations: whatever stops the world from
+    /// executing.
+    fn execute_script(
+        &mut self,
+        script: &GuardedScript,
+        goal: usize,
+        e: &Pose2,
+    ) -> Result<ScriptRun> {
+        let _ = (script, goal, e);
+        Err(Error::invalid_config(
+            "controllers",
+            "this world cannot run a guarded script",
+        ))
+    }
+}
+
 /// Runs `script` once from the pre-grasp pose of the nominal goal WRT placed at `e` (the
 /// initial most likely pose), without updating `b`.
 ///
@@ -319,7 +341,7 @@ pub struct ScriptRun {
 /// WRT or the world cannot run scripts; errors of the world.
 pub fn run_guarded_script(
     models: &impl WrtModels,
-    world: &mut impl TrueWorld,
+    world: &mut impl ScriptWorld,
     script: &GuardedScript,
     b: Belief,
     e: &Pose2,

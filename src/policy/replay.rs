@@ -7,14 +7,13 @@
 //! trajectory's observation function placed where it was placed, the same transition and
 //! failure function) rebuilds those beliefs exactly, without the controllers keeping copies.
 
+use super::{ControllerKind, Decision, Episode, Role, WrtModels, goal_probability, observe_placed};
 use crate::belief::{Belief, GaussianLikelihood, Likelihood, UpdateReport};
-use crate::policy::controller::{ControllerKind, Decision, Episode, WrtModels};
-use crate::policy::{FailuresOf, Role, goal_probability};
 use crate::{ErrorKind, Result};
 
 /// One execution of an episode and the belief update it caused.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub struct ReplayedStep {
     /// What was decided and read.
     pub decision: Decision,
     /// The belief the decision was made in.
@@ -61,29 +60,31 @@ pub fn replay(
     prior: &Belief,
     episode: &Episode,
     updates: bool,
-) -> Result<Vec<Step>> {
+) -> Result<Vec<ReplayedStep>> {
     let mut b = prior.clone();
     let cells = b.grid().len() as u32;
     let mut steps = Vec::with_capacity(episode.decisions.len());
     for d in &episode.decisions {
-        let placed = models.placed(d.wrt, &d.placed_at);
+        let at = &d.planned.placed_at;
+        let placed = models.placed(d.planned.wrt, at);
         let likelihood =
             GaussianLikelihood::new(&placed, models.sensor(), &d.executed.observation)?;
         let dense = (0..cells).map(|c| likelihood.likelihood(c)).collect();
         let goal_probabilities = (0..models.roles().len())
             .filter(|&i| models.roles()[i] == Role::Goal)
-            .map(|i| (i, goal_probability(&b, &models.placed(i, &d.placed_at))))
+            .map(|i| (i, goal_probability(&b, &models.placed(i, at))))
             .collect();
-        let (posterior, report) = if updates {
-            match b.updated(models.transition(), &FailuresOf(&placed), &likelihood) {
-                Ok((next, report)) => (next, Some(report)),
-                Err(e) if e.kind() == ErrorKind::ImpossibleObservation => (b.clone(), None),
+        let mut posterior = b.clone();
+        let report = if updates {
+            match observe_placed(models, &placed, &d.executed.observation, &mut posterior) {
+                Ok(report) => Some(report),
+                Err(e) if e.kind() == ErrorKind::ImpossibleObservation => None,
                 Err(e) => return Err(e),
             }
         } else {
-            (b.clone(), None)
+            None
         };
-        steps.push(Step {
+        steps.push(ReplayedStep {
             decision: d.clone(),
             prior: std::mem::replace(&mut b, posterior.clone()),
             likelihood: dense,

@@ -1,0 +1,320 @@
+//! Robust execution of a WRT (Section 3.4) and robust execution with information gathering
+//! (Section 3.6): [`Robust`] one decision at a time, [`run_robust`] against a [`TrueWorld`].
+
+use super::controllers::nominal_goal;
+use super::{
+    Candidate, Choice, ControllerParams, Decision, Ending, Episode, Outcome, Planned, Role,
+    TrueWorld, WrtModels, failure_probability, goal_probability, observe_placed, select,
+};
+use crate::belief::{Belief, Observation, UpdateReport};
+use crate::{Error, ErrorKind, Result};
+use std::time::Instant;
+
+/// What the robust controller wants next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Next {
+    /// Execute this trajectory, then report with [`Robust::observed`].
+    Execute(Planned),
+    /// The episode is over before executing anything more: [`Ending::Infeasible`] or
+    /// [`Ending::GaveUp`].
+    Done(Ending),
+}
+
+/// What the robust controller concludes from the belief after an execution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Conclusion {
+    /// Not done: ask [`Robust::next`] again.
+    Continue,
+    /// The execution knocked the object (an unsensed contact): the episode is over.
+    Knocked,
+    /// A goal trajectory ran and the updated belief satisfies the goal condition `G_delta` for
+    /// its result: the episode is over, believed a success.
+    GoalReached,
+}
+
+/// The robust controller (Section 3.4) or, with information gathering, the controller of
+/// Section 3.6, one step at a time, so that a simulated loop ([`run_robust`]) and a ROS node,
+/// where the world and the belief update live in other processes, share one implementation.
+///
+/// # Behaviour
+/// [`Robust::next`] takes the current belief and chooses (the nominal goal WRT, or the selection
+/// rule over every feasible trajectory, all placed at `w*(b)`); whoever owns the world executes
+/// it and updates the belief (for example with [`Robust::update`]); [`Robust::observed`] then
+/// takes the updated belief and says whether the episode is over. After `max_attempts`
+/// executions, [`Robust::next`] gives up.
+pub struct Robust<'m, M: WrtModels> {
+    models: &'m M,
+    params: ControllerParams,
+    information: bool,
+    attempts: usize,
+    pending: Option<Pending<'m, M>>,
+}
+
+/// The decision awaiting its outcome, with its tables placed at the estimate.
+struct Pending<'m, M: WrtModels + 'm> {
+    wrt: usize,
+    placed: M::Placed<'m>,
+}
+
+impl<'m, M: WrtModels> std::fmt::Debug for Robust<'m, M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Robust")
+            .field("params", &self.params)
+            .field("information", &self.information)
+            .field("attempts", &self.attempts)
+            .field("pending", &self.pending.as_ref().map(|p| p.wrt))
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'m, M: WrtModels> Robust<'m, M> {
+    /// A controller on `models`: robust execution of the nominal goal WRT (`information =
+    /// false`) or with information gathering (`information = true`).
+    pub fn new(models: &'m M, params: ControllerParams, information: bool) -> Self {
+        Robust {
+            models,
+            params,
+            information,
+            attempts: 0,
+            pending: None,
+        }
+    }
+
+    /// Trajectories chosen so far (each counts as an attempt once chosen).
+    pub fn attempts(&self) -> usize {
+        self.attempts
+    }
+
+    /// The trajectory chosen by the last [`Robust::next`] and not yet reported.
+    pub fn pending(&self) -> Option<usize> {
+        self.pending.as_ref().map(|p| p.wrt)
+    }
+
+    /// The next decision on belief `b`.
+    ///
+    /// # Behaviour
+    /// [`Next::Done`] with [`Ending::GaveUp`] once `max_attempts` trajectories were chosen, when
+    /// all the mass is on the knocked state, or when the rule chooses nothing among feasible
+    /// trajectories; with [`Ending::Infeasible`] when no usable trajectory is feasible at `w*(b)`.
+    /// A decision replaces one still pending.
+    ///
+    /// # Errors
+    /// The selection rule's errors (a bad failure penalty, shapes).
+    pub fn next(&mut self, b: &Belief) -> Result<Next> {
+        self.pending = None;
+        if self.attempts >= self.params.max_attempts {
+            return Ok(Next::Done(Ending::GaveUp));
+        }
+        let Some(e) = b.most_likely_pose() else {
+            return Ok(Next::Done(Ending::GaveUp));
+        };
+        let models = self.models;
+        let roles = models.roles();
+        let start = Instant::now();
+        let feasible: Vec<usize> = (0..roles.len())
+            .filter(|&i| models.feasible(i, &e))
+            .collect();
+        let mut placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
+        let mut info_gains = Vec::new();
+        let (chosen, p_goal, fp, info_gain) = if self.information {
+            let candidates: Vec<Candidate<'_>> = feasible
+                .iter()
+                .zip(&placed)
+                .map(|(&i, p)| Candidate {
+                    role: roles[i],
+                    omega: p,
+                    result: p,
+                })
+                .collect();
+            let sel = select(
+                b,
+                &candidates,
+                models.sensor(),
+                models.transition(),
+                &self.params.selection,
+            )?;
+            info_gains = feasible
+                .iter()
+                .zip(&sel.scores)
+                .filter_map(|(&i, s)| s.info_gain.map(|g| (i, g)))
+                .collect();
+            match sel.choice {
+                Some(Choice::Goal(k) | Choice::Information(k)) => {
+                    let s = sel.scores[k];
+                    (k, s.goal_probability, s.failure_probability, s.info_gain)
+                }
+                None if feasible.is_empty() => return Ok(Next::Done(Ending::Infeasible)),
+                None => return Ok(Next::Done(Ending::GaveUp)),
+            }
+        } else {
+            let nominal = nominal_goal(models);
+            let Some(k) = nominal.and_then(|g| feasible.iter().position(|&i| i == g)) else {
+                return Ok(Next::Done(Ending::Infeasible));
+            };
+            let p = &placed[k];
+            (k, goal_probability(b, p), failure_probability(b, p), None)
+        };
+        let decide_seconds = start.elapsed().as_secs_f64();
+        let wrt = feasible[chosen];
+        self.attempts += 1;
+        self.pending = Some(Pending {
+            wrt,
+            placed: placed.swap_remove(chosen),
+        });
+        Ok(Next::Execute(Planned {
+            wrt,
+            role: roles[wrt],
+            placed_at: e,
+            goal_probability: p_goal,
+            failure_probability: fp,
+            info_gain,
+            info_gains,
+            decide_seconds,
+        }))
+    }
+
+    /// Takes `step`, a decision [`Robust::next`] made on a belief equal to this controller's
+    /// (for the same models and parameters, before any attempt), as its own: the experiment's
+    /// trials of one level all open on the same prior, and the opening decision, the costliest
+    /// (the prior is the widest belief), is made once for all of them.
+    ///
+    /// # Behaviour
+    /// As if [`Robust::next`] had returned `step`: an [`Next::Execute`] becomes the pending
+    /// decision and counts as an attempt.
+    pub fn adopt(&mut self, step: &Next) {
+        self.pending = None;
+        if let Next::Execute(p) = step {
+            self.attempts += 1;
+            self.pending = Some(Pending {
+                wrt: p.wrt,
+                placed: self.models.placed(p.wrt, &p.placed_at),
+            });
+        }
+    }
+
+    /// `b <- UB(b, tau(e), o)`: updates `b` with the reading of the pending decision.
+    ///
+    /// # Errors
+    /// [`ErrorKind::OutOfOrder`] without a pending decision;
+    /// the update's errors, among them
+    /// [`ErrorKind::ImpossibleObservation`] (the belief
+    /// is then unchanged).
+    pub fn update(&self, b: &mut Belief, observation: &Observation) -> Result<UpdateReport> {
+        let p = self.pending_placed("update")?;
+        observe_placed(self.models, p, observation, b)
+    }
+
+    /// Ends the pending decision: `knocked` says whether the execution reported an unsensed
+    /// contact, `b` is the belief updated with its reading.
+    ///
+    /// # Errors
+    /// [`ErrorKind::OutOfOrder`] without a pending decision.
+    pub fn observed(&mut self, b: &Belief, knocked: bool) -> Result<Conclusion> {
+        let p = self.pending_placed("observed")?;
+        let wrt = self.pending.as_ref().map_or(0, |p| p.wrt);
+        let verdict = if knocked {
+            Conclusion::Knocked
+        } else if self.models.roles()[wrt] == Role::Goal
+            && self.params.selection.delta.accepts(goal_probability(b, p))
+        {
+            Conclusion::GoalReached
+        } else {
+            Conclusion::Continue
+        };
+        self.pending = None;
+        Ok(verdict)
+    }
+
+    fn pending_placed(&self, call: &str) -> Result<&M::Placed<'m>> {
+        self.pending.as_ref().map(|p| &p.placed).ok_or_else(|| {
+            Error::out_of_order(format!(
+                "Robust::{call} without a pending decision (call Robust::next first)"
+            ))
+        })
+    }
+}
+
+/// Robust execution (Section 3.4, `information = false`) or robust execution with information
+/// gathering (Section 3.6, `information = true`), from belief `b`: [`Robust`] run against `world`.
+///
+/// # Behaviour
+/// Repeats: place the trajectories at `w*(b)`; choose (the nominal goal WRT, or the selection
+/// rule over every feasible trajectory); execute from home; update the belief with the reading.
+/// Stops with success when, after a goal trajectory, the updated belief gives that execution's
+/// result the goal with probability above `1 - delta` (the goal condition `G_delta`), with
+/// `Knocked` on an unsensed contact, and with `GaveUp` after `max_attempts` executions.
+///
+/// # Errors
+/// Errors of the world and of the models (shapes, non-finite readings). An impossible reading is
+/// not an error: the episode ends with [`Ending::ImpossibleObservation`] and the belief as it was.
+pub fn run_robust(
+    models: &impl WrtModels,
+    world: &mut impl TrueWorld,
+    b: Belief,
+    params: &ControllerParams,
+    information: bool,
+) -> Result<Episode> {
+    run_robust_from(models, world, b, params, information, None)
+}
+
+/// [`run_robust`], opening with `opening` when given: the first decision, made already by
+/// [`Robust::next`] on a belief equal to `b` ([`Robust::adopt`]).
+///
+/// # Errors
+/// As [`run_robust`].
+pub fn run_robust_from(
+    models: &impl WrtModels,
+    world: &mut impl TrueWorld,
+    mut b: Belief,
+    params: &ControllerParams,
+    information: bool,
+    opening: Option<&Next>,
+) -> Result<Episode> {
+    let mut decisions = Vec::new();
+    let mut controller = Robust::new(models, *params, information);
+    let mut opening = opening;
+    let ending = loop {
+        let step = match opening.take() {
+            Some(step) => {
+                controller.adopt(step);
+                step.clone()
+            }
+            None => controller.next(&b)?,
+        };
+        let planned = match step {
+            Next::Execute(p) => p,
+            Next::Done(ending) => break ending,
+        };
+        let executed = world.execute(planned.wrt, &planned.placed_at)?;
+        let updated = controller.update(&mut b, &executed.observation);
+        let outcome = executed.outcome;
+        decisions.push(Decision {
+            planned,
+            executed,
+            entropy_after: b.entropy(),
+            support_after: b.cells().len(),
+        });
+        match updated {
+            Ok(_) => {}
+            Err(err) if err.kind() == ErrorKind::ImpossibleObservation => {
+                break Ending::ImpossibleObservation;
+            }
+            Err(err) => return Err(err),
+        }
+        match controller.observed(&b, outcome == Outcome::Failed)? {
+            Conclusion::Continue => {}
+            Conclusion::Knocked => break Ending::Knocked,
+            Conclusion::GoalReached => {
+                break match outcome {
+                    Outcome::Ended { goal: true } => Ending::Success,
+                    _ => Ending::WrongGrasp,
+                };
+            }
+        }
+    };
+    Ok(Episode {
+        decisions,
+        ending,
+        belief: b,
+    })
+}
