@@ -248,9 +248,8 @@ mod tests {
 
     #[test]
     fn an_io_error_tells_its_reason_once_however_it_is_printed() {
-        let e =
-            crate::config::load_toml::<toml::Table>(std::path::Path::new("/nonexistent/x.toml"))
-                .unwrap_err();
+        let cause = std::fs::read("/nonexistent/x.toml").unwrap_err();
+        let e = Error::io("/nonexistent/x.toml", cause);
         assert_eq!(e.kind(), ErrorKind::Io);
         let shown = e.to_string();
         assert!(shown.starts_with("/nonexistent/x.toml: "), "{shown}");

@@ -236,7 +236,7 @@ impl GenerateConfig {
 
 /// One generated information grasp.
 #[derive(Debug, Clone)]
-pub struct Candidate {
+pub struct GeneratedGrasp {
     /// The trajectory: role information, via-points in the object frame (free-space tool poses,
     /// pre-grasp, grasp), the preshape, `close = true`.
     pub wrt: Wrt,
@@ -302,7 +302,7 @@ pub struct Generated {
     /// The graspable face pairs, largest overlap first.
     pub pairs: Vec<FacePair>,
     /// The surviving candidates, most robust first (ties by name).
-    pub candidates: Vec<Candidate>,
+    pub candidates: Vec<GeneratedGrasp>,
     /// Counts of what was dropped and why.
     pub report: GenerateReport,
 }
@@ -430,7 +430,7 @@ pub fn generate(scene: &Scene, robot: &Robot, config: &GenerateConfig) -> Result
             ),
         ));
     }
-    let outcomes: Vec<std::result::Result<Candidate, Dropped>> = tasks
+    let outcomes: Vec<std::result::Result<GeneratedGrasp, Dropped>> = tasks
         .par_iter()
         .enumerate()
         .map(|(k, t)| {
@@ -513,7 +513,7 @@ fn plan(
     robot: &Robot,
     at: &Placement,
     config: &GenerateConfig,
-) -> Result<std::result::Result<Candidate, Dropped>> {
+) -> Result<std::result::Result<GeneratedGrasp, Dropped>> {
     let Placement {
         world,
         object_pose,
@@ -606,7 +606,7 @@ fn plan(
     if !check.path_free(&joint_path) {
         return Ok(Err(Dropped::ReplayFailed));
     }
-    Ok(Ok(Candidate {
+    Ok(Ok(GeneratedGrasp {
         wrt,
         pair: task.pair,
         point: task.point,

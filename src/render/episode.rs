@@ -6,8 +6,8 @@
 //! so that a step is understood at a glance and a sequence of steps is a sequence of files.
 
 use super::belief::{BeliefPicture, CellValues, draw_cells};
-use super::omega::hull;
-use super::{Item, RenderOptions, Rgb, Role, render_rgb, write_png};
+use super::omega::footprint;
+use super::{Item, ItemKind, RenderOptions, Rgb, render_rgb, write_png};
 use crate::policy::ReplayedStep;
 use crate::sim::{Environment, Execution, MotionEnd, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
@@ -231,8 +231,8 @@ pub fn contact_picture(
         .zip(robot.body_poses(&exec.joints, &exec.hand))
     {
         let role = match body.surface {
-            crate::robot::Surface::Sensed(_) => Role::SensedPad,
-            crate::robot::Surface::Unsensed => Role::RobotLink,
+            crate::robot::Surface::Sensed(_) => ItemKind::SensedPad,
+            crate::robot::Surface::Unsensed => ItemKind::RobotLink,
         };
         items.push(Item::shape(pose, body.shape.as_ref(), role));
     }
@@ -254,15 +254,7 @@ pub fn contact_picture(
         curve_segments: 16,
     };
     let (mut rgb, layout) = render_rgb(&items, &options)?;
-    let footprint = hull(
-        scene
-            .object()
-            .mesh()
-            .vertices()
-            .iter()
-            .map(|p| (p.x, p.y))
-            .collect(),
-    );
+    let footprint = footprint(scene.object());
     let estimate = scene.object_isometry_at(placed_at);
     let mut outline: Vec<(i32, i32)> = footprint
         .iter()

@@ -1,7 +1,7 @@
 //! Orthographic pictures of placed shapes: a view from above (x-y) and from the side (x-z).
 //!
 //! The renderer is generic: it draws any list of [`Item`]s (a parry shape or a [`Mesh`] placed
-//! by an isometry, coloured by its [`Role`]), so the world, the robot's links and belief
+//! by an isometry, coloured by its [`ItemKind`]), so the world, the robot's links and belief
 //! pictures share it. Triangles are flat-shaded, back faces culled and painted far to near;
 //! creases, silhouettes and open edges are outlined. The painter's order is exact for the
 //! convex, non-interpenetrating bodies of a scene, approximate where large triangles overlap
@@ -36,7 +36,7 @@ impl Rgb {
 
 /// What a drawn item is; sets its default colour and legend entry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Role {
+pub enum ItemKind {
     /// The table slab.
     Table,
     /// The object to grasp.
@@ -49,35 +49,35 @@ pub enum Role {
     Marker,
 }
 
-impl Role {
+impl ItemKind {
     /// The role's default fill colour.
     pub fn colour(self) -> Rgb {
         match self {
-            Role::Table => Rgb(196, 164, 120),
-            Role::Object => Rgb(70, 130, 210),
-            Role::RobotLink => Rgb(150, 150, 160),
-            Role::SensedPad => Rgb(220, 60, 50),
-            Role::Marker => Rgb(60, 170, 80),
+            ItemKind::Table => Rgb(196, 164, 120),
+            ItemKind::Object => Rgb(70, 130, 210),
+            ItemKind::RobotLink => Rgb(150, 150, 160),
+            ItemKind::SensedPad => Rgb(220, 60, 50),
+            ItemKind::Marker => Rgb(60, 170, 80),
         }
     }
 
     /// The role's legend text.
     pub fn label(self) -> &'static str {
         match self {
-            Role::Table => "table",
-            Role::Object => "object",
-            Role::RobotLink => "robot link",
-            Role::SensedPad => "sensed pad",
-            Role::Marker => "marker",
+            ItemKind::Table => "table",
+            ItemKind::Object => "object",
+            ItemKind::RobotLink => "robot link",
+            ItemKind::SensedPad => "sensed pad",
+            ItemKind::Marker => "marker",
         }
     }
 }
 
-impl From<BodyKind> for Role {
-    fn from(kind: BodyKind) -> Role {
+impl From<BodyKind> for ItemKind {
+    fn from(kind: BodyKind) -> ItemKind {
         match kind {
-            BodyKind::Table => Role::Table,
-            BodyKind::Object => Role::Object,
+            BodyKind::Table => ItemKind::Table,
+            BodyKind::Object => ItemKind::Object,
         }
     }
 }
@@ -100,7 +100,7 @@ pub struct Item<'a> {
     /// What to draw.
     pub geometry: Geometry<'a>,
     /// What it is: default colour and legend entry.
-    pub role: Role,
+    pub role: ItemKind,
     /// Legend text instead of the role's.
     pub label: Option<String>,
     /// Fill colour instead of the role's.
@@ -109,7 +109,7 @@ pub struct Item<'a> {
 
 impl<'a> Item<'a> {
     /// A parry shape placed at `isometry`.
-    pub fn shape(isometry: Isometry3<f64>, shape: &'a dyn Shape, role: Role) -> Self {
+    pub fn shape(isometry: Isometry3<f64>, shape: &'a dyn Shape, role: ItemKind) -> Self {
         Item {
             isometry,
             geometry: Geometry::Shape(shape),
@@ -120,7 +120,7 @@ impl<'a> Item<'a> {
     }
 
     /// A mesh placed at `isometry`.
-    pub fn mesh(isometry: Isometry3<f64>, mesh: &'a Mesh, role: Role) -> Self {
+    pub fn mesh(isometry: Isometry3<f64>, mesh: &'a Mesh, role: ItemKind) -> Self {
         Item {
             isometry,
             geometry: Geometry::Mesh(mesh),

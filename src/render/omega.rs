@@ -57,15 +57,7 @@ pub fn omega_png(
             });
         }
     }
-    let footprint = hull(
-        scene
-            .object()
-            .mesh()
-            .vertices()
-            .iter()
-            .map(|p| (p.x, p.y))
-            .collect(),
-    );
+    let footprint = footprint(scene.object());
     let place = |pose: &Pose2| -> Vec<(f64, f64)> {
         footprint
             .iter()
@@ -180,6 +172,19 @@ pub fn omega_png(
     };
     draw(&mut rgb).map_err(|e| Error::render(format!("omega picture: {e}")))?;
     write_png(path, &rgb, w_px, h_px)
+}
+
+/// The object's outline on the table in its own frame: the convex hull of its mesh seen from
+/// above, counter-clockwise.
+pub(super) fn footprint(object: &crate::world::Object) -> Vec<(f64, f64)> {
+    hull(
+        object
+            .mesh()
+            .vertices()
+            .iter()
+            .map(|p| (p.x, p.y))
+            .collect(),
+    )
 }
 
 /// The convex hull of points in the plane (Andrew's monotone chain), counter-clockwise.

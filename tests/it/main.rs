@@ -13,6 +13,7 @@ mod generate;
 mod layers;
 mod open_loop;
 mod properties;
+mod relative_table;
 mod render;
 mod render_cli;
 mod replay_cli;

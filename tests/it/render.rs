@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::shape::{Ball, HalfSpace};
 use wrt::ErrorKind;
-use wrt::render::{self, Item, RenderOptions, Rgb, Role};
+use wrt::render::{self, Item, ItemKind, RenderOptions, Rgb};
 use wrt::world::{Object, Pose2, Scene, Table};
 
 fn pitcher_scene() -> Scene {
@@ -127,11 +127,15 @@ fn table_colour_and_custom_items_render() {
         Item::shape(
             Isometry3::translation(0.0, 0.0, 0.0),
             &ball,
-            Role::SensedPad,
+            ItemKind::SensedPad,
         ),
-        Item::shape(Isometry3::translation(0.3, 0.0, 0.0), &ball, Role::Marker)
-            .with_colour(Rgb(0, 0, 0))
-            .with_label("black ball"),
+        Item::shape(
+            Isometry3::translation(0.3, 0.0, 0.0),
+            &ball,
+            ItemKind::Marker,
+        )
+        .with_colour(Rgb(0, 0, 0))
+        .with_label("black ball"),
     ];
     let (rgb, layout) = render::render_rgb(&items, &RenderOptions::default()).unwrap();
     let w = RenderOptions::default().width;
@@ -150,11 +154,11 @@ fn object_mesh_renders_like_its_collision_shape() {
         height: 300,
         ..RenderOptions::default()
     };
-    let from_mesh = [Item::mesh(at, pitcher.mesh(), Role::Object)];
+    let from_mesh = [Item::mesh(at, pitcher.mesh(), ItemKind::Object)];
     let from_shape = [Item::shape(
         at,
         pitcher.collision_shape().as_ref(),
-        Role::Object,
+        ItemKind::Object,
     )];
     let (a, la) = render::render_rgb(&from_mesh, &opts).unwrap();
     let (b, lb) = render::render_rgb(&from_shape, &opts).unwrap();
@@ -176,7 +180,7 @@ fn object_mesh_renders_like_its_collision_shape() {
 #[test]
 fn bad_render_input_is_an_error() {
     let half = HalfSpace::new(Vector3::z_axis());
-    let items = [Item::shape(Isometry3::identity(), &half, Role::Table)];
+    let items = [Item::shape(Isometry3::identity(), &half, ItemKind::Table)];
     let e = render::render_rgb(&items, &RenderOptions::default()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Render);
     assert!(e.to_string().contains("HalfSpace"), "{e}");
@@ -187,14 +191,14 @@ fn bad_render_input_is_an_error() {
     let ball = Ball::new(0.1);
     let nan = Isometry3::translation(f64::NAN, 0.0, 0.0);
     let e = render::render_rgb(
-        &[Item::shape(nan, &ball, Role::Object)],
+        &[Item::shape(nan, &ball, ItemKind::Object)],
         &RenderOptions::default(),
     )
     .unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Render);
     assert!(e.to_string().contains("non-finite"), "{e}");
 
-    let ok = [Item::shape(Isometry3::identity(), &ball, Role::Object)];
+    let ok = [Item::shape(Isometry3::identity(), &ball, ItemKind::Object)];
     let tiny = RenderOptions {
         width: 10,
         ..RenderOptions::default()

@@ -4,7 +4,7 @@ use anyhow::{Result, bail};
 use clap::{Args as ClapArgs, Subcommand};
 use nalgebra::Point3;
 use std::path::PathBuf;
-use wrt::render::{self, Item, RenderOptions, Role};
+use wrt::render::{self, Item, ItemKind, RenderOptions};
 use wrt::robot::{ARM_DOF, HandConfig, Robot, Surface};
 use wrt::world::{Object, Pose2, Scene, Table};
 
@@ -133,8 +133,8 @@ fn scene(a: &SceneArgs) -> Result<()> {
     let placed = robot.body_poses(&q, &hand);
     for (body, pose) in robot.bodies().iter().zip(&placed) {
         let role = match body.surface {
-            Surface::Sensed(_) => Role::SensedPad,
-            Surface::Unsensed => Role::RobotLink,
+            Surface::Sensed(_) => ItemKind::SensedPad,
+            Surface::Unsensed => ItemKind::RobotLink,
         };
         items.push(Item::shape(*pose, body.shape.as_ref(), role));
     }
