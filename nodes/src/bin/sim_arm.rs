@@ -8,7 +8,6 @@
 
 #![warn(missing_docs)]
 
-use wrt_nodes::arm::ArmFiles;
 use wrt_nodes::ros::{self, NodeMain};
 use wrt_nodes::sim_arm::{self, SimArm};
 
@@ -28,7 +27,7 @@ fn main() -> anyhow::Result<()> {
     ros::main(
         node,
         |setup| {
-            let world = ArmFiles::from_params(&setup.params)?.load()?;
+            let world = wrt_nodes::arm::load(&setup.params)?;
             let settings = sim_arm::node::settings(&setup.params, &world)?;
             SimArm::new(world, settings).map_err(|r| anyhow::anyhow!("sim_arm: {r}"))
         },

@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use wrt::policy::controller::WrtModels;
+use wrt::policy::WrtModels;
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::msg::ExecutionStatus;
 

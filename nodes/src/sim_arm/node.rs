@@ -2,7 +2,7 @@
 
 use futures::StreamExt;
 use ros2_client::ParameterValue;
-use wrt::experiment::Level;
+use wrt::experiment::{ArmParts, Level};
 use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
@@ -11,7 +11,6 @@ use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
-use crate::arm::ArmWorld;
 use crate::convert::stamp_now;
 use crate::ros::RosNode;
 use crate::ros::params::{
@@ -220,7 +219,7 @@ pub fn truth(p: &Params) -> Result<Truth> {
 ///
 /// # Errors
 /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming the parameter.
-pub fn settings(p: &Params, world: &ArmWorld) -> Result<Settings> {
+pub fn settings(p: &Params, world: &ArmParts) -> Result<Settings> {
     let level_index = usize::try_from(p.i64("level")?)
         .ok()
         .filter(|l| (1..=4).contains(l))
@@ -231,7 +230,7 @@ pub fn settings(p: &Params, world: &ArmWorld) -> Result<Settings> {
     } else {
         pose_param(p, ["estimate_x", "estimate_y", "estimate_theta"])?
     };
-    let mut noise = world.noise;
+    let mut noise = world.experiment.noise;
     noise.seed = u64::try_from(p.i64("noise_seed")?).unwrap_or(0);
     Ok(Settings {
         truth: truth(p)?,
