@@ -167,6 +167,14 @@ impl ArmFiles {
     }
 }
 
+/// An object's experiment on the simulated arm, ready to run.
+pub struct Prepared {
+    /// The models, the scene, the grid, the estimate and the noise.
+    pub setup: ArmSetup,
+    /// The levels, controllers, trials, seed and script.
+    pub params: ExperimentParams,
+}
+
 /// The arm's configuration, read and checked: everything but the off-line tables.
 #[derive(Debug, Clone)]
 pub struct ArmParts {
@@ -240,6 +248,25 @@ impl ArmParts {
             spec: self.tables.observation,
             noise: self.experiment.noise,
         }
+    }
+
+    /// The experiment ready to run: the tables loaded or built ([`ArmParts::load_tables`]), the
+    /// models, the setup and the parameters.
+    ///
+    /// # Errors
+    /// As [`ArmParts::load_tables`], [`ArmParts::models`] and [`ArmParts::params`].
+    pub fn prepare(
+        &self,
+        cache_dir: &Path,
+        progress: &(dyn Fn(usize, u64) + Sync),
+    ) -> Result<Prepared> {
+        // A bad script is refused before minutes of table building, not after.
+        let params = self.params()?;
+        let models = self.models(self.load_tables(cache_dir, progress)?)?;
+        Ok(Prepared {
+            params,
+            setup: self.setup(models),
+        })
     }
 
     /// The experiment's parameters for this object, its guarded script included.

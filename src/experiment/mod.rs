@@ -12,7 +12,7 @@ mod output;
 mod setups;
 mod stats;
 
-pub use assembly::{ArmFiles, ArmParts, ExperimentConfig};
+pub use assembly::{ArmFiles, ArmParts, ExperimentConfig, Prepared};
 pub use chart::bar_chart_png;
 pub use output::{write_decisions_csv, write_trials_csv};
 pub use setups::ArmSetup;

@@ -1,6 +1,7 @@
 //! The integration tests, compiled as one test binary: a module per concept.
 
 mod anywhere_cli;
+mod assembly;
 mod belief_picture;
 mod belief_update;
 mod decision_rules;

@@ -64,11 +64,7 @@ fn a_missing_library_and_a_bad_config_are_named() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/box.toml"));
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("tables.toml");
-    std::fs::write(
-        &bad,
-        "reference = { x = 0.55, y = 0.0, theta = 0.0 }\nspeed = 3\n",
-    )
-    .unwrap();
+    std::fs::write(&bad, "speed = 3\n").unwrap();
     let o = wrt(&[
         "tables",
         "--object",

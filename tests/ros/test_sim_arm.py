@@ -330,7 +330,6 @@ def test_bad_parameters_are_a_clear_error(dds_domain):
 
 
 COARSE_TABLES = """
-reference = { x = 0.65, y = 0.0, theta = 0.0 }
 [relative]
 x = { resolution = 0.01, half_extent = 0.01 }
 y = { resolution = 0.01, half_extent = 0.01 }

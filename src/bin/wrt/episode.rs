@@ -93,7 +93,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let cache = crate::tables::cache_dir(args.cache.as_ref());
-    let crate::experiment::Prepared { setup, mut params } = crate::experiment::prepare(
+    let wrt::experiment::Prepared { setup, mut params } = crate::experiment::prepare(
         &args.object,
         args.config.as_deref(),
         &cfg,

@@ -5,7 +5,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use wrt::experiment::{self, ArmFiles, ArmSetup, ExperimentConfig, ExperimentParams};
+use wrt::experiment::{self, ArmFiles, ExperimentConfig, ExperimentParams, Prepared};
 use wrt::policy::ControllerKind;
 
 #[derive(clap::Args)]
@@ -38,12 +38,6 @@ pub struct Args {
     /// its trials; tables loaded or built first, untimed) and print one JSON object.
     #[arg(long, conflicts_with_all = ["object", "quick"])]
     bench: bool,
-}
-
-/// An object's experiment, ready to run.
-pub struct Prepared {
-    pub setup: ArmSetup,
-    pub params: ExperimentParams,
 }
 
 /// The experiment config of `path`, or the shipped `config/experiment.toml`.
@@ -85,14 +79,9 @@ pub fn prepare(
     };
     let mut parts = files.load()?;
     parts.experiment = cfg.clone();
-    let loaded = parts
-        .load_tables(cache, &|_, _| {})
-        .with_context(|| format!("the tables of {}", parts.library_origin))?;
-    let models = parts.models(loaded)?;
-    Ok(Prepared {
-        params: parts.params()?,
-        setup: parts.setup(models),
-    })
+    parts
+        .prepare(cache, &|_, _| {})
+        .with_context(|| format!("the tables of {}", parts.library_origin))
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {

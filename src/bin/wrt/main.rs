@@ -1,5 +1,7 @@
 //! The `wrt` command line.
 
+#![warn(missing_docs)]
+
 mod bench;
 mod demo;
 mod episode;
