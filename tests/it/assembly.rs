@@ -21,6 +21,12 @@ fn files(object: &str) -> ArmFiles {
     }
 }
 
+/// The kind and the text of the error `files` are refused with.
+fn refused(files: ArmFiles) -> (ErrorKind, String) {
+    let e = files.load().unwrap_err();
+    (e.kind(), e.to_string())
+}
+
 /// `text` as a file `name` in a fresh temporary folder.
 fn written(name: &str, text: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
@@ -66,31 +72,27 @@ fn moving_the_scenes_pose_moves_everything_placed_at_it() {
 
 #[test]
 fn a_missing_file_is_an_io_error_naming_it() {
-    let e = ArmFiles {
+    let (kind, shown) = refused(ArmFiles {
         tables: "/nonexistent/tables.toml".into(),
         ..files("box")
-    }
-    .load()
-    .unwrap_err();
-    assert_eq!(e.kind(), ErrorKind::Io);
-    assert!(e.to_string().contains("/nonexistent/tables.toml"), "{e}");
-    let e = ArmFiles {
+    });
+    assert_eq!(kind, ErrorKind::Io);
+    assert!(shown.contains("/nonexistent/tables.toml"), "{shown}");
+    let (kind, shown) = refused(ArmFiles {
         wrts_dir: "/nonexistent".into(),
         ..files("box")
-    }
-    .load()
-    .unwrap_err();
-    assert_eq!(e.kind(), ErrorKind::Io);
-    assert!(e.to_string().contains("/nonexistent/box.toml"), "{e}");
+    });
+    assert_eq!(kind, ErrorKind::Io);
+    assert!(shown.contains("/nonexistent/box.toml"), "{shown}");
 }
 
 #[test]
 fn a_file_of_the_wrong_kind_is_a_parse_error_naming_it() {
     let mut f = files("box");
     f.experiment = f.scene.clone();
-    let e = f.load().unwrap_err();
-    assert_eq!(e.kind(), ErrorKind::Parse);
-    assert!(e.to_string().contains("scene.toml"), "{e}");
+    let (kind, shown) = refused(f);
+    assert_eq!(kind, ErrorKind::Parse);
+    assert!(shown.contains("scene.toml"), "{shown}");
 }
 
 #[test]
@@ -116,26 +118,21 @@ fn bad_values_are_refused_naming_the_file_and_the_field() {
         .unwrap()
         .replace("pose = { x = 0.65,", "pose = { x = 5.0,");
     let (_d2, path) = written("scene.toml", &scene);
-    let e = ArmFiles {
+    let (kind, shown) = refused(ArmFiles {
         scene: path,
         ..files("box")
-    }
-    .load()
-    .unwrap_err();
-    assert_eq!(e.kind(), ErrorKind::InvalidConfig);
-    assert!(e.to_string().contains("scene.toml"), "{e}");
+    });
+    assert_eq!(kind, ErrorKind::InvalidConfig);
+    assert!(shown.contains("scene.toml"), "{shown}");
 }
 
 #[test]
 fn a_library_of_another_object_is_refused() {
-    let e = ArmFiles {
+    let (kind, shown) = refused(ArmFiles {
         library: Some(repo("config/wrts/pitcher.toml")),
         ..files("box")
-    }
-    .load()
-    .unwrap_err();
-    assert_eq!(e.kind(), ErrorKind::InvalidConfig);
-    let shown = e.to_string();
+    });
+    assert_eq!(kind, ErrorKind::InvalidConfig);
     assert!(
         shown.contains("pitcher.toml: object") && shown.contains("\"box\""),
         "{shown}"
