@@ -15,20 +15,15 @@
     experiment: config/experiment.toml
     wrts_dir: config/wrts
     # The hidden true pose: drawn around the estimate at the level with this seed (each
-    # /sim_arm/reset draws the next trial); -1 = true_x, true_y, true_theta (m, m, rad).
-    # Read again on every reset.
+    # /sim_arm/reset draws the next trial); -1 = true_x, true_y, true_theta (m, m, rad; by
+    # default the nominal pose of config/scene.toml). Read again on every reset.
     sample_seed: 0
-    true_x: 0.65
-    true_y: 0.0
-    true_theta: 0.0
     # The paper's uncertainty level, 1 (1 cm, 3 deg) to 4 (5 cm, 30 deg): the spread of the
     # draws and the covariance of the published /wrt/initial_estimate.
     level: 1
-    # The vision estimate: the scene's nominal pose, or estimate_x, estimate_y, estimate_theta.
+    # The vision estimate: the scene's nominal pose, or estimate_x, estimate_y, estimate_theta
+    # (m, m, rad; by default the nominal pose as well).
     estimate_from_scene: true
-    estimate_x: 0.65
-    estimate_y: 0.0
-    estimate_theta: 0.0
     # Seed of the noise on what the arm reports (sigmas from the experiment file).
     noise_seed: 0
     # Joint states and tool pose rate (Hz) and the played-back joint speed (rad/s).

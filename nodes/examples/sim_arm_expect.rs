@@ -32,7 +32,7 @@ fn main() {
         .first()
         .expect("the WRT to run, before --ros-args")
         .clone();
-    let world = wrt_nodes::arm::load(&setup.params).expect("run from the repository root");
+    let world = wrt_nodes::arm_config::load(&setup.params).expect("run from the repository root");
     let settings = sim_arm::node::settings(&setup.params, &world).expect("valid settings");
     let estimate = settings.estimate;
     let mut arm = SimArm::new(world, settings).expect("a valid true pose");

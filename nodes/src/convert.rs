@@ -53,10 +53,12 @@ pub fn yaw_quaternion(yaw: f64) -> Quaternion {
     }
 }
 
-/// The yaw (rotation about z, in (-pi, pi]) of the unit quaternion `q`; the roll and pitch are
-/// dropped. The formula assumes a unit norm: a scaled `q` gives another angle.
+/// The yaw (rotation about z, in (-pi, pi]) of the quaternion `q`, whatever its non-zero norm
+/// (ROS messages carry unnormalised ones); the roll and pitch are dropped.
 pub fn quaternion_yaw(q: &Quaternion) -> f64 {
-    (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    // w^2 + x^2 - y^2 - z^2 is 1 - 2 (y^2 + z^2) times the squared norm: both arguments scale
+    // alike, so atan2 reads the same angle from q and from k q.
+    (2.0 * (q.w * q.z + q.x * q.y)).atan2(q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z)
 }
 
 /// The grid as the message describes it.
@@ -96,6 +98,23 @@ mod tests {
             w: h,
         };
         assert!(quaternion_yaw(&roll).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_scaled_quaternion_has_the_yaw_of_the_unit_one() {
+        // Regression: the formula assumed a unit norm, so 2 q read 0.5 rad as about 1.31 rad.
+        for k in [0.5, 2.0, 10.0] {
+            for yaw in [-2.5, 0.5, 3.0] {
+                let u = yaw_quaternion(yaw);
+                let q = Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: k * u.z,
+                    w: k * u.w,
+                };
+                assert!((quaternion_yaw(&q) - yaw).abs() < 1e-12, "{k} {yaw}");
+            }
+        }
     }
 
     #[test]

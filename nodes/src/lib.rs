@@ -10,7 +10,8 @@
 //!   contact observation, published for the executive and for ROS tools.
 //! - [`selector`]: the `wrt_selector` node: the executive running the robust controller on that
 //!   belief, one trajectory command at a time, until the goal condition holds.
-//! - [`arm`]: the simulated WAM + BH8's configuration files and tables, as the arm nodes load them.
+//! - [`arm_config`]: the arm nodes' parameters naming the configuration files, and the tables
+//!   they load (the assembly itself is the core's `experiment::ArmFiles`).
 //! - [`sim_arm`]: the `sim_arm` node: the simulated WAM + BH8 with a hidden true object pose,
 //!   behind the topics and services a real WAM driver's adapter would offer.
 //! - [`wire`]: the one check of each incoming message type and the bounds on what a node
@@ -30,7 +31,7 @@
 
 #![warn(missing_docs)]
 
-pub mod arm;
+pub mod arm_config;
 pub mod bag;
 pub mod convert;
 pub mod endpoints;

@@ -160,6 +160,16 @@ pub fn refused(topic: &str, what: &str, why: impl std::fmt::Display) -> String {
     }
 }
 
+/// The refusal of the message about `command {id}` on `topic`, saying what became of it
+/// (`then`: `ignored`, `belief unchanged`).
+pub fn command_rejecter(
+    topic: &'static str,
+    id: u64,
+    then: &'static str,
+) -> impl Fn(String) -> Rejected + Copy {
+    move |why| Rejected(refused(topic, &format!("command {id}"), format!("{why}; {then}")))
+}
+
 fn array<T>(field: impl FnOnce() -> String, v: &[T], l: &Limits) -> Result<(), BadField> {
     if v.len() > l.max_array_length {
         return Err(BadField::TooManyElements {

@@ -107,6 +107,16 @@ impl Scene {
         Scene::new(table, object, config.pose)
     }
 
+    /// The nominal object pose of the scene built into the binary (the shipped
+    /// `config/scene.toml`), for defaults that must exist before any file is read.
+    pub fn built_in_nominal() -> Pose2 {
+        let text = crate::shipped::config_text(crate::shipped::SCENE)
+            .expect("config/scene.toml is built in");
+        let config: SceneConfig = crate::config::parse_toml(text, crate::shipped::SCENE)
+            .expect("the built-in config/scene.toml parses (tests/it/world.rs)");
+        config.pose
+    }
+
     /// The shipped scene (`config/scene.toml`, found as [`crate::shipped::locate`] says): its
     /// table, with `object` at its nominal pose.
     ///

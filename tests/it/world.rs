@@ -675,3 +675,12 @@ mod pose_properties {
         }
     }
 }
+
+#[test]
+fn the_built_in_nominal_pose_is_the_shipped_scenes() {
+    let shipped: wrt::world::SceneConfig = wrt::config::load_toml(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scene.toml"),
+    )
+    .unwrap();
+    assert_eq!(wrt::world::Scene::built_in_nominal(), shipped.pose);
+}

@@ -27,7 +27,7 @@ fn main() -> anyhow::Result<()> {
     ros::main(
         node,
         |setup| {
-            let world = wrt_nodes::arm::load(&setup.params)?;
+            let world = wrt_nodes::arm_config::load(&setup.params)?;
             let settings = sim_arm::node::settings(&setup.params, &world)?;
             SimArm::new(world, settings).map_err(|r| anyhow::anyhow!("sim_arm: {r}"))
         },

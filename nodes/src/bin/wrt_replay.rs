@@ -22,7 +22,7 @@ use wrt_nodes::ErrorKind;
 use wrt_nodes::estimator::{
     self, Backend, ContactReader, Estimator, OutputSettings, max_pending_commands, output_settings,
 };
-use wrt_nodes::replay::{Recorded, Recording, Replay, StepKind, TABLE_HEADER, Topics, row};
+use wrt_nodes::replay::{Recorded, Recording, Replay, RowKind, TABLE_HEADER, Topics, row};
 use wrt_nodes::ros::{NodeSetup, args};
 use wrt_nodes::topics::{BELIEF, CONTACT_OBSERVATION, INITIAL_ESTIMATE, TRAJECTORY_COMMAND};
 
@@ -205,7 +205,7 @@ fn replay<M: WrtModels + ContactReader>(
         }
         if let wrt_nodes::replay::Verdict::Mismatch(what) = &step.verdict {
             let which = match (step.kind, step.command_id) {
-                (StepKind::End, _) => "the end of the bag".to_owned(),
+                (RowKind::End, _) => "the end of the bag".to_owned(),
                 (kind, Some(id)) => format!("{} for command {id}", kind.name()),
                 (kind, None) => kind.name().to_owned(),
             };

@@ -16,7 +16,7 @@ use wrt::world::Pose2;
 use wrt_msgs::msg::ContactObservation;
 
 use super::ArmReader;
-use crate::arm::cache_dir_param;
+use crate::arm_config::cache_dir_param;
 use crate::ros::params::Params;
 use crate::{Error, Result};
 
@@ -134,19 +134,22 @@ pub const MODELS: &[&str] = &["probe", "arm"];
 impl Backend {
     /// The backend the node's parameters describe: `model` and, for `probe`,
     /// `probe_scenario`; for `arm`, `object`, `scene`, `tables`, `experiment`, `wrts_dir` and
-    /// `tables_cache` (see [`crate::arm::files_from_params`]).
+    /// `tables_cache` (see [`crate::arm_config::files_from_params`]).
     ///
     /// # Arguments
     /// * `log`: progress of a long load (the arm's tables are built when not cached).
     ///
     /// # Errors
-    /// As [`Backend::load`] and [`crate::arm::load`].
+    /// As [`Backend::load`] and [`crate::arm_config::load`].
     pub fn from_params(p: &Params, log: &dyn Fn(&str)) -> Result<Backend> {
         match p.str("model")? {
             "arm" => {
-                let world = crate::arm::load(p)?;
-                let models =
-                    crate::arm::models(&world, &cache_dir_param(p.str("tables_cache")?), log)?;
+                let world = crate::arm_config::load(p)?;
+                let models = crate::arm_config::models(
+                    &world,
+                    &cache_dir_param(p.str("tables_cache")?),
+                    log,
+                )?;
                 Ok(Backend::Arm {
                     models: Box::new(ArmReader::new(models, world.tables.observation)),
                     grid: world.grid,

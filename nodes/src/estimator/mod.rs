@@ -149,13 +149,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// remembered: the estimator only needs its WRT and estimated pose.
     pub fn on_command(&mut self, msg: &TrajectoryCommand) -> Result<(), Rejected> {
         let id = msg.command_id;
-        let reject = |why: String| {
-            Rejected(refused(
-                TRAJECTORY_COMMAND,
-                &format!("command {id}"),
-                format!("{why}; ignored"),
-            ))
-        };
+        let reject = crate::wire::command_rejecter(TRAJECTORY_COMMAND, id, "ignored");
         wire::check_command(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         let wrt = self
             .models
@@ -195,13 +189,7 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     /// reading impossible under the current belief.
     pub fn on_contact(&mut self, msg: &ContactObservation) -> Result<ContactOutcome, Rejected> {
         let id = msg.command_id;
-        let reject = |why: String| {
-            Rejected(refused(
-                CONTACT_OBSERVATION,
-                &format!("command {id}"),
-                format!("{why}; belief unchanged"),
-            ))
-        };
+        let reject = crate::wire::command_rejecter(CONTACT_OBSERVATION, id, "belief unchanged");
         // A malformed message is refused whatever it answers.
         wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         // Every command moves the arm's joints (on_command refuses others), so a report from

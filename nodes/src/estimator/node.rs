@@ -76,7 +76,7 @@ pub fn params_table() -> ParamTable {
         },
     ];
     // Read by model arm only.
-    specs.extend(crate::arm::file_params());
+    specs.extend(crate::arm_config::file_params());
     specs.push(ParamSpec {
         name: "tables_cache",
         kind: ParamKind::String,

@@ -58,7 +58,7 @@ use crate::estimator::{ContactOutcome, ContactReader, Estimator, OutputSettings}
 
 /// What a step's message was.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum StepKind {
+pub enum RowKind {
     /// An initial estimate.
     Estimate,
     /// A trajectory command.
@@ -71,15 +71,15 @@ pub enum StepKind {
     End,
 }
 
-impl StepKind {
+impl RowKind {
     /// The kind's name in the table.
     pub fn name(self) -> &'static str {
         match self {
-            StepKind::Estimate => "estimate",
-            StepKind::Command => "command",
-            StepKind::Contact => "contact",
-            StepKind::Belief => "belief",
-            StepKind::End => "end",
+            RowKind::Estimate => "estimate",
+            RowKind::Command => "command",
+            RowKind::Contact => "contact",
+            RowKind::Belief => "belief",
+            RowKind::End => "end",
         }
     }
 }
@@ -111,13 +111,13 @@ impl Verdict {
 
 /// One row of the replay: a recorded input (or an uncompared belief, or the end).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub struct ReplayRow {
     /// 1 for the first row.
     pub index: usize,
     /// The message's log time (ns since the epoch); `None` for the end.
     pub log_time: Option<u64>,
     /// What the message was.
-    pub kind: StepKind,
+    pub kind: RowKind,
     /// The command id of a command or contact.
     pub command_id: Option<u64>,
     /// The most likely cell of the recorded belief this step was compared with.
@@ -222,7 +222,7 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
     }
 
     /// The next row, or `None` after the end of the bag.
-    pub fn next_step(&mut self) -> Option<Step> {
+    pub fn next_step(&mut self) -> Option<ReplayRow> {
         let recording: &'r Recording = self.recording;
         let events = &recording.events;
         loop {
@@ -235,12 +235,12 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
                 Recorded::Belief(_)
                     if at < self.first_estimate && self.beliefs.first() != Some(&at) =>
                 {
-                    return Some(self.row(ev.log_time, StepKind::Belief, None, Verdict::Skipped));
+                    return Some(self.row(ev.log_time, RowKind::Belief, None, Verdict::Skipped));
                 }
                 // Compared when the replay makes its counterpart.
                 Recorded::Belief(_) => continue,
                 Recorded::Estimate(m) => (
-                    StepKind::Estimate,
+                    RowKind::Estimate,
                     None,
                     match self.est.on_initial_estimate(m) {
                         Ok(()) => Applied::Changed,
@@ -248,7 +248,7 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
                     },
                 ),
                 Recorded::Command(m) => (
-                    StepKind::Command,
+                    RowKind::Command,
                     Some(m.command_id),
                     match self.est.on_command(m) {
                         Ok(()) => Applied::Stored,
@@ -256,7 +256,7 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
                     },
                 ),
                 Recorded::Contact(m) => (
-                    StepKind::Contact,
+                    RowKind::Contact,
                     Some(m.command_id),
                     match self.est.on_contact(m) {
                         Ok(ContactOutcome::Updated(_)) => Applied::Changed,
@@ -270,7 +270,7 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
                 Applied::Changed => self.compare_next(&mut step),
                 Applied::Stored => Verdict::Stored,
                 Applied::NotRun => self.unanswered(at, Verdict::NotRun),
-                Applied::Refused(why) if kind == StepKind::Command => Verdict::Refused(why),
+                Applied::Refused(why) if kind == RowKind::Command => Verdict::Refused(why),
                 Applied::Refused(why) => self.unanswered(at, Verdict::Refused(why)),
             };
             return Some(step);
@@ -280,12 +280,12 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
     fn row(
         &mut self,
         log_time: u64,
-        kind: StepKind,
+        kind: RowKind,
         command_id: Option<u64>,
         verdict: Verdict,
-    ) -> Step {
+    ) -> ReplayRow {
         self.rows += 1;
-        Step {
+        ReplayRow {
             index: self.rows,
             log_time: Some(log_time),
             kind,
@@ -298,7 +298,7 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
     }
 
     /// Compares the belief the replay just made with the next recorded one.
-    fn compare_next(&mut self, step: &mut Step) -> Verdict {
+    fn compare_next(&mut self, step: &mut ReplayRow) -> Verdict {
         let recording: &'r Recording = self.recording;
         let events = &recording.events;
         let Some(&at) = self.beliefs.get(self.next_belief) else {
@@ -363,7 +363,7 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
         ))
     }
 
-    fn end(&mut self) -> Option<Step> {
+    fn end(&mut self) -> Option<ReplayRow> {
         if self.ended {
             return None;
         }
@@ -374,10 +374,10 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
         }
         let first = &self.recording.events[self.beliefs[self.next_belief]];
         self.rows += 1;
-        Some(Step {
+        Some(ReplayRow {
             index: self.rows,
             log_time: None,
-            kind: StepKind::End,
+            kind: RowKind::End,
             command_id: None,
             recorded_cell: None,
             replayed_cell: None,
@@ -391,9 +391,9 @@ impl<'r, M: WrtModels + ContactReader> Replay<'r, M> {
 }
 
 impl<M: WrtModels + ContactReader> Iterator for Replay<'_, M> {
-    type Item = Step;
+    type Item = ReplayRow;
 
-    fn next(&mut self) -> Option<Step> {
+    fn next(&mut self) -> Option<ReplayRow> {
         self.next_step()
     }
 }

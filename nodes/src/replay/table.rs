@@ -1,6 +1,6 @@
 //! The per-step table `wrt_replay` prints.
 
-use super::{Step, Verdict, cell_text};
+use super::{ReplayRow, Verdict, cell_text};
 
 /// The table's header line; [`row`] lines line up under it.
 pub const TABLE_HEADER: &str =
@@ -11,15 +11,15 @@ pub const TABLE_HEADER: &str =
 ///
 /// # Example
 /// ```
-/// use wrt_nodes::replay::{Step, StepKind, Verdict, row};
-/// let s = Step {
-///     index: 3, log_time: Some(2_500_000_000), kind: StepKind::Contact, command_id: Some(1),
+/// use wrt_nodes::replay::{ReplayRow, RowKind, Verdict, row};
+/// let s = ReplayRow {
+///     index: 3, log_time: Some(2_500_000_000), kind: RowKind::Contact, command_id: Some(1),
 ///     recorded_cell: Some(17), replayed_cell: Some(17), max_dp: Some(0.0), verdict: Verdict::Match,
 /// };
 /// let line = row(&s, 1_000_000_000);
 /// assert!(line.contains("1.500000") && line.contains("contact") && line.ends_with("ok"));
 /// ```
-pub fn row(step: &Step, start: u64) -> String {
+pub fn row(step: &ReplayRow, start: u64) -> String {
     let time = step.log_time.map_or_else(
         || "-".to_owned(),
         |t| format!("{:.6}", t.saturating_sub(start) as f64 * 1e-9),

@@ -46,15 +46,15 @@ fn bag_of(events: &[(u64, Recorded)]) -> (tempfile::TempDir, PathBuf) {
     (dir, bag)
 }
 
-fn steps(recording: &Recording) -> (Vec<Step>, usize) {
+fn steps(recording: &Recording) -> (Vec<ReplayRow>, usize) {
     let est = probe_estimator(&scenario(), 1000).unwrap();
     let settings = output_settings(&params_table().resolve([]).unwrap()).unwrap();
     let mut replay = Replay::new(est, settings, recording);
-    let steps: Vec<Step> = replay.by_ref().collect();
+    let steps: Vec<ReplayRow> = replay.by_ref().collect();
     (steps, replay.compared())
 }
 
-fn replay_events(events: &[(u64, Recorded)]) -> (Vec<Step>, usize) {
+fn replay_events(events: &[(u64, Recorded)]) -> (Vec<ReplayRow>, usize) {
     let (_dir, bag) = bag_of(events);
     steps(&Recording::read(&bag, &Topics::default()).unwrap())
 }
@@ -66,7 +66,7 @@ fn inputs(events: &[(u64, Recorded)]) -> usize {
         .count()
 }
 
-fn first_mismatch(steps: &[Step]) -> Option<&Step> {
+fn first_mismatch(steps: &[ReplayRow]) -> Option<&ReplayRow> {
     steps.iter().find(|s| s.verdict.is_mismatch())
 }
 
@@ -88,12 +88,12 @@ fn a_recorded_episode_replays_exactly() {
     assert_eq!(compared, contacts + 1, "every recorded belief was compared");
     for s in &steps {
         match s.kind {
-            StepKind::Estimate | StepKind::Contact => {
+            RowKind::Estimate | RowKind::Contact => {
                 assert_eq!(s.verdict, Verdict::Match, "{s:?}");
                 assert_eq!(s.max_dp, Some(0.0), "same code, same numbers: {s:?}");
                 assert!(s.recorded_cell.is_some() && s.recorded_cell == s.replayed_cell);
             }
-            StepKind::Command => assert_eq!(s.verdict, Verdict::Stored),
+            RowKind::Command => assert_eq!(s.verdict, Verdict::Stored),
             other => panic!("unexpected row {other:?}"),
         }
     }
@@ -131,7 +131,7 @@ fn a_tampered_contact_is_a_mismatch_at_its_step() {
     let (steps, _) = replay_events(&ev);
     let m = first_mismatch(&steps).expect("the tampered reading is noticed");
     assert_eq!(m.index, row, "{m:?}");
-    assert_eq!(m.kind, StepKind::Contact);
+    assert_eq!(m.kind, RowKind::Contact);
     assert_eq!(m.command_id, Some(2));
     assert!(m.max_dp.unwrap() > TOLERANCE, "{m:?}");
     assert!(
@@ -194,7 +194,7 @@ fn missing_and_extra_beliefs_are_mismatches() {
     more.push((t + DEMO_PERIOD, last));
     let (steps, _) = replay_events(&more);
     let m = first_mismatch(&steps).unwrap();
-    assert_eq!(m.kind, StepKind::End);
+    assert_eq!(m.kind, RowKind::End);
     assert!(
         matches!(&m.verdict, Verdict::Mismatch(w) if w.contains("1 recorded beliefs")),
         "{m:?}"
@@ -209,7 +209,7 @@ fn a_latched_belief_from_before_the_recording_is_skipped() {
     ev.insert(0, (ev[0].0 - DEMO_PERIOD, old));
     let (steps, compared) = replay_events(&ev);
     assert_eq!(first_mismatch(&steps), None);
-    assert_eq!(steps[0].kind, StepKind::Belief);
+    assert_eq!(steps[0].kind, RowKind::Belief);
     assert_eq!(steps[0].verdict, Verdict::Skipped);
     assert_eq!(compared, short().len() - inputs(short()));
 }

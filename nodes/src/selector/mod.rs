@@ -258,13 +258,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         stamp: Time,
     ) -> Result<Vec<Action>, Rejected> {
         let id = msg.command_id;
-        let reject = |why: String| {
-            Rejected(refused(
-                CONTACT_OBSERVATION,
-                &format!("command {id}"),
-                format!("{why}; ignored"),
-            ))
-        };
+        let reject = crate::wire::command_rejecter(CONTACT_OBSERVATION, id, "ignored");
         wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         let Phase::AwaitContact { id: want } = self.phase else {
             return Err(reject("not waiting for a contact observation".into()));

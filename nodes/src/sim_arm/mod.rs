@@ -50,7 +50,7 @@ use wrt_msgs::std_msgs::Header;
 
 use crate::convert::{header, pose2d, yaw_quaternion};
 use crate::topics::TRAJECTORY_COMMAND;
-use crate::wire::{Limits, Rejected, refused};
+use crate::wire::{Limits, Rejected};
 
 /// Where the hidden true pose comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,7 +110,7 @@ pub struct StateMessages {
 /// One step of a motion being played back: publish the sample's joint states and pose and,
 /// after the last, the answer; then wait one period.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub struct PlaybackStep {
     /// Where the arm and hand are now.
     pub sample: Sample,
     /// Whether this is the motion's last sample (the arm is idle after it).
@@ -297,7 +297,7 @@ impl SimArm {
     }
 
     /// Runs `msg` in the simulator and starts playing its motion back (see the module's
-    /// documentation); the answer comes with the last [`Step`].
+    /// documentation); the answer comes with the last [`PlaybackStep`].
     ///
     /// # Returns
     /// A warning for `/rosout` when the object was knocked before: the command is then answered
@@ -315,13 +315,7 @@ impl SimArm {
         stamp: Time,
     ) -> Result<Option<String>, Rejected> {
         let id = msg.command_id;
-        let reject = |why: String| {
-            Rejected(refused(
-                TRAJECTORY_COMMAND,
-                &format!("command {id}"),
-                format!("{why}; ignored"),
-            ))
-        };
+        let reject = crate::wire::command_rejecter(TRAJECTORY_COMMAND, id, "ignored");
         crate::wire::check_command(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
         if self.moving() {
             return Err(reject(
@@ -551,7 +545,7 @@ impl SimArm {
 
     /// The next step of the motion being played back, `None` when nothing moves. After the
     /// last step the arm is idle: a command or service call handled then is not refused.
-    pub fn next_step(&mut self) -> Option<Step> {
+    pub fn next_step(&mut self) -> Option<PlaybackStep> {
         let p = self.playback.as_mut()?;
         let sample = p.samples.get(p.next).copied().unwrap_or(self.at);
         p.next += 1;
@@ -561,7 +555,7 @@ impl SimArm {
         if last {
             self.playback = None;
         }
-        Some(Step {
+        Some(PlaybackStep {
             sample,
             last,
             answer,

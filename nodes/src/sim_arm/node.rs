@@ -85,7 +85,9 @@ pub fn params_table() -> ParamTable {
         description,
         read_only,
     };
-    let mut specs = crate::arm::file_params();
+    // The defaults of the given poses are the nominal pose, stated once in config/scene.toml.
+    let nominal = wrt::world::Scene::built_in_nominal();
+    let mut specs = crate::arm_config::file_params();
     specs.extend([
         integer(
             "sample_seed",
@@ -97,21 +99,21 @@ pub fn params_table() -> ParamTable {
         ),
         double(
             "true_x",
-            0.65,
+            nominal.x,
             ParamRange::Double { from: -2.0, to: 2.0 },
             "sample_seed -1: the hidden true object pose, x (m)",
             false,
         ),
         double(
             "true_y",
-            0.0,
+            nominal.y,
             ParamRange::Double { from: -2.0, to: 2.0 },
             "sample_seed -1: the hidden true object pose, y (m)",
             false,
         ),
         double(
             "true_theta",
-            0.0,
+            nominal.theta,
             ParamRange::Double { from: -7.0, to: 7.0 },
             "sample_seed -1: the hidden true object pose, theta (rad)",
             false,
@@ -134,21 +136,21 @@ pub fn params_table() -> ParamTable {
         },
         double(
             "estimate_x",
-            0.65,
+            nominal.x,
             ParamRange::Double { from: -2.0, to: 2.0 },
             "estimate_from_scene false: the vision estimate, x (m)",
             true,
         ),
         double(
             "estimate_y",
-            0.0,
+            nominal.y,
             ParamRange::Double { from: -2.0, to: 2.0 },
             "estimate_from_scene false: the vision estimate, y (m)",
             true,
         ),
         double(
             "estimate_theta",
-            0.0,
+            nominal.theta,
             ParamRange::Double { from: -7.0, to: 7.0 },
             "estimate_from_scene false: the vision estimate, theta (rad)",
             true,

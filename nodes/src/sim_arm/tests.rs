@@ -1,5 +1,5 @@
 use super::*;
-use crate::arm::testing;
+use crate::arm_config::testing;
 use crate::estimator::{ArmReader, ContactOutcome, ContactReader, Estimator};
 use wrt::model::ArmTrueWorld;
 use wrt::policy::TrueWorld;
