@@ -4,8 +4,9 @@
 use crate::support::*;
 use wrt::belief::{Delta, NeverFails, Transition};
 use wrt::policy::{
-    Candidate, Choice, FailuresOf, Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn,
-    belief_preimage, failure_probability, goal_probability, info_gain, info_gain_naive, select,
+    Candidate, Choice, FailuresOf, Outcome, ResultFn, Role, Score, SelectionParams,
+    TabulatedResultFn, belief_preimage, failure_probability, goal_probability, info_gain,
+    info_gain_naive, select,
 };
 
 const LN2: f64 = std::f64::consts::LN_2;
@@ -163,41 +164,82 @@ fn preimage_and_failure_probability_by_hand() {
     assert!(!belief_preimage(&b, &r, Delta::new(0.5).unwrap()));
 }
 
-#[test]
-fn selection_prefers_a_goal_in_its_preimage_with_the_lowest_failure_probability() {
-    use Outcome::*;
-    let b = belief(&[0.9, 0.06, 0.04]);
-    let o = omega(&[0.0], &[0], 3);
-    let risky = results(&[Ended { goal: true }, Ended { goal: true }, Failed]);
-    let safe = results(&[Ended { goal: true }, Failed, Ended { goal: false }]);
-    let info = results(&[Ended { goal: false }; 3]);
-    let cands = [
-        Candidate {
-            role: Role::Information,
-            omega: &o,
-            result: &info,
-        },
-        Candidate {
+/// The goal chosen among goal candidates on belief `b`, each given by its result table, with
+/// delta 0.2 (the pre-image needs P(goal) > 0.8); and the scores.
+fn goal_choice(b: &[f64], goals: &[&TabulatedResultFn]) -> (Option<Choice>, Vec<Score>) {
+    let b = belief(b);
+    let o = omega(&[0.0], &[0], b.grid().len());
+    let cands: Vec<Candidate<'_>> = goals
+        .iter()
+        .map(|&r| Candidate {
             role: Role::Goal,
             omega: &o,
-            result: &risky,
-        },
-        Candidate {
-            role: Role::Goal,
-            omega: &o,
-            result: &safe,
-        },
-    ];
+            result: r,
+        })
+        .collect();
     let params = SelectionParams {
         delta: Delta::new(0.2).unwrap(),
         failure_penalty: 1.0,
         goals_inform: false,
     };
     let s = select(&b, &cands, &exact(), &Transition::IDENTITY, &params).unwrap();
-    // both goals: P(goal) 0.96 and 0.9 > 0.8; FP 0.04 and 0.06: the first goal wins
-    assert_eq!(s.choice, Some(Choice::Goal(1)));
-    assert!(s.scores[1].in_preimage && s.scores[2].in_preimage && !s.scores[0].in_preimage);
-    assert!(s.scores.iter().all(|sc| sc.info_gain.is_none()));
+    (s.choice, s.scores)
+}
+
+#[test]
+fn among_goals_in_their_preimage_the_lowest_failure_probability_wins_over_goal_probability() {
+    use Outcome::*;
+    let b = [0.9, 0.06, 0.04];
+    // P(goal) 0.96 with FP 0.04, listed first, against P(goal) 0.9 with FP 0: only the failure
+    // probability prefers the second
+    let risky = results(&[Ended { goal: true }, Ended { goal: true }, Failed]);
+    let safe = results(&[
+        Ended { goal: true },
+        Ended { goal: false },
+        Ended { goal: false },
+    ]);
+    let (choice, scores) = goal_choice(&b, &[&risky, &safe]);
+    assert_eq!(choice, Some(Choice::Goal(1)));
+    assert!((scores[0].goal_probability - 0.96).abs() < 1e-15);
+    assert!((scores[1].goal_probability - 0.9).abs() < 1e-15);
+    assert!((scores[0].failure_probability - 0.04).abs() < 1e-15);
+    assert_eq!(scores[1].failure_probability, 0.0);
+    assert!(
+        scores
+            .iter()
+            .all(|s| s.in_preimage && s.info_gain.is_none())
+    );
+}
+
+#[test]
+fn at_equal_failure_probability_the_higher_goal_probability_wins_and_the_preimage_comes_first() {
+    use Outcome::*;
+    let b = [0.9, 0.06, 0.04];
+    // never fails, but P(goal) 0 is outside the pre-image: it must not win on its FP of 0
+    let outside = results(&[Ended { goal: false }; 3]);
+    let lower = results(&[Ended { goal: true }, Ended { goal: false }, Failed]);
+    let higher = results(&[Ended { goal: true }, Ended { goal: true }, Failed]);
+    let (choice, scores) = goal_choice(&b, &[&outside, &lower, &higher]);
+    assert_eq!(choice, Some(Choice::Goal(2)));
+    assert!(!scores[0].in_preimage && scores[1].in_preimage && scores[2].in_preimage);
+    assert_eq!(scores[1].failure_probability, scores[2].failure_probability);
+    assert!(scores[2].goal_probability > scores[1].goal_probability);
+}
+
+#[test]
+fn goals_equal_in_failure_and_goal_probability_go_to_the_first() {
+    use Outcome::*;
+    let b = [0.9, 0.06, 0.04];
+    let outside = results(&[Ended { goal: false }; 3]);
+    let a = results(&[Ended { goal: true }, Ended { goal: true }, Failed]);
+    // another table, the same scores: knocks the same cell, reaches the goal on the same mass
+    let b_ = results(&[Ended { goal: true }, Ended { goal: true }, Failed]);
+    let (choice, scores) = goal_choice(&b, &[&outside, &a, &b_]);
+    assert_eq!(choice, Some(Choice::Goal(1)));
+    assert_eq!(scores[1], scores[2]);
+    // and with no goal in its pre-image, no goal is chosen, however safe
+    let (choice, _) = goal_choice(&b, &[&outside, &outside]);
+    assert_eq!(choice, None);
 }
 
 #[test]
@@ -253,6 +295,56 @@ fn selection_falls_back_to_the_best_information_gain_minus_penalty() {
     // the risky one: IG = ln2 - 0.5 ln 2 (see failures test) minus c * 0.5
     assert!((sel.scores[2].info_gain.unwrap() - 0.5 * LN2).abs() < 1e-15);
     assert_eq!(sel.scores[0].info_gain, None);
+}
+
+#[test]
+fn a_failure_penalty_past_the_break_even_flips_the_choice_to_the_safe_trajectory() {
+    use Outcome::*;
+    let b = belief(&[0.5, 0.25, 0.25]);
+    // safe: tells cell 0 from cells 1 and 2, knocks nothing: IG = H(b) - 0.5 ln 2 = ln 2
+    let halves = omega(&[0.0, 1.0, 1.0], &[0, 1, 1], 3);
+    let harmless = results(&[Ended { goal: false }; 3]);
+    // risky: tells every cell apart but knocks cell 0 (FP 0.5); the knocked mass goes to the
+    // failed state, which explains any reading: posteriors {0}: failed alone (0 nats),
+    // {1}: 1/3 : 2/3 failed, {2}: the same. IG = 1.5 ln 2 - 0.5 (ln 3 - 2/3 ln 2)
+    let all = omega(&[0.0, 1.0, 2.0], &[0, 1, 1], 3);
+    let knocks_first = results(&[Failed, Ended { goal: false }, Ended { goal: false }]);
+    let cands = [
+        Candidate {
+            role: Role::Information,
+            omega: &halves,
+            result: &harmless,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &all,
+            result: &knocks_first,
+        },
+    ];
+    let mut s = exact();
+    s.failed_likelihood = 1.0;
+    let pick = |c: f64| {
+        let params = SelectionParams {
+            delta: Delta::new(0.1).unwrap(),
+            failure_penalty: c,
+            goals_inform: false,
+        };
+        select(&b, &cands, &s, &Transition::IDENTITY, &params).unwrap()
+    };
+    let ig_safe = LN2;
+    let ig_risky = 1.5 * LN2 - 0.5 * (3f64.ln() - 2.0 / 3.0 * LN2);
+    let sel = pick(0.0);
+    assert!((sel.scores[0].info_gain.unwrap() - ig_safe).abs() < 1e-14);
+    assert!((sel.scores[1].info_gain.unwrap() - ig_risky).abs() < 1e-14);
+    assert_eq!(sel.scores[1].failure_probability, 0.5);
+    // without a penalty the extra information wins
+    assert_eq!(sel.choice, Some(Choice::Information(1)));
+    // IG - c FP is equal at c* = (0.7215 - 0.6931) / 0.5, about 0.057
+    let c_star = (ig_risky - ig_safe) / 0.5;
+    assert!(c_star > 0.05 && c_star < 0.06, "{c_star}");
+    assert_eq!(pick(0.9 * c_star).choice, Some(Choice::Information(1)));
+    assert_eq!(pick(1.1 * c_star).choice, Some(Choice::Information(0)));
+    assert_eq!(pick(1.0).choice, Some(Choice::Information(0)));
 }
 
 #[test]
