@@ -1,15 +1,19 @@
-//! The step-wise robust controller (`policy::controller::Robust`) on the point robot: the loop a
-//! ROS node runs by hand gives the episode `run_robust` gives, and calls out of order are refused.
+//! The step-wise robust controller (`policy::controller::Robust`): on a three-cell toy whose every
+//! decision is known by hand, driven step by step as a ROS node does and by `run_robust`; on the
+//! point robot, calls out of order are refused.
 
+use crate::support::{grid_with_cells, sensor};
 use std::path::Path;
 use std::sync::Arc;
-use wrt::belief::{Belief, Delta, Grid};
-use wrt::policy::controller::{
-    ControllerParams, Ending, Robust, Step, TrueWorld, Verdict, run_robust,
+use wrt::belief::{
+    Belief, CellIndex, Delta, Grid, Observation, ObservationFn, SensorModel, TabulatedObservationFn,
 };
-use wrt::policy::{Outcome, Role, SelectionParams};
+use wrt::policy::controller::{
+    ControllerParams, Ending, Executed, Robust, Step, TrueWorld, Verdict, WrtModels, run_robust,
+};
+use wrt::policy::{Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn};
 use wrt::probe::demo::Scenario;
-use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
+use wrt::probe::models::ProbeModels;
 use wrt::world::Pose2;
 
 fn scenario() -> (ProbeModels, Belief, Scenario) {
@@ -33,55 +37,235 @@ fn params(max_attempts: usize) -> ControllerParams {
     }
 }
 
-fn true_pose() -> Pose2 {
-    Pose2::new(0.615, -0.02, 0.08)
+/// Three cells along x and two trajectories whose every outcome is known by hand: a goal grasp
+/// that reaches the goal only when the object is in the cell it is placed at and observes
+/// nothing, and an information probe that tells the three cells apart exactly. The probe
+/// happens to end in a grasp when the object is in cell 2: only its role may keep that from
+/// ending the episode.
+struct Toy {
+    grid: Arc<Grid>,
+    roles: Vec<Role>,
+    sensor: SensorModel,
 }
 
-#[test]
-fn the_hand_driven_loop_is_run_robust() {
-    let (models, prior, s) = scenario();
-    let world = || ProbeTrueWorld::new(&models, true_pose(), s.reading_noise, 7).unwrap();
-    let episode = run_robust(&models, &mut world(), prior.clone(), &params(8), true).unwrap();
-    assert!(episode.executions() >= 2, "{:?}", episode.ending);
+const GOAL: usize = 0;
+const PROBE: usize = 1;
 
-    let mut b = prior;
-    let mut w = world();
-    let mut ctl = Robust::new(&models, params(8), true);
-    let mut chosen = Vec::new();
-    let ending = loop {
-        let planned = match ctl.next(&b).unwrap() {
-            Step::Execute(p) => p,
-            Step::Done(e) => break e,
-        };
-        assert_eq!(ctl.pending(), Some(planned.wrt));
-        assert_eq!(planned.placed_at, b.most_likely_pose().unwrap());
-        let executed = w.execute(planned.wrt, &planned.placed_at).unwrap();
-        ctl.update(&mut b, &executed.observation).unwrap();
-        chosen.push((planned.wrt, planned.role, planned.info_gain));
-        match ctl
-            .observed(&b, executed.outcome == Outcome::Failed)
-            .unwrap()
-        {
-            Verdict::Continue => assert_eq!(ctl.pending(), None),
-            Verdict::Knocked => break Ending::Knocked,
-            Verdict::GoalReached => {
-                assert_eq!(planned.role, Role::Goal);
-                break match executed.outcome {
-                    Outcome::Ended { goal: true } => Ending::Success,
-                    _ => Ending::WrongGrasp,
-                };
-            }
+struct ToyPlaced {
+    omega: TabulatedObservationFn,
+    result: TabulatedResultFn,
+}
+
+impl ObservationFn for ToyPlaced {
+    fn observations(&self) -> &[Observation] {
+        self.omega.observations()
+    }
+    fn nominal_index(&self, cell: CellIndex) -> usize {
+        self.omega.nominal_index(cell)
+    }
+}
+
+impl ResultFn for ToyPlaced {
+    fn outcome(&self, cell: CellIndex) -> Outcome {
+        self.result.outcome(cell)
+    }
+}
+
+impl Toy {
+    fn new() -> Toy {
+        Toy {
+            grid: grid_with_cells(3),
+            roles: vec![Role::Goal, Role::Information],
+            // noise-free: a reading other than a cell's nominal one is impossible there
+            sensor: sensor(1.0, 0.0, 1e-6),
         }
+    }
+
+    /// The belief with `p[i]` on cell `i`.
+    fn belief(&self, p: &[f64]) -> Belief {
+        Belief::from_masses(self.grid.clone(), vec![0, 1, 2], p.to_vec(), 0.0, 0.0).unwrap()
+    }
+}
+
+impl WrtModels for Toy {
+    type Placed<'a> = ToyPlaced;
+    fn roles(&self) -> &[Role] {
+        &self.roles
+    }
+    fn placed(&self, wrt: usize, e: &Pose2) -> ToyPlaced {
+        let n = self.grid.len();
+        let at = self.grid.locate(e);
+        let (values, goal): (Vec<f64>, Vec<bool>) = (0..n as CellIndex)
+            .map(|c| match wrt {
+                GOAL => (0.0, Some(c) == at),
+                _ => (f64::from(c), c == 2),
+            })
+            .unzip();
+        ToyPlaced {
+            omega: TabulatedObservationFn::from_fn(n, |c| {
+                Observation::new(0, vec![values[c as usize]]).unwrap()
+            }),
+            result: TabulatedResultFn::new(
+                goal.iter().map(|&goal| Outcome::Ended { goal }).collect(),
+                n,
+            )
+            .unwrap(),
+        }
+    }
+    fn feasible(&self, _wrt: usize, _e: &Pose2) -> bool {
+        true
+    }
+    fn sensor(&self) -> &SensorModel {
+        &self.sensor
+    }
+}
+
+/// The object really in cell `truth`: each run returns the nominal reading and outcome there.
+struct ToyWorld<'a> {
+    models: &'a Toy,
+    truth: CellIndex,
+    runs: Vec<(usize, Pose2)>,
+}
+
+impl TrueWorld for ToyWorld<'_> {
+    fn execute(&mut self, wrt: usize, e: &Pose2) -> wrt::Result<Executed> {
+        self.runs.push((wrt, *e));
+        let placed = self.models.placed(wrt, e);
+        Ok(Executed {
+            observation: placed.nominal(self.truth).clone(),
+            outcome: placed.outcome(self.truth),
+        })
+    }
+}
+
+fn toy_params(max_attempts: usize) -> ControllerParams {
+    ControllerParams {
+        selection: SelectionParams {
+            delta: Delta::new(0.1).unwrap(),
+            failure_penalty: 1.0,
+            goals_inform: false,
+        },
+        max_attempts,
+    }
+}
+
+/// With information gathering, on the prior 0.5 / 0.3 / 0.2 and the object in cell 2: the goal
+/// placed at cell 0 has P(goal) 0.5, outside the pre-image, so the probe runs first (at cell 0,
+/// the most likely), with IG = H(prior); its reading leaves cell 2 alone; the probe's grasp at
+/// cell 2 does not end the episode; the goal placed at cell 2 then has P(goal) 1 and succeeds.
+#[test]
+fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
+    let models = Toy::new();
+    let centre = |c| models.grid.center(c);
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let h_prior = -[0.5f64, 0.3, 0.2].iter().map(|p| p * p.ln()).sum::<f64>();
+    let mut world = ToyWorld {
+        models: &models,
+        truth: 2,
+        runs: vec![],
     };
-    assert_eq!(ending, episode.ending);
-    assert_eq!(ctl.attempts(), episode.executions());
-    let want: Vec<_> = episode
-        .decisions
-        .iter()
-        .map(|d| (d.wrt, d.role, d.info_gain))
-        .collect();
-    assert_eq!(chosen, want);
-    assert_eq!(b, episode.belief);
+
+    // the opening, decided by one controller and adopted by another, as the experiment does
+    let opening = Robust::new(&models, toy_params(3), true)
+        .next(&prior)
+        .unwrap();
+    let Step::Execute(first) = &opening else {
+        panic!("{opening:?}")
+    };
+    assert_eq!((first.wrt, first.role), (PROBE, Role::Information));
+    assert_eq!(first.placed_at, centre(0));
+    assert!(
+        (first.info_gain.unwrap() - h_prior).abs() < 1e-12,
+        "{first:?}"
+    );
+    assert_eq!(first.info_gains.len(), 1);
+    assert_eq!(first.info_gains[0].0, PROBE);
+    assert!((first.goal_probability - 0.2).abs() < 1e-15);
+    let mut ctl = Robust::new(&models, toy_params(3), true);
+    ctl.adopt(&opening);
+    assert_eq!((ctl.attempts(), ctl.pending()), (1, Some(PROBE)));
+
+    let mut b = prior.clone();
+    let got = world.execute(first.wrt, &first.placed_at).unwrap();
+    assert_eq!(got.observation.values(), &[2.0]);
+    ctl.update(&mut b, &got.observation).unwrap();
+    assert_eq!(b.cells(), &[2]);
+    assert_eq!(b.prob(2), 1.0);
+    // the probe "reached the goal" in cell 2, with probability 1 under b, but it is a probe
+    assert_eq!(
+        ctl.observed(&b, got.outcome == Outcome::Failed).unwrap(),
+        Verdict::Continue
+    );
+    assert_eq!(ctl.pending(), None);
+
+    let Step::Execute(second) = ctl.next(&b).unwrap() else {
+        panic!("the goal is in its pre-image")
+    };
+    assert_eq!((second.wrt, second.role), (GOAL, Role::Goal));
+    assert_eq!(second.placed_at, centre(2));
+    assert_eq!(second.goal_probability, 1.0);
+    assert_eq!(second.failure_probability, 0.0);
+    // a goal in its pre-image is chosen without scoring information
+    assert_eq!(second.info_gain, None);
+    assert!(second.info_gains.is_empty());
+    assert_eq!(ctl.attempts(), 2);
+    let got = world.execute(second.wrt, &second.placed_at).unwrap();
+    assert_eq!(got.outcome, Outcome::Ended { goal: true });
+    let before = b.clone();
+    ctl.update(&mut b, &got.observation).unwrap();
+    assert_eq!(b, before, "the grasp observes nothing");
+    assert_eq!(ctl.observed(&b, false).unwrap(), Verdict::GoalReached);
+
+    // run_robust drives the same steps against the same world
+    let mut fresh = ToyWorld {
+        models: &models,
+        truth: 2,
+        runs: vec![],
+    };
+    let ep = run_robust(&models, &mut fresh, prior, &toy_params(3), true).unwrap();
+    assert_eq!(ep.ending, Ending::Success);
+    assert_eq!(fresh.runs, vec![(PROBE, centre(0)), (GOAL, centre(2))]);
+    assert_eq!(fresh.runs, world.runs);
+    assert_eq!(ep.information_actions(), 1);
+    assert_eq!(ep.belief, b);
+    assert_eq!(ep.decisions[0].entropy_after, 0.0);
+    assert_eq!(ep.decisions[1].support_after, 1);
+}
+
+/// Without information gathering the controller retries the nominal grasp at the most likely
+/// pose; an uninformative reading never moves it, so it gives up after the budget. A belief
+/// confident in the wrong cell is believed a success that the world calls a wrong grasp.
+#[test]
+fn robust_execution_alone_retries_the_nominal_grasp_and_trusts_its_belief() {
+    let models = Toy::new();
+    let centre = |c| models.grid.center(c);
+    let world = |models| ToyWorld {
+        models,
+        truth: 2,
+        runs: vec![],
+    };
+
+    let mut w = world(&models);
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let ep = run_robust(&models, &mut w, prior.clone(), &toy_params(3), false).unwrap();
+    assert_eq!(ep.ending, Ending::GaveUp);
+    assert_eq!(w.runs, vec![(GOAL, centre(0)); 3]);
+    assert!(ep.decisions.iter().all(|d| d.goal_probability == 0.5));
+    assert_eq!(ep.belief, prior);
+
+    let mut ctl = Robust::new(&models, toy_params(1), false);
+    let Step::Execute(p) = ctl.next(&prior).unwrap() else {
+        panic!("the nominal grasp is feasible")
+    };
+    assert_eq!((p.wrt, p.placed_at), (GOAL, centre(0)));
+    assert_eq!(ctl.observed(&prior, false).unwrap(), Verdict::Continue);
+    assert_eq!(ctl.next(&prior).unwrap(), Step::Done(Ending::GaveUp));
+
+    let mut w = world(&models);
+    let confident = models.belief(&[0.95, 0.03, 0.02]);
+    let ep = run_robust(&models, &mut w, confident, &toy_params(3), false).unwrap();
+    assert_eq!(ep.ending, Ending::WrongGrasp);
+    assert_eq!(w.runs, vec![(GOAL, centre(0))]);
 }
 
 #[test]
