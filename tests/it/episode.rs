@@ -1,60 +1,127 @@
-//! One trial replayed step by step: the same trial as the experiment's, beliefs that chain to
-//! the episode's final one, and a picture per step.
+//! One trial replayed step by step: the experiment's records against their episodes, beliefs
+//! that chain to the episode's final one, and a picture per step.
 
 use super::experiment::{params, setup};
 use std::collections::HashSet;
 use wrt::ErrorKind;
+use wrt::belief::{Belief, GaussianPrior};
 use wrt::experiment::episode::{replay, updates_belief};
-use wrt::experiment::{run_episode, run_trial};
-use wrt::policy::controller::{ControllerKind, Ending};
+use wrt::experiment::{self, run_episode, sample_true_pose};
+use wrt::policy::controller::{ControllerKind, Ending, WrtModels};
+use wrt::policy::{Outcome, Role, goal_probability};
 use wrt::render::episode::{Picture, StepPicture, step_picture, step_png};
 
+/// Every trial `experiment::run` records (through its shared opening decisions and its threads)
+/// against the episode `run_episode` gives for it, checked from the outside: the true pose is
+/// the level's own draw, the prior the level's Gaussian, the record's counts and ending are the
+/// episode's decisions counted by hand, the ending is the one the last execution's hidden
+/// outcome and the goal condition call for, every trajectory was placed at the most likely pose
+/// of the belief it was chosen on, and the replayed beliefs chain to the final one.
 #[test]
-fn the_episode_is_the_experiments_trial_and_its_replay_chains_to_the_final_belief() {
+fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final_belief() {
     let s = setup();
-    let p = params(7);
+    let mut p = params(7);
+    p.controllers = vec![ControllerKind::Robust, ControllerKind::RobustIg];
+    p.trials = 3;
+    let records = experiment::run(&s, &p, &|_| {}).unwrap();
+    assert_eq!(records.len(), 2 * 2 * 3);
+    let delta = p.controller.selection.delta;
     let mut informative = 0;
-    for trial in 0..2 {
-        for level in 0..2 {
-            let kind = ControllerKind::RobustIg;
-            let t = run_episode(&s, &p, level, kind, trial).unwrap();
-            let record = run_trial(&s, &p, level, kind, trial).unwrap();
-            assert_eq!(
-                (t.true_pose.x, t.true_pose.y, t.true_pose.theta),
-                (record.true_x, record.true_y, record.true_theta)
+    let mut endings = HashSet::new();
+    for r in &records {
+        let (level, kind) = (&p.levels[r.level], r.controller);
+        let t = run_episode(&s, &p, r.level, kind, r.trial).unwrap();
+        let (pose, rejected) =
+            sample_true_pose(&s.grid, &s.estimate, level, p.seed, r.level, r.trial).unwrap();
+        assert_eq!((t.true_pose, t.truncated_draws), (pose, rejected));
+        assert_eq!(
+            (r.true_x, r.true_y, r.true_theta, r.truncated_draws),
+            (pose.x, pose.y, pose.theta, rejected)
+        );
+        let gaussian = GaussianPrior {
+            mean: s.estimate,
+            std: [level.std_xy, level.std_xy, level.std_theta],
+        };
+        assert_eq!(
+            t.prior,
+            Belief::gaussian(s.grid.clone(), &gaussian, s.prune_below).unwrap()
+        );
+
+        let ds = &t.episode.decisions;
+        assert_eq!(r.ending, t.episode.ending);
+        assert_eq!(r.success, r.ending == Ending::Success);
+        assert_eq!(r.executions, ds.len());
+        let probes = ds.iter().filter(|d| d.role == Role::Information).count();
+        assert_eq!(r.information_actions, probes);
+        if kind == ControllerKind::Robust {
+            assert_eq!(probes, 0, "robust execution alone never probes");
+        }
+        assert_eq!(r.final_entropy, t.episode.belief.entropy());
+        assert!((1..=p.controller.max_attempts).contains(&ds.len()), "{r:?}");
+        // a knock ends the episode at once
+        assert!(
+            ds[..ds.len() - 1]
+                .iter()
+                .all(|d| d.executed.outcome != Outcome::Failed)
+        );
+        let last = ds.last().unwrap();
+        let believed_done = last.role == Role::Goal
+            && delta.accepts(goal_probability(
+                &t.episode.belief,
+                &s.models.placed(last.wrt, &last.placed_at),
+            ));
+        let want = match last.executed.outcome {
+            Outcome::Failed => Ending::Knocked,
+            _ if !believed_done => Ending::GaveUp,
+            Outcome::Ended { goal: true } => Ending::Success,
+            Outcome::Ended { goal: false } => Ending::WrongGrasp,
+        };
+        if r.ending != Ending::ImpossibleObservation {
+            assert_eq!(r.ending, want, "{r:?}");
+        }
+        if r.ending == Ending::GaveUp {
+            // the budget ran out, or no cell kept any mass to place a trajectory at
+            assert!(
+                ds.len() == p.controller.max_attempts
+                    || t.episode.belief.most_likely_pose().is_none(),
+                "{r:?}"
             );
-            assert_eq!(t.episode.ending, record.ending);
-            assert_eq!(t.episode.executions(), record.executions);
-            let steps = replay(&s.models, &t.prior, &t.episode, updates_belief(kind)).unwrap();
-            assert_eq!(steps.len(), t.episode.executions());
-            assert_eq!(steps[0].prior, t.prior);
-            for w in steps.windows(2) {
-                assert_eq!(w[0].posterior, w[1].prior);
+        }
+        endings.insert(r.ending);
+
+        let steps = replay(&s.models, &t.prior, &t.episode, updates_belief(kind)).unwrap();
+        assert_eq!(steps.len(), ds.len());
+        assert_eq!(steps[0].prior, t.prior);
+        for w in steps.windows(2) {
+            assert_eq!(w[0].posterior, w[1].prior);
+        }
+        for (step, d) in steps.iter().zip(ds) {
+            assert_eq!(&step.decision, d);
+            // the paper's w*(b): placed at the most likely pose of the belief it was chosen on
+            assert_eq!(Some(d.placed_at), step.prior.most_likely_pose());
+            assert_eq!(step.likelihood.len(), s.grid.len());
+            assert!(step.likelihood.iter().all(|l| l.is_finite() && *l >= 0.0));
+            // the recorded entropy and support are the replayed posterior's
+            assert!((step.posterior.entropy() - d.entropy_after).abs() < 1e-12);
+            assert_eq!(step.posterior.cells().len(), d.support_after);
+            // the probe scenario has one goal probe; its P(goal) is the decision's when chosen
+            assert_eq!(step.goal_probabilities.len(), 1);
+            let (g, pg) = step.goal_probabilities[0];
+            assert!((0.0..=1.0).contains(&pg));
+            if d.wrt == g {
+                assert_eq!(pg, d.goal_probability);
             }
-            for (step, d) in steps.iter().zip(&t.episode.decisions) {
-                assert_eq!(&step.decision, d);
-                assert_eq!(step.likelihood.len(), s.grid.len());
-                assert!(step.likelihood.iter().all(|l| l.is_finite() && *l >= 0.0));
-                // the recorded entropy and support are the replayed posterior's
-                assert!((step.posterior.entropy() - d.entropy_after).abs() < 1e-12);
-                assert_eq!(step.posterior.cells().len(), d.support_after);
-                // the probe scenario has one goal probe; its P(goal) is the decision's when chosen
-                assert_eq!(step.goal_probabilities.len(), 1);
-                let (g, pg) = step.goal_probabilities[0];
-                assert!((0.0..=1.0).contains(&pg));
-                if d.wrt == g {
-                    assert_eq!(pg, d.goal_probability);
-                }
-                if step.posterior.entropy() < step.prior.entropy() - 0.1 {
-                    informative += 1;
-                }
+            if step.posterior.entropy() < step.prior.entropy() - 0.1 {
+                informative += 1;
             }
-            if t.episode.ending != Ending::ImpossibleObservation {
-                assert_eq!(steps.last().unwrap().posterior, t.episode.belief);
-            }
+        }
+        if t.episode.ending != Ending::ImpossibleObservation {
+            assert_eq!(steps.last().unwrap().posterior, t.episode.belief);
         }
     }
     assert!(informative > 0, "some reading should shrink the belief");
+    // the ending checks above met more than one kind of ending
+    assert!(endings.len() >= 3, "{endings:?}");
 }
 
 #[test]
