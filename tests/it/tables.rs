@@ -77,19 +77,25 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
     let (sim, scene, wrt, rel) = table();
     let cells = grid(NOMINAL);
     let h = scene.table().height();
-    // estimates near the reference, unrotated, on the grid: every e^-1 w is a table cell
-    for (k, e_cell) in [0u32, 31, 62, 93, 124].into_iter().enumerate() {
+    // estimates near the reference, unrotated, on the grid, each with two true cells whose
+    // e^-1 w is a table cell (cell = 25 ix + 5 iy + itheta, index 2 the nominal)
+    for (e_cell, w_cells) in [
+        (0u32, [0u32, 50]),
+        (31, [7, 63]),
+        (62, [14, 76]),
+        (93, [89, 110]),
+        (124, [73, 112]),
+    ] {
         let e = cells.center(e_cell);
         let e = Pose2::new(e.x, e.y, 0.0);
         let placed = rel.placed(&cells, e);
         let traj = Trajectory::from_wrt(wrt, &e, h).unwrap();
-        for w_cell in [(k * 7) as u32 % 125, (k * 13 + 50) as u32 % 125] {
+        for w_cell in w_cells {
             let w = cells.center(w_cell);
-            if cells.locate(&e.inverse().compose(&w)).is_none()
-                && rel.grid().locate(&e.relative(&w)).is_none()
-            {
-                continue;
-            }
+            assert!(
+                rel.grid().locate(&e.relative(&w)).is_some(),
+                "e {e:?} w {w:?}: e^-1 w is off the table's grid"
+            );
             let exec = sim
                 .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
                 .unwrap();
