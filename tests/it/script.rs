@@ -1,6 +1,7 @@
 //! Controller 3, the guarded script, on the simulated arm: hand-checked runs of the shipped
 //! scripts and bad script configs.
 
+use crate::support::shipped_scene;
 use std::collections::BTreeMap;
 use std::path::Path;
 use wrt::ErrorKind;
@@ -9,15 +10,13 @@ use wrt::model::script::run_script;
 use wrt::policy::Outcome as Result_;
 use wrt::policy::script::{GuardedScript, ScriptConfig, ScriptEnd, ScriptRun};
 use wrt::sim::{Environment, Simulator, Trajectory};
-use wrt::world::{Object, Pose2, Scene, SceneConfig, Table};
+use wrt::world::{Object, Pose2, Scene, Table};
 use wrt::wrt::{Wrt, WrtLibrary};
 
 /// The estimate every case places the script at: the nominal pose of config/scene.toml.
-const ESTIMATE: Pose2 = Pose2 {
-    x: 0.55,
-    y: 0.0,
-    theta: 0.0,
-};
+fn estimate() -> Pose2 {
+    shipped_scene().pose
+}
 
 fn manifest(p: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
@@ -44,12 +43,12 @@ struct Case {
 
 impl Case {
     fn new(object: &str) -> Case {
-        let sc: SceneConfig = wrt::config::load_toml(&manifest("config/scene.toml")).unwrap();
+        let sc = shipped_scene();
         let table = Table::try_from(sc.table).unwrap();
         let lib = WrtLibrary::load(&manifest(&format!("config/wrts/{object}.toml"))).unwrap();
         Case {
             sim: Simulator::wam_bh8(),
-            scene: Scene::new(table, Object::load(object).unwrap(), ESTIMATE).unwrap(),
+            scene: Scene::new(table, Object::load(object).unwrap(), sc.pose).unwrap(),
             goal: lib.goals().next().unwrap().clone(),
         }
     }
@@ -80,7 +79,7 @@ impl Case {
     /// The goal WRT open loop at the estimate, for contrast.
     fn open_loop(&self, truth: &Pose2) -> Result_ {
         let h = self.height();
-        let t = Trajectory::from_wrt(&self.goal, &ESTIMATE, h).unwrap();
+        let t = Trajectory::from_wrt(&self.goal, &estimate(), h).unwrap();
         let exec = self.sim.execute(&t, &self.env(truth)).unwrap();
         outcome(&exec, &self.goal, &truth.to_isometry(h))
     }
@@ -94,7 +93,7 @@ impl Case {
 #[test]
 fn the_pitcher_script_at_the_true_pose_touches_twice_and_grasps_the_handle() {
     let c = Case::new("pitcher");
-    let run = c.script(&shipped_script("pitcher"), &ESTIMATE, &ESTIMATE);
+    let run = c.script(&shipped_script("pitcher"), &estimate(), &estimate());
     assert_eq!(run.end, ScriptEnd::Closed { goal: true }, "{run:?}");
     // the +y move ends on F3 against the handle, the -x move on F3 against the body
     assert_eq!(run.touched, vec![1, 3]);
@@ -105,9 +104,9 @@ fn the_pitcher_script_at_the_true_pose_touches_twice_and_grasps_the_handle() {
 #[test]
 fn the_pitcher_script_corrects_an_offset_the_open_loop_grasp_misses() {
     let c = Case::new("pitcher");
-    let truth = Pose2::new(ESTIMATE.x + 0.02, ESTIMATE.y - 0.025, 0.0);
+    let truth = estimate().compose(&Pose2::new(0.02, -0.025, 0.0));
     assert_ne!(c.open_loop(&truth), Result_::Ended { goal: true });
-    let run = c.script(&shipped_script("pitcher"), &ESTIMATE, &truth);
+    let run = c.script(&shipped_script("pitcher"), &estimate(), &truth);
     assert_eq!(run.end, ScriptEnd::Closed { goal: true }, "{run:?}");
     assert_eq!(run.touched, vec![1, 3]);
     // both touches measured the error: the hand ends where the grasp wants it, to the
@@ -119,8 +118,8 @@ fn the_pitcher_script_corrects_an_offset_the_open_loop_grasp_misses() {
 #[test]
 fn the_pitcher_script_cannot_correct_a_rotation_beyond_the_goal_tolerance() {
     let c = Case::new("pitcher");
-    let truth = Pose2::new(ESTIMATE.x, ESTIMATE.y, 0.25);
-    let run = c.script(&shipped_script("pitcher"), &ESTIMATE, &truth);
+    let truth = estimate().compose(&Pose2::new(0.0, 0.0, 0.25));
+    let run = c.script(&shipped_script("pitcher"), &estimate(), &truth);
     // the hand keeps the estimate's orientation, 0.25 rad off the handle's, beyond the goal's
     // 0.15 rad: whatever the touches do, the grasp cannot satisfy the predicate
     assert!(
@@ -133,12 +132,12 @@ fn the_pitcher_script_cannot_correct_a_rotation_beyond_the_goal_tolerance() {
 fn the_box_script_centres_the_hand_across_the_box() {
     let c = Case::new("box");
     let script = shipped_script("box");
-    let run = c.script(&script, &ESTIMATE, &ESTIMATE);
+    let run = c.script(&script, &estimate(), &estimate());
     assert_eq!(run.end, ScriptEnd::Closed { goal: true }, "{run:?}");
     assert_eq!(run.touched, vec![1]);
-    let truth = Pose2::new(ESTIMATE.x + 0.025, ESTIMATE.y + 0.01, 0.0);
+    let truth = estimate().compose(&Pose2::new(0.025, 0.01, 0.0));
     assert_ne!(c.open_loop(&truth), Result_::Ended { goal: true });
-    let run = c.script(&script, &ESTIMATE, &truth);
+    let run = c.script(&script, &estimate(), &truth);
     assert_eq!(run.end, ScriptEnd::Closed { goal: true }, "{run:?}");
     // x is measured by the touch; y is not, and stays 1 cm off
     let off = run.final_position - c.intended();
@@ -152,7 +151,7 @@ fn the_box_script_centres_the_hand_across_the_box() {
 fn a_pregrasp_out_of_reach_is_infeasible_before_any_step() {
     let c = Case::new("box");
     let far = Pose2::new(1.6, 0.0, 0.0);
-    let run = c.script(&shipped_script("box"), &far, &ESTIMATE);
+    let run = c.script(&shipped_script("box"), &far, &estimate());
     assert_eq!(run.end, ScriptEnd::Infeasible { step: None });
     assert_eq!(
         run.end.ending(),
@@ -172,7 +171,7 @@ fn a_touch_on_a_move_that_expects_none_abandons_the_script() {
         "steps = [{ move = [0.0, 0.0, -0.16] }, { move = [-0.06, 0.0, 0.0] }, { close = true }]",
     )
     .unwrap();
-    let run = c.script(&script, &ESTIMATE, &ESTIMATE);
+    let run = c.script(&script, &estimate(), &estimate());
     assert_eq!(run.end, ScriptEnd::UnexpectedTouch { step: Some(1) });
     assert_eq!(run.end.ending(), wrt::policy::controller::Ending::GaveUp);
 }

@@ -5,7 +5,7 @@ use wrt::belief::{
     AxisConfig, Belief, CellIndex, Grid, GridConfig, Observation, SensorModel,
     TabulatedObservationFn,
 };
-use wrt::world::Pose2;
+use wrt::world::{Pose2, SceneConfig};
 
 /// A grid with at least `n` cells along x (1 cm apart; the next odd count), one along y and theta.
 pub fn grid_with_cells(n: usize) -> Arc<Grid> {
@@ -103,4 +103,12 @@ pub fn decode_rgb_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
     buf.truncate(info.buffer_size());
     assert_eq!(info.color_type, png::ColorType::Rgb);
     (info.width, info.height, buf)
+}
+
+/// The shipped scene file `config/scene.toml` as the library parses it: the table and the
+/// nominal object pose that the arm's tests place their trajectories at, read rather than
+/// copied so that they follow the file.
+pub fn shipped_scene() -> SceneConfig {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(wrt::shipped::SCENE);
+    wrt::config::load_toml(&path).unwrap()
 }

@@ -1,6 +1,7 @@
 //! The arm's off-line tables: agreement with direct simulation, the goal predicate, the
 //! likelihood of a simulated contact, and the cache.
 
+use crate::support::shipped_scene;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 use wrt::belief::{AxisConfig, GaussianLikelihood, Grid, GridConfig, Likelihood, ObservationFn};
@@ -12,19 +13,22 @@ use wrt::sim::{Environment, Simulator, Trajectory};
 use wrt::world::{Object, Pose2, Scene, Table};
 use wrt::wrt::{Wrt, WrtLibrary};
 
-const NOMINAL: Pose2 = Pose2 {
-    x: 0.55,
-    y: 0.0,
-    theta: 0.0,
-};
 const SPEC: ObservationSpec = ObservationSpec {
     position_quantum: 0.001,
     angle_quantum: 0.01,
 };
 
+/// The nominal object pose of the shipped `config/scene.toml`: the reference every table here
+/// is built at.
+fn nominal() -> Pose2 {
+    shipped_scene().pose
+}
+
+/// The shipped scene's table with the pitcher at the nominal pose.
 fn scene() -> Scene {
-    let table = Table::new(-0.35, [0.6, 0.0], [0.8, 1.2], 0.04).unwrap();
-    Scene::new(table, Object::load("pitcher").unwrap(), NOMINAL).unwrap()
+    let sc = shipped_scene();
+    let table = Table::try_from(sc.table).unwrap();
+    Scene::new(table, Object::load("pitcher").unwrap(), sc.pose).unwrap()
 }
 
 fn handle_grasp() -> Wrt {
@@ -62,7 +66,7 @@ fn table() -> &'static (Simulator, Scene, Wrt, RelativeTable) {
             &sim,
             &scene,
             &wrt,
-            &NOMINAL,
+            &nominal(),
             &SPEC,
             grid(Pose2::IDENTITY),
             &|_| {},
@@ -75,7 +79,7 @@ fn table() -> &'static (Simulator, Scene, Wrt, RelativeTable) {
 #[test]
 fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
     let (sim, scene, wrt, rel) = table();
-    let cells = grid(NOMINAL);
+    let cells = grid(nominal());
     let h = scene.table().height();
     // estimates near the reference, unrotated, on the grid, each with two true cells whose
     // e^-1 w is a table cell (cell = 25 ix + 5 iy + itheta, index 2 the nominal)
@@ -128,7 +132,7 @@ fn relative_table_agrees_with_direct_simulation_where_the_assumption_holds() {
 fn goal_predicate_by_hand() {
     let (sim, scene, wrt, _) = table();
     let h = scene.table().height();
-    let traj = Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap();
+    let traj = Trajectory::from_wrt(wrt, &nominal(), h).unwrap();
     let run = |w: Pose2| {
         let exec = sim
             .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
@@ -136,34 +140,29 @@ fn goal_predicate_by_hand() {
         arm::outcome(&exec, wrt, &w.to_isometry(h))
     };
     // on target: F1 and F3 pinch the bar, the tool ends where the WRT says
-    assert_eq!(run(NOMINAL), Outcome::Ended { goal: true });
+    assert_eq!(run(nominal()), Outcome::Ended { goal: true });
     // 3 cm towards the body: the hand completes but ends 3 cm from the intended grasp
-    assert_eq!(
-        run(Pose2::new(0.52, 0.0, 0.0)),
-        Outcome::Ended { goal: false }
-    );
+    let off = |x, y| nominal().compose(&Pose2::new(x, y, 0.0));
+    assert_eq!(run(off(-0.03, 0.0)), Outcome::Ended { goal: false });
     // 3 cm away and 2 cm aside: a finger lands on the bar's top and stops the descent
-    assert_eq!(
-        run(Pose2::new(0.58, 0.02, 0.0)),
-        Outcome::Ended { goal: false }
-    );
+    assert_eq!(run(off(0.03, 0.02)), Outcome::Ended { goal: false });
 }
 
 #[test]
 fn a_simulated_contact_is_most_likely_at_its_own_cell() {
     let (sim, scene, wrt, rel) = table();
-    let cells = Arc::new(grid(NOMINAL));
+    let cells = Arc::new(grid(nominal()));
     let h = scene.table().height();
     let sensor = arm::sensor_model(0.003, 0.05, 0.02, 5.0, 0.01);
-    let traj = Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap();
-    let placed = rel.placed(&cells, NOMINAL);
+    let traj = Trajectory::from_wrt(wrt, &nominal(), h).unwrap();
+    let placed = rel.placed(&cells, nominal());
     for true_cell in [12u32, 60, 87, 111] {
         let w = cells.center(true_cell);
         let exec = sim
             .execute(&traj, &Environment::from_scene_at(scene, &w).unwrap())
             .unwrap();
         let tool = sim.robot().tool_pose(&exec.joints);
-        let o = SPEC.observe(&exec, &tool, &NOMINAL.to_isometry(h));
+        let o = SPEC.observe(&exec, &tool, &nominal().to_isometry(h));
         let l = GaussianLikelihood::new(&placed, &sensor, &o).unwrap();
         let best = (0..cells.len() as u32)
             .map(|c| l.likelihood(c))
@@ -257,8 +256,8 @@ fn sensor_elements_name_their_bits() {
 fn an_observation_from_the_reported_stop_is_the_tables_observation() {
     let (sim, scene, wrt, _) = table();
     let h = scene.table().height();
-    let e = Pose2::new(0.56, -0.01, 0.05);
-    let w = Pose2::new(0.565, 0.0, 0.02);
+    let e = nominal().compose(&Pose2::new(0.01, -0.01, 0.05));
+    let w = nominal().compose(&Pose2::new(0.015, 0.0, 0.02));
     let exec = sim
         .execute(
             &Trajectory::from_wrt(wrt, &e, h).unwrap(),
@@ -286,7 +285,8 @@ fn an_observation_from_the_reported_stop_is_the_tables_observation() {
 /// reading from a true pose 4 mm off its cell's centre was impossible under that cell's centre
 /// prediction; the one neighbour that allowed it had been ruled out by the first contact, so the
 /// whole belief went to `failed`. Integrated over the cell, the true pose's own cell keeps the
-/// reading possible.
+/// reading possible. (Found with the nominal pose then at x = 0.55; the premise is asserted, so
+/// the case is known to hold at the shipped pose.)
 #[test]
 fn regression_a_reading_that_changes_inside_a_cell_is_possible_at_the_true_cell() {
     let (sim, scene, wrt, _) = table();
@@ -304,27 +304,27 @@ fn regression_a_reading_that_changes_inside_a_cell_is_possible_at_the_true_cell(
         theta: fine(0.034907, 0.069814),
     })
     .unwrap();
-    let rel = arm::build_table(sim, scene, wrt, &NOMINAL, &SPEC, rel_grid, &|_| {}).unwrap();
-    // the 1 cm / 3 degree belief cell at NOMINAL * centre, and its neighbours
+    let rel = arm::build_table(sim, scene, wrt, &nominal(), &SPEC, rel_grid, &|_| {}).unwrap();
+    // the 1 cm / 3 degree belief cell at nominal * centre, and its neighbours
     let cells = Grid::new(&GridConfig {
-        nominal: NOMINAL.compose(&centre),
+        nominal: nominal().compose(&centre),
         x: fine(0.01, 0.01),
         y: fine(0.01, 0.01),
         theta: fine(0.05236, 0.05236),
     })
     .unwrap();
-    let placed = rel.placed(&cells, NOMINAL);
-    let truth = NOMINAL.compose(&Pose2::new(0.0044, 0.0219, -0.3054));
+    let placed = rel.placed(&cells, nominal());
+    let truth = nominal().compose(&Pose2::new(0.0044, 0.0219, -0.3054));
     let true_cell = cells.locate(&truth).unwrap();
-    assert_eq!(true_cell, cells.nearest(&NOMINAL.compose(&centre)));
+    assert_eq!(true_cell, cells.nearest(&nominal().compose(&centre)));
     let exec = sim
         .execute(
-            &Trajectory::from_wrt(wrt, &NOMINAL, h).unwrap(),
+            &Trajectory::from_wrt(wrt, &nominal(), h).unwrap(),
             &Environment::from_scene_at(scene, &truth).unwrap(),
         )
         .unwrap();
     let tool = sim.robot().tool_pose(&exec.joints);
-    let o = SPEC.observe(&exec, &tool, &NOMINAL.to_isometry(h));
+    let o = SPEC.observe(&exec, &tool, &nominal().to_isometry(h));
     let sensor = arm::sensor_model(0.004, 0.05, 0.02, 5.0, 0.01);
     // the bug's premise: the true cell's centre prediction rules the reading out
     let centre_only = sensor.likelihood(&o, placed.nominal(true_cell));
