@@ -131,27 +131,40 @@ fn bad_values_are_refused_before_anything_runs() {
 }
 
 /// Regression: `wrt demo | head -1` made `println!` panic on the closed pipe.
+///
+/// The pipe has lost its last reader before the program starts, so its first write meets a
+/// closed pipe whatever the timing, and the one right ending is death by SIGPIPE. (Closing the
+/// read end after the spawn left that to the scheduler: the child could write its whole output,
+/// 1 kB, which the pipe holds, before the close, or while a sibling test's child still held a
+/// copy of the read end; it then exited 0 having met no closed pipe, which the test accepted,
+/// and would have accepted without the fix.)
+#[cfg(unix)]
 #[test]
 fn wrt_ends_quietly_when_its_output_pipe_is_closed() {
+    use std::io::Write;
+    use std::os::unix::process::ExitStatusExt;
     use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_wrt"))
+    let (reader, mut writer) = std::io::pipe().unwrap();
+    drop(reader);
+    // A child another test thread forked meanwhile holds a copy of the read end until it execs
+    // (close-on-exec). A write larger than any pipe's buffer ends only once no reader is left:
+    // at once, or when that copy closes; after it no reader can ever appear again.
+    let more_than_a_pipe_holds = vec![0u8; (1 << 20) + 1];
+    let e = writer.write_all(&more_than_a_pipe_holds).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "{e}");
+    let out = Command::new(env!("CARGO_BIN_EXE_wrt"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .arg("demo")
-        .stdout(Stdio::piped())
+        .stdout(writer)
         .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    #[cfg(unix)]
-    {
-        use std::os::unix::process::ExitStatusExt;
-        assert!(
-            out.status.success() || out.status.signal() == Some(libc::SIGPIPE),
-            "{:?}: {stderr}",
-            out.status
-        );
-    }
+    assert_eq!(
+        out.status.signal(),
+        Some(libc::SIGPIPE),
+        "{:?}: {stderr}",
+        out.status
+    );
+    assert_eq!(stderr, "", "a closed pipe is no error to report");
 }
