@@ -162,6 +162,52 @@ fn quick_runs_are_reproducible_and_write_valid_csv_and_png() {
     assert!(pixels[..frame.buffer_size()].chunks(3).any(|p| p != first));
 }
 
+/// The trial CSV of `wrt experiment --object pitcher --quick --trials 3` on seed 1, with the experiment
+/// config of [`small_configs`] and a finer relative table, against tests/golden/pitcher_experiment_quick_seed1.csv: pins the arm's
+/// whole pipeline (tables with cell-integrated observations and goal fractions, the belief
+/// update, the five controllers, the guarded script), as the point robot's golden files pin the
+/// probe's. A change to the shipped experiment or tables config changes it too. `WRT_BLESS=1`
+/// rewrites it (only for an intended change of behaviour).
+#[test]
+fn the_quick_pitcher_experiment_equals_the_golden_file() {
+    let name = "pitcher_experiment_quick_seed1.csv";
+    let dir = tempfile::tempdir().unwrap();
+    let (config, _) = small_configs(dir.path());
+    // relative transforms half as far apart as the belief cells (2 cm, 0.1 rad), so that each
+    // cell's predictions and goal fraction integrate over three table cells per axis; at equal
+    // steps the integration would be the centre's value and go unpinned
+    let tables = crate::support::coarse_tables_config(dir.path(), (0.01, 0.02), (0.05, 0.1));
+    let out = dir.path().join("out");
+    ok(wrt(&[
+        "experiment",
+        "--object",
+        "pitcher",
+        "--quick",
+        "--trials",
+        "3",
+        "--seed",
+        "1",
+        "--config",
+        &config,
+        "--tables-config",
+        &tables,
+        "--cache",
+        dir.path().join("cache").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let got = std::fs::read_to_string(out.join("pitcher-trials.csv")).unwrap();
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let want_path = golden.join(name);
+    if std::env::var_os("WRT_BLESS").is_some() {
+        std::fs::create_dir_all(&golden).unwrap();
+        std::fs::write(&want_path, &got).unwrap();
+    }
+    let want = std::fs::read_to_string(&want_path)
+        .unwrap_or_else(|e| panic!("{}: {e}", want_path.display()));
+    assert_eq!(got, want, "{name} differs from the golden file");
+}
+
 #[test]
 fn bench_reports_rates_and_decision_times_as_json() {
     let dir = tempfile::tempdir().unwrap();
