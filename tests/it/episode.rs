@@ -5,10 +5,9 @@ use super::experiment::{params, setup};
 use std::collections::HashSet;
 use wrt::ErrorKind;
 use wrt::belief::{Belief, GaussianPrior};
-use wrt::experiment::episode::{replay, updates_belief};
 use wrt::experiment::{self, run_episode, sample_true_pose};
-use wrt::policy::controller::{ControllerKind, Ending, WrtModels};
-use wrt::policy::{Outcome, Role, goal_probability};
+use wrt::policy::{ControllerKind, Ending, WrtModels};
+use wrt::policy::{Outcome, Role, goal_probability, replay, updates_belief};
 use wrt::render::episode::{Picture, StepPicture, step_picture, step_png};
 
 /// Every trial `experiment::run` records (through its shared opening decisions and its threads)
@@ -51,7 +50,10 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
         assert_eq!(r.ending, t.episode.ending);
         assert_eq!(r.success, r.ending == Ending::Success);
         assert_eq!(r.executions, ds.len());
-        let probes = ds.iter().filter(|d| d.role == Role::Information).count();
+        let probes = ds
+            .iter()
+            .filter(|d| d.planned.role == Role::Information)
+            .count();
         assert_eq!(r.information_actions, probes);
         if kind == ControllerKind::Robust {
             assert_eq!(probes, 0, "robust execution alone never probes");
@@ -65,10 +67,10 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
                 .all(|d| d.executed.outcome != Outcome::Failed)
         );
         let last = ds.last().unwrap();
-        let believed_done = last.role == Role::Goal
+        let believed_done = last.planned.role == Role::Goal
             && delta.accepts(goal_probability(
                 &t.episode.belief,
-                &s.models.placed(last.wrt, &last.placed_at),
+                &s.models.placed(last.planned.wrt, &last.planned.placed_at),
             ));
         let want = match last.executed.outcome {
             Outcome::Failed => Ending::Knocked,
@@ -98,7 +100,7 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
         for (step, d) in steps.iter().zip(ds) {
             assert_eq!(&step.decision, d);
             // the paper's w*(b): placed at the most likely pose of the belief it was chosen on
-            assert_eq!(Some(d.placed_at), step.prior.most_likely_pose());
+            assert_eq!(Some(d.planned.placed_at), step.prior.most_likely_pose());
             assert_eq!(step.likelihood.len(), s.grid.len());
             assert!(step.likelihood.iter().all(|l| l.is_finite() && *l >= 0.0));
             // the recorded entropy and support are the replayed posterior's
@@ -108,8 +110,8 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
             assert_eq!(step.goal_probabilities.len(), 1);
             let (g, pg) = step.goal_probabilities[0];
             assert!((0.0..=1.0).contains(&pg));
-            if d.wrt == g {
-                assert_eq!(pg, d.goal_probability);
+            if d.planned.wrt == g {
+                assert_eq!(pg, d.planned.goal_probability);
             }
             if step.posterior.entropy() < step.prior.entropy() - 0.1 {
                 informative += 1;

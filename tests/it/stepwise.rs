@@ -1,4 +1,4 @@
-//! The step-wise robust controller (`policy::controller::Robust`): on a three-cell toy whose every
+//! The step-wise robust controller (`policy::Robust`): on a three-cell toy whose every
 //! decision is known by hand, driven step by step as a ROS node does and by `run_robust`; on the
 //! point robot, calls out of order are refused.
 
@@ -8,8 +8,8 @@ use std::sync::Arc;
 use wrt::belief::{
     Belief, CellIndex, Delta, Grid, Observation, ObservationFn, SensorModel, TabulatedObservationFn,
 };
-use wrt::policy::controller::{
-    ControllerParams, Ending, Executed, Robust, Step, TrueWorld, Verdict, WrtModels, run_robust,
+use wrt::policy::{
+    Conclusion, ControllerParams, Ending, Executed, Next, Robust, TrueWorld, WrtModels, run_robust,
 };
 use wrt::policy::{Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn};
 use wrt::probe::demo::Scenario;
@@ -169,7 +169,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let opening = Robust::new(&models, toy_params(3), true)
         .next(&prior)
         .unwrap();
-    let Step::Execute(first) = &opening else {
+    let Next::Execute(first) = &opening else {
         panic!("{opening:?}")
     };
     assert_eq!((first.wrt, first.role), (PROBE, Role::Information));
@@ -194,11 +194,11 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     // the probe "reached the goal" in cell 2, with probability 1 under b, but it is a probe
     assert_eq!(
         ctl.observed(&b, got.outcome == Outcome::Failed).unwrap(),
-        Verdict::Continue
+        Conclusion::Continue
     );
     assert_eq!(ctl.pending(), None);
 
-    let Step::Execute(second) = ctl.next(&b).unwrap() else {
+    let Next::Execute(second) = ctl.next(&b).unwrap() else {
         panic!("the goal is in its pre-image")
     };
     assert_eq!((second.wrt, second.role), (GOAL, Role::Goal));
@@ -214,7 +214,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let before = b.clone();
     ctl.update(&mut b, &got.observation).unwrap();
     assert_eq!(b, before, "the grasp observes nothing");
-    assert_eq!(ctl.observed(&b, false).unwrap(), Verdict::GoalReached);
+    assert_eq!(ctl.observed(&b, false).unwrap(), Conclusion::GoalReached);
 
     // run_robust drives the same steps against the same world
     let mut fresh = ToyWorld {
@@ -250,16 +250,20 @@ fn robust_execution_alone_retries_the_nominal_grasp_and_trusts_its_belief() {
     let ep = run_robust(&models, &mut w, prior.clone(), &toy_params(3), false).unwrap();
     assert_eq!(ep.ending, Ending::GaveUp);
     assert_eq!(w.runs, vec![(GOAL, centre(0)); 3]);
-    assert!(ep.decisions.iter().all(|d| d.goal_probability == 0.5));
+    assert!(
+        ep.decisions
+            .iter()
+            .all(|d| d.planned.goal_probability == 0.5)
+    );
     assert_eq!(ep.belief, prior);
 
     let mut ctl = Robust::new(&models, toy_params(1), false);
-    let Step::Execute(p) = ctl.next(&prior).unwrap() else {
+    let Next::Execute(p) = ctl.next(&prior).unwrap() else {
         panic!("the nominal grasp is feasible")
     };
     assert_eq!((p.wrt, p.placed_at), (GOAL, centre(0)));
-    assert_eq!(ctl.observed(&prior, false).unwrap(), Verdict::Continue);
-    assert_eq!(ctl.next(&prior).unwrap(), Step::Done(Ending::GaveUp));
+    assert_eq!(ctl.observed(&prior, false).unwrap(), Conclusion::Continue);
+    assert_eq!(ctl.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
 
     let mut w = world(&models);
     let confident = models.belief(&[0.95, 0.03, 0.02]);
@@ -281,22 +285,22 @@ fn out_of_order_calls_are_refused_and_the_budget_holds() {
     assert_eq!(e.kind(), wrt::ErrorKind::OutOfOrder);
     assert_eq!(b, prior, "a refused update leaves the belief");
 
-    let Step::Execute(p) = ctl.next(&prior).unwrap() else {
+    let Next::Execute(p) = ctl.next(&prior).unwrap() else {
         panic!("the nominal goal probe is always feasible")
     };
     assert_eq!(p.role, Role::Goal);
     assert_eq!(p.info_gain, None);
     // an unsensed contact ends the episode whatever the belief says
-    assert_eq!(ctl.observed(&prior, true).unwrap(), Verdict::Knocked);
+    assert_eq!(ctl.observed(&prior, true).unwrap(), Conclusion::Knocked);
     assert_eq!(
         ctl.observed(&prior, false).unwrap_err().kind(),
         wrt::ErrorKind::OutOfOrder,
         "the decision was consumed"
     );
     // one attempt allowed, one made
-    assert_eq!(ctl.next(&prior).unwrap(), Step::Done(Ending::GaveUp));
+    assert_eq!(ctl.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
     let mut none = Robust::new(&models, params(0), true);
-    assert_eq!(none.next(&prior).unwrap(), Step::Done(Ending::GaveUp));
+    assert_eq!(none.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
 }
 
 #[test]
