@@ -167,7 +167,13 @@ pub fn command_rejecter(
     id: u64,
     then: &'static str,
 ) -> impl Fn(String) -> Rejected + Copy {
-    move |why| Rejected(refused(topic, &format!("command {id}"), format!("{why}; {then}")))
+    move |why| {
+        Rejected(refused(
+            topic,
+            &format!("command {id}"),
+            format!("{why}; {then}"),
+        ))
+    }
 }
 
 fn array<T>(field: impl FnOnce() -> String, v: &[T], l: &Limits) -> Result<(), BadField> {

@@ -496,10 +496,25 @@ fn the_shipped_params_file_is_valid_for_the_table() {
     let values =
         crate::ros::params::read_params_file(std::path::Path::new(path), "/sim_arm").unwrap();
     let table = node::params_table();
+    // The given poses default to the nominal pose of config/scene.toml, the one place it is
+    // stated; the file names every other parameter.
+    let mut absent: Vec<&str> = table
+        .specs()
+        .iter()
+        .map(|s| s.name)
+        .filter(|n| !values.iter().any(|(v, _)| v == n))
+        .collect();
+    absent.sort_unstable();
     assert_eq!(
-        values.len(),
-        table.specs().len(),
-        "every parameter is in the file"
+        absent,
+        [
+            "estimate_theta",
+            "estimate_x",
+            "estimate_y",
+            "true_theta",
+            "true_x",
+            "true_y"
+        ]
     );
     let p = table.resolve(values).unwrap();
     assert_eq!(node::truth(&p).unwrap(), Truth::Sampled { seed: 0 });
