@@ -1,6 +1,8 @@
 //! Criterion benchmarks of the belief update and the information gain (the workloads of
 //! `wrt::bench`, shared with `wrt bench --json`).
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use wrt::bench::{grid, workload};

@@ -1,5 +1,7 @@
 //! Automatic information grasps: the whole box generation and its inner loops.
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;

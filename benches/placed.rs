@@ -6,6 +6,8 @@
 //! `cargo bench --bench placed`. The pitcher's tables come from the cache of `wrt tables`
 //! (`$XDG_CACHE_HOME/wrt`, else `~/.cache/wrt`), built there first when missing (about a minute).
 
+#![warn(missing_docs)]
+
 mod common;
 
 use common::repo;

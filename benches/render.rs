@@ -1,6 +1,8 @@
 //! Criterion benchmarks of the belief pictures: the Gaussian prior of the arm experiment's grid
 //! (25 x 25 x 31 cells, level 3) drawn as balls, plain and coloured by a second quantity.
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::sync::Arc;

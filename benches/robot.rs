@@ -1,5 +1,7 @@
 //! Robot kinematics: one forward kinematics and one inverse-kinematics solve.
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Isometry3;
 use std::hint::black_box;

@@ -2,6 +2,8 @@
 //! closing) with the pitcher 2 cm and 2.5 cm off the estimate, and, for scale, one open-loop run
 //! of the goal WRT in the same world.
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::collections::BTreeMap;
 use std::hint::black_box;

@@ -1,6 +1,8 @@
 //! The guarded-move simulator: one execution of a typical 4-via-point grasp trajectory against
 //! the shipped pitcher on the default table.
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::FRAC_PI_4;

@@ -6,6 +6,8 @@
 //! `cargo bench --bench tables`; executions per second = cells / the build's median, and
 //! (cells x one execution) / build is the parallel speed-up.
 
+#![warn(missing_docs)]
+
 mod common;
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -1,5 +1,7 @@
 //! World model costs: building objects, extracting faces, casting against them, rendering.
 
+#![warn(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::query::{self, ShapeCastOptions};

@@ -3,6 +3,8 @@
 //! `cargo run --example render_world -- [object] [out.png] [x y theta]`, e.g.
 //! `cargo run --example render_world -- pitcher pitcher.png 0.55 0.0 0.4`.
 
+#![warn(missing_docs)]
+
 use nalgebra::Point3;
 use wrt::render::{self, RenderOptions};
 use wrt::world::{Object, Pose2, Scene, Table};

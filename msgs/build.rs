@@ -2,6 +2,8 @@
 //! source of truth: `msg/` (this package, `wrt_msgs`) and `std/<package>/{msg,srv}/` (the
 //! standard ROS 2 interfaces the project uses, as text).
 
+#![warn(missing_docs)]
+
 #[allow(dead_code)]
 #[path = "src/error.rs"]
 mod error;

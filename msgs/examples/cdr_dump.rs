@@ -10,6 +10,8 @@
 //! `example` (hand-made values of the types the project publishes, built the same way in
 //! `tests/ros/test_cdr.py`).
 
+#![warn(missing_docs)]
+
 use std::process::ExitCode;
 
 #[allow(dead_code)] // shared with ros2_peer, which uses only some values

@@ -5,6 +5,8 @@
 //! `TYPE_NAME <TAB> HEX` and exits (exit 1 after 20 s without one). It runs only inside
 //! `launch-scripts/isolate` (it checks `WRT_NETNS`) and uses `ROS_DOMAIN_ID`.
 
+#![warn(missing_docs)]
+
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 

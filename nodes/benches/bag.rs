@@ -3,6 +3,8 @@
 //! `cargo bench -p wrt_nodes --bench bag`. The recorder's sustained rate over DDS is measured by
 //! tests/ros/bench_bag_recorder.py.
 
+#![warn(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};

@@ -1,6 +1,8 @@
 //! The belief_estimator's work per message on the demo grid (41 x 41 x 21 cells): a prior from an
 //! initial estimate, an update from a contact, and the three output messages.
 
+#![warn(missing_docs)]
+
 use std::hint::black_box;
 use std::path::Path;
 

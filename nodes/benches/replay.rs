@@ -1,6 +1,8 @@
 //! `wrt_replay`'s work on the demo episode's bag (41 x 41 x 21 cells, 4 contacts): reading and
 //! decoding the bag, and replaying it through the estimator with every belief compared.
 
+#![warn(missing_docs)]
+
 use std::hint::black_box;
 use std::path::Path;
 

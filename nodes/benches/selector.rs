@@ -2,6 +2,8 @@
 //! `Belief` message and making the first decision of `robust-ig` (information gain of every
 //! probe placed at w*), and the same for `robust` (the nominal goal probe only).
 
+#![warn(missing_docs)]
+
 use std::hint::black_box;
 use std::path::Path;
 

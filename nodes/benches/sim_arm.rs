@@ -2,6 +2,8 @@
 //! handle grasp's joint via-points with the reporting noise and the played-back timeline, and
 //! the three messages of one streamed sample.
 
+#![warn(missing_docs)]
+
 use std::hint::black_box;
 use std::path::Path;
 

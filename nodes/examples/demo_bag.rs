@@ -6,6 +6,8 @@
 //! cargo run -p wrt_nodes --bin wrt_replay -- /tmp/demo_bag --params-file config/belief_estimator.yaml
 //! ```
 
+#![warn(missing_docs)]
+
 use std::path::PathBuf;
 
 fn main() -> anyhow::Result<()> {

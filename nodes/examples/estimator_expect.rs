@@ -5,6 +5,8 @@
 //! after 0.24 m; command 8 (`push_y`) answered by a contact after 0.215 m. Run from the
 //! repository root: `cargo run -p wrt_nodes --example estimator_expect`.
 
+#![warn(missing_docs)]
+
 use std::fmt::Write as _;
 use std::path::Path;
 

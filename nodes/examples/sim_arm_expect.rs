@@ -10,6 +10,8 @@
 //!
 //! Run from the repository root (the parameters' default paths are relative to it).
 
+#![warn(missing_docs)]
+
 use wrt_nodes::ros::{NodeSetup, args};
 use wrt_nodes::sim_arm::{self, SimArm, trajectory_command};
 

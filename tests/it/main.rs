@@ -1,5 +1,7 @@
 //! The integration tests, compiled as one test binary: a module per concept.
 
+#![warn(missing_docs)]
+
 mod anywhere_cli;
 mod assembly;
 mod belief_picture;
