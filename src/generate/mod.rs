@@ -308,7 +308,7 @@ pub struct Generated {
 }
 
 impl Generated {
-    /// The candidates as a WRT library for `object` (a name [`Object::load`] knows), most
+    /// The candidates as a WRT library for `object` (a name [`Object::load`](crate::world::Object::load) knows), most
     /// robust first; `toml::to_string` writes it in the format [`Library::load`] reads.
     ///
     /// [`Library::load`]: crate::wrt::Library::load

@@ -155,7 +155,7 @@ impl Stop {
 /// top is at `table_height`: the tool pose by `robot`'s forward kinematics of the stop's joint
 /// angles, expressed in the estimate's frame, quantised by `spec`, with the stop's touched flags.
 ///
-/// The true world of the library ([`ArmTrueWorld`]) and a node reading a real arm's report both
+/// The true world of the library ([`ArmTrueWorld`](super::ArmTrueWorld)) and a node reading a real arm's report both
 /// go through this function, so they observe alike.
 ///
 /// # Errors

@@ -21,7 +21,7 @@
 //! files in command-line order, and `-p` values last: file < `-p`.
 //!
 //! - [`value`]: YAML values and their parameter values (`-p name:=value` is parsed the same way).
-//! - [`file`]: which sections of a params file apply to a node.
+//! - [`file`](mod@file): which sections of a params file apply to a node.
 //! - [`table`]: a node's declarations ([`ParamTable`]) and the values checked against them
 //!   ([`Params`]).
 

@@ -94,7 +94,7 @@ impl<'de> Deserialize<'de> for Yaml {
 ///
 /// Sequences must be homogeneous: all booleans, all strings, or all numbers (integers only give
 /// an integer array; any float makes it a double array). An empty sequence is an empty string
-/// array until a declaration says otherwise (see [`ParamTable::coerce`]).
+/// array until a declaration says otherwise (see [`ParamTable::coerce`](super::ParamTable::coerce)).
 ///
 /// # Errors
 /// A message naming the problem: a null, a nested map or sequence, a mixed sequence.
