@@ -1,6 +1,7 @@
 """The rclpy side of the DDS tests: one participant on the test's domain beside the Rust node
 processes it starts, shared by the test files (each adds its own topics in a subclass)."""
 
+import json
 import os
 import signal
 import subprocess
@@ -31,6 +32,32 @@ def exe(var, name, kind="bin"):
     if path:
         return [path]
     return ["cargo", "run", "-q", "-p", "wrt_nodes", f"--{kind}", name, "--"]
+
+
+def finished(var, name, args=(), env=None, timeout=30):
+    """Runs binary `name` of wrt_nodes (see `exe`) to its end in the repository root, its output
+    captured as text: a `--help` or a start that must be refused."""
+    return subprocess.run(
+        exe(var, name) + list(args),
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def expectation(var, name, args=()):
+    """What the library computes for an input, as JSON: the nodes' `*_expect` examples, which
+    call the core directly without DDS."""
+    out = subprocess.run(
+        exe(var, name, kind="example") + list(args),
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return json.loads(out.stdout)
 
 
 class Peer:

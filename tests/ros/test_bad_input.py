@@ -11,12 +11,9 @@ fragments them, RustDDS reassembles them (it bounds neither a sample's size nor 
 the node refuses them after decoding, by its max_array_length and max_string_length.
 """
 
-import json
-import subprocess
 
 import pytest
-from conftest import ROOT
-from peer import exe
+from peer import expectation
 from test_belief_estimator import Peer as EstimatorPeer
 from test_belief_estimator import assert_state, command_msg, contact_msg, estimate_msg, send_step
 from test_sim_arm import ARGS as ARM_ARGS
@@ -33,14 +30,7 @@ MILLION = 1_000_000
 
 def library(var, name, args=()):
     """What the library computes for the same input (the nodes' `*_expect` examples)."""
-    out = subprocess.run(
-        exe(var, name, kind="example") + list(args),
-        cwd=ROOT,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    return json.loads(out.stdout)
+    return expectation(var, name, args)
 
 
 @pytest.fixture(scope="module")

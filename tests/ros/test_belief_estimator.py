@@ -7,19 +7,16 @@ that bad input is a warning on /rosout that leaves the belief as it was, that RO
 node, its topics and its parameters, and that SIGINT stops it cleanly.
 """
 
-import json
 import math
 import os
 import signal
-import subprocess
 import time
 
 import pytest
-from conftest import ROOT
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
-from peer import LATCHED, exe
+from peer import LATCHED, exe, expectation, finished
 from peer import Peer as PeerBase
 from visualization_msgs.msg import MarkerArray
 from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand
@@ -30,14 +27,7 @@ DEADLINE = PeerBase.deadline
 
 @pytest.fixture(scope="module")
 def expected():
-    out = subprocess.run(
-        exe("WRT_ESTIMATOR_EXPECT", "estimator_expect", kind="example"),
-        cwd=ROOT,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    return json.loads(out.stdout)
+    return expectation("WRT_ESTIMATOR_EXPECT", "estimator_expect")
 
 
 class Peer(PeerBase):
@@ -311,14 +301,7 @@ def test_ros_tools_see_the_node_topics_and_parameters(peer_factory):
 
 def test_bad_command_line_is_a_clear_error(dds_domain):
     env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
-    helped = subprocess.run(
-        exe("WRT_BELIEF_ESTIMATOR", "belief_estimator") + ["--help"],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=30,
-    )
+    helped = finished("WRT_BELIEF_ESTIMATOR", "belief_estimator", ["--help"], env)
     assert helped.returncode == 0 and "max_markers (Integer in [0, 100000]" in helped.stdout
     for args, needle in [
         (["--ros-args", "-p", "max_markers:=-3"], "max_markers"),
@@ -327,23 +310,9 @@ def test_bad_command_line_is_a_clear_error(dds_domain):
         (["--ros-args", "-p", "model:=hand"], "hand"),
         (["--ros-args", "-p", "model:=arm", "-p", "object:=cup"], "cup"),
     ]:
-        out = subprocess.run(
-            exe("WRT_BELIEF_ESTIMATOR", "belief_estimator") + args,
-            cwd=ROOT,
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=30,
-        )
+        out = finished("WRT_BELIEF_ESTIMATOR", "belief_estimator", args, env)
         assert out.returncode != 0
         assert needle in out.stderr, out.stderr
     env["ROS_DOMAIN_ID"] = "300"
-    out = subprocess.run(
-        exe("WRT_BELIEF_ESTIMATOR", "belief_estimator"),
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=30,
-    )
+    out = finished("WRT_BELIEF_ESTIMATOR", "belief_estimator", env=env)
     assert out.returncode != 0 and "ROS_DOMAIN_ID" in out.stderr, out.stderr

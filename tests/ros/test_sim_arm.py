@@ -8,7 +8,6 @@ the node keeps answering), calls /wam/go_home and /sim_arm/reset with timeouts, 
 ROS tools see the node's topics, types and services and that SIGINT stops it cleanly.
 """
 
-import json
 import math
 import os
 import signal
@@ -17,7 +16,7 @@ import subprocess
 import pytest
 from conftest import ROOT
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
-from peer import LATCHED, exe
+from peer import LATCHED, exe, expectation, finished
 from peer import Peer as PeerBase
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -56,14 +55,7 @@ ARGS = [
 
 @pytest.fixture(scope="module")
 def expected():
-    out = subprocess.run(
-        exe("WRT_SIM_ARM_EXPECT", "sim_arm_expect", kind="example") + ["handle_grasp"] + ARGS,
-        cwd=ROOT,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    return json.loads(out.stdout)
+    return expectation("WRT_SIM_ARM_EXPECT", "sim_arm_expect", ["handle_grasp"] + ARGS)
 
 
 class Peer(PeerBase):
@@ -238,28 +230,14 @@ def test_ros_tools_see_the_topics_types_and_services(peer_factory):
 
 def test_bad_parameters_are_a_clear_error(dds_domain):
     env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
-    helped = subprocess.run(
-        exe("WRT_SIM_ARM", "sim_arm") + ["--help"],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=30,
-    )
+    helped = finished("WRT_SIM_ARM", "sim_arm", ["--help"], env)
     assert helped.returncode == 0 and "joint_state_rate_hz" in helped.stdout
     for args, needle in [
         (["--ros-args", "-p", "level:=5"], "level"),
         (["--ros-args", "-p", "object:=cup"], "cup"),
         (["--ros-args", "-p", "sample_seed:=-1", "-p", "true_x:=1.9"], "true pose"),
     ]:
-        out = subprocess.run(
-            exe("WRT_SIM_ARM", "sim_arm") + args,
-            cwd=ROOT,
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=30,
-        )
+        out = finished("WRT_SIM_ARM", "sim_arm", args, env)
         assert out.returncode != 0
         assert needle in out.stderr, out.stderr
 
