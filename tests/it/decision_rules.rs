@@ -26,6 +26,23 @@ fn ig(
     (fast, naive)
 }
 
+/// The selection rule on `cands` with exact readings, a failed state that explains any reading,
+/// delta 0.1, goals not informing, and failure penalty `c`.
+fn select_penalised(
+    b: &wrt::belief::Belief,
+    cands: &[Candidate<'_>],
+    c: f64,
+) -> wrt::policy::Selection {
+    let mut s = exact();
+    s.failed_likelihood = 1.0;
+    let params = SelectionParams {
+        delta: Delta::new(0.1).unwrap(),
+        failure_penalty: c,
+        goals_inform: false,
+    };
+    select(b, cands, &s, &Transition::IDENTITY, &params).unwrap()
+}
+
 #[test]
 fn noise_free_info_gain_is_the_entropy_of_the_partition() {
     // two equally likely states told apart: one bit
@@ -277,16 +294,7 @@ fn selection_falls_back_to_the_best_information_gain_minus_penalty() {
             result: &harmless,
         },
     ];
-    let mut s = exact();
-    s.failed_likelihood = 1.0;
-    let pick = |c: f64| {
-        let params = SelectionParams {
-            delta: Delta::new(0.1).unwrap(),
-            failure_penalty: c,
-            goals_inform: false,
-        };
-        select(&b, &cands, &s, &Transition::IDENTITY, &params).unwrap()
-    };
+    let pick = |c: f64| select_penalised(&b, &cands, c);
     let sel = pick(1.0);
     assert_eq!(sel.choice, Some(Choice::Information(3)));
     assert!((sel.scores[3].info_gain.unwrap() - LN2).abs() < 1e-15);
@@ -321,16 +329,7 @@ fn a_failure_penalty_past_the_break_even_flips_the_choice_to_the_safe_trajectory
             result: &knocks_first,
         },
     ];
-    let mut s = exact();
-    s.failed_likelihood = 1.0;
-    let pick = |c: f64| {
-        let params = SelectionParams {
-            delta: Delta::new(0.1).unwrap(),
-            failure_penalty: c,
-            goals_inform: false,
-        };
-        select(&b, &cands, &s, &Transition::IDENTITY, &params).unwrap()
-    };
+    let pick = |c: f64| select_penalised(&b, &cands, c);
     let ig_safe = LN2;
     let ig_risky = 1.5 * LN2 - 0.5 * (3f64.ln() - 2.0 / 3.0 * LN2);
     let sel = pick(0.0);
