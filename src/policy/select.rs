@@ -1,5 +1,6 @@
-//! The selection step of Section 3.6: goal trajectory if the belief is in its pre-image, else the
-//! information trajectory with the best `IG - c * FP`.
+//! The selection step of Section 3.6: a goal trajectory if the belief is in its pre-image, else
+//! the trajectory with the best `IG - c * FP` among the information ones (and, with
+//! `goals_inform`, the goal ones too, as the paper's pseudo-code does).
 
 use super::{FailuresOf, ResultFn, failure_probability, goal_probability, info_gain};
 use crate::belief::{Belief, Delta, ObservationFn, SensorModel, Transition};
@@ -52,8 +53,8 @@ pub struct Score {
     pub failure_probability: f64,
     /// Whether `b` is in the belief pre-image of the goal under this candidate.
     pub in_preimage: bool,
-    /// `IG(tau, b)` in nats, computed only for information candidates and only when no goal
-    /// candidate is in its pre-image.
+    /// `IG(tau, b)` in nats, computed only when no goal candidate is in its pre-image, and then
+    /// for the information candidates (with `goals_inform`, for every candidate).
     pub info_gain: Option<f64>,
 }
 

@@ -354,8 +354,10 @@ class Watcher:
         return pred()
 
     def call(self, client, seconds, per_try=5.0):
-        """A Trigger call with a timeout per try and retries (a reply can be lost while
-        discovery completes); None when no reply came within `seconds`."""
+        """A Trigger call with a timeout per try and retries; None when no reply came within
+        `seconds`. A ROS 2 service answers whether or not its reply writer has matched this
+        client's reader yet (service_is_ready sees only the request side), and on the lossy
+        links of this script a request can be dropped outright, so a client re-sends."""
         end = time.monotonic() + seconds
         if not self.spin_until(client.service_is_ready, seconds):
             return None

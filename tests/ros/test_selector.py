@@ -61,7 +61,9 @@ class Graph(Peer):
         self.start_node("belief_estimator", "WRT_BELIEF_ESTIMATOR", "config/belief_estimator.yaml")
 
     def call_start(self):
-        """~/start_episode with a timeout per try and retries: a reply can be lost."""
+        """~/start_episode with a timeout per try and retries: a ROS 2 service replies whether
+        or not its reply writer has matched this client yet (service_is_ready sees only the
+        request side), so a reply sent in that window never arrives and the client re-sends."""
         return self.call(Trigger, "/wrt_selector/start_episode", Trigger.Request(), attempt=4.0)
 
     def answer(self, command, subscribers=1):
