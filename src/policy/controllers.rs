@@ -13,6 +13,9 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// The controllers of the paper's experiment.
+///
+/// The declaration order is part of every trial's noise seed (`experiment::run_episode`):
+/// reordering the variants changes the experiment's numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerKind {
