@@ -10,7 +10,9 @@ use super::{ArmSetup, ExperimentParams, Level};
 use crate::belief::{Grid, GridAxes};
 use crate::model::ArmModels;
 use crate::model::tables::{self, Loaded, TablesConfig};
-use crate::policy::{ControllerKind, ControllerParams, GuardedScript, ScriptConfig};
+use crate::policy::{
+    ControllerKind, ControllerParams, GuardedScript, LookaheadParams, ScriptConfig,
+};
 use crate::sim::{SensorNoise, Simulator};
 use crate::world::{Object, Pose2, Scene, SceneConfig};
 use crate::wrt::Library;
@@ -43,6 +45,9 @@ pub struct ExperimentConfig {
     /// Controller 3's script per object name.
     #[serde(default)]
     pub guarded_script: BTreeMap<String, ScriptConfig>,
+    /// The lookahead controller's search (a `[lookahead]` table; needed only when it runs).
+    #[serde(default)]
+    pub lookahead: Option<LookaheadParams>,
 }
 
 impl ExperimentConfig {
@@ -294,6 +299,7 @@ impl ArmParts {
             seed: cfg.seed,
             controller: cfg.controller,
             guarded_script,
+            lookahead: cfg.lookahead,
         })
     }
 }

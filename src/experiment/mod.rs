@@ -20,8 +20,8 @@ pub use stats::{Summary, summarise, wilson_interval};
 
 use crate::belief::{Belief, GaussianPrior, Grid};
 use crate::policy::{
-    ControllerKind, ControllerParams, Ending, Episode, GuardedScript, Next, Robust, ScriptWorld,
-    TrueWorld, WrtModels, run_guarded_script, run_open_loop, run_robust_from,
+    ControllerKind, ControllerParams, Ending, Episode, GuardedScript, LookaheadParams, Mode, Next,
+    Robust, ScriptWorld, TrueWorld, WrtModels, run_guarded_script, run_open_loop, run_robust_from,
 };
 use crate::world::Pose2;
 use crate::{Error, Result};
@@ -129,6 +129,9 @@ pub struct ExperimentParams {
     /// The script of the guarded-script controller (needed only when it runs).
     #[serde(default)]
     pub guarded_script: Option<GuardedScript>,
+    /// The search of the lookahead controller (needed only when it runs).
+    #[serde(default)]
+    pub lookahead: Option<LookaheadParams>,
 }
 
 /// One trial's record.
@@ -249,6 +252,9 @@ pub fn run(
             "the guarded-script controller is listed but no script is given for this object",
         ));
     }
+    if params.controllers.contains(&ControllerKind::Lookahead) {
+        mode(params, ControllerKind::Lookahead)?;
+    }
     let mut jobs = Vec::new();
     for l in 0..params.levels.len() {
         for &c in &params.controllers {
@@ -299,18 +305,43 @@ fn openings(
             params
                 .controllers
                 .iter()
-                .filter(|c| matches!(c, ControllerKind::Robust | ControllerKind::RobustIg))
+                .filter(|&&c| mode(params, c).is_ok())
                 .map(move |&c| (l, c))
         })
         .collect();
     keys.into_par_iter()
         .map(|(l, c)| {
             let prior = prior(setup, &params.levels[l])?;
-            let information = c == ControllerKind::RobustIg;
-            let step = Robust::new(setup.models(), params.controller, information).next(&prior)?;
-            Ok(((l, c), step))
+            let mut robust = Robust::with_mode(setup.models(), params.controller, mode(params, c)?);
+            Ok(((l, c), robust.next(&prior)?))
         })
         .collect()
+}
+
+/// How the belief-based controller `controller` chooses.
+///
+/// # Errors
+/// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a controller that is not
+/// belief-based, or the lookahead controller without (or with bad) search parameters.
+fn mode(params: &ExperimentParams, controller: ControllerKind) -> Result<Mode> {
+    match controller {
+        ControllerKind::Robust => Ok(Mode::Nominal),
+        ControllerKind::RobustIg => Ok(Mode::Information),
+        ControllerKind::Lookahead => {
+            let la = params.lookahead.ok_or_else(|| {
+                Error::invalid_config(
+                    "lookahead",
+                    "the lookahead controller is listed but no [lookahead] search is configured",
+                )
+            })?;
+            la.validate("lookahead")?;
+            Ok(Mode::Lookahead(la))
+        }
+        other => Err(Error::invalid_config(
+            "controllers",
+            format!("{} does not keep a belief", other.name()),
+        )),
+    }
 }
 
 /// The prior every controller of a trial at `level` starts from: the Gaussian around the
@@ -440,16 +471,9 @@ fn run_episode_from(
             let e = prior.most_likely_pose().unwrap_or(estimate);
             run_guarded_script(models, &mut world, script, prior, &e)?
         }
-        ControllerKind::Robust | ControllerKind::RobustIg => {
-            let information = controller == ControllerKind::RobustIg;
-            run_robust_from(
-                models,
-                &mut world,
-                prior,
-                &params.controller,
-                information,
-                opening,
-            )?
+        ControllerKind::Robust | ControllerKind::RobustIg | ControllerKind::Lookahead => {
+            let mode = mode(params, controller)?;
+            run_robust_from(models, &mut world, prior, &params.controller, mode, opening)?
         }
     };
     Ok(Trial {

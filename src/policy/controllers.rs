@@ -29,16 +29,20 @@ pub enum ControllerKind {
     Robust,
     /// Robust execution with information gathering (Section 3.6).
     RobustIg,
+    /// Beyond the paper: the first action of a receding-horizon search in belief space
+    /// ([`super::lookahead`]), re-planned after every observation.
+    Lookahead,
 }
 
 impl ControllerKind {
     /// Every controller, in the paper's order.
-    pub const ALL: [ControllerKind; 5] = [
+    pub const ALL: [ControllerKind; 6] = [
         ControllerKind::PerfectInfo,
         ControllerKind::OpenLoop,
         ControllerKind::GuardedScript,
         ControllerKind::Robust,
         ControllerKind::RobustIg,
+        ControllerKind::Lookahead,
     ];
 
     /// The name used in config files, CSV files and on the command line (`robust-ig`, ...).
@@ -49,6 +53,7 @@ impl ControllerKind {
             ControllerKind::GuardedScript => "guarded-script",
             ControllerKind::Robust => "robust",
             ControllerKind::RobustIg => "robust-ig",
+            ControllerKind::Lookahead => "lookahead",
         }
     }
 }

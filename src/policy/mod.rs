@@ -18,6 +18,7 @@
 mod controllers;
 mod guarded_script;
 mod info_gain;
+mod lookahead;
 mod observe;
 mod preimage;
 mod records;
@@ -33,11 +34,12 @@ pub use guarded_script::{
     ScriptWorld, run_guarded_script,
 };
 pub use info_gain::{info_gain, info_gain_naive};
+pub use lookahead::{Lookahead, LookaheadParams, MAX_DEPTH, lookahead};
 pub use observe::{observe, observe_placed};
 pub use preimage::{belief_preimage, failure_probability, goal_probability};
 pub use records::{Decision, Ending, Episode, Planned};
 pub use replay::{ReplayedStep, replay, updates_belief};
 pub use result::{FailuresOf, Outcome, ResultFn, TabulatedResultFn};
-pub use robust::{Conclusion, Next, Robust, run_robust, run_robust_from};
+pub use robust::{Conclusion, Mode, Next, Robust, run_robust, run_robust_from};
 pub use seams::{Executed, TrueWorld, WrtModels};
 pub use select::{Candidate, Choice, Role, Score, Selection, SelectionParams, select};

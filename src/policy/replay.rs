@@ -35,7 +35,7 @@ pub struct ReplayedStep {
 pub fn updates_belief(controller: ControllerKind) -> bool {
     matches!(
         controller,
-        ControllerKind::Robust | ControllerKind::RobustIg
+        ControllerKind::Robust | ControllerKind::RobustIg | ControllerKind::Lookahead
     )
 }
 

@@ -3,12 +3,25 @@
 
 use super::controllers::nominal_goal;
 use super::{
-    Candidate, Choice, ControllerParams, Decision, Ending, Episode, Outcome, Planned, Role,
-    TrueWorld, WrtModels, failure_probability, goal_probability, observe_placed, select,
+    Candidate, Choice, ControllerParams, Decision, Ending, Episode, LookaheadParams, Outcome,
+    Planned, Role, TrueWorld, WrtModels, failure_probability, goal_probability, lookahead,
+    observe_placed, select,
 };
 use crate::belief::{Belief, Observation, UpdateReport};
 use crate::{Error, ErrorKind, Result};
 use std::time::Instant;
+
+/// How [`Robust`] chooses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode {
+    /// The nominal goal WRT, repeated at `w*(b)` (Section 3.4).
+    Nominal,
+    /// The selection rule of Section 3.6: a goal WRT in its pre-image, else the best
+    /// `IG - c FP`.
+    Information,
+    /// The first action of a receding-horizon search ([`lookahead`]).
+    Lookahead(LookaheadParams),
+}
 
 /// What the robust controller wants next.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,7 +58,7 @@ pub enum Conclusion {
 pub struct Robust<'m, M: WrtModels> {
     models: &'m M,
     params: ControllerParams,
-    information: bool,
+    mode: Mode,
     attempts: usize,
     pending: Option<Pending<'m, M>>,
 }
@@ -60,7 +73,7 @@ impl<'m, M: WrtModels> std::fmt::Debug for Robust<'m, M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Robust")
             .field("params", &self.params)
-            .field("information", &self.information)
+            .field("mode", &self.mode)
             .field("attempts", &self.attempts)
             .field("pending", &self.pending.as_ref().map(|p| p.wrt))
             .finish_non_exhaustive()
@@ -71,10 +84,20 @@ impl<'m, M: WrtModels> Robust<'m, M> {
     /// A controller on `models`: robust execution of the nominal goal WRT (`information =
     /// false`) or with information gathering (`information = true`).
     pub fn new(models: &'m M, params: ControllerParams, information: bool) -> Self {
+        let mode = if information {
+            Mode::Information
+        } else {
+            Mode::Nominal
+        };
+        Robust::with_mode(models, params, mode)
+    }
+
+    /// A controller on `models` choosing as `mode` says.
+    pub fn with_mode(models: &'m M, params: ControllerParams, mode: Mode) -> Self {
         Robust {
             models,
             params,
-            information,
+            mode,
             attempts: 0,
             pending: None,
         }
@@ -116,7 +139,22 @@ impl<'m, M: WrtModels> Robust<'m, M> {
             .collect();
         let mut placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
         let mut info_gains = Vec::new();
-        let (chosen, p_goal, fp, info_gain) = if self.information {
+        let (chosen, p_goal, fp, info_gain) = if let Mode::Lookahead(la) = self.mode {
+            let sel = &self.params.selection;
+            let Some(plan) = lookahead(models, b, sel.delta, sel.failure_penalty, la)? else {
+                return Ok(Next::Done(if feasible.is_empty() {
+                    Ending::Infeasible
+                } else {
+                    Ending::GaveUp
+                }));
+            };
+            let k = feasible
+                .iter()
+                .position(|&i| i == plan.wrt)
+                .expect("the search chooses among the trajectories feasible at w*(b)");
+            let p = &placed[k];
+            (k, goal_probability(b, p), failure_probability(b, p), None)
+        } else if self.mode == Mode::Information {
             let candidates: Vec<Candidate<'_>> = feasible
                 .iter()
                 .zip(&placed)
@@ -254,7 +292,12 @@ pub fn run_robust(
     params: &ControllerParams,
     information: bool,
 ) -> Result<Episode> {
-    run_robust_from(models, world, b, params, information, None)
+    let mode = if information {
+        Mode::Information
+    } else {
+        Mode::Nominal
+    };
+    run_robust_from(models, world, b, params, mode, None)
 }
 
 /// [`run_robust`], opening with `opening` when given: the first decision, made already by
@@ -267,11 +310,11 @@ pub fn run_robust_from(
     world: &mut impl TrueWorld,
     mut b: Belief,
     params: &ControllerParams,
-    information: bool,
+    mode: Mode,
     opening: Option<&Next>,
 ) -> Result<Episode> {
     let mut decisions = Vec::new();
-    let mut controller = Robust::new(models, *params, information);
+    let mut controller = Robust::with_mode(models, *params, mode);
     let mut opening = opening;
     let ending = loop {
         let step = match opening.take() {

@@ -52,6 +52,7 @@ pub(super) fn params(seed: u64) -> ExperimentParams {
             max_attempts: 6,
         },
         guarded_script: None,
+        lookahead: None,
     }
 }
 

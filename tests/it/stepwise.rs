@@ -11,7 +11,10 @@ use wrt::belief::{
 use wrt::policy::{
     Conclusion, ControllerParams, Ending, Executed, Next, Robust, TrueWorld, WrtModels, run_robust,
 };
-use wrt::policy::{Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn};
+use wrt::policy::{
+    LookaheadParams, Mode, Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn, lookahead,
+    run_robust_from,
+};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::ProbeModels;
 use wrt::world::Pose2;
@@ -310,5 +313,109 @@ fn a_bad_failure_penalty_is_an_error_not_a_decision() {
     p.selection.failure_penalty = f64::NAN;
     let e = Robust::new(&models, p, true).next(&prior).unwrap_err();
     assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
+    assert!(e.to_string().contains("failure_penalty"), "{e}");
+}
+
+/// The lookahead search on the toy, by hand, with execution cost k and prior 0.5 / 0.3 / 0.2
+/// (w* = cell 0); a leaf is worth the best goal WRT run next, `P(goal) - k`. At depth 1 the
+/// goal's reading tells nothing, so its posterior is the prior, outside the pre-image:
+/// Q(goal) = -k + (0.5 - k). The probe's reading names the cell, where the goal then holds with
+/// probability 1: Q(probe) = -k + (1 - k). At depths 2 and 3 a certain belief is worth 1 - k
+/// (the grasp ends it), so the probe stays at 1 - 2k.
+#[test]
+fn the_lookahead_search_values_a_telling_probe_above_a_blind_grasp() {
+    let models = Toy::new();
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let delta = Delta::new(0.1).unwrap();
+    let search = |b: &Belief, depth, k| {
+        let la = LookaheadParams {
+            depth,
+            execution_cost: k,
+            branch_below: 0.0,
+        };
+        lookahead(&models, b, delta, 1.0, la).unwrap().unwrap()
+    };
+    let k = 0.01;
+    for depth in [1, 2, 3] {
+        let plan = search(&prior, depth, k);
+        assert_eq!(plan.wrt, PROBE, "depth {depth}");
+        assert!(
+            (plan.value - (1.0 - 2.0 * k)).abs() < 1e-12,
+            "depth {depth}: {plan:?}"
+        );
+    }
+    // In the goal's pre-image already (0.95 > 1 - delta): the grasp ends the episode at once,
+    // worth 0.95 - k; probing first makes it certain, worth -k + (1 - k). The cost decides.
+    let sure = models.belief(&[0.95, 0.05, 0.0]);
+    let cheap = search(&sure, 2, 0.01);
+    assert_eq!(cheap.wrt, PROBE);
+    assert!((cheap.value - 0.98).abs() < 1e-12, "{cheap:?}");
+    let dear = search(&sure, 2, 0.1);
+    assert_eq!(dear.wrt, GOAL);
+    assert!((dear.value - 0.85).abs() < 1e-12, "{dear:?}");
+}
+
+#[test]
+fn the_lookahead_controller_probes_then_grasps_and_succeeds() {
+    let models = Toy::new();
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let la = LookaheadParams {
+        depth: 2,
+        execution_cost: 0.01,
+        branch_below: 0.01,
+    };
+    for truth in 0..3 {
+        let mut world = ToyWorld {
+            models: &models,
+            truth,
+            runs: vec![],
+        };
+        let episode = run_robust_from(
+            &models,
+            &mut world,
+            prior.clone(),
+            &toy_params(3),
+            Mode::Lookahead(la),
+            None,
+        )
+        .unwrap();
+        assert_eq!(episode.ending, Ending::Success, "truth {truth}");
+        let centre = models.grid.center(truth);
+        assert_eq!(world.runs, [(PROBE, models.grid.center(0)), (GOAL, centre)]);
+    }
+}
+
+#[test]
+fn bad_search_parameters_are_refused_naming_the_field() {
+    let models = Toy::new();
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let ok = LookaheadParams {
+        depth: 2,
+        execution_cost: 0.01,
+        branch_below: 0.01,
+    };
+    for (bad, field) in [
+        (LookaheadParams { depth: 0, ..ok }, "depth"),
+        (LookaheadParams { depth: 4, ..ok }, "depth"),
+        (
+            LookaheadParams {
+                execution_cost: -0.1,
+                ..ok
+            },
+            "execution_cost",
+        ),
+        (
+            LookaheadParams {
+                branch_below: f64::NAN,
+                ..ok
+            },
+            "branch_below",
+        ),
+    ] {
+        let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), 1.0, bad).unwrap_err();
+        assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
+        assert!(e.to_string().contains(field), "{e}");
+    }
+    let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), -1.0, ok).unwrap_err();
     assert!(e.to_string().contains("failure_penalty"), "{e}");
 }

@@ -1,0 +1,263 @@
+//! Receding-horizon search in belief space over the WRT library, after Hsiao, Lozano-Pérez and
+//! Kaelbling, "Robust grasping under object pose uncertainty", Autonomous Robots 31 (2011),
+//! which replaced the one-step rule of the WAFR paper by a forward search.
+//!
+//! # The search
+//! From belief `b`, every trajectory feasible at `w*(b)` is an action. An action's value is
+//!
+//! `Q(b, a, d) = - cost - c FP_a(b) + sum_k P(o_k | b, a) V_k`,
+//!
+//! over the nominal-observation classes `o_k` of the action placed at `w*(b)` (the classes the
+//! fast information gain groups states by): `P(o_k | b, a)` is the predicted, not-knocked mass
+//! of the states whose nominal reading is `o_k`, cell shares included; the knocked mass ends the
+//! episode and is worth nothing. `b_k = UB(b, a, o_k)` is the update execution makes
+//! ([`super::observe_placed`]). A goal action whose posterior satisfies the goal condition
+//! `G_delta` ends the episode, believed a success, with value `P_{b_k}(G)`, the chance it really
+//! is one. Otherwise `V_k = V(b_k, d - 1)`, the best action's value one step shallower, and at
+//! depth 0 the leaf value `max(0, max_g P_b(G_g) - c FP_g(b) - cost)` over the goal
+//! trajectories: what running the best goal WRT next (one more execution) would be worth.
+//!
+//! Branches less likely than `branch_below` are not expanded (their mass counts as worth
+//! nothing, so pruning never overrates an action). The search returns the first action; the
+//! controller re-plans after every observation.
+//!
+//! # Repeats
+//! An action whose readings leave the belief where it is (every likely class has the prior as
+//! its posterior) is worth `V(b, d - 1) - cost - c FP`: less than not running it, so the search
+//! never spends attempts repeating a trajectory that tells nothing new, which the one-step rule
+//! does when its information gain stays the largest.
+//!
+//! # Performance
+//! `O((A K)^d)` updates for `A` feasible actions and `K` expanded classes; placements of the
+//! library at each distinct `w*` are computed once per search.
+
+use super::{Role, WrtModels, failure_probability, goal_probability, observe_placed};
+use crate::belief::{Belief, Delta, Observation, ObservationFn};
+use crate::world::Pose2;
+use crate::{Error, ErrorKind, Result};
+use serde::{Deserialize, Serialize};
+
+/// Deepest search accepted: the cost grows as `(A K)^d`.
+pub const MAX_DEPTH: usize = 3;
+
+/// The parameters of the search.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LookaheadParams {
+    /// Executions searched ahead, 1 to [`MAX_DEPTH`].
+    pub depth: usize,
+    /// Value lost per execution (a success is worth 1): what makes a shorter plan better.
+    pub execution_cost: f64,
+    /// Observation classes predicted less likely than this are not expanded.
+    pub branch_below: f64,
+}
+
+impl LookaheadParams {
+    /// Checks every field; `at` names the table in errors.
+    ///
+    /// # Errors
+    /// [`ErrorKind::InvalidConfig`] naming the field.
+    pub fn validate(&self, at: &str) -> Result<()> {
+        if !(1..=MAX_DEPTH).contains(&self.depth) {
+            return Err(Error::invalid_config(
+                format!("{at}.depth"),
+                format!("must be 1 to {MAX_DEPTH}, got {}", self.depth),
+            ));
+        }
+        for (field, v) in [
+            ("execution_cost", self.execution_cost),
+            ("branch_below", self.branch_below),
+        ] {
+            if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+                return Err(Error::invalid_config(
+                    format!("{at}.{field}"),
+                    format!("must be in [0, 1), got {v}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the search chose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lookahead {
+    /// The trajectory to execute now.
+    pub wrt: usize,
+    /// Its value `Q(b, a, depth)`.
+    pub value: f64,
+}
+
+/// The rule's constants along one search.
+struct Search<'m, M: WrtModels> {
+    models: &'m M,
+    delta: Delta,
+    failure_penalty: f64,
+    params: LookaheadParams,
+    /// Placements already made: (trajectory, estimate) to its tables there.
+    placed: Vec<(usize, Pose2, M::Placed<'m>)>,
+    /// Feasibility already checked (an inverse-kinematics run of the path for the arm).
+    feasible: Vec<(usize, Pose2, bool)>,
+}
+
+/// The first action of the best plan of `params.depth` executions from belief `b`, every
+/// trajectory placed at `w*(b)`; `None` when the belief is empty or no trajectory is feasible.
+///
+/// # Errors
+/// [`ErrorKind::InvalidConfig`] for bad parameters; the update's errors other than an
+/// impossible reading (a branch whose reading is impossible is not expanded).
+pub fn lookahead<M: WrtModels>(
+    models: &M,
+    b: &Belief,
+    delta: Delta,
+    failure_penalty: f64,
+    params: LookaheadParams,
+) -> Result<Option<Lookahead>> {
+    params.validate("lookahead")?;
+    if !(failure_penalty.is_finite() && failure_penalty >= 0.0) {
+        return Err(Error::invalid_config(
+            "failure_penalty",
+            format!("must be non-negative and finite, got {failure_penalty}"),
+        ));
+    }
+    let mut search = Search {
+        models,
+        delta,
+        failure_penalty,
+        params,
+        placed: Vec::new(),
+        feasible: Vec::new(),
+    };
+    search.best(b, params.depth)
+}
+
+impl<'m, M: WrtModels> Search<'m, M> {
+    /// Index into `self.placed` of trajectory `wrt` placed at `e`, placing it if new.
+    fn placement(&mut self, wrt: usize, e: &Pose2) -> usize {
+        if let Some(i) = self.placed.iter().position(|(w, p, _)| *w == wrt && p == e) {
+            return i;
+        }
+        self.placed.push((wrt, *e, self.models.placed(wrt, e)));
+        self.placed.len() - 1
+    }
+
+    /// `F_tau(e)` of trajectory `wrt`, checked once per search.
+    fn feasible(&mut self, wrt: usize, e: &Pose2) -> bool {
+        if let Some(&(_, _, f)) = self.feasible.iter().find(|(w, p, _)| *w == wrt && p == e) {
+            return f;
+        }
+        let f = self.models.feasible(wrt, e);
+        self.feasible.push((wrt, *e, f));
+        f
+    }
+
+    fn best(&mut self, b: &Belief, depth: usize) -> Result<Option<Lookahead>> {
+        let Some(e) = b.most_likely_pose() else {
+            return Ok(None);
+        };
+        let mut best: Option<Lookahead> = None;
+        for wrt in 0..self.models.roles().len() {
+            if !self.feasible(wrt, &e) {
+                continue;
+            }
+            let value = self.q(b, wrt, &e, depth)?;
+            if best.is_none_or(|l| value > l.value) {
+                best = Some(Lookahead { wrt, value });
+            }
+        }
+        Ok(best)
+    }
+
+    /// `V(b, d)`: the leaf value at depth 0, else the best action's, never below the leaf's
+    /// (stopping the search is always possible).
+    fn value(&mut self, b: &Belief, depth: usize) -> Result<f64> {
+        let leaf = self.leaf(b);
+        if depth == 0 {
+            return Ok(leaf);
+        }
+        Ok(self.best(b, depth)?.map_or(leaf, |l| l.value.max(leaf)))
+    }
+
+    /// `max(0, max_g P_b(G_g) - c FP_g(b) - cost)` over the goal trajectories feasible at
+    /// `w*(b)`: one more execution, of the best goal WRT.
+    fn leaf(&mut self, b: &Belief) -> f64 {
+        let Some(e) = b.most_likely_pose() else {
+            return 0.0;
+        };
+        let mut best = 0.0f64;
+        for wrt in 0..self.models.roles().len() {
+            if self.models.roles()[wrt] != Role::Goal || !self.feasible(wrt, &e) {
+                continue;
+            }
+            let i = self.placement(wrt, &e);
+            let p = &self.placed[i].2;
+            let value = goal_probability(b, p)
+                - self.failure_penalty * failure_probability(b, p)
+                - self.params.execution_cost;
+            best = best.max(value);
+        }
+        best
+    }
+
+    /// `Q(b, wrt, d)` with the trajectory placed at `e = w*(b)`.
+    fn q(&mut self, b: &Belief, wrt: usize, e: &Pose2, depth: usize) -> Result<f64> {
+        let i = self.placement(wrt, e);
+        let (fp, branches) = {
+            let p = &self.placed[i].2;
+            (failure_probability(b, p), branches(self.models, b, p)?)
+        };
+        let goal = self.models.roles()[wrt] == Role::Goal;
+        let mut q = -self.params.execution_cost - self.failure_penalty * fp;
+        for (observation, weight) in branches {
+            if weight < self.params.branch_below {
+                continue;
+            }
+            let mut next = b.clone();
+            let updated = {
+                let p = &self.placed[i].2;
+                observe_placed(self.models, p, &observation, &mut next)
+            };
+            match updated {
+                Ok(_) => {}
+                Err(err) if err.kind() == ErrorKind::ImpossibleObservation => continue,
+                Err(err) => return Err(err),
+            }
+            let reached = goal.then(|| goal_probability(&next, &self.placed[i].2));
+            let v = match reached {
+                Some(pg) if self.delta.accepts(pg) => pg,
+                _ => self.value(&next, depth - 1)?,
+            };
+            q += weight * v;
+        }
+        Ok(q)
+    }
+}
+
+/// The nominal-observation classes of `placed` under `b` and their predicted probabilities: the
+/// predicted mass of every cell (the models' transition, less what the trajectory knocks there,
+/// as the update predicts it), spread over the cell's nominal readings by their shares. They
+/// sum to `1 - P(knocked)`, the failed state's prior mass counted as knocked.
+fn branches<M: WrtModels>(
+    models: &M,
+    b: &Belief,
+    placed: &M::Placed<'_>,
+) -> Result<Vec<(Observation, f64)>> {
+    let (cells, mass, _knocked) = models.transition().predict(
+        b.grid(),
+        b.cells(),
+        b.masses(),
+        b.failed(),
+        &super::FailuresOf(placed),
+    )?;
+    let mut classes = vec![0.0; placed.observations().len()];
+    for (&cell, &m) in cells.iter().zip(&mass) {
+        placed.cell_nominals(cell, &mut |k, w| classes[k] += m * w);
+    }
+    Ok(placed
+        .observations()
+        .iter()
+        .zip(classes)
+        .filter(|(_, m)| *m > 0.0)
+        .map(|(o, m)| (o.clone(), m))
+        .collect())
+}
