@@ -29,7 +29,8 @@
     # c in IG - c * FP (nats per unit of failure probability).
     failure_penalty: 1.0
     # Goal WRTs compete on IG - c * FP too when none has the belief in its pre-image (the
-    # paper's argmax over every trajectory; as config/experiment.toml).
+    # paper's argmax over every trajectory). The parameter's default is config/experiment.toml's
+    # controller.selection.goals_inform (built in); this file states the same (a test checks).
     goals_inform: true
     # Most trajectories executed in one episode.
     max_attempts: 10

@@ -55,6 +55,18 @@ impl ExperimentConfig {
         crate::config::load_toml(path)
     }
 
+    /// The shipped `config/experiment.toml` as built into the binary, whatever `WRT_CONFIG_DIR`
+    /// or the working directory hold: what the `wrt_selector` node's parameters default to.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Parse`](crate::ErrorKind::Parse) if the built-in file does not parse (a
+    /// test keeps it parsing).
+    pub fn built_in() -> Result<ExperimentConfig> {
+        let name = crate::shipped::EXPERIMENT;
+        let text = crate::shipped::config_text(name).unwrap_or_default();
+        crate::config::parse_toml(text, &format!("{name} (built in)"))
+    }
+
     /// A small run: 10 trials at the two smallest levels (`--quick`).
     pub fn quick(mut self) -> ExperimentConfig {
         self.trials = 10;

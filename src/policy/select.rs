@@ -38,9 +38,9 @@ pub struct SelectionParams {
     pub failure_penalty: f64,
     /// When no goal trajectory has the belief in its pre-image, whether goal trajectories compete
     /// with the information ones on `IG - c * FP`, as in the paper's pseudo-code (`argmax` over
-    /// every trajectory). Off when a file leaves the key out (as `config/demo.toml` does); the
-    /// shipped `config/experiment.toml` and `wrt_selector`'s parameter default turn it on.
-    #[serde(default)]
+    /// every trajectory). It has no default: every file states it (`config/experiment.toml` turns
+    /// it on, `config/demo.toml` off), and the `wrt_selector` node's parameter defaults to the
+    /// built-in `config/experiment.toml`'s.
     pub goals_inform: bool,
 }
 

@@ -426,3 +426,16 @@ fn with_goals_inform_a_goal_trajectory_can_win_on_information() {
     assert_eq!(sel.choice, Some(Choice::Information(1)));
     assert!((sel.scores[1].info_gain.unwrap() - LN2).abs() < 1e-15);
 }
+
+/// `goals_inform` has no default: a selection that leaves it out is refused, naming the key, so
+/// that no file can mean a value it does not state.
+#[test]
+fn a_selection_without_goals_inform_is_refused_naming_the_key() {
+    let text = "delta = 0.1\nfailure_penalty = 1.0\n";
+    let e = wrt::config::parse_toml::<SelectionParams>(text, "selection.toml").unwrap_err();
+    assert_eq!(e.kind(), wrt::ErrorKind::Parse);
+    assert!(e.to_string().contains("goals_inform"), "{e}");
+    let stated = format!("{text}goals_inform = false\n");
+    let p: SelectionParams = wrt::config::parse_toml(&stated, "selection.toml").unwrap();
+    assert!(!p.goals_inform);
+}

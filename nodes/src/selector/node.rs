@@ -77,6 +77,8 @@ pub const BACKEND_PARAMS: &[&str] = &[
 /// Never: the table is checked by a unit test.
 pub fn params_table() -> ParamTable {
     use ParameterValue as V;
+    let shipped = wrt::experiment::ExperimentConfig::built_in()
+        .expect("the built-in config/experiment.toml parses");
     let mut specs: Vec<ParamSpec> = crate::estimator::params_table()
         .specs()
         .iter()
@@ -111,7 +113,8 @@ pub fn params_table() -> ParamTable {
         ParamSpec {
             name: "goals_inform",
             kind: ParamKind::Bool,
-            default: V::Boolean(true),
+            // The experiment's setting is the one statement of it.
+            default: V::Boolean(shipped.controller.selection.goals_inform),
             range: ParamRange::Any,
             description: "goal WRTs compete on IG - c * FP too when none has the belief in its pre-image",
             read_only: true,

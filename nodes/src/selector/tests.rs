@@ -399,6 +399,12 @@ fn the_parameter_table_and_the_shipped_params_file_agree() {
     let s = node::settings(&p).unwrap();
     assert!(s.information);
     assert_eq!(s.controller.max_attempts, 10);
+    // goals_inform is stated once, by the experiment: the default and this file follow it
+    let experiment = wrt::experiment::ExperimentConfig::built_in().unwrap();
+    let stated = experiment.controller.selection.goals_inform;
+    assert_eq!(s.controller.selection.goals_inform, stated);
+    let default = params_table().resolve([]).unwrap();
+    assert_eq!(default.bool("goals_inform").unwrap(), stated);
     let est = crate::estimator::params_table();
     for &name in node::BACKEND_PARAMS {
         assert_eq!(
