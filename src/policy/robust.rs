@@ -21,12 +21,14 @@ pub enum Next {
 }
 
 /// What the robust controller concludes from the belief after an execution.
+///
+/// It sees only the belief (updated with the reading): whether the object was knocked, the true
+/// world's business, is not among its conclusions. The loop that runs it against a true world
+/// ([`run_robust`], a node's driver) ends a knocked trial.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Conclusion {
     /// Not done: ask [`Robust::next`] again.
     Continue,
-    /// The execution knocked the object (an unsensed contact): the episode is over.
-    Knocked,
     /// A goal trajectory ran and the updated belief satisfies the goal condition `G_delta` for
     /// its result: the episode is over, believed a success.
     GoalReached,
@@ -204,17 +206,15 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         observe_placed(self.models, p, observation, b)
     }
 
-    /// Ends the pending decision: `knocked` says whether the execution reported an unsensed
-    /// contact, `b` is the belief updated with its reading.
+    /// Ends the pending decision: `b` is the belief updated with its reading. The verdict reads
+    /// the belief only, never what really happened.
     ///
     /// # Errors
     /// [`ErrorKind::OutOfOrder`] without a pending decision.
-    pub fn observed(&mut self, b: &Belief, knocked: bool) -> Result<Conclusion> {
+    pub fn observed(&mut self, b: &Belief) -> Result<Conclusion> {
         let p = self.pending_placed("observed")?;
         let wrt = self.pending.as_ref().map_or(0, |p| p.wrt);
-        let verdict = if knocked {
-            Conclusion::Knocked
-        } else if self.models.roles()[wrt] == Role::Goal
+        let verdict = if self.models.roles()[wrt] == Role::Goal
             && self.params.selection.delta.accepts(goal_probability(b, p))
         {
             Conclusion::GoalReached
@@ -238,11 +238,17 @@ impl<'m, M: WrtModels> Robust<'m, M> {
 /// gathering (Section 3.6, `information = true`), from belief `b`: [`Robust`] run against `world`.
 ///
 /// # Behaviour
-/// Repeats: place the trajectories at `w*(b)`; choose (the nominal goal WRT, or the selection
-/// rule over every feasible trajectory); execute from home; update the belief with the reading.
-/// Stops with success when, after a goal trajectory, the updated belief gives that execution's
-/// result the goal with probability above `1 - delta` (the goal condition `G_delta`), with
-/// `Knocked` on an unsensed contact, and with `GaveUp` after `max_attempts` executions.
+/// The controller ([`Robust`]) repeats: place the trajectories at `w*(b)`; choose (the nominal
+/// goal WRT, or the selection rule over every feasible trajectory); have it executed from home;
+/// update the belief with the reading; conclude from the belief. It stops when, after a goal
+/// trajectory, the updated belief gives that execution's result the goal with probability above
+/// `1 - delta` (the goal condition `G_delta`: success if the grasp really holds, else
+/// `WrongGrasp`), and with `GaveUp` after `max_attempts` executions.
+///
+/// This loop is the trial's harness around the controller: it alone looks at what really
+/// happened ([`Executed::outcome`](super::Executed::outcome)). After an unsensed contact it ends
+/// the trial as [`Ending::Knocked`], whatever the belief made of the reading (an impossible
+/// one included): the knock is the cause.
 ///
 /// # Errors
 /// Errors of the world and of the models (shapes, non-finite readings). An impossible reading is
@@ -294,6 +300,10 @@ pub fn run_robust_from(
             entropy_after: b.entropy(),
             support_after: b.cells().len(),
         });
+        // The harness's check, before the controller's: a knocked object ends the trial.
+        if outcome == Outcome::Failed {
+            break Ending::Knocked;
+        }
         match updated {
             Ok(_) => {}
             Err(err) if err.kind() == ErrorKind::ImpossibleObservation => {
@@ -301,9 +311,8 @@ pub fn run_robust_from(
             }
             Err(err) => return Err(err),
         }
-        match controller.observed(&b, outcome == Outcome::Failed)? {
+        match controller.observed(&b)? {
             Conclusion::Continue => {}
-            Conclusion::Knocked => break Ending::Knocked,
             Conclusion::GoalReached => {
                 break match outcome {
                     Outcome::Ended { goal: true } => Ending::Success,

@@ -15,8 +15,9 @@ use crate::world::Pose2;
 pub struct Executed {
     /// The reading `<phi, c>` the robot reports.
     pub observation: Observation,
-    /// What really happened: knocked, or ended with the goal holding or not. A controller never
-    /// reads this to decide; the experiment scores with it.
+    /// What really happened: knocked, or ended with the goal holding or not. A controller
+    /// ([`Robust`](super::Robust)) never reads this; the harness that runs it against the world
+    /// ([`run_robust`](super::run_robust), the experiment) ends and scores trials with it.
     pub outcome: Outcome,
 }
 

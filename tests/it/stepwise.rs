@@ -192,10 +192,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     assert_eq!(b.cells(), &[2]);
     assert_eq!(b.prob(2), 1.0);
     // the probe "reached the goal" in cell 2, with probability 1 under b, but it is a probe
-    assert_eq!(
-        ctl.observed(&b, got.outcome == Outcome::Failed).unwrap(),
-        Conclusion::Continue
-    );
+    assert_eq!(ctl.observed(&b).unwrap(), Conclusion::Continue);
     assert_eq!(ctl.pending(), None);
 
     let Next::Execute(second) = ctl.next(&b).unwrap() else {
@@ -214,7 +211,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let before = b.clone();
     ctl.update(&mut b, &got.observation).unwrap();
     assert_eq!(b, before, "the grasp observes nothing");
-    assert_eq!(ctl.observed(&b, false).unwrap(), Conclusion::GoalReached);
+    assert_eq!(ctl.observed(&b).unwrap(), Conclusion::GoalReached);
 
     // run_robust drives the same steps against the same world
     let mut fresh = ToyWorld {
@@ -262,7 +259,7 @@ fn robust_execution_alone_retries_the_nominal_grasp_and_trusts_its_belief() {
         panic!("the nominal grasp is feasible")
     };
     assert_eq!((p.wrt, p.placed_at), (GOAL, centre(0)));
-    assert_eq!(ctl.observed(&prior, false).unwrap(), Conclusion::Continue);
+    assert_eq!(ctl.observed(&prior).unwrap(), Conclusion::Continue);
     assert_eq!(ctl.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
 
     let mut w = world(&models);
@@ -276,7 +273,7 @@ fn robust_execution_alone_retries_the_nominal_grasp_and_trusts_its_belief() {
 fn out_of_order_calls_are_refused_and_the_budget_holds() {
     let (models, prior, _) = scenario();
     let mut ctl = Robust::new(&models, params(1), false);
-    let e = ctl.observed(&prior, false).unwrap_err();
+    let e = ctl.observed(&prior).unwrap_err();
     assert_eq!(e.kind(), wrt::ErrorKind::OutOfOrder);
     assert!(e.to_string().contains("Robust::observed"), "{e}");
     let mut b = prior.clone();
@@ -290,10 +287,9 @@ fn out_of_order_calls_are_refused_and_the_budget_holds() {
     };
     assert_eq!(p.role, Role::Goal);
     assert_eq!(p.info_gain, None);
-    // an unsensed contact ends the episode whatever the belief says
-    assert_eq!(ctl.observed(&prior, true).unwrap(), Conclusion::Knocked);
+    assert_eq!(ctl.observed(&prior).unwrap(), Conclusion::Continue);
     assert_eq!(
-        ctl.observed(&prior, false).unwrap_err().kind(),
+        ctl.observed(&prior).unwrap_err().kind(),
         wrt::ErrorKind::OutOfOrder,
         "the decision was consumed"
     );
@@ -311,4 +307,49 @@ fn a_bad_failure_penalty_is_an_error_not_a_decision() {
     let e = Robust::new(&models, p, true).next(&prior).unwrap_err();
     assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
     assert!(e.to_string().contains("failure_penalty"), "{e}");
+}
+
+/// The toy world with the object knocked by every execution, reporting a reading that no cell
+/// of the belief can give (so the belief update finds it impossible).
+struct KnockingWorld;
+
+impl TrueWorld for KnockingWorld {
+    fn execute(&mut self, _wrt: usize, _e: &Pose2) -> wrt::Result<Executed> {
+        Ok(Executed {
+            observation: Observation::new(0, vec![7.0]).unwrap(),
+            outcome: Outcome::Failed,
+        })
+    }
+}
+
+/// A knock is the cause of the trial's end even when its reading is impossible under the
+/// belief: the harness checks the true world's outcome before the update's verdict (the old
+/// order recorded this trial as `impossible-observation`).
+#[test]
+fn a_knock_with_an_impossible_reading_ends_as_knocked() {
+    let models = Toy::new();
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    for information in [false, true] {
+        // the reading is impossible indeed
+        let mut ctl = Robust::new(&models, toy_params(3), information);
+        let Next::Execute(p) = ctl.next(&prior).unwrap() else {
+            panic!("a trajectory is feasible")
+        };
+        let got = KnockingWorld.execute(p.wrt, &p.placed_at).unwrap();
+        let mut b = prior.clone();
+        let e = ctl.update(&mut b, &got.observation).unwrap_err();
+        assert_eq!(e.kind(), wrt::ErrorKind::ImpossibleObservation);
+
+        let ep = run_robust(
+            &models,
+            &mut KnockingWorld,
+            prior.clone(),
+            &toy_params(3),
+            information,
+        )
+        .unwrap();
+        assert_eq!(ep.ending, Ending::Knocked, "information = {information}");
+        assert_eq!(ep.executions(), 1);
+        assert_eq!(ep.belief, prior, "the impossible reading left the belief");
+    }
 }

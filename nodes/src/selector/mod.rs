@@ -13,8 +13,16 @@
 //!    `TrajectoryCommand` (a fresh `command_id`, `estimated_pose = w*(b)`, the joint path);
 //! 3. it waits for the `ContactObservation` answering that id (the arm's outcome) and then for
 //!    the `Belief` whose `command_id` says it includes that observation;
-//! 4. the controller's verdict on that belief ends the episode (goal condition, knocked) or
-//!    goes back to 2; so do the attempt budget and infeasibility.
+//! 4. the controller's verdict on that belief ends the episode (goal condition) or goes back to
+//!    2; so do the attempt budget and infeasibility.
+//!
+//! The controller decides from beliefs only. What the arm reports about the world itself ends
+//! the episode outside it, as soon as the answer arrives: `OUTCOME_INFEASIBLE` (the command was
+//! not run) and `OUTCOME_FAILED` (the arm's driver reports that the object was knocked: in
+//! simulation the `sim_arm` knows it, on a real arm a collision the hand's sensors did not
+//! register, such as a joint-torque spike). The controller's models cannot sense that contact,
+//! and no decision after it means anything, so the selector ends the episode as `knocked`
+//! without asking the controller, as the experiment's harness does.
 //!
 //! # Faults
 //! - No contact observation or no updated belief within the node's timeouts: the episode is
@@ -88,7 +96,7 @@ pub struct SelectorSettings {
 enum Phase {
     Idle,
     AwaitContact { id: u64 },
-    AwaitBelief { id: u64, knocked: bool },
+    AwaitBelief { id: u64 },
 }
 
 /// The decision last sent, for the statuses that follow it.
@@ -222,11 +230,11 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             // Cannot fail: no episode runs and a belief was just taken.
             Phase::Idle if self.autostarts() => self.start(stamp),
             Phase::Idle => Ok(vec![]),
-            Phase::AwaitBelief { id: want, knocked } if id == want => {
+            Phase::AwaitBelief { id: want } if id == want => {
                 self.standing_on = id;
-                Ok(self.judge(&b, knocked, stamp))
+                Ok(self.judge(&b, stamp))
             }
-            Phase::AwaitContact { id: want } | Phase::AwaitBelief { id: want, .. }
+            Phase::AwaitContact { id: want } | Phase::AwaitBelief { id: want }
                 if id != self.standing_on && id != want =>
             {
                 Ok(self.end(
@@ -266,7 +274,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         if id != want {
             return Err(reject(format!("waiting for command {want}")));
         }
-        let knocked = match msg.outcome {
+        match msg.outcome {
             ContactObservation::OUTCOME_INFEASIBLE => {
                 return Ok(self.end(
                     Ending::Infeasible.name(),
@@ -275,16 +283,26 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                     stamp,
                 ));
             }
-            ContactObservation::OUTCOME_FAILED => true,
-            ContactObservation::OUTCOME_CONTACT | ContactObservation::OUTCOME_COMPLETED => false,
+            ContactObservation::OUTCOME_FAILED => {
+                return Ok(self.end(
+                    Ending::Knocked.name(),
+                    false,
+                    format!(
+                        "the arm reports that command {id} made an unsensed contact: the \
+                         object was knocked"
+                    ),
+                    stamp,
+                ));
+            }
+            ContactObservation::OUTCOME_CONTACT | ContactObservation::OUTCOME_COMPLETED => {}
             other => unreachable!("wire::check_contact refused outcome {other}"),
-        };
-        self.phase = Phase::AwaitBelief { id, knocked };
+        }
+        self.phase = Phase::AwaitBelief { id };
         // The estimator's update may have overtaken the arm's answer.
         match self.latest.clone() {
             Some((bid, b)) if bid == id => {
                 self.standing_on = id;
-                Ok(self.judge(&b, knocked, stamp))
+                Ok(self.judge(&b, stamp))
             }
             _ => Ok(vec![]),
         }
@@ -354,19 +372,13 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     }
 
     /// The controller's verdict on the updated belief, then the next decision if any.
-    fn judge(&mut self, b: &Belief, knocked: bool, stamp: Time) -> Vec<Action> {
+    fn judge(&mut self, b: &Belief, stamp: Time) -> Vec<Action> {
         let Some(ctl) = self.controller.as_mut() else {
             return vec![];
         };
         let id = self.sent.as_ref().map_or(0, |s| s.id);
-        match ctl.observed(b, knocked) {
+        match ctl.observed(b) {
             Ok(Conclusion::Continue) => self.decide(b, stamp),
-            Ok(Conclusion::Knocked) => self.end(
-                Ending::Knocked.name(),
-                false,
-                format!("command {id} made an unsensed contact: the object was knocked"),
-                stamp,
-            ),
             Ok(Conclusion::GoalReached) => {
                 let p = self.sent.as_ref().map_or(0.0, |s| {
                     wrt::policy::goal_probability(

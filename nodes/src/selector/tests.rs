@@ -318,12 +318,33 @@ fn a_restarted_estimator_aborts_the_episode_with_a_clear_status() {
 #[test]
 fn endings_knocked_infeasible_gave_up_and_aborted() {
     let (models, grid, prune) = backend();
-    // knocked: an unsensed contact, once the belief includes it
+    // knocked: the arm's answer says so, and the episode ends at once, without the
+    // controller or the updated belief (the controller cannot sense the contact)
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    let (mut sel, c) = started(&models, &mut est, false, 5);
+    let m = contact(c.command_id, &reading(false, 0.1), Outcome::Failed);
+    let a = sel.on_contact(&m, Time::default()).unwrap();
+    let st = statuses(&a);
+    assert_eq!((st[0].ending.as_str(), st[0].success), ("knocked", false));
+    assert!(
+        st[0].detail.contains(&c.command_id.to_string()),
+        "{}",
+        st[0].detail
+    );
+    assert!(commands(&a).is_empty());
+    assert!(!sel.running());
+    // the belief that includes the knock changes nothing afterwards
+    est.on_contact(&m).unwrap();
+    assert!(
+        sel.on_belief(&belief_msg(&est), Time::default())
+            .unwrap()
+            .is_empty()
+    );
+    // the same when the estimator's update overtakes the arm's answer
     let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
     let (mut sel, c) = started(&models, &mut est, false, 5);
     let m = contact(c.command_id, &reading(false, 0.1), Outcome::Failed);
     est.on_contact(&m).unwrap();
-    // the estimator's update overtakes the arm's answer
     assert!(
         sel.on_belief(&belief_msg(&est), Time::default())
             .unwrap()
