@@ -154,7 +154,8 @@ pub struct TrialRecord {
     pub ending: Ending,
     /// Trajectories executed.
     pub executions: usize,
-    /// Information trajectories executed.
+    /// Trajectories executed because they were chosen for information (a goal trajectory run
+    /// for its contacts included).
     pub information_actions: usize,
     /// Entropy of the final belief, nats.
     pub final_entropy: f64,

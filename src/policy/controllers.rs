@@ -137,7 +137,7 @@ pub fn run_open_loop(
         decisions: vec![Decision {
             planned: Planned {
                 wrt: g,
-                role: Role::Goal,
+                chosen_for: Role::Goal,
                 placed_at: *e,
                 goal_probability: p_goal,
                 failure_probability: fp,

@@ -44,8 +44,11 @@ impl Ending {
 pub struct Planned {
     /// Index of the trajectory to execute.
     pub wrt: usize,
-    /// Whether it was chosen to reach the goal or to gain information.
-    pub role: Role,
+    /// Why it was chosen: to reach the goal, or to gain information. Not the trajectory's own
+    /// role: with `goals_inform` a goal trajectory can be chosen for what its contacts tell
+    /// ([`Choice::Information`](super::Choice::Information)), and then it is an information
+    /// action.
+    pub chosen_for: Role,
     /// The estimate `w*(b)` it is placed at.
     pub placed_at: Pose2,
     /// Its goal probability under the belief it was chosen on.
@@ -90,11 +93,11 @@ impl Episode {
         self.decisions.len()
     }
 
-    /// Information trajectories executed.
+    /// Trajectories executed because they were chosen for information (whatever their own role).
     pub fn information_actions(&self) -> usize {
         self.decisions
             .iter()
-            .filter(|d| d.planned.role == Role::Information)
+            .filter(|d| d.planned.chosen_for == Role::Information)
             .count()
     }
 }

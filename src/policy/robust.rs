@@ -118,7 +118,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
             .collect();
         let mut placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
         let mut info_gains = Vec::new();
-        let (chosen, p_goal, fp, info_gain) = if self.information {
+        let (chosen, chosen_for, p_goal, fp, info_gain) = if self.information {
             let candidates: Vec<Candidate<'_>> = feasible
                 .iter()
                 .zip(&placed)
@@ -141,9 +141,19 @@ impl<'m, M: WrtModels> Robust<'m, M> {
                 .filter_map(|(&i, s)| s.info_gain.map(|g| (i, g)))
                 .collect();
             match sel.choice {
-                Some(Choice::Goal(k) | Choice::Information(k)) => {
+                Some(choice) => {
+                    let (k, reason) = match choice {
+                        Choice::Goal(k) => (k, Role::Goal),
+                        Choice::Information(k) => (k, Role::Information),
+                    };
                     let s = sel.scores[k];
-                    (k, s.goal_probability, s.failure_probability, s.info_gain)
+                    (
+                        k,
+                        reason,
+                        s.goal_probability,
+                        s.failure_probability,
+                        s.info_gain,
+                    )
                 }
                 None if feasible.is_empty() => return Ok(Next::Done(Ending::Infeasible)),
                 None => return Ok(Next::Done(Ending::GaveUp)),
@@ -154,7 +164,8 @@ impl<'m, M: WrtModels> Robust<'m, M> {
                 return Ok(Next::Done(Ending::Infeasible));
             };
             let p = &placed[k];
-            (k, goal_probability(b, p), failure_probability(b, p), None)
+            let (p_goal, fp) = (goal_probability(b, p), failure_probability(b, p));
+            (k, Role::Goal, p_goal, fp, None)
         };
         let decide_seconds = start.elapsed().as_secs_f64();
         let wrt = feasible[chosen];
@@ -165,7 +176,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         });
         Ok(Next::Execute(Planned {
             wrt,
-            role: roles[wrt],
+            chosen_for,
             placed_at: e,
             goal_probability: p_goal,
             failure_probability: fp,

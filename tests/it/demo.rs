@@ -18,7 +18,7 @@ fn shipped_scenario_localises_the_box_then_reaches_the_goal() {
     assert_eq!(ep.ending, Ending::Success);
     let last = ep.decisions.last().unwrap();
     assert_eq!(s.probes[last.planned.wrt].name, "touch_face_centre");
-    assert_eq!(last.planned.role, Role::Goal);
+    assert_eq!(last.planned.chosen_for, Role::Goal);
     // information first: the prior is too wide for the goal's pre-image
     assert!(ep.information_actions() >= 1);
     let mut h = demo.prior.entropy();

@@ -52,7 +52,7 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
         assert_eq!(r.executions, ds.len());
         let probes = ds
             .iter()
-            .filter(|d| d.planned.role == Role::Information)
+            .filter(|d| d.planned.chosen_for == Role::Information)
             .count();
         assert_eq!(r.information_actions, probes);
         if kind == ControllerKind::Robust {
@@ -67,7 +67,7 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
                 .all(|d| d.executed.outcome != Outcome::Failed)
         );
         let last = ds.last().unwrap();
-        let believed_done = last.planned.role == Role::Goal
+        let believed_done = s.models.roles()[last.planned.wrt] == Role::Goal
             && delta.accepts(goal_probability(
                 &t.episode.belief,
                 &s.models.placed(last.planned.wrt, &last.planned.placed_at),

@@ -41,11 +41,13 @@ fn params(max_attempts: usize) -> ControllerParams {
 /// that reaches the goal only when the object is in the cell it is placed at and observes
 /// nothing, and an information probe that tells the three cells apart exactly. The probe
 /// happens to end in a grasp when the object is in cell 2: only its role may keep that from
-/// ending the episode.
+/// ending the episode. With `goal_observes`, the goal grasp's reading tells the cells apart as
+/// the probe's does.
 struct Toy {
     grid: Arc<Grid>,
     roles: Vec<Role>,
     sensor: SensorModel,
+    goal_observes: bool,
 }
 
 const GOAL: usize = 0;
@@ -78,6 +80,7 @@ impl Toy {
             roles: vec![Role::Goal, Role::Information],
             // noise-free: a reading other than a cell's nominal one is impossible there
             sensor: sensor(1.0, 0.0, 1e-6),
+            goal_observes: false,
         }
     }
 
@@ -97,6 +100,7 @@ impl WrtModels for Toy {
         let at = self.grid.locate(e);
         let (values, goal): (Vec<f64>, Vec<bool>) = (0..n as CellIndex)
             .map(|c| match wrt {
+                GOAL if self.goal_observes => (f64::from(c), Some(c) == at),
                 GOAL => (0.0, Some(c) == at),
                 _ => (f64::from(c), c == 2),
             })
@@ -172,7 +176,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let Next::Execute(first) = &opening else {
         panic!("{opening:?}")
     };
-    assert_eq!((first.wrt, first.role), (PROBE, Role::Information));
+    assert_eq!((first.wrt, first.chosen_for), (PROBE, Role::Information));
     assert_eq!(first.placed_at, centre(0));
     assert!(
         (first.info_gain.unwrap() - h_prior).abs() < 1e-12,
@@ -198,7 +202,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let Next::Execute(second) = ctl.next(&b).unwrap() else {
         panic!("the goal is in its pre-image")
     };
-    assert_eq!((second.wrt, second.role), (GOAL, Role::Goal));
+    assert_eq!((second.wrt, second.chosen_for), (GOAL, Role::Goal));
     assert_eq!(second.placed_at, centre(2));
     assert_eq!(second.goal_probability, 1.0);
     assert_eq!(second.failure_probability, 0.0);
@@ -285,7 +289,7 @@ fn out_of_order_calls_are_refused_and_the_budget_holds() {
     let Next::Execute(p) = ctl.next(&prior).unwrap() else {
         panic!("the nominal goal probe is always feasible")
     };
-    assert_eq!(p.role, Role::Goal);
+    assert_eq!(p.chosen_for, Role::Goal);
     assert_eq!(p.info_gain, None);
     assert_eq!(ctl.observed(&prior).unwrap(), Conclusion::Continue);
     assert_eq!(
@@ -307,6 +311,34 @@ fn a_bad_failure_penalty_is_an_error_not_a_decision() {
     let e = Robust::new(&models, p, true).next(&prior).unwrap_err();
     assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
     assert!(e.to_string().contains("failure_penalty"), "{e}");
+}
+
+/// With `goals_inform`, a goal trajectory that tells as much as the probe wins the information
+/// choice (ties go to the first candidate, the goal): it runs for its reading, and is counted as
+/// an information action, not a goal one. Its reading puts the belief on cell 2, where the same
+/// goal trajectory then runs for the goal.
+#[test]
+fn a_goal_trajectory_chosen_for_information_counts_as_an_information_action() {
+    let models = Toy {
+        goal_observes: true,
+        ..Toy::new()
+    };
+    let centre = |c| models.grid.center(c);
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let mut params = toy_params(3);
+    params.selection.goals_inform = true;
+    let mut world = ToyWorld {
+        models: &models,
+        truth: 2,
+        runs: vec![],
+    };
+    let ep = run_robust(&models, &mut world, prior, &params, true).unwrap();
+    assert_eq!(ep.ending, Ending::Success);
+    assert_eq!(world.runs, vec![(GOAL, centre(0)), (GOAL, centre(2))]);
+    let reasons: Vec<Role> = ep.decisions.iter().map(|d| d.planned.chosen_for).collect();
+    assert_eq!(reasons, vec![Role::Information, Role::Goal]);
+    assert!(ep.decisions[0].planned.info_gain.is_some());
+    assert_eq!(ep.information_actions(), 1);
 }
 
 /// The toy world with the object knocked by every execution, reporting a reading that no cell

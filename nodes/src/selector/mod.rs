@@ -443,14 +443,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             guarded: true,
             close_hand: self.models.close_hand(wrt),
         };
-        let detail = match (planned.role, planned.info_gain) {
-            (Role::Goal, None) => format!(
+        let detail = match planned.chosen_for {
+            Role::Goal => format!(
                 "goal: P(G) = {:.4} at w* = ({:.4}, {:.4}, {:.4})",
                 planned.goal_probability, e.x, e.y, e.theta
             ),
-            (_, ig) => format!(
+            Role::Information => format!(
                 "information: IG = {:.4} nats, FP = {:.4}, at w* = ({:.4}, {:.4}, {:.4})",
-                ig.unwrap_or(0.0),
+                planned.info_gain.unwrap_or(0.0),
                 planned.failure_probability,
                 e.x,
                 e.y,
@@ -459,10 +459,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         };
         let status = ExecutionStatus {
             header,
-            mode: match (planned.role, planned.info_gain) {
-                (Role::Goal, None) => ExecutionStatus::MODE_GOAL,
-                _ => ExecutionStatus::MODE_INFORMATION,
-            },
+            mode: mode(&planned),
             wrt_name: name,
             command_id: id,
             information_gain: planned.info_gain.unwrap_or(0.0),
@@ -484,10 +481,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         let attempts = self.controller.as_ref().map_or(0, |c| c.attempts());
         let (mode, wrt_name, command_id, ig, fp) = match &self.sent {
             Some(s) => (
-                match (s.planned.role, s.planned.info_gain) {
-                    (Role::Goal, None) => ExecutionStatus::MODE_GOAL,
-                    _ => ExecutionStatus::MODE_INFORMATION,
-                },
+                mode(&s.planned),
                 self.models.wrt_name(s.wrt).to_owned(),
                 s.id,
                 s.planned.info_gain.unwrap_or(0.0),
@@ -512,6 +506,15 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         self.controller = None;
         self.last_status = Some(status.clone());
         vec![Action::Status(status)]
+    }
+}
+
+/// The status's mode: why the decision was made (a goal trajectory chosen for what its contacts
+/// tell is an information action).
+fn mode(planned: &Planned) -> u8 {
+    match planned.chosen_for {
+        Role::Goal => ExecutionStatus::MODE_GOAL,
+        Role::Information => ExecutionStatus::MODE_INFORMATION,
     }
 }
 

@@ -68,7 +68,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         println!(
             "{:>4} {:<11} {:<18} {:>24} {:>9.3} {:>7.3} {:>18} {:>8.3} {:>7} {:>10}",
             i + 1,
-            format!("{:?}", d.planned.role).to_lowercase(),
+            format!("{:?}", d.planned.chosen_for).to_lowercase(),
             s.probes[d.planned.wrt].name,
             format!("({:.3}, {:.3}, {:.1})", p.x, p.y, p.theta.to_degrees()),
             d.planned.goal_probability,

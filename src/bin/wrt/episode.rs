@@ -160,7 +160,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     for (i, s) in steps.iter().enumerate() {
         let d = &s.decision;
         let p = d.planned.placed_at;
-        let mode = format!("{:?}", d.planned.role).to_lowercase();
+        let mode = format!("{:?}", d.planned.chosen_for).to_lowercase();
         let wrt = &wrts[d.planned.wrt];
         let best_goal = s
             .goal_probabilities
