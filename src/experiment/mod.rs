@@ -1,9 +1,12 @@
 //! The paper's experiment (Section 4): every controller at every uncertainty level, many seeded
 //! trials each, in parallel, reproducible bit for bit.
 //!
-//! A trial draws the true pose from the Gaussian around the estimate (truncated to the belief
-//! grid by redrawing, and counted), starts every controller from the same prior (that Gaussian)
-//! and the same true pose, and scores success in the true world. Trials are paired: trial `i` of
+//! A trial draws the true pose from the Gaussian around the estimate, starts every controller
+//! from the same prior (that Gaussian on the belief grid) and the same true pose, and scores
+//! success in the true world. No draw is rejected: a true pose off the belief grid is a trial
+//! like any other, run in the true world, which can hold the object anywhere on the table, and
+//! scored as it ends; its record says so ([`TrialRecord::on_grid`]), because the belief, whose
+//! prior mass is on the grid, cannot represent it. Trials are paired: trial `i` of
 //! one level has the same true pose for every controller, which makes the comparison sharper.
 
 mod assembly;
@@ -146,8 +149,9 @@ pub struct TrialRecord {
     pub true_y: f64,
     /// The sampled true pose.
     pub true_theta: f64,
-    /// Draws rejected because they fell outside the belief grid before this pose was accepted.
-    pub truncated_draws: u32,
+    /// Whether the true pose lies on the belief grid; off it, the belief cannot represent the
+    /// truth (the trial still runs and counts).
+    pub on_grid: bool,
     /// Whether the final grasp satisfies the goal in the true world with no unsensed contact.
     pub success: bool,
     /// How the episode ended (the failure cause when it failed).
@@ -177,35 +181,25 @@ fn stream_seed(seed: u64, parts: &[u64]) -> u64 {
     z
 }
 
-/// Draws the true pose of trial `trial` at `level`: Gaussian around `estimate`, redrawn until it
-/// lies on the grid. Returns the pose and the number of rejected draws.
+/// Draws the true pose of trial `trial` at `level`: one draw from the Gaussian around
+/// `estimate`, wherever it falls (a pose off the belief grid is kept: see the module's docs).
 ///
 /// # Errors
-/// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) when 10 000 draws in a row miss
-/// the grid (the grid is far too small for the level).
+/// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a level whose standard
+/// deviations are not positive and finite.
 pub fn sample_true_pose(
-    grid: &Grid,
     estimate: &Pose2,
     level: &Level,
     seed: u64,
     level_index: usize,
     trial: usize,
-) -> Result<(Pose2, u32)> {
+) -> Result<Pose2> {
     let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(seed, &[level_index as u64, trial as u64]));
     let [nxy, nt] = level.normals(level_index)?;
-    for rejected in 0..10_000u32 {
-        let p = Pose2::new(
-            estimate.x + nxy.sample(&mut rng),
-            estimate.y + nxy.sample(&mut rng),
-            estimate.theta + nt.sample(&mut rng),
-        );
-        if grid.locate(&p).is_some() {
-            return Ok((p, rejected));
-        }
-    }
-    Err(Error::invalid_config(
-        format!("level {level_index}"),
-        "10000 draws of the true pose in a row fell outside the belief grid: widen the grid",
+    Ok(Pose2::new(
+        estimate.x + nxy.sample(&mut rng),
+        estimate.y + nxy.sample(&mut rng),
+        estimate.theta + nt.sample(&mut rng),
     ))
 }
 
@@ -278,8 +272,8 @@ pub fn run(
 pub struct Trial {
     /// The sampled true pose.
     pub true_pose: Pose2,
-    /// Draws rejected because they fell outside the belief grid.
-    pub truncated_draws: u32,
+    /// Whether the true pose lies on the belief grid.
+    pub on_grid: bool,
     /// The prior every controller of the trial starts from.
     pub prior: Belief,
     /// What the controller did.
@@ -346,7 +340,7 @@ pub fn run_trial(
 fn record(level_index: usize, controller: ControllerKind, trial: usize, t: Trial) -> TrialRecord {
     let Trial {
         true_pose,
-        truncated_draws,
+        on_grid,
         episode,
         ..
     } = t;
@@ -357,7 +351,7 @@ fn record(level_index: usize, controller: ControllerKind, trial: usize, t: Trial
         true_x: true_pose.x,
         true_y: true_pose.y,
         true_theta: true_pose.theta,
-        truncated_draws,
+        on_grid,
         success: episode.ending == Ending::Success,
         ending: episode.ending,
         executions: episode.executions(),
@@ -408,14 +402,8 @@ fn run_episode_from(
         ));
     };
     let estimate = setup.estimate();
-    let (true_pose, truncated_draws) = sample_true_pose(
-        setup.grid(),
-        &estimate,
-        level,
-        params.seed,
-        level_index,
-        trial,
-    )?;
+    let true_pose = sample_true_pose(&estimate, level, params.seed, level_index, trial)?;
+    let on_grid = setup.grid().locate(&true_pose).is_some();
     let prior = prior(setup, level)?;
     let noise_seed = stream_seed(
         params.seed,
@@ -455,7 +443,7 @@ fn run_episode_from(
     };
     Ok(Trial {
         true_pose,
-        truncated_draws,
+        on_grid,
         prior: kept_prior,
         episode,
     })

@@ -32,6 +32,10 @@ pub struct Summary {
     pub trials: usize,
     /// Successful trials.
     pub successes: usize,
+    /// Trials whose true pose lies off the belief grid (counted in `trials` like the others).
+    pub off_grid: usize,
+    /// Successful trials among those off the grid.
+    pub off_grid_successes: usize,
     /// Success rate.
     pub rate: f64,
     /// 95 % Wilson interval of the rate.
@@ -59,6 +63,8 @@ pub fn summarise(records: &[TrialRecord]) -> Vec<Summary> {
                 .collect();
             let n = rs.len();
             let successes = rs.iter().filter(|r| r.success).count();
+            let off_grid = rs.iter().filter(|r| !r.on_grid).count();
+            let off_grid_successes = rs.iter().filter(|r| !r.on_grid && r.success).count();
             let mean = |f: fn(&TrialRecord) -> usize| {
                 rs.iter().map(|r| f(r) as f64).sum::<f64>() / n as f64
             };
@@ -67,6 +73,8 @@ pub fn summarise(records: &[TrialRecord]) -> Vec<Summary> {
                 level,
                 trials: n,
                 successes,
+                off_grid,
+                off_grid_successes,
                 rate: successes as f64 / n as f64,
                 ci: wilson_interval(successes, n),
                 mean_executions: mean(|r| r.executions),

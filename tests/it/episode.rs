@@ -30,12 +30,12 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
     for r in &records {
         let (level, kind) = (&p.levels[r.level], r.controller);
         let t = run_episode(&s, &p, r.level, kind, r.trial).unwrap();
-        let (pose, rejected) =
-            sample_true_pose(&s.grid, &s.estimate, level, p.seed, r.level, r.trial).unwrap();
-        assert_eq!((t.true_pose, t.truncated_draws), (pose, rejected));
+        let pose = sample_true_pose(&s.estimate, level, p.seed, r.level, r.trial).unwrap();
+        let on_grid = s.grid.locate(&pose).is_some();
+        assert_eq!((t.true_pose, t.on_grid), (pose, on_grid));
         assert_eq!(
-            (r.true_x, r.true_y, r.true_theta, r.truncated_draws),
-            (pose.x, pose.y, pose.theta, rejected)
+            (r.true_x, r.true_y, r.true_theta, r.on_grid),
+            (pose.x, pose.y, pose.theta, on_grid)
         );
         let gaussian = GaussianPrior {
             mean: s.estimate,

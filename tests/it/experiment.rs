@@ -150,6 +150,48 @@ fn trials_are_paired_and_failures_carry_causes() {
     assert!(failures > 0, "open loop at 3 cm should miss sometimes");
 }
 
+/// No trial is redrawn or dropped: at a level wider than the belief grid, every trial runs with
+/// the level's one draw as its true pose, wherever it fell; the records say which lie off the
+/// grid, the summaries count them among the trials, and they are scored as they end (perfect
+/// information, placed at the true pose, succeeds there too: the true world holds the object
+/// anywhere).
+#[test]
+fn true_poses_off_the_belief_grid_are_kept_run_and_reported() {
+    let s = setup();
+    let mut p = params(5);
+    p.levels = vec![Level::paper()[3]];
+    p.controllers = vec![ControllerKind::PerfectInfo, ControllerKind::OpenLoop];
+    p.trials = 20;
+    let records = experiment::run(&s, &p, &|_| {}).unwrap();
+    assert_eq!(records.len(), 2 * 20);
+    for r in &records {
+        let pose =
+            experiment::sample_true_pose(&s.estimate, &p.levels[0], p.seed, 0, r.trial).unwrap();
+        assert_eq!(
+            (r.true_x, r.true_y, r.true_theta),
+            (pose.x, pose.y, pose.theta)
+        );
+        assert_eq!(r.on_grid, s.grid.locate(&pose).is_some(), "{r:?}");
+    }
+    let off: Vec<_> = records
+        .iter()
+        .filter(|r| !r.on_grid && r.controller == ControllerKind::PerfectInfo)
+        .collect();
+    assert!(
+        !off.is_empty() && off.len() < 20,
+        "{} off the grid",
+        off.len()
+    );
+    assert!(off.iter().all(|r| r.success), "{off:?}");
+    for sm in summarise(&records) {
+        let mine = |r: &&experiment::TrialRecord| r.controller == sm.controller && !r.on_grid;
+        assert_eq!(sm.trials, 20);
+        assert_eq!(sm.off_grid, off.len());
+        let won = records.iter().filter(mine).filter(|r| r.success).count();
+        assert_eq!(sm.off_grid_successes, won);
+    }
+}
+
 #[test]
 fn bad_parameters_are_refused() {
     let s = setup();

@@ -132,7 +132,6 @@ pub struct SimArm {
     sim: Simulator,
     scene: Scene,
     library: Library,
-    grid: std::sync::Arc<wrt::belief::Grid>,
     settings: Settings,
     true_pose: Pose2,
     env: Environment,
@@ -168,7 +167,7 @@ impl SimArm {
     /// The arm of `world` with `settings`, the true pose drawn or given, the arm at home.
     ///
     /// # Errors
-    /// [`Rejected`] naming the setting: a true pose off the table or the grid, bad noise, a
+    /// [`Rejected`] naming the setting: a true pose off the table, bad noise, a
     /// non-positive speed or rate.
     pub fn new(world: ArmParts, settings: Settings) -> Result<SimArm, Rejected> {
         if !(settings.joint_speed.is_finite() && settings.joint_speed > 0.0) {
@@ -198,7 +197,6 @@ impl SimArm {
             env: Environment::new(vec![]).map_err(|e| Rejected(e.to_string()))?,
             scene: world.scene,
             library: world.library,
-            grid: world.grid,
             rng: settings.noise.rng(),
             true_pose: settings.estimate,
             settings,
@@ -231,9 +229,8 @@ impl SimArm {
                 // The experiment counts levels from 0: the same seed, level and trial give the
                 // true pose of the same trial of `wrt experiment`.
                 let level = s.level_index.saturating_sub(1);
-                sample_true_pose(&self.grid, &s.estimate, &s.level, seed, level, trial)
+                sample_true_pose(&s.estimate, &s.level, seed, level, trial)
                     .map_err(|e| Rejected(format!("sampling the true pose: {e}")))?
-                    .0
             }
         };
         if !pose.is_finite() {
@@ -597,7 +594,8 @@ impl SimArm {
     /// noise stream restarts from its seed plus the trial number.
     ///
     /// # Errors
-    /// [`Rejected`], state unchanged, while moving or for a true pose off the table or grid.
+    /// [`Rejected`], state unchanged, while moving or for a true pose off the table (a drawn one may lie
+    /// off the belief grid, as in the experiment).
     pub fn reset(&mut self, truth: Option<Truth>) -> Result<String, Rejected> {
         if self.moving() {
             return Err(Rejected(

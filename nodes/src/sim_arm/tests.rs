@@ -60,13 +60,11 @@ fn the_estimators_reading_of_the_message_is_the_true_worlds_observation() {
     let world = testing::world();
     let models = testing::models(&world);
     let spec = world.tables.observation;
-    let grid = world.grid.clone();
     let reader = ArmReader::new(testing::models(&world), spec);
     let level = Level::paper()[1];
     let mut outcomes = std::collections::BTreeSet::new();
     for trial in 0..4 {
-        let (truth, _) =
-            wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 11, 2, trial).unwrap();
+        let truth = wrt::experiment::sample_true_pose(&NOMINAL, &level, 11, 2, trial).unwrap();
         let noise = SensorNoise {
             seed: 100 + trial as u64,
             ..world.experiment.noise
@@ -387,13 +385,8 @@ fn a_knocked_object_fails_every_later_command_until_reset() {
 #[test]
 fn reset_draws_the_next_trial_or_takes_the_given_pose() {
     let mut a = arm(Truth::Sampled { seed: 3 });
-    let grid = testing::world().grid;
     let level = Level::paper()[1];
-    let draw = |trial| {
-        wrt::experiment::sample_true_pose(&grid, &NOMINAL, &level, 3, 1, trial)
-            .unwrap()
-            .0
-    };
+    let draw = |trial| wrt::experiment::sample_true_pose(&NOMINAL, &level, 3, 1, trial).unwrap();
     assert_eq!(a.true_pose(), draw(0));
     assert!(a.reset(None).unwrap().contains("seed 3"));
     assert_eq!(a.true_pose(), draw(1));

@@ -130,6 +130,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         seconds,
         records.len() as f64 / seconds
     );
+    let cell = |c: ControllerKind, li: usize| {
+        summaries
+            .iter()
+            .find(|s| s.controller == c && s.level == li)
+            .expect("every cell ran")
+    };
     print!("{:<14}", "controller");
     for l in &params.levels {
         print!(" {:>26}", l.label());
@@ -138,10 +144,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     for c in &params.controllers {
         print!("{:<14}", c.name());
         for (li, _) in params.levels.iter().enumerate() {
-            let s = summaries
-                .iter()
-                .find(|s| s.controller == *c && s.level == li)
-                .expect("every cell ran");
+            let s = cell(*c, li);
             print!(
                 " {:>5.1}% [{:>4.1}, {:>5.1}] ex {:>4.2}",
                 100.0 * s.rate,
@@ -152,11 +155,35 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
         println!();
     }
-    let truncated: u32 = records.iter().map(|r| r.truncated_draws).sum();
-    println!(
-        "true-pose draws outside the belief grid (redrawn): {truncated} over {} trials",
-        records.len()
-    );
+    // Every controller of a level runs the same true poses: the first one's cells give the counts.
+    if let Some(&first) = params.controllers.first() {
+        let counts: Vec<String> = params
+            .levels
+            .iter()
+            .enumerate()
+            .map(|(li, l)| format!("{} {}", l.label(), cell(first, li).off_grid))
+            .collect();
+        println!(
+            "true poses off the belief grid (run and scored like the others): {} of {} per level",
+            counts.join(", "),
+            params.trials
+        );
+    }
+    if summaries.iter().any(|s| s.off_grid > 0) {
+        for &c in &params.controllers {
+            let cells: Vec<String> = (0..params.levels.len())
+                .map(|li| {
+                    let s = cell(c, li);
+                    format!("{}/{}", s.off_grid_successes, s.off_grid)
+                })
+                .collect();
+            println!(
+                "{:<14} successes off the grid: {}",
+                c.name(),
+                cells.join(", ")
+            );
+        }
+    }
     for c in &params.controllers {
         let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
         for r in records.iter().filter(|r| r.controller == *c && !r.success) {
