@@ -14,6 +14,7 @@ use crate::world::{Pose2, Scene};
 use crate::wrt::Wrt;
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -155,35 +156,50 @@ pub fn step_picture(
         let entropy = |b: &crate::belief::Belief| {
             format!("H {:.2} nats, {} cells", b.entropy(), b.cells().len())
         };
-        draw_cells(
-            &panel(0, 1),
+        let blank = |area: &DrawingArea<BitMapBackend<'_>, Shift>, note: &str| -> Result<()> {
+            area.fill(&RGBColor(235, 235, 235)).map_err(Error::render)?;
+            area.titled(note, ("sans-serif", 16))
+                .map_err(super::font_error)?;
+            Ok(())
+        };
+        // A panel with no positive value has no balls: the note says why instead.
+        let cells_or = |area: DrawingArea<BitMapBackend<'_>, Shift>,
+                        values: &CellValues,
+                        pic: &BeliefPicture,
+                        note: &str|
+         -> Result<()> {
+            if values.max() > 0.0 {
+                draw_cells(&area, values, None, pic)
+            } else {
+                blank(&area, note)
+            }
+        };
+        cells_or(
+            panel(0, 1),
             &prior,
-            None,
             &balls(
                 format!("belief before ({})", entropy(&step.prior)),
                 opts.balls.colour,
             ),
+            "(before: all mass on failed)",
         )?;
-        draw_cells(
-            &panel(3, 1),
+        cells_or(
+            panel(3, 1),
             &likelihood,
-            None,
             &balls("likelihood of the reading".into(), LIKELIHOOD),
+            "(reading impossible in every cell)",
         )?;
-        draw_cells(
-            &panel(4, 1),
+        cells_or(
+            panel(4, 1),
             &posterior,
-            None,
             &balls(
                 format!("belief after ({})", entropy(&step.posterior)),
                 opts.balls.colour,
             ),
+            "(after: all mass on failed)",
         )?;
         if contact.is_none() {
-            let area = panel(1, 2);
-            area.fill(&RGBColor(235, 235, 235)).map_err(Error::render)?;
-            area.titled("(no contact picture)", ("sans-serif", 16))
-                .map_err(super::font_error)?;
+            blank(&panel(1, 2), "(no contact picture)")?;
         }
         root.present().map_err(Error::render)?;
     }

@@ -202,3 +202,34 @@ fn a_step_picture_has_four_non_trivial_panels_and_checks_its_input() {
     let e = step_png(&dir.path().join("missing/step.png"), &steps[0], None, &opts).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Io, "{e}");
 }
+
+/// A reading impossible in every cell (as a true pose off the belief grid can give) has a
+/// likelihood of zero everywhere: its panel says so instead of failing the whole picture, and
+/// the belief panels are drawn as ever.
+#[test]
+fn a_step_with_an_impossible_reading_still_has_a_picture() {
+    let s = setup();
+    let t = run_episode(&s, &params(7), 1, ControllerKind::RobustIg, 0).unwrap();
+    let steps = replay(&s.models, &t.prior, &t.episode, true).unwrap();
+    let opts = StepPicture {
+        panel: 200,
+        title: "impossible".into(),
+        ..StepPicture::default()
+    };
+    let mut step = steps[0].clone();
+    let drawn = step_picture(&step, None, &opts).unwrap();
+    step.likelihood.iter_mut().for_each(|l| *l = 0.0);
+    let pic = step_picture(&step, None, &opts).unwrap();
+    assert_eq!((pic.width, pic.height), opts.size());
+    // only the likelihood panel (the fourth) differs
+    let p = opts.panel as usize;
+    let row_bytes = pic.width as usize * 3;
+    let differs = |cols: std::ops::Range<usize>| {
+        (0..pic.height as usize).any(|r| {
+            let span = r * row_bytes + cols.start * 3..r * row_bytes + cols.end * 3;
+            pic.rgb[span.clone()] != drawn.rgb[span]
+        })
+    };
+    assert!(differs(3 * p..4 * p));
+    assert!(!differs(0..p) && !differs(4 * p..5 * p));
+}

@@ -123,10 +123,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.trial
     );
     println!(
-        "true pose (hidden): x {:.3} m, y {:.3} m, theta {:.1} deg; prior: H {:.3} nats over {} cells",
+        "true pose (hidden): x {:.3} m, y {:.3} m, theta {:.1} deg{}; prior: H {:.3} nats over {} cells",
         t.x,
         t.y,
         t.theta.to_degrees(),
+        if trial.on_grid {
+            ""
+        } else {
+            " (off the belief grid: the belief cannot hold it)"
+        },
         trial.prior.entropy(),
         trial.prior.cells().len()
     );
