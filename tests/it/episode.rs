@@ -30,12 +30,12 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
     for r in &records {
         let (level, kind) = (&p.levels[r.level], r.controller);
         let t = run_episode(&s, &p, r.level, kind, r.trial).unwrap();
-        let (pose, rejected) =
-            sample_true_pose(&s.grid, &s.estimate, level, p.seed, r.level, r.trial).unwrap();
-        assert_eq!((t.true_pose, t.truncated_draws), (pose, rejected));
+        let pose = sample_true_pose(&s.estimate, level, p.seed, r.level, r.trial).unwrap();
+        let on_grid = s.grid.locate(&pose).is_some();
+        assert_eq!((t.true_pose, t.on_grid), (pose, on_grid));
         assert_eq!(
-            (r.true_x, r.true_y, r.true_theta, r.truncated_draws),
-            (pose.x, pose.y, pose.theta, rejected)
+            (r.true_x, r.true_y, r.true_theta, r.on_grid),
+            (pose.x, pose.y, pose.theta, on_grid)
         );
         let gaussian = GaussianPrior {
             mean: s.estimate,
@@ -52,7 +52,7 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
         assert_eq!(r.executions, ds.len());
         let probes = ds
             .iter()
-            .filter(|d| d.planned.role == Role::Information)
+            .filter(|d| d.planned.chosen_for == Role::Information)
             .count();
         assert_eq!(r.information_actions, probes);
         if kind == ControllerKind::Robust {
@@ -67,7 +67,7 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
                 .all(|d| d.executed.outcome != Outcome::Failed)
         );
         let last = ds.last().unwrap();
-        let believed_done = last.planned.role == Role::Goal
+        let believed_done = s.models.roles()[last.planned.wrt] == Role::Goal
             && delta.accepts(goal_probability(
                 &t.episode.belief,
                 &s.models.placed(last.planned.wrt, &last.planned.placed_at),
@@ -201,4 +201,35 @@ fn a_step_picture_has_four_non_trivial_panels_and_checks_its_input() {
     assert_eq!(e.kind(), ErrorKind::InvalidConfig, "{e}");
     let e = step_png(&dir.path().join("missing/step.png"), &steps[0], None, &opts).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Io, "{e}");
+}
+
+/// A reading impossible in every cell (as a true pose off the belief grid can give) has a
+/// likelihood of zero everywhere: its panel says so instead of failing the whole picture, and
+/// the belief panels are drawn as ever.
+#[test]
+fn a_step_with_an_impossible_reading_still_has_a_picture() {
+    let s = setup();
+    let t = run_episode(&s, &params(7), 1, ControllerKind::RobustIg, 0).unwrap();
+    let steps = replay(&s.models, &t.prior, &t.episode, true).unwrap();
+    let opts = StepPicture {
+        panel: 200,
+        title: "impossible".into(),
+        ..StepPicture::default()
+    };
+    let mut step = steps[0].clone();
+    let drawn = step_picture(&step, None, &opts).unwrap();
+    step.likelihood.iter_mut().for_each(|l| *l = 0.0);
+    let pic = step_picture(&step, None, &opts).unwrap();
+    assert_eq!((pic.width, pic.height), opts.size());
+    // only the likelihood panel (the fourth) differs
+    let p = opts.panel as usize;
+    let row_bytes = pic.width as usize * 3;
+    let differs = |cols: std::ops::Range<usize>| {
+        (0..pic.height as usize).any(|r| {
+            let span = r * row_bytes + cols.start * 3..r * row_bytes + cols.end * 3;
+            pic.rgb[span.clone()] != drawn.rgb[span]
+        })
+    };
+    assert!(differs(3 * p..4 * p));
+    assert!(!differs(0..p) && !differs(4 * p..5 * p));
 }

@@ -44,11 +44,13 @@ fn params(max_attempts: usize) -> ControllerParams {
 /// that reaches the goal only when the object is in the cell it is placed at and observes
 /// nothing, and an information probe that tells the three cells apart exactly. The probe
 /// happens to end in a grasp when the object is in cell 2: only its role may keep that from
-/// ending the episode.
+/// ending the episode. With `goal_observes`, the goal grasp's reading tells the cells apart as
+/// the probe's does.
 struct Toy {
     grid: Arc<Grid>,
     roles: Vec<Role>,
     sensor: SensorModel,
+    goal_observes: bool,
 }
 
 const GOAL: usize = 0;
@@ -81,6 +83,7 @@ impl Toy {
             roles: vec![Role::Goal, Role::Information],
             // noise-free: a reading other than a cell's nominal one is impossible there
             sensor: sensor(1.0, 0.0, 1e-6),
+            goal_observes: false,
         }
     }
 
@@ -100,6 +103,7 @@ impl WrtModels for Toy {
         let at = self.grid.locate(e);
         let (values, goal): (Vec<f64>, Vec<bool>) = (0..n as CellIndex)
             .map(|c| match wrt {
+                GOAL if self.goal_observes => (f64::from(c), Some(c) == at),
                 GOAL => (0.0, Some(c) == at),
                 _ => (f64::from(c), c == 2),
             })
@@ -175,7 +179,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let Next::Execute(first) = &opening else {
         panic!("{opening:?}")
     };
-    assert_eq!((first.wrt, first.role), (PROBE, Role::Information));
+    assert_eq!((first.wrt, first.chosen_for), (PROBE, Role::Information));
     assert_eq!(first.placed_at, centre(0));
     assert!(
         (first.info_gain.unwrap() - h_prior).abs() < 1e-12,
@@ -195,16 +199,13 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     assert_eq!(b.cells(), &[2]);
     assert_eq!(b.prob(2), 1.0);
     // the probe "reached the goal" in cell 2, with probability 1 under b, but it is a probe
-    assert_eq!(
-        ctl.observed(&b, got.outcome == Outcome::Failed).unwrap(),
-        Conclusion::Continue
-    );
+    assert_eq!(ctl.observed(&b).unwrap(), Conclusion::Continue);
     assert_eq!(ctl.pending(), None);
 
     let Next::Execute(second) = ctl.next(&b).unwrap() else {
         panic!("the goal is in its pre-image")
     };
-    assert_eq!((second.wrt, second.role), (GOAL, Role::Goal));
+    assert_eq!((second.wrt, second.chosen_for), (GOAL, Role::Goal));
     assert_eq!(second.placed_at, centre(2));
     assert_eq!(second.goal_probability, 1.0);
     assert_eq!(second.failure_probability, 0.0);
@@ -217,7 +218,7 @@ fn the_step_wise_controller_probes_then_grasps_where_the_probe_said() {
     let before = b.clone();
     ctl.update(&mut b, &got.observation).unwrap();
     assert_eq!(b, before, "the grasp observes nothing");
-    assert_eq!(ctl.observed(&b, false).unwrap(), Conclusion::GoalReached);
+    assert_eq!(ctl.observed(&b).unwrap(), Conclusion::GoalReached);
 
     // run_robust drives the same steps against the same world
     let mut fresh = ToyWorld {
@@ -265,7 +266,7 @@ fn robust_execution_alone_retries_the_nominal_grasp_and_trusts_its_belief() {
         panic!("the nominal grasp is feasible")
     };
     assert_eq!((p.wrt, p.placed_at), (GOAL, centre(0)));
-    assert_eq!(ctl.observed(&prior, false).unwrap(), Conclusion::Continue);
+    assert_eq!(ctl.observed(&prior).unwrap(), Conclusion::Continue);
     assert_eq!(ctl.next(&prior).unwrap(), Next::Done(Ending::GaveUp));
 
     let mut w = world(&models);
@@ -279,7 +280,7 @@ fn robust_execution_alone_retries_the_nominal_grasp_and_trusts_its_belief() {
 fn out_of_order_calls_are_refused_and_the_budget_holds() {
     let (models, prior, _) = scenario();
     let mut ctl = Robust::new(&models, params(1), false);
-    let e = ctl.observed(&prior, false).unwrap_err();
+    let e = ctl.observed(&prior).unwrap_err();
     assert_eq!(e.kind(), wrt::ErrorKind::OutOfOrder);
     assert!(e.to_string().contains("Robust::observed"), "{e}");
     let mut b = prior.clone();
@@ -291,12 +292,11 @@ fn out_of_order_calls_are_refused_and_the_budget_holds() {
     let Next::Execute(p) = ctl.next(&prior).unwrap() else {
         panic!("the nominal goal probe is always feasible")
     };
-    assert_eq!(p.role, Role::Goal);
+    assert_eq!(p.chosen_for, Role::Goal);
     assert_eq!(p.info_gain, None);
-    // an unsensed contact ends the episode whatever the belief says
-    assert_eq!(ctl.observed(&prior, true).unwrap(), Conclusion::Knocked);
+    assert_eq!(ctl.observed(&prior).unwrap(), Conclusion::Continue);
     assert_eq!(
-        ctl.observed(&prior, false).unwrap_err().kind(),
+        ctl.observed(&prior).unwrap_err().kind(),
         wrt::ErrorKind::OutOfOrder,
         "the decision was consumed"
     );
@@ -418,4 +418,77 @@ fn bad_search_parameters_are_refused_naming_the_field() {
     }
     let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), -1.0, ok).unwrap_err();
     assert!(e.to_string().contains("failure_penalty"), "{e}");
+}
+
+/// With `goals_inform`, a goal trajectory that tells as much as the probe wins the information
+/// choice (ties go to the first candidate, the goal): it runs for its reading, and is counted as
+/// an information action, not a goal one. Its reading puts the belief on cell 2, where the same
+/// goal trajectory then runs for the goal.
+#[test]
+fn a_goal_trajectory_chosen_for_information_counts_as_an_information_action() {
+    let models = Toy {
+        goal_observes: true,
+        ..Toy::new()
+    };
+    let centre = |c| models.grid.center(c);
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let mut params = toy_params(3);
+    params.selection.goals_inform = true;
+    let mut world = ToyWorld {
+        models: &models,
+        truth: 2,
+        runs: vec![],
+    };
+    let ep = run_robust(&models, &mut world, prior, &params, true).unwrap();
+    assert_eq!(ep.ending, Ending::Success);
+    assert_eq!(world.runs, vec![(GOAL, centre(0)), (GOAL, centre(2))]);
+    let reasons: Vec<Role> = ep.decisions.iter().map(|d| d.planned.chosen_for).collect();
+    assert_eq!(reasons, vec![Role::Information, Role::Goal]);
+    assert!(ep.decisions[0].planned.info_gain.is_some());
+    assert_eq!(ep.information_actions(), 1);
+}
+
+/// The toy world with the object knocked by every execution, reporting a reading that no cell
+/// of the belief can give (so the belief update finds it impossible).
+struct KnockingWorld;
+
+impl TrueWorld for KnockingWorld {
+    fn execute(&mut self, _wrt: usize, _e: &Pose2) -> wrt::Result<Executed> {
+        Ok(Executed {
+            observation: Observation::new(0, vec![7.0]).unwrap(),
+            outcome: Outcome::Failed,
+        })
+    }
+}
+
+/// A knock is the cause of the trial's end even when its reading is impossible under the
+/// belief: the harness checks the true world's outcome before the update's verdict (the old
+/// order recorded this trial as `impossible-observation`).
+#[test]
+fn a_knock_with_an_impossible_reading_ends_as_knocked() {
+    let models = Toy::new();
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    for information in [false, true] {
+        // the reading is impossible indeed
+        let mut ctl = Robust::new(&models, toy_params(3), information);
+        let Next::Execute(p) = ctl.next(&prior).unwrap() else {
+            panic!("a trajectory is feasible")
+        };
+        let got = KnockingWorld.execute(p.wrt, &p.placed_at).unwrap();
+        let mut b = prior.clone();
+        let e = ctl.update(&mut b, &got.observation).unwrap_err();
+        assert_eq!(e.kind(), wrt::ErrorKind::ImpossibleObservation);
+
+        let ep = run_robust(
+            &models,
+            &mut KnockingWorld,
+            prior.clone(),
+            &toy_params(3),
+            information,
+        )
+        .unwrap();
+        assert_eq!(ep.ending, Ending::Knocked, "information = {information}");
+        assert_eq!(ep.executions(), 1);
+        assert_eq!(ep.belief, prior, "the impossible reading left the belief");
+    }
 }

@@ -13,8 +13,16 @@
 //!    `TrajectoryCommand` (a fresh `command_id`, `estimated_pose = w*(b)`, the joint path);
 //! 3. it waits for the `ContactObservation` answering that id (the arm's outcome) and then for
 //!    the `Belief` whose `command_id` says it includes that observation;
-//! 4. the controller's verdict on that belief ends the episode (goal condition, knocked) or
-//!    goes back to 2; so do the attempt budget and infeasibility.
+//! 4. the controller's verdict on that belief ends the episode (goal condition) or goes back to
+//!    2; so do the attempt budget and infeasibility.
+//!
+//! The controller decides from beliefs only. What the arm reports about the world itself ends
+//! the episode outside it, as soon as the answer arrives: `OUTCOME_INFEASIBLE` (the command was
+//! not run) and `OUTCOME_FAILED` (the arm's driver reports that the object was knocked: in
+//! simulation the `sim_arm` knows it, on a real arm a collision the hand's sensors did not
+//! register, such as a joint-torque spike). The controller's models cannot sense that contact,
+//! and no decision after it means anything, so the selector ends the episode as `knocked`
+//! without asking the controller, as the experiment's harness does.
 //!
 //! # Faults
 //! - No contact observation or no updated belief within the node's timeouts: the episode is
@@ -88,7 +96,7 @@ pub struct SelectorSettings {
 enum Phase {
     Idle,
     AwaitContact { id: u64 },
-    AwaitBelief { id: u64, knocked: bool },
+    AwaitBelief { id: u64 },
 }
 
 /// The decision last sent, for the statuses that follow it.
@@ -222,11 +230,11 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             // Cannot fail: no episode runs and a belief was just taken.
             Phase::Idle if self.autostarts() => self.start(stamp),
             Phase::Idle => Ok(vec![]),
-            Phase::AwaitBelief { id: want, knocked } if id == want => {
+            Phase::AwaitBelief { id: want } if id == want => {
                 self.standing_on = id;
-                Ok(self.judge(&b, knocked, stamp))
+                Ok(self.judge(&b, stamp))
             }
-            Phase::AwaitContact { id: want } | Phase::AwaitBelief { id: want, .. }
+            Phase::AwaitContact { id: want } | Phase::AwaitBelief { id: want }
                 if id != self.standing_on && id != want =>
             {
                 Ok(self.end(
@@ -266,7 +274,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         if id != want {
             return Err(reject(format!("waiting for command {want}")));
         }
-        let knocked = match msg.outcome {
+        match msg.outcome {
             ContactObservation::OUTCOME_INFEASIBLE => {
                 return Ok(self.end(
                     Ending::Infeasible.name(),
@@ -275,16 +283,26 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                     stamp,
                 ));
             }
-            ContactObservation::OUTCOME_FAILED => true,
-            ContactObservation::OUTCOME_CONTACT | ContactObservation::OUTCOME_COMPLETED => false,
+            ContactObservation::OUTCOME_FAILED => {
+                return Ok(self.end(
+                    Ending::Knocked.name(),
+                    false,
+                    format!(
+                        "the arm reports that command {id} made an unsensed contact: the \
+                         object was knocked"
+                    ),
+                    stamp,
+                ));
+            }
+            ContactObservation::OUTCOME_CONTACT | ContactObservation::OUTCOME_COMPLETED => {}
             other => unreachable!("wire::check_contact refused outcome {other}"),
-        };
-        self.phase = Phase::AwaitBelief { id, knocked };
+        }
+        self.phase = Phase::AwaitBelief { id };
         // The estimator's update may have overtaken the arm's answer.
         match self.latest.clone() {
             Some((bid, b)) if bid == id => {
                 self.standing_on = id;
-                Ok(self.judge(&b, knocked, stamp))
+                Ok(self.judge(&b, stamp))
             }
             _ => Ok(vec![]),
         }
@@ -354,19 +372,13 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     }
 
     /// The controller's verdict on the updated belief, then the next decision if any.
-    fn judge(&mut self, b: &Belief, knocked: bool, stamp: Time) -> Vec<Action> {
+    fn judge(&mut self, b: &Belief, stamp: Time) -> Vec<Action> {
         let Some(ctl) = self.controller.as_mut() else {
             return vec![];
         };
         let id = self.sent.as_ref().map_or(0, |s| s.id);
-        match ctl.observed(b, knocked) {
+        match ctl.observed(b) {
             Ok(Conclusion::Continue) => self.decide(b, stamp),
-            Ok(Conclusion::Knocked) => self.end(
-                Ending::Knocked.name(),
-                false,
-                format!("command {id} made an unsensed contact: the object was knocked"),
-                stamp,
-            ),
             Ok(Conclusion::GoalReached) => {
                 let p = self.sent.as_ref().map_or(0.0, |s| {
                     wrt::policy::goal_probability(
@@ -431,14 +443,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             guarded: true,
             close_hand: self.models.close_hand(wrt),
         };
-        let detail = match (planned.role, planned.info_gain) {
-            (Role::Goal, None) => format!(
+        let detail = match planned.chosen_for {
+            Role::Goal => format!(
                 "goal: P(G) = {:.4} at w* = ({:.4}, {:.4}, {:.4})",
                 planned.goal_probability, e.x, e.y, e.theta
             ),
-            (_, ig) => format!(
+            Role::Information => format!(
                 "information: IG = {:.4} nats, FP = {:.4}, at w* = ({:.4}, {:.4}, {:.4})",
-                ig.unwrap_or(0.0),
+                planned.info_gain.unwrap_or(0.0),
                 planned.failure_probability,
                 e.x,
                 e.y,
@@ -447,10 +459,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         };
         let status = ExecutionStatus {
             header,
-            mode: match (planned.role, planned.info_gain) {
-                (Role::Goal, None) => ExecutionStatus::MODE_GOAL,
-                _ => ExecutionStatus::MODE_INFORMATION,
-            },
+            mode: mode(&planned),
             wrt_name: name,
             command_id: id,
             information_gain: planned.info_gain.unwrap_or(0.0),
@@ -472,10 +481,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         let attempts = self.controller.as_ref().map_or(0, |c| c.attempts());
         let (mode, wrt_name, command_id, ig, fp) = match &self.sent {
             Some(s) => (
-                match (s.planned.role, s.planned.info_gain) {
-                    (Role::Goal, None) => ExecutionStatus::MODE_GOAL,
-                    _ => ExecutionStatus::MODE_INFORMATION,
-                },
+                mode(&s.planned),
                 self.models.wrt_name(s.wrt).to_owned(),
                 s.id,
                 s.planned.info_gain.unwrap_or(0.0),
@@ -500,6 +506,15 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         self.controller = None;
         self.last_status = Some(status.clone());
         vec![Action::Status(status)]
+    }
+}
+
+/// The status's mode: why the decision was made (a goal trajectory chosen for what its contacts
+/// tell is an information action).
+fn mode(planned: &Planned) -> u8 {
+    match planned.chosen_for {
+        Role::Goal => ExecutionStatus::MODE_GOAL,
+        Role::Information => ExecutionStatus::MODE_INFORMATION,
     }
 }
 
