@@ -9,10 +9,34 @@
 //!
 //! A belief state is a grid cell, and the true pose may lie anywhere in it: where the nominal
 //! observation changes inside a cell (a finger closing on the handle or just past it), the
-//! likelihood at the cell is the mean over the cell, `sum_i w_i N(o; Omega_i, Sigma)`, of the
-//! nominal observations at points spread over it ([`ObservationFn::cell_nominals`]). With the
-//! centre's prediction alone, a reading from the true pose could be impossible under the true
-//! pose's own cell, and the belief then drifted to a neighbour or to `failed`.
+//! likelihood at the cell is the mean over the cell of the nominal observations at points spread
+//! over it ([`ObservationFn::cell_nominals`]). With the centre's prediction alone, a reading from
+//! the true pose could be impossible under the true pose's own cell, and the belief then drifted
+//! to a neighbour or to `failed`.
+//!
+//! # Knocked and not knocked, over the same points
+//! Whether the action knocks the object changes inside a cell too, and it must be integrated over
+//! the same points. Let the cell `s` be sampled at points `i` of weights `w_i` (summing to 1), at
+//! which the action knocks the object with probability `f_i` and otherwise reads `Omega_i`. Then
+//!
+//! * `P(failed | s, a) = p_fail(s) = sum_i w_i f_i` (the transition,
+//!   [`FailureFn`](super::FailureFn)), and
+//! * `P(o, not knocked | s, a) = sum_i w_i (1 - f_i) N(o; Omega_i, Sigma)`.
+//!
+//! The update of Eq. 1 multiplies the mass the transition leaves at `s`, `(1 - p_fail(s)) b(s)`,
+//! by the likelihood of `o` given that the object stayed, so that likelihood is the second line
+//! divided by `1 - p_fail(s) = sum_i w_i (1 - f_i)`:
+//!
+//! `P(o | s, not knocked, a) = sum_i w_i (1 - f_i) N(o; Omega_i, Sigma) / sum_i w_i (1 - f_i)`,
+//!
+//! and the posterior at `s` is proportional to `b(s) sum_i w_i (1 - f_i) N(o; Omega_i, Sigma)`,
+//! as it should. [`ObservationFn::cell_nominals`] gives the terms `w_i (1 - f_i)` and
+//! [`GaussianLikelihood`] divides by their sum. Taking failure at the cell's centre instead
+//! wiped out a true cell whose centre knocked while the true pose did not.
+//!
+//! A point where the model has no prediction (beyond an off-line table) reads with the
+//! uninformative likelihood [`SensorModel::failed_likelihood`], the one the model gives any
+//! reading it cannot predict.
 
 use super::CellIndex;
 use crate::{Error, Result};
@@ -254,16 +278,21 @@ pub trait ObservationFn {
         &self.observations()[self.nominal_index(cell)]
     }
 
-    /// The nominal observations over the extent of cell `cell`: calls `each(index, weight)` for
-    /// points spread over the cell, with weights that sum to 1, in a fixed order (an index may
-    /// come more than once). The likelihood of a reading at the cell is the weighted mean of its
-    /// likelihoods at these points ([`GaussianLikelihood`]), since the true state may lie
-    /// anywhere in the cell.
+    /// The nominal observations over the extent of cell `cell`, of the states the action leaves
+    /// in place: for the points `i` spread over the cell with weights `w_i` (summing to 1), calls
+    /// `each(Some(index), w_i (1 - f_i))` with `f_i` the probability that the action knocks the
+    /// object there (knocked points may be left out), and `each(None, w_i)` for a point where the
+    /// model has no prediction, in a fixed order (an index may come more than once). The
+    /// likelihood of a reading at the cell is the weighted mean of its likelihoods at these
+    /// points ([`GaussianLikelihood`]; see the module documentation for why), since the true
+    /// state may lie anywhere in the cell.
     ///
-    /// The default is the cell's centre alone: right for functions that are constant over each
-    /// cell, such as a table simulated at the cells' centres.
-    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(usize, f64)) {
-        each(self.nominal_index(cell), 1.0);
+    /// `f_i` must be the failure function's own: `p_fail(cell) = sum_i w_i f_i` over the same
+    /// points and weights. The default is the cell's centre alone, of weight 1: right for
+    /// functions that are constant over each cell, such as a table simulated at the cells'
+    /// centres, where a knocked centre means a knocked cell.
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
+        each(Some(self.nominal_index(cell)), 1.0);
     }
 }
 
@@ -310,13 +339,17 @@ impl<'a, F: ObservationFn + ?Sized> GaussianLikelihood<'a, F> {
 }
 
 impl<F: ObservationFn + ?Sized> Likelihood for GaussianLikelihood<'_, F> {
-    /// `sum_i w_i N(o; Omega_i, Sigma)` over the cell's nominal observations
-    /// ([`ObservationFn::cell_nominals`]).
+    /// `P(o | s, not knocked) = sum_i w_i (1 - f_i) N(o; Omega_i, Sigma) / sum_i w_i (1 - f_i)`
+    /// over the cell's points ([`ObservationFn::cell_nominals`]; the module documentation
+    /// derives it), with [`SensorModel::failed_likelihood`] at points without a prediction; 0
+    /// for a cell the action knocks wholly (it keeps no mass for the likelihood to weigh).
     fn likelihood(&self, cell: CellIndex) -> f64 {
-        let mut l = 0.0;
-        self.omega
-            .cell_nominals(cell, &mut |k, w| l += w * self.per_nominal[k]);
-        l
+        let (mut l, mut kept) = (0.0, 0.0);
+        self.omega.cell_nominals(cell, &mut |k, w| {
+            l += w * k.map_or(self.sensor.failed_likelihood, |k| self.per_nominal[k]);
+            kept += w;
+        });
+        if kept > 0.0 { l / kept } else { 0.0 }
     }
 
     fn failed_likelihood(&self) -> f64 {

@@ -170,40 +170,48 @@ impl Placed<'_> {
 
     /// Calls `each(table cell, weight)` for the table cells that the sample points of belief cell
     /// `cell` fall in ([`AxisStencil`]), each once, with the summed weight of its points (the
-    /// weights sum to 1), in a fixed order.
+    /// weights sum to 1), in a fixed order; `None` for the points beyond the table's grid (see
+    /// [`Placed::uncovered_fraction`](ResultFn::uncovered_fraction)), merged into one.
     ///
     /// # Performance
     /// `e^-1 w` changes x and y with w's x and y only, and theta with w's theta only, so the
     /// table's x-y and theta indices are found separately: at most 16 + 4 lookups for up to 64
     /// points.
-    fn over_cell(&self, cell: CellIndex, each: &mut dyn FnMut(CellIndex, f64)) {
+    fn over_cell(&self, cell: CellIndex, each: &mut dyn FnMut(Option<CellIndex>, f64)) {
         let w = self.cells.center(cell);
         let [sx, sy, st] = &self.stencil;
         let g = &self.table.grid;
-        let mut thetas = [(0usize, 0.0); MAX_POINTS_PER_AXIS];
+        let mut thetas = [(None, 0.0); MAX_POINTS_PER_AXIS];
         let nt = merge(
             &mut thetas,
             st.offsets()
                 .iter()
-                .map(|o| (g.theta.nearest(self.inv.theta + w.theta + o), st.weight())),
+                .map(|o| (g.theta.locate(self.inv.theta + w.theta + o), st.weight())),
         );
-        let mut xys = [((0usize, 0usize), 0.0); MAX_POINTS_PER_AXIS * MAX_POINTS_PER_AXIS];
+        let mut xys = [(None, 0.0); MAX_POINTS_PER_AXIS * MAX_POINTS_PER_AXIS];
         let nxy = merge(
             &mut xys,
             sx.offsets().iter().flat_map(|ox| {
                 sy.offsets().iter().map(move |oy| {
                     let r = self.relative_pose(&Pose2::new(w.x + ox, w.y + oy, w.theta));
                     (
-                        (g.x.nearest(r.x), g.y.nearest(r.y)),
+                        g.x.locate(r.x).zip(g.y.locate(r.y)),
                         sx.weight() * sy.weight(),
                     )
                 })
             }),
         );
-        for &((ix, iy), wxy) in &xys[..nxy] {
-            for &(it, wt) in &thetas[..nt] {
-                each(g.index(ix, iy, it), wxy * wt);
+        let mut outside = 0.0;
+        for &(xy, wxy) in &xys[..nxy] {
+            for &(t, wt) in &thetas[..nt] {
+                match (xy, t) {
+                    (Some((ix, iy)), Some(it)) => each(Some(g.index(ix, iy, it)), wxy * wt),
+                    _ => outside += wxy * wt,
+                }
             }
+        }
+        if outside > 0.0 {
+            each(None, outside);
         }
     }
 }
@@ -236,29 +244,57 @@ impl ObservationFn for Placed<'_> {
         self.table.omega.nominal_index(self.relative_cell(cell))
     }
 
-    /// The table's predictions over the cell (see the module documentation). A reading can
+    /// The table's predictions over the cell's points that the trajectory does not knock, and
+    /// `None` for its points beyond the table (see the module documentation). A reading can
     /// change abruptly within one belief cell (a finger closing on the handle, or just past it);
     /// the centre's prediction alone then rules out the true state's own cell.
-    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(usize, f64)) {
-        self.over_cell(cell, &mut |r, w| each(self.table.omega.nominal_index(r), w));
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
+        self.over_cell(cell, &mut |r, w| match r {
+            Some(r) if self.table.result.outcome(r) == Outcome::Failed => {}
+            Some(r) => each(Some(self.table.omega.nominal_index(r)), w),
+            None => each(None, w),
+        });
     }
 }
 
-/// `R_tau(e, w)` at the centre of the belief cell; the cell's goal fraction is the share of the
-/// cell at which the table reaches the goal, over the same sample points as the cell's
-/// observations (see the module documentation). The true pose may lie anywhere in the cell, and
-/// a cell-centre result alone counts cells on the tolerance's edge as wholly good, which made
-/// confident beliefs grasp wrongly.
+/// `R_tau(e, w)` at the centre of the belief cell; the cell's goal and failure fractions are the
+/// shares of the cell at which the table reaches the goal or knocks the object, over the same
+/// sample points as the cell's observations (see the module documentation). The true pose may
+/// lie anywhere in the cell: a cell-centre result alone counts cells on the tolerance's edge as
+/// wholly good, which made confident beliefs grasp wrongly, and a cell whose centre knocks as
+/// wholly knocked, which wiped out the true cell when its centre knocked but the true pose did
+/// not.
+///
+/// Points beyond the table's grid have no outcome: they never count towards the goal (a
+/// conservative choice: the goal probability never rests on what the table cannot say), nor
+/// towards failure (the belief update would otherwise move their mass to the absorbing `failed`
+/// state for good), and their likelihood is uninformative ([`ObservationFn::cell_nominals`]).
+/// [`ResultFn::uncovered_fraction`] tells how much of a cell they are.
 impl ResultFn for Placed<'_> {
     fn outcome(&self, cell: CellIndex) -> Outcome {
         self.table.result.outcome(self.relative_cell(cell))
     }
 
     fn goal_fraction(&self, cell: CellIndex) -> f64 {
-        const GOAL: Outcome = Outcome::Ended { goal: true };
+        self.share(cell, |o| o == Some(Outcome::Ended { goal: true }))
+    }
+
+    fn failure_fraction(&self, cell: CellIndex) -> f64 {
+        self.share(cell, |o| o == Some(Outcome::Failed))
+    }
+
+    fn uncovered_fraction(&self, cell: CellIndex) -> f64 {
+        self.share(cell, |o| o.is_none())
+    }
+}
+
+impl Placed<'_> {
+    /// The summed weight of the sample points of `cell` whose outcome (`None` beyond the table)
+    /// passes `pick`.
+    fn share(&self, cell: CellIndex, pick: impl Fn(Option<Outcome>) -> bool) -> f64 {
         let mut share = 0.0;
         self.over_cell(cell, &mut |r, w| {
-            if self.table.result.outcome(r) == GOAL {
+            if pick(r.map(|r| self.table.result.outcome(r))) {
                 share += w;
             }
         });
@@ -341,6 +377,124 @@ mod tests {
         assert_eq!(placed.goal_fraction(beside), 0.75);
         let far = cells.nearest(&Pose2::new(0.63, 0.0, 0.0));
         assert_eq!(placed.goal_fraction(far), 0.0);
+    }
+
+    /// A table on a 5 mm relative grid over +-5 cm and +-0.2 rad that reads one observation
+    /// everywhere and knocks the object only in the table cell at (10 mm, 0).
+    fn knocks_at_one_table_cell() -> RelativeTable {
+        let a = AxisConfig {
+            resolution: 0.005,
+            half_extent: 0.05,
+        };
+        let rel = Grid::new(&GridConfig {
+            nominal: Pose2::IDENTITY,
+            x: a,
+            y: a,
+            theta: AxisConfig {
+                resolution: 0.05,
+                half_extent: 0.2,
+            },
+        })
+        .unwrap();
+        let o = Observation::new(0, vec![0.0]).unwrap();
+        RelativeTable::build(
+            rel,
+            |r| {
+                let knocked = (r.x - 0.01).abs() < 1e-9 && r.y.abs() < 1e-9;
+                let outcome = if knocked {
+                    Outcome::Failed
+                } else {
+                    Outcome::Ended { goal: false }
+                };
+                Ok((o.clone(), outcome))
+            },
+            &|_| {},
+        )
+        .unwrap()
+    }
+
+    fn sensor() -> crate::belief::SensorModel {
+        crate::belief::SensorModel {
+            sigma: vec![0.01],
+            sensors: 0,
+            error_rate: 0.0,
+            cutoff: 5.0,
+            failed_likelihood: 0.01,
+        }
+    }
+
+    #[test]
+    fn a_cell_whose_centre_knocks_keeps_the_mass_its_other_points_leave_in_place() {
+        use crate::belief::{Belief, GaussianLikelihood, Likelihood, Transition};
+        use crate::policy::{FailuresOf, failure_probability};
+        let cells = std::sync::Arc::new(grid(Pose2::new(0.6, 0.0, 0.0), 0.03));
+        let e = Pose2::new(0.6, 0.0, 0.0);
+        let table = knocks_at_one_table_cell();
+        let placed = table.placed(&cells, e);
+        // The cell at 1 cm is sampled at 6.25, 8.75, 11.25, 13.75 mm in x and +-1.25, +-3.75 mm
+        // in y: the knocking table cell ([7.5, 12.5] x [-2.5, 2.5] mm) holds 2 x 2 of its 16
+        // points, a quarter, and its centre.
+        let knocked = cells.nearest(&Pose2::new(0.61, 0.0, 0.0));
+        let other = cells.nearest(&Pose2::new(0.63, 0.0, 0.0));
+        assert_eq!(placed.outcome(knocked), Outcome::Failed);
+        assert_eq!(placed.failure_fraction(knocked), 0.25);
+        assert_eq!(placed.failure_fraction(other), 0.0);
+        assert_eq!(placed.uncovered_fraction(knocked), 0.0);
+        let mut shares = 0.0;
+        placed.cell_nominals(knocked, &mut |k, w| {
+            assert!(k.is_some());
+            shares += w;
+        });
+        assert_eq!(shares, 0.75, "the points left in place");
+
+        let b = Belief::from_masses(
+            cells.clone(),
+            vec![knocked, other],
+            vec![0.5, 0.5],
+            0.0,
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(failure_probability(&b, &placed), 0.125);
+        let s = sensor();
+        let reading = Observation::new(0, vec![0.0]).unwrap();
+        let likelihood = GaussianLikelihood::new(&placed, &s, &reading).unwrap();
+        // P(o | s, not knocked): every point left in place reads o exactly
+        assert_eq!(likelihood.likelihood(knocked), 1.0);
+        let (post, _) = b
+            .updated(&Transition::IDENTITY, &FailuresOf(&placed), &likelihood)
+            .unwrap();
+        // b(s) sum_i w_i (1 - f_i) N = 0.5 * 0.75 at the knocked cell, 0.5 at the other, and
+        // the knocked quarter of the first, 0.125, reads with the failed state's likelihood.
+        let z = 0.375 + 0.5 + 0.125 * 0.01;
+        assert!((post.prob(knocked) - 0.375 / z).abs() < 1e-12, "{post:?}");
+        assert!((post.failed() - 0.00125 / z).abs() < 1e-12);
+    }
+
+    #[test]
+    fn points_beyond_the_table_read_uninformatively_and_count_neither_good_nor_knocked() {
+        use crate::belief::{GaussianLikelihood, Likelihood};
+        let cells = grid(Pose2::new(0.6, 0.0, 0.0), 0.08);
+        // The table reaches 52.5 mm; placed at e, the cell at 5 cm spans [45, 55] mm: a quarter
+        // of its points lie beyond, and the cell at 8 cm lies wholly beyond.
+        let e = Pose2::new(0.6, 0.0, 0.0);
+        let table = goal_band(1.0);
+        let placed = table.placed(&cells, e);
+        let edge = cells.nearest(&Pose2::new(0.65, 0.0, 0.0));
+        let beyond = cells.nearest(&Pose2::new(0.68, 0.0, 0.0));
+        assert_eq!(placed.uncovered_fraction(edge), 0.25);
+        assert_eq!(placed.goal_fraction(edge), 0.75);
+        assert_eq!(placed.failure_fraction(edge), 0.0);
+        assert_eq!(placed.uncovered_fraction(beyond), 1.0);
+        assert_eq!(placed.goal_fraction(beyond), 0.0);
+        // The nearest edge cell still says "goal" at the centre: that clamp is what the
+        // fractions no longer trust.
+        assert_eq!(placed.outcome(beyond), Outcome::Ended { goal: true });
+        let s = sensor();
+        let reading = Observation::new(0, vec![0.0]).unwrap();
+        let l = GaussianLikelihood::new(&placed, &s, &reading).unwrap();
+        assert_eq!(l.likelihood(beyond), s.failed_likelihood);
+        assert!((l.likelihood(edge) - (0.75 + 0.25 * s.failed_likelihood)).abs() < 1e-15);
     }
 
     #[test]

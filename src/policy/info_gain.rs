@@ -92,12 +92,16 @@ pub fn info_gain(
     let mut sole_class = Vec::with_capacity(cells.len());
     for (&c, &m) in cells.iter().zip(&mass) {
         parts.clear();
-        omega.cell_nominals(c, &mut |k, w| match parts.iter_mut().find(|p| p.0 == k) {
-            Some(p) => p.1 += w,
-            None => parts.push((k, w)),
+        let mut unpredicted = 0.0;
+        omega.cell_nominals(c, &mut |k, w| match k {
+            None => unpredicted += w,
+            Some(k) => match parts.iter_mut().find(|p| p.0 == k) {
+                Some(p) => p.1 += w,
+                None => parts.push((k, w)),
+            },
         });
         let sole = match parts[..] {
-            [(k, 1.0)] => {
+            [(k, w)] if unpredicted == 0.0 && w > 0.0 => {
                 let k = classes.slot(&mut slot, k);
                 classes.mass[k] += m;
                 if m > 0.0 {
@@ -106,11 +110,16 @@ pub fn info_gain(
                 Some(k)
             }
             _ if m > 0.0 => {
+                // The likelihood at the cell is the mean over its points left in place (the
+                // shares are normalised as in `GaussianLikelihood`).
+                let kept = parts.iter().map(|p| p.1).sum::<f64>() + unpredicted;
+                let norm = if kept > 0.0 { 1.0 / kept } else { 0.0 };
                 parts.sort_by_key(|p| p.0);
                 for p in parts.iter_mut() {
                     p.0 = classes.slot(&mut slot, p.0);
+                    p.1 *= norm;
                 }
-                mixed.add(&parts, m);
+                mixed.add(&parts, unpredicted * norm, m);
                 None
             }
             _ => None,
@@ -208,6 +217,12 @@ pub fn info_gain(
         let hi = keys.partition_point(|&v| v <= kk + reach);
         let (mut z, mut s) = (lf * knocked, failed_term);
         let (at_cell, written, candidates) = scratch;
+        // Mixtures with points the model cannot predict read every observation with at least
+        // their uninformative part, whether or not a class near the observation touches them.
+        for &cell in &mixed.unpredicted_cells {
+            at_cell[cell as usize] = (0.0, stamp);
+            written.push(cell);
+        }
         for j in near.candidates(observed.values(), lo..hi, candidates) {
             let ll = prepared.log_likelihood_parts(
                 observed.values(),
@@ -234,7 +249,7 @@ pub fn info_gain(
             }
         }
         for &cell in written.iter() {
-            let l = at_cell[cell as usize].0;
+            let l = at_cell[cell as usize].0 + mixed.unpredicted[cell as usize] * lf;
             if l > 0.0 {
                 let c = cell as usize;
                 z += l * mixed.mass[c];
@@ -400,21 +415,33 @@ impl Iterator for Candidates<'_> {
 struct Mixed {
     mass: Vec<f64>,
     mlnm: Vec<f64>,
+    /// The share of each mixture whose points have no prediction (likelihood `L_f`).
+    unpredicted: Vec<f64>,
+    /// The mixtures with an unpredicted share, in insertion order.
+    unpredicted_cells: Vec<u32>,
     /// `(class, mixture, weight)` of every share.
     entries: Vec<(usize, u32, f64)>,
-    by_shares: std::collections::HashMap<Vec<(usize, u64)>, u32>,
+    by_shares: std::collections::HashMap<(Vec<(usize, u64)>, u64), u32>,
 }
 
 impl Mixed {
     /// Adds a cell of mass `m > 0` with `shares` of classes, in a canonical order (the one of
-    /// their nominal observations), so that equal mixtures meet under one key.
-    fn add(&mut self, shares: &[(usize, f64)], m: f64) {
-        let key = shares.iter().map(|p| (p.0, p.1.to_bits())).collect();
+    /// their nominal observations), and a share `unpredicted` without a prediction, so that
+    /// equal mixtures meet under one key.
+    fn add(&mut self, shares: &[(usize, f64)], unpredicted: f64, m: f64) {
+        let key = (
+            shares.iter().map(|p| (p.0, p.1.to_bits())).collect(),
+            unpredicted.to_bits(),
+        );
         let next = self.mass.len() as u32;
         let mixture = *self.by_shares.entry(key).or_insert(next);
         if mixture == next {
             self.mass.push(0.0);
             self.mlnm.push(0.0);
+            self.unpredicted.push(unpredicted);
+            if unpredicted > 0.0 {
+                self.unpredicted_cells.push(mixture);
+            }
             self.entries
                 .extend(shares.iter().map(|&(k, w)| (k, mixture, w)));
         }

@@ -34,7 +34,7 @@ pub use guarded_script::{
 };
 pub use info_gain::{info_gain, info_gain_naive};
 pub use observe::{observe, observe_placed};
-pub use preimage::{belief_preimage, failure_probability, goal_probability};
+pub use preimage::{belief_preimage, failure_probability, goal_probability, uncovered_probability};
 pub use records::{Decision, Ending, Episode, Planned};
 pub use replay::{ReplayedStep, replay, updates_belief};
 pub use result::{FailuresOf, Outcome, ResultFn, TabulatedResultFn};

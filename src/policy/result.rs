@@ -32,6 +32,23 @@ pub trait ResultFn {
             self.outcome(cell) == Outcome::Ended { goal: true },
         ))
     }
+
+    /// The fraction of cell `cell` whose true states the trajectory knocks, in [0, 1]: the
+    /// cell's `P(failed | s, a)` in the belief update ([`FailuresOf`]) and what it adds to the
+    /// failure probability per unit of mass. By default 1 when [`ResultFn::outcome`] is `Failed`
+    /// and 0 otherwise; a result function that samples the cell must use the same points and
+    /// weights as its observation function's [`cell_nominals`](crate::belief::ObservationFn::cell_nominals),
+    /// so that the mass it knocks and the likelihood of the mass it leaves agree.
+    fn failure_fraction(&self, cell: CellIndex) -> f64 {
+        f64::from(u8::from(self.outcome(cell) == Outcome::Failed))
+    }
+
+    /// The fraction of cell `cell` where the model has no prediction at all (relative transforms
+    /// beyond an off-line table), in [0, 1]; 0 by default. Counted, so that a run can report how
+    /// much of its beliefs the models did not cover.
+    fn uncovered_fraction(&self, _cell: CellIndex) -> f64 {
+        0.0
+    }
 }
 
 /// A result function given as one outcome per grid cell.
@@ -62,15 +79,13 @@ impl ResultFn for TabulatedResultFn {
 }
 
 /// The transition into `failed` that a result function implies: an action knocks the object
-/// exactly in the states where its result is `fail`.
+/// from a state with probability [`ResultFn::failure_fraction`], exactly where its result is
+/// `fail`.
 #[derive(Debug, Clone, Copy)]
 pub struct FailuresOf<'a, R: ?Sized>(pub &'a R);
 
 impl<R: ResultFn + ?Sized> FailureFn for FailuresOf<'_, R> {
     fn p_fail(&self, cell: CellIndex) -> f64 {
-        match self.0.outcome(cell) {
-            Outcome::Failed => 1.0,
-            Outcome::Ended { .. } => 0.0,
-        }
+        self.0.failure_fraction(cell)
     }
 }

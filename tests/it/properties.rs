@@ -66,12 +66,12 @@ impl ObservationFn for Blurred {
         self.omega.nominal_index(cell)
     }
 
-    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(usize, f64)) {
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
         let own = self.own[cell as usize];
-        each(self.omega.nominal_index(cell), own);
+        each(Some(self.omega.nominal_index(cell)), own);
         if own < 1.0 {
             let next = (cell + 1) % CELLS as CellIndex;
-            each(self.omega.nominal_index(next), 1.0 - own);
+            each(Some(self.omega.nominal_index(next)), 1.0 - own);
         }
     }
 }
@@ -82,6 +82,52 @@ prop_compose! {
                      own in prop::collection::vec(prop_oneof![Just(1.0), Just(0.5), 0.0..1.0f64], CELLS))
                      -> Blurred {
         Blurred { omega, own }
+    }
+}
+
+/// [`Blurred`] with, per cell, a share `unpredicted` of points the model cannot predict and a
+/// probability `knocked` that the action knocks the object at each other point: the likelihood
+/// leaves the knocked share out and the failure function returns it, over the same points, as a
+/// table placed on a belief grid does.
+#[derive(Debug)]
+struct Knocking {
+    blurred: Blurred,
+    knocked: Vec<f64>,
+    unpredicted: Vec<f64>,
+}
+
+impl Knocking {
+    fn p_fail(&self) -> impl Fn(CellIndex) -> f64 + '_ {
+        |c| self.knocked[c as usize] * (1.0 - self.unpredicted[c as usize])
+    }
+}
+
+impl ObservationFn for Knocking {
+    fn observations(&self) -> &[Observation] {
+        self.blurred.observations()
+    }
+
+    fn nominal_index(&self, cell: CellIndex) -> usize {
+        self.blurred.nominal_index(cell)
+    }
+
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
+        let (k, u) = (self.knocked[cell as usize], self.unpredicted[cell as usize]);
+        self.blurred
+            .cell_nominals(cell, &mut |n, w| each(n, w * (1.0 - u) * (1.0 - k)));
+        if u > 0.0 {
+            each(None, u);
+        }
+    }
+}
+
+prop_compose! {
+    /// [`any_blurred`] with random knocked and unpredicted shares (none, all, or between).
+    fn any_knocking()(blurred in any_blurred(),
+                      knocked in prop::collection::vec(prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64], CELLS),
+                      unpredicted in prop::collection::vec(prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64], CELLS))
+                      -> Knocking {
+        Knocking { blurred, knocked, unpredicted }
     }
 }
 
@@ -127,6 +173,49 @@ proptest! {
         let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
         prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
         prop_assert!(fast <= b.entropy() + 1e-12);
+    }
+
+    #[test]
+    fn fast_info_gain_equals_the_naive_formula_when_cells_are_knocked_or_unpredicted_in_part(
+        b in any_belief(), o in any_knocking(), s in any_sensor()) {
+        let f = o.p_fail();
+        let fast = info_gain(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+        let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
+        prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
+    }
+
+    #[test]
+    fn the_update_keeps_of_each_cell_the_mass_its_points_left_in_place_explain(
+        b in any_belief(), o in any_knocking(), s in any_sensor(), observed in 0usize..CELLS) {
+        // posterior(s) is proportional to b(s) (sum_i w_i (1 - f_i) N_i + u(s) L_f), and the
+        // failed state to (b(failed) + sum_s b(s) p_fail(s)) L_f
+        let obs = o.observations()[o.nominal_index(observed as CellIndex)].clone();
+        let l = GaussianLikelihood::new(&o, &s, &obs).unwrap();
+        let f = o.p_fail();
+        let joint = |c: CellIndex| {
+            let mut j = 0.0;
+            o.cell_nominals(c, &mut |n, w| {
+                j += w * n.map_or(s.failed_likelihood, |n| s.likelihood(&obs, &o.observations()[n]));
+            });
+            j
+        };
+        let knocked: f64 = b.failed() + b.cells().iter().zip(b.masses()).map(|(&c, m)| m * f(c)).sum::<f64>();
+        let z: f64 = b.cells().iter().zip(b.masses()).map(|(&c, m)| m * joint(c)).sum::<f64>()
+            + knocked * s.failed_likelihood;
+        match b.updated(&Transition::IDENTITY, &f, &l) {
+            Ok((post, report)) => {
+                prop_assert!((report.evidence - z).abs() <= 1e-12 * z.max(1e-300), "{} {}", report.evidence, z);
+                for (&c, &m) in b.cells().iter().zip(b.masses()) {
+                    let want = m * joint(c) / z;
+                    prop_assert!((post.prob(c) - want).abs() < 1e-9, "cell {}: {} {}", c, post.prob(c), want);
+                }
+                prop_assert!((post.failed() - knocked * s.failed_likelihood / z).abs() < 1e-9);
+            }
+            Err(e) => {
+                prop_assert_eq!(e.kind(), wrt::ErrorKind::ImpossibleObservation);
+                prop_assert!(z < 1e-300, "refused with evidence {}", z);
+            }
+        }
     }
 
     #[test]

@@ -96,7 +96,7 @@ fn a_cells_nominals_are_the_table_cells_it_covers_with_their_shares() {
     // the share of the cell of each nominal observation (the stop does not depend on y)
     let mut seen: Vec<(Observation, f64)> = Vec::new();
     placed.cell_nominals(cell, &mut |k, w| {
-        let o = &placed.observations()[k];
+        let o = &placed.observations()[k.expect("the cell lies within the table")];
         match seen.iter_mut().find(|s| &s.0 == o) {
             Some(s) => s.1 += w,
             None => seen.push((o.clone(), w)),
