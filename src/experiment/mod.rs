@@ -161,6 +161,11 @@ pub struct TrialRecord {
     /// Wall time of each decision, seconds (not part of the deterministic trial CSV).
     #[serde(skip)]
     pub decide_seconds: Vec<f64>,
+    /// The belief mass beyond the executed trajectory's table at each decision
+    /// ([`Planned::uncovered_probability`](crate::policy::Planned::uncovered_probability)); not
+    /// in the trial CSV, the run summary reports it.
+    #[serde(skip)]
+    pub uncovered: Vec<f64>,
 }
 
 /// Seed of one stream, mixed from the master seed and its coordinates (SplitMix64 steps, so that
@@ -366,6 +371,11 @@ fn record(level_index: usize, controller: ControllerKind, trial: usize, t: Trial
             .decisions
             .iter()
             .map(|d| d.planned.decide_seconds)
+            .collect(),
+        uncovered: episode
+            .decisions
+            .iter()
+            .map(|d| d.planned.uncovered_probability)
             .collect(),
     }
 }

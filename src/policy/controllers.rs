@@ -4,7 +4,7 @@
 
 use super::{
     Decision, Ending, Episode, Outcome, Planned, Role, SelectionParams, TrueWorld, WrtModels,
-    failure_probability, goal_probability,
+    failure_probability, goal_probability, uncovered_probability,
 };
 use crate::belief::Belief;
 use crate::world::Pose2;
@@ -121,9 +121,10 @@ pub fn run_open_loop(
     };
     let start = Instant::now();
     let placed = models.placed(g, e);
-    let (p_goal, fp) = (
+    let (p_goal, fp, uncovered) = (
         goal_probability(&b, &placed),
         failure_probability(&b, &placed),
+        uncovered_probability(&b, &placed),
     );
     let decide_seconds = start.elapsed().as_secs_f64();
     let executed = world.execute(g, e)?;
@@ -141,6 +142,7 @@ pub fn run_open_loop(
                 placed_at: *e,
                 goal_probability: p_goal,
                 failure_probability: fp,
+                uncovered_probability: uncovered,
                 info_gain: None,
                 info_gains: vec![],
                 decide_seconds,

@@ -52,6 +52,10 @@ pub struct Planned {
     pub goal_probability: f64,
     /// Its failure probability under that belief.
     pub failure_probability: f64,
+    /// The mass of that belief where its model has no prediction
+    /// ([`uncovered_probability`](super::uncovered_probability): relative transforms beyond its
+    /// table); the update reads it uninformatively and counts it neither good nor knocked.
+    pub uncovered_probability: f64,
     /// Its information gain, nats, when the rule computed it.
     pub info_gain: Option<f64>,
     /// The information gain of every trajectory the rule scored, by trajectory index.

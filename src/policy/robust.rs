@@ -5,6 +5,7 @@ use super::controllers::nominal_goal;
 use super::{
     Candidate, Choice, ControllerParams, Decision, Ending, Episode, Outcome, Planned, Role,
     TrueWorld, WrtModels, failure_probability, goal_probability, observe_placed, select,
+    uncovered_probability,
 };
 use crate::belief::{Belief, Observation, UpdateReport};
 use crate::{Error, ErrorKind, Result};
@@ -156,6 +157,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         };
         let decide_seconds = start.elapsed().as_secs_f64();
         let wrt = feasible[chosen];
+        let uncovered = uncovered_probability(b, &placed[chosen]);
         self.attempts += 1;
         self.pending = Some(Pending {
             wrt,
@@ -167,6 +169,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
             placed_at: e,
             goal_probability: p_goal,
             failure_probability: fp,
+            uncovered_probability: uncovered,
             info_gain,
             info_gains,
             decide_seconds,

@@ -157,6 +157,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "true-pose draws outside the belief grid (redrawn): {truncated} over {} trials",
         records.len()
     );
+    for line in uncovered_summary(&params.controllers, &records) {
+        println!("{line}");
+    }
     for c in &params.controllers {
         let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
         for r in records.iter().filter(|r| r.controller == *c && !r.success) {
@@ -186,6 +189,34 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 }
 
 /// Controller 5's decision wall times, sorted.
+/// Per controller that decides on a belief: how many of its decisions placed a trajectory where
+/// some of the belief's mass lay beyond the trajectory's table, and how much mass that was.
+fn uncovered_summary(
+    controllers: &[ControllerKind],
+    records: &[experiment::TrialRecord],
+) -> Vec<String> {
+    let mut lines = Vec::new();
+    for c in controllers {
+        let u: Vec<f64> = records
+            .iter()
+            .filter(|r| r.controller == *c)
+            .flat_map(|r| r.uncovered.iter().copied())
+            .collect();
+        if u.is_empty() {
+            continue;
+        }
+        let touched = u.iter().filter(|&&m| m > 0.0).count();
+        let max = u.iter().copied().fold(0.0, f64::max);
+        let mean = u.iter().sum::<f64>() / u.len() as f64;
+        lines.push(format!(
+            "{:<14} mass beyond the tables: {touched} of {} decisions, mean {mean:.2e}, max {max:.2e}",
+            c.name(),
+            u.len()
+        ));
+    }
+    lines
+}
+
 fn decision_seconds(records: &[experiment::TrialRecord]) -> Vec<f64> {
     let mut d: Vec<f64> = records
         .iter()
