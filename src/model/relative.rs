@@ -3,15 +3,23 @@
 //! When `tau(e)` is feasible and nothing else is near, what happens when `tau(e)` runs in world
 //! `w` depends only on `e^-1 w` (Section 3.2): the trajectory is rigidly attached to `e`, so moving
 //! `e` and `w` together moves the whole scene. One simulation per cell of a grid of relative
-//! transforms, bounded by the initial uncertainty, then serves every (w, e) pair. Relative
-//! transforms beyond the table's grid take the nearest edge cell; size the grid so that this
-//! only happens where the belief has no mass to speak of.
+//! transforms, bounded by the initial uncertainty, then serves every (w, e) pair.
 //!
 //! Placed on a belief grid, the table answers for a whole belief cell, not its centre alone: the
-//! cell's observations and goal fraction come from the table cells it covers, each with its
-//! share. The cell is sampled at the midpoints of equal parts along each axis, twice as many as
-//! the table steps it spans (at most four); make the table finer than the belief grid (the
-//! shipped one is twice as fine in x and y) for this to see inside a cell.
+//! cell's observations, goal fraction and failure fraction come from the table cells it covers,
+//! each with its share, over the same sample points. The cell is sampled at the midpoints of
+//! equal parts along each axis, twice as many as the table steps it spans (at most four); make
+//! the table finer than the belief grid (the shipped one is twice as fine in x and y) for this to
+//! see inside a cell.
+//!
+//! # Beyond the table
+//! A sample point whose relative transform lies beyond the table's grid has no prediction: the
+//! nearest edge cell's would be wrong, silently. Such a point reads with the uninformative
+//! likelihood, counts as neither goal nor knocked ([`Placed`]'s [`ResultFn`]) and is reported
+//! ([`ResultFn::uncovered_fraction`]). Only the cell-centre answers
+//! ([`ObservationFn::nominal_index`], [`ResultFn::outcome`], [`RelativeTable::lookup`]) still
+//! take the nearest cell: the information gain's hypothetical reading of each state, and callers
+//! that want a single outcome.
 
 use crate::Result;
 use crate::belief::{CellIndex, Grid, Observation, ObservationFn, TabulatedObservationFn};

@@ -27,11 +27,14 @@
 //!
 //! # Cells whose likelihood is a mixture
 //! An observation function placed on a belief grid gives each cell the nominal observations over
-//! its extent, with their shares ([`ObservationFn::cell_nominals`]): the update's likelihood at
-//! the cell is then `sum_n w_n P(o | o_n)`. Such a cell belongs to no single class; cells with
-//! the same shares of the same classes form a mixture `j`, with `L_kj = sum_n w_jn L_kn`, and
-//! enter `Z_k` and `H_k` as a class does, so the form stays exact. Each state still makes the
-//! reading of its own nominal observation (its cell's centre), as in the paper's formula. The
+//! its extent that the action leaves in place, with their shares, and a share without a
+//! prediction ([`ObservationFn::cell_nominals`]): the update's likelihood at the cell is then
+//! `(sum_n w_n P(o | o_n) + u L_f) / (sum_n w_n + u)` (the likelihood given not knocked; see
+//! [`crate::belief`]'s observation model). Such a cell belongs to no single class; cells with
+//! the same normalised shares of the same classes and the same unpredicted share form a mixture
+//! `j`, with `L_kj = sum_n w_jn L_kn + u_j L_f`, and enter `Z_k` and `H_k` as a class does, so
+//! the form stays exact. Each state still makes the reading of its own nominal observation (its
+//! cell's centre, the nearest table cell's even beyond the table), as in the paper's formula. The
 //! mixtures make the cost grow with the cells near a change of reading: for a wide belief,
 //! nearly every cell a trajectory touches.
 //!
@@ -166,6 +169,16 @@ pub fn info_gain(
     } else {
         0.0
     };
+    // What the mixtures' unpredicted parts alone add to every observation's `Z_k` and its sum.
+    let (mut unpredicted_z, mut unpredicted_s) = (0.0, 0.0);
+    for &cell in &mixed.unpredicted_cells {
+        let c = cell as usize;
+        let base = mixed.unpredicted[c] * lf;
+        if base > 0.0 {
+            unpredicted_z += base * mixed.mass[c];
+            unpredicted_s += base * (mixed.mass[c] * base.ln() + mixed.mlnm[c]);
+        }
+    }
     // The classes some predicted mass reads, sorted on the first reading in units of its sigma,
     // in flat arrays. An observation can only reach classes whose Mahalanobis distance is within
     // the cutoff, and that distance is at least the first reading's: they lie in a window of this
@@ -215,14 +228,12 @@ pub fn info_gain(
         let kk = key(observed);
         let lo = keys.partition_point(|&v| v < kk - reach);
         let hi = keys.partition_point(|&v| v <= kk + reach);
-        let (mut z, mut s) = (lf * knocked, failed_term);
-        let (at_cell, written, candidates) = scratch;
         // Mixtures with points the model cannot predict read every observation with at least
-        // their uninformative part, whether or not a class near the observation touches them.
-        for &cell in &mixed.unpredicted_cells {
-            at_cell[cell as usize] = (0.0, stamp);
-            written.push(cell);
-        }
+        // their uninformative part, whether or not a class near the observation touches them:
+        // that part of every such mixture is summed once, and the mixtures the observation
+        // reaches trade it for their whole likelihood below.
+        let (mut z, mut s) = (lf * knocked + unpredicted_z, failed_term + unpredicted_s);
+        let (at_cell, written, candidates) = scratch;
         for j in near.candidates(observed.values(), lo..hi, candidates) {
             let ll = prepared.log_likelihood_parts(
                 observed.values(),
@@ -249,11 +260,16 @@ pub fn info_gain(
             }
         }
         for &cell in written.iter() {
-            let l = at_cell[cell as usize].0 + mixed.unpredicted[cell as usize] * lf;
+            let c = cell as usize;
+            let base = mixed.unpredicted[c] * lf;
+            let l = at_cell[c].0 + base;
             if l > 0.0 {
-                let c = cell as usize;
                 z += l * mixed.mass[c];
                 s += l * (mixed.mass[c] * l.ln() + mixed.mlnm[c]);
+            }
+            if base > 0.0 {
+                z -= base * mixed.mass[c];
+                s -= base * (mixed.mass[c] * base.ln() + mixed.mlnm[c]);
             }
         }
         written.clear();

@@ -189,14 +189,19 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 }
 
 /// Controller 5's decision wall times, sorted.
-/// Per controller that decides on a belief: how many of its decisions placed a trajectory where
-/// some of the belief's mass lay beyond the trajectory's table, and how much mass that was.
+/// Per controller that updates a belief with its readings (the robust ones): how many of its
+/// decisions placed a trajectory where some of the belief's mass lay beyond the trajectory's
+/// table, and how much mass that was. The open-loop controllers never update theirs, so what
+/// their prior holds beyond the tables changes nothing.
 fn uncovered_summary(
     controllers: &[ControllerKind],
     records: &[experiment::TrialRecord],
 ) -> Vec<String> {
     let mut lines = Vec::new();
-    for c in controllers {
+    let updating = controllers
+        .iter()
+        .filter(|c| matches!(c, ControllerKind::Robust | ControllerKind::RobustIg));
+    for c in updating {
         let u: Vec<f64> = records
             .iter()
             .filter(|r| r.controller == *c)
