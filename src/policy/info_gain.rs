@@ -27,11 +27,14 @@
 //!
 //! # Cells whose likelihood is a mixture
 //! An observation function placed on a belief grid gives each cell the nominal observations over
-//! its extent, with their shares ([`ObservationFn::cell_nominals`]): the update's likelihood at
-//! the cell is then `sum_n w_n P(o | o_n)`. Such a cell belongs to no single class; cells with
-//! the same shares of the same classes form a mixture `j`, with `L_kj = sum_n w_jn L_kn`, and
-//! enter `Z_k` and `H_k` as a class does, so the form stays exact. Each state still makes the
-//! reading of its own nominal observation (its cell's centre), as in the paper's formula. The
+//! its extent that the action leaves in place, with their shares, and a share without a
+//! prediction ([`ObservationFn::cell_nominals`]): the update's likelihood at the cell is then
+//! `(sum_n w_n P(o | o_n) + u L_f) / (sum_n w_n + u)` (the likelihood given not knocked; see
+//! [`crate::belief`]'s observation model). Such a cell belongs to no single class; cells with
+//! the same normalised shares of the same classes and the same unpredicted share form a mixture
+//! `j`, with `L_kj = sum_n w_jn L_kn + u_j L_f`, and enter `Z_k` and `H_k` as a class does, so
+//! the form stays exact. Each state still makes the reading of its own nominal observation (its
+//! cell's centre, the nearest table cell's even beyond the table), as in the paper's formula. The
 //! mixtures make the cost grow with the cells near a change of reading: for a wide belief,
 //! nearly every cell a trajectory touches.
 //!
@@ -92,12 +95,16 @@ pub fn info_gain(
     let mut sole_class = Vec::with_capacity(cells.len());
     for (&c, &m) in cells.iter().zip(&mass) {
         parts.clear();
-        omega.cell_nominals(c, &mut |k, w| match parts.iter_mut().find(|p| p.0 == k) {
-            Some(p) => p.1 += w,
-            None => parts.push((k, w)),
+        let mut unpredicted = 0.0;
+        omega.cell_nominals(c, &mut |k, w| match k {
+            None => unpredicted += w,
+            Some(k) => match parts.iter_mut().find(|p| p.0 == k) {
+                Some(p) => p.1 += w,
+                None => parts.push((k, w)),
+            },
         });
         let sole = match parts[..] {
-            [(k, 1.0)] => {
+            [(k, w)] if unpredicted == 0.0 && w > 0.0 => {
                 let k = classes.slot(&mut slot, k);
                 classes.mass[k] += m;
                 if m > 0.0 {
@@ -106,11 +113,16 @@ pub fn info_gain(
                 Some(k)
             }
             _ if m > 0.0 => {
+                // The likelihood at the cell is the mean over its points left in place (the
+                // shares are normalised as in `GaussianLikelihood`).
+                let kept = parts.iter().map(|p| p.1).sum::<f64>() + unpredicted;
+                let norm = if kept > 0.0 { 1.0 / kept } else { 0.0 };
                 parts.sort_by_key(|p| p.0);
                 for p in parts.iter_mut() {
                     p.0 = classes.slot(&mut slot, p.0);
+                    p.1 *= norm;
                 }
-                mixed.add(&parts, m);
+                mixed.add(&parts, unpredicted * norm, m);
                 None
             }
             _ => None,
@@ -157,6 +169,16 @@ pub fn info_gain(
     } else {
         0.0
     };
+    // What the mixtures' unpredicted parts alone add to every observation's `Z_k` and its sum.
+    let (mut unpredicted_z, mut unpredicted_s) = (0.0, 0.0);
+    for &cell in &mixed.unpredicted_cells {
+        let c = cell as usize;
+        let base = mixed.unpredicted[c] * lf;
+        if base > 0.0 {
+            unpredicted_z += base * mixed.mass[c];
+            unpredicted_s += base * (mixed.mass[c] * base.ln() + mixed.mlnm[c]);
+        }
+    }
     // The classes some predicted mass reads, sorted on the first reading in units of its sigma,
     // in flat arrays. An observation can only reach classes whose Mahalanobis distance is within
     // the cutoff, and that distance is at least the first reading's: they lie in a window of this
@@ -206,7 +228,11 @@ pub fn info_gain(
         let kk = key(observed);
         let lo = keys.partition_point(|&v| v < kk - reach);
         let hi = keys.partition_point(|&v| v <= kk + reach);
-        let (mut z, mut s) = (lf * knocked, failed_term);
+        // Mixtures with points the model cannot predict read every observation with at least
+        // their uninformative part, whether or not a class near the observation touches them:
+        // that part of every such mixture is summed once, and the mixtures the observation
+        // reaches trade it for their whole likelihood below.
+        let (mut z, mut s) = (lf * knocked + unpredicted_z, failed_term + unpredicted_s);
         let (at_cell, written, candidates) = scratch;
         for j in near.candidates(observed.values(), lo..hi, candidates) {
             let ll = prepared.log_likelihood_parts(
@@ -234,11 +260,16 @@ pub fn info_gain(
             }
         }
         for &cell in written.iter() {
-            let l = at_cell[cell as usize].0;
+            let c = cell as usize;
+            let base = mixed.unpredicted[c] * lf;
+            let l = at_cell[c].0 + base;
             if l > 0.0 {
-                let c = cell as usize;
                 z += l * mixed.mass[c];
                 s += l * (mixed.mass[c] * l.ln() + mixed.mlnm[c]);
+            }
+            if base > 0.0 {
+                z -= base * mixed.mass[c];
+                s -= base * (mixed.mass[c] * base.ln() + mixed.mlnm[c]);
             }
         }
         written.clear();
@@ -400,21 +431,33 @@ impl Iterator for Candidates<'_> {
 struct Mixed {
     mass: Vec<f64>,
     mlnm: Vec<f64>,
+    /// The share of each mixture whose points have no prediction (likelihood `L_f`).
+    unpredicted: Vec<f64>,
+    /// The mixtures with an unpredicted share, in insertion order.
+    unpredicted_cells: Vec<u32>,
     /// `(class, mixture, weight)` of every share.
     entries: Vec<(usize, u32, f64)>,
-    by_shares: std::collections::HashMap<Vec<(usize, u64)>, u32>,
+    by_shares: std::collections::HashMap<(Vec<(usize, u64)>, u64), u32>,
 }
 
 impl Mixed {
     /// Adds a cell of mass `m > 0` with `shares` of classes, in a canonical order (the one of
-    /// their nominal observations), so that equal mixtures meet under one key.
-    fn add(&mut self, shares: &[(usize, f64)], m: f64) {
-        let key = shares.iter().map(|p| (p.0, p.1.to_bits())).collect();
+    /// their nominal observations), and a share `unpredicted` without a prediction, so that
+    /// equal mixtures meet under one key.
+    fn add(&mut self, shares: &[(usize, f64)], unpredicted: f64, m: f64) {
+        let key = (
+            shares.iter().map(|p| (p.0, p.1.to_bits())).collect(),
+            unpredicted.to_bits(),
+        );
         let next = self.mass.len() as u32;
         let mixture = *self.by_shares.entry(key).or_insert(next);
         if mixture == next {
             self.mass.push(0.0);
             self.mlnm.push(0.0);
+            self.unpredicted.push(unpredicted);
+            if unpredicted > 0.0 {
+                self.unpredicted_cells.push(mixture);
+            }
             self.entries
                 .extend(shares.iter().map(|&(k, w)| (k, mixture, w)));
         }

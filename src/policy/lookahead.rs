@@ -32,7 +32,7 @@
 //! library at each distinct `w*` are computed once per search.
 
 use super::{Role, WrtModels, failure_probability, goal_probability, observe_placed};
-use crate::belief::{Belief, Delta, Observation, ObservationFn};
+use crate::belief::{Belief, Delta, NeverFails, Observation, ObservationFn};
 use crate::world::Pose2;
 use crate::{Error, ErrorKind, Result};
 use serde::{Deserialize, Serialize};
@@ -234,24 +234,26 @@ impl<'m, M: WrtModels> Search<'m, M> {
 }
 
 /// The nominal-observation classes of `placed` under `b` and their predicted probabilities: the
-/// predicted mass of every cell (the models' transition, less what the trajectory knocks there,
-/// as the update predicts it), spread over the cell's nominal readings by their shares. They
-/// sum to `1 - P(knocked)`, the failed state's prior mass counted as knocked.
+/// mass of every cell after the models' transition, spread over the cell's sample points by
+/// their weights less what the trajectory knocks there (`w_i (1 - f_i)`, as the update's
+/// likelihood takes them). They sum to `1 - P(knocked) - P(beyond the table)`: points beyond the
+/// table predict no reading, so their mass is in no branch (and is worth nothing to the search).
 fn branches<M: WrtModels>(
     models: &M,
     b: &Belief,
     placed: &M::Placed<'_>,
 ) -> Result<Vec<(Observation, f64)>> {
-    let (cells, mass, _knocked) = models.transition().predict(
-        b.grid(),
-        b.cells(),
-        b.masses(),
-        b.failed(),
-        &super::FailuresOf(placed),
-    )?;
+    let (cells, mass, _) =
+        models
+            .transition()
+            .predict(b.grid(), b.cells(), b.masses(), b.failed(), &NeverFails)?;
     let mut classes = vec![0.0; placed.observations().len()];
     for (&cell, &m) in cells.iter().zip(&mass) {
-        placed.cell_nominals(cell, &mut |k, w| classes[k] += m * w);
+        placed.cell_nominals(cell, &mut |k, w| {
+            if let Some(k) = k {
+                classes[k] += m * w;
+            }
+        });
     }
     Ok(placed
         .observations()
