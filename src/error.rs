@@ -41,6 +41,9 @@ pub enum ErrorKind {
     TraceBackBlocked,
     /// A step-wise controller was called out of order (an outcome with no pending decision).
     OutOfOrder,
+    /// Shard outputs given to a merge do not fit together: another seed, config or object, a
+    /// missing or duplicated shard or trial, another shard count.
+    ShardMismatch,
 }
 
 /// The crate's error: an [`ErrorKind`] plus a message naming what was wrong.
@@ -92,6 +95,8 @@ pub(crate) enum Repr {
     TraceBackBlocked { what: String },
     #[error("out of order: {what}")]
     OutOfOrder { what: String },
+    #[error("{path}: shard mismatch: {reason}")]
+    ShardMismatch { path: String, reason: String },
 }
 
 impl Error {
@@ -113,6 +118,7 @@ impl Error {
             Repr::InvalidTrajectory { .. } => ErrorKind::InvalidTrajectory,
             Repr::TraceBackBlocked { .. } => ErrorKind::TraceBackBlocked,
             Repr::OutOfOrder { .. } => ErrorKind::OutOfOrder,
+            Repr::ShardMismatch { .. } => ErrorKind::ShardMismatch,
         }
     }
 
@@ -231,6 +237,16 @@ impl Error {
     pub(crate) fn out_of_order(what: impl fmt::Display) -> Self {
         Repr::OutOfOrder {
             what: what.to_string(),
+        }
+        .into()
+    }
+}
+
+impl Error {
+    pub(crate) fn shard_mismatch(path: impl fmt::Display, reason: impl fmt::Display) -> Self {
+        Repr::ShardMismatch {
+            path: path.to_string(),
+            reason: reason.to_string(),
         }
         .into()
     }

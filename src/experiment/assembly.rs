@@ -104,6 +104,25 @@ impl ArmFiles {
             .unwrap_or_else(|| crate::shipped::wrt_library_path(&self.wrts_dir, &self.object))
     }
 
+    /// A digest of every file's contents (scene, tables, experiment, WRT library) and of the
+    /// object's name: what a shard records so that a merge refuses shards run on other files.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Io`](crate::ErrorKind::Io) naming a file that cannot be read.
+    pub fn digest(&self) -> Result<String> {
+        let mut key = crate::model::cache::CacheKey::new("wrt-experiment-files");
+        key.add("object", self.object.as_bytes());
+        for (label, path) in [
+            ("scene", &self.scene),
+            ("tables", &self.tables),
+            ("experiment", &self.experiment),
+            ("library", &self.library_path()),
+        ] {
+            key.add(label, crate::shipped::locate(path).read()?.as_bytes());
+        }
+        Ok(key.hex())
+    }
+
     /// Reads and checks every file.
     ///
     /// # Errors

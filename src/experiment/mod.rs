@@ -9,14 +9,21 @@
 mod assembly;
 mod chart;
 mod output;
+mod report;
 mod setups;
+mod shard;
 mod stats;
 
 pub use assembly::{ArmFiles, ArmParts, ExperimentConfig, Prepared};
 pub use chart::bar_chart_png;
 pub use output::{write_decisions_csv, write_trials_csv};
+pub use report::{ReportHeader, report_decision_times, report_table};
 pub use setups::ArmSetup;
-pub use stats::{Summary, summarise, wilson_interval};
+pub use shard::{Merged, Shard, ShardFiles, ShardManifest, merge_shards, write_shard};
+pub use stats::{
+    DecisionTimes, Summary, decision_times, nearest_rank, sorted_decision_seconds, summarise,
+    wilson_interval,
+};
 
 use crate::belief::{Belief, GaussianPrior, Grid};
 use crate::policy::{
@@ -132,7 +139,7 @@ pub struct ExperimentParams {
 }
 
 /// One trial's record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrialRecord {
     /// Controller.
     pub controller: ControllerKind,
@@ -226,8 +233,33 @@ pub fn run(
     params: &ExperimentParams,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<TrialRecord>> {
+    run_shard(setup, params, Shard::WHOLE, progress)
+}
+
+/// [`run`], for the trials of `shard` only: each record is the one [`run`] gives for its
+/// (level, controller, trial), so the records of shards `1/n` to `n/n`, merged in (level,
+/// controller, trial) order, are [`run`]'s.
+///
+/// # Errors
+/// As [`run`]; [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for more shards
+/// than trials (a shard would hold none).
+pub fn run_shard(
+    setup: &impl Setup,
+    params: &ExperimentParams,
+    shard: Shard,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<TrialRecord>> {
     if params.trials == 0 {
         return Err(Error::invalid_config("trials", "must be at least 1"));
+    }
+    if shard.count() > params.trials {
+        return Err(Error::invalid_config(
+            "shard",
+            format!(
+                "{shard}: more shards than the {} trials per cell, so some would run none",
+                params.trials
+            ),
+        ));
     }
     if params.controller.max_attempts == 0 {
         return Err(Error::invalid_config(
@@ -252,7 +284,7 @@ pub fn run(
     let mut jobs = Vec::new();
     for l in 0..params.levels.len() {
         for &c in &params.controllers {
-            for t in 0..params.trials {
+            for t in (0..params.trials).filter(|&t| shard.contains(t)) {
                 jobs.push((l, c, t));
             }
         }

@@ -76,6 +76,61 @@ pub fn summarise(records: &[TrialRecord]) -> Vec<Summary> {
         .collect()
 }
 
+/// The wall times of one controller's decisions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DecisionTimes {
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Decisions timed, over every level and trial.
+    pub decisions: usize,
+    /// Median decision time, seconds.
+    pub median: f64,
+    /// 99th percentile decision time, seconds.
+    pub p99: f64,
+}
+
+/// The decision times of every controller that made a decision, in controller order; quantiles
+/// by nearest rank.
+pub fn decision_times(records: &[TrialRecord]) -> Vec<DecisionTimes> {
+    let mut controllers: Vec<ControllerKind> = Vec::new();
+    for r in records {
+        if !controllers.contains(&r.controller) {
+            controllers.push(r.controller);
+        }
+    }
+    controllers.sort_by_key(|&c| c as usize);
+    controllers
+        .into_iter()
+        .filter_map(|controller| {
+            let times = sorted_decision_seconds(records, controller);
+            Some(DecisionTimes {
+                controller,
+                decisions: times.len(),
+                median: nearest_rank(&times, 0.5)?,
+                p99: nearest_rank(&times, 0.99)?,
+            })
+        })
+        .collect()
+}
+
+/// Every decision time of `controller`'s trials, sorted.
+pub fn sorted_decision_seconds(records: &[TrialRecord], controller: ControllerKind) -> Vec<f64> {
+    let mut d: Vec<f64> = records
+        .iter()
+        .filter(|r| r.controller == controller)
+        .flat_map(|r| r.decide_seconds.iter().copied())
+        .collect();
+    d.sort_by(f64::total_cmp);
+    d
+}
+
+/// The `p` quantile (in [0, 1]) of sorted `v`, by nearest rank; `None` when `v` is empty.
+pub fn nearest_rank(v: &[f64], p: f64) -> Option<f64> {
+    let last = v.len().checked_sub(1)?;
+    v.get((last as f64 * p.clamp(0.0, 1.0)).round() as usize)
+        .copied()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

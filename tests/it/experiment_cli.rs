@@ -274,3 +274,279 @@ fn a_script_in_millimetres_is_named_before_any_table_is_built() {
         "tables were built first"
     );
 }
+
+/// The arguments of a small pitcher run (the configs of [`small_configs`]), then `extra`.
+fn small_run(config: &str, tables: &str, cache: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "experiment",
+        "--quick",
+        "--config",
+        config,
+        "--tables-config",
+        tables,
+        "--cache",
+        cache.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    if !extra.contains(&"--object") {
+        args.extend(["--object", "pitcher"]);
+    }
+    if !extra.contains(&"--seed") {
+        args.extend(["--seed", "7"]);
+    }
+    if !extra.contains(&"--trials") {
+        args.extend(["--trials", "4"]);
+    }
+    args.extend(extra);
+    wrt(&args)
+}
+
+/// The deterministic part of a report: the lines before the first decision time.
+fn table_part(stdout: &str) -> String {
+    stdout
+        .lines()
+        .take_while(|l| !l.contains(" decision time: "))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+/// The decision CSV without its wall-time column (the last): which decisions were made, by
+/// which trial, in which order.
+fn decisions_without_times(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_owned())
+        .collect()
+}
+
+/// `merge` with `dirs`, which must fail; its stderr.
+fn refused_merge(dirs: &[&Path], out: &Path) -> String {
+    let mut args = vec!["experiment", "merge"];
+    args.extend(dirs.iter().map(|d| d.to_str().unwrap()));
+    args.extend(["--out", out.to_str().unwrap()]);
+    let o = wrt(&args);
+    assert!(!o.status.success(), "the merge of {dirs:?} succeeded");
+    assert!(
+        !out.join("pitcher-trials.csv").exists(),
+        "a refused merge wrote its output"
+    );
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+    }
+}
+
+/// Three shards (two written to one folder, one to another) merged give the unsharded run's
+/// trial CSV, chart and table byte for byte, and its decision CSV but for the wall times; every
+/// way of giving shards that do not fit together is refused, naming the file.
+#[test]
+fn three_shards_merge_into_the_unsharded_run_and_misfits_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (config, tables) = small_configs(d);
+    let cache = d.join("cache");
+    let run = |out: &Path, extra: &[&str]| ok(small_run(&config, &tables, &cache, out, extra));
+
+    let whole = d.join("whole");
+    let whole_stdout = run(&whole, &[]);
+    let (s12, s3) = (d.join("s12"), d.join("s3"));
+    run(&s12, &["--shard", "1/3"]);
+    run(&s12, &["--shard", "2/3"]);
+    run(&s3, &["--shard", "3/3"]);
+    let merged = d.join("merged");
+    let merged_stdout = ok(wrt(&[
+        "experiment",
+        "merge",
+        s12.to_str().unwrap(),
+        s3.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]));
+    for name in ["pitcher-trials.csv", "pitcher-success.png"] {
+        assert!(
+            std::fs::read(whole.join(name)).unwrap() == std::fs::read(merged.join(name)).unwrap(),
+            "merged {name} differs from the unsharded run's"
+        );
+    }
+    let table = table_part(&whole_stdout);
+    assert!(
+        table.starts_with("pitcher: 4 trials per cell, seed 7\n"),
+        "{table}"
+    );
+    for c in CONTROLLERS {
+        assert!(table.contains(c), "the table lacks {c}:\n{table}");
+    }
+    assert_eq!(table_part(&merged_stdout), table);
+    let decisions = decisions_without_times(&whole.join("pitcher-decisions.csv"));
+    assert!(
+        decisions.iter().any(|l| l.starts_with("robust-ig,")),
+        "no robust-ig decision: {decisions:?}"
+    );
+    assert_eq!(
+        decisions_without_times(&merged.join("pitcher-decisions.csv")),
+        decisions
+    );
+    for c in CONTROLLERS {
+        let decided = decisions.iter().any(|l| l.starts_with(&format!("{c},")));
+        assert_eq!(
+            merged_stdout.contains(&format!("{c:<14} decision time: median ")),
+            decided,
+            "decision time of {c} (decided: {decided}):\n{merged_stdout}"
+        );
+    }
+
+    let o = small_run(
+        &config,
+        &tables,
+        &cache,
+        &d.join("five"),
+        &["--shard", "5/5"],
+    );
+    assert!(!o.status.success(), "5 shards of 4 trials ran");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("5/5: more shards than the 4 trials"), "{err}");
+
+    let refused = d.join("refused");
+    let manifest = |dir: &Path, k: usize, n: usize| {
+        dir.join(format!("pitcher-shard-{k}-of-{n}.toml"))
+            .display()
+            .to_string()
+    };
+    let err = refused_merge(&[&s12], &refused);
+    assert!(err.contains("shard 3/3 of \"pitcher\" missing"), "{err}");
+
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let err = refused_merge(&[&s12, &s3, &empty], &refused);
+    assert!(
+        err.contains(&format!(
+            "{}: shard mismatch: no shard manifest",
+            empty.display()
+        )),
+        "{err}"
+    );
+
+    let again = d.join("again");
+    copy_dir(&s3, &again);
+    let err = refused_merge(&[&s12, &s3, &again], &refused);
+    assert!(
+        err.contains(&format!(
+            "{}: shard mismatch: shard 3/3 is given twice",
+            manifest(&again, 3, 3)
+        )),
+        "{err}"
+    );
+
+    let other_seed = d.join("seed8");
+    run(&other_seed, &["--shard", "3/3", "--seed", "8"]);
+    let err = refused_merge(&[&s12, &other_seed], &refused);
+    assert!(
+        err.contains(&format!(
+            "{}: shard mismatch: seed is 8, but",
+            manifest(&other_seed, 3, 3)
+        )),
+        "{err}"
+    );
+
+    let other_trials = d.join("trials5");
+    run(&other_trials, &["--shard", "3/3", "--trials", "5"]);
+    let err = refused_merge(&[&s12, &other_trials], &refused);
+    assert!(err.contains("shard mismatch: trials is 5, but"), "{err}");
+
+    let four = d.join("four");
+    run(&four, &["--shard", "4/4"]);
+    let err = refused_merge(&[&s12, &s3, &four], &refused);
+    assert!(
+        err.contains(&format!(
+            "{}: shard mismatch: the shard count is 4, but",
+            manifest(&four, 4, 4)
+        )),
+        "{err}"
+    );
+
+    // another sensor noise: not an experiment parameter, but in the config files' digest
+    let noisier = d.join("noisier.toml");
+    std::fs::write(
+        &noisier,
+        edit(
+            std::fs::read_to_string(&config).unwrap(),
+            "joint_sigma = 0.001",
+            "joint_sigma = 0.002",
+        ),
+    )
+    .unwrap();
+    let other_files = d.join("noisier");
+    ok(small_run(
+        noisier.to_str().unwrap(),
+        &tables,
+        &cache,
+        &other_files,
+        &["--shard", "3/3"],
+    ));
+    let err = refused_merge(&[&s12, &other_files], &refused);
+    assert!(
+        err.contains(&format!(
+            "{}: shard mismatch: the config files' digest",
+            manifest(&other_files, 3, 3)
+        )),
+        "{err}"
+    );
+
+    let other_object = d.join("box");
+    run(&other_object, &["--shard", "3/3", "--object", "box"]);
+    let err = refused_merge(&[&s12, &other_object], &refused);
+    assert!(
+        err.contains("shard mismatch: object is \"box\", but"),
+        "{err}"
+    );
+
+    let edited = d.join("edited");
+    copy_dir(&s3, &edited);
+    let csv = edited.join("pitcher-shard-3-of-3-trials.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let flipped = if text.contains(",true,") {
+        text.replacen(",true,", ",false,", 1)
+    } else {
+        text.replacen(",false,", ",true,", 1)
+    };
+    assert_ne!(text, flipped, "the edit changed nothing");
+    std::fs::write(&csv, flipped).unwrap();
+    let err = refused_merge(&[&s12, &edited], &refused);
+    assert!(
+        err.contains(&format!("{}: shard mismatch: not the file", csv.display())),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_bad_shard_is_refused_before_any_table_is_built() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    for (shard, says) in [
+        ("0/3", "1 <= K <= N"),
+        ("4/3", "1 <= K <= N"),
+        ("2", "is not K/N"),
+        ("a/b", "is not K/N"),
+    ] {
+        let o = wrt(&[
+            "experiment",
+            "--object",
+            "pitcher",
+            "--shard",
+            shard,
+            "--cache",
+            cache.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success(), "--shard {shard} ran");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "--shard {shard}: {err}");
+    }
+    assert!(!cache.exists(), "tables were built first");
+}

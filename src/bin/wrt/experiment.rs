@@ -3,13 +3,17 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use wrt::experiment::{self, ArmFiles, ExperimentConfig, ExperimentParams, Prepared};
+use wrt::experiment::{
+    self, ArmFiles, ExperimentConfig, ExperimentParams, Prepared, ReportHeader, Shard, TrialRecord,
+};
 use wrt::policy::ControllerKind;
 
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Args {
+    #[command(subcommand)]
+    merge: Option<Merge>,
     /// The object (`box`, `pitcher`); its library is the shipped config/wrts/<object>.toml.
     #[arg(long, required_unless_present = "bench")]
     object: Option<String>,
@@ -22,6 +26,10 @@ pub struct Args {
     /// A small run: 10 trials at the two smallest levels.
     #[arg(long)]
     quick: bool,
+    /// Run only shard K of N of the trials (trial indices t with t % N == K - 1) and write its
+    /// CSVs and manifest to --out as <object>-shard-K-of-N*; `wrt experiment merge` joins them.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    shard: Option<Shard>,
     /// The experiment parameters (default: the shipped config/experiment.toml).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -36,8 +44,29 @@ pub struct Args {
     tables_config: Option<PathBuf>,
     /// Benchmark the full run instead (both objects, every controller and level of the config,
     /// its trials; tables loaded or built first, untimed) and print one JSON object.
-    #[arg(long, conflicts_with_all = ["object", "quick"])]
+    #[arg(long, conflicts_with_all = ["object", "quick", "shard"])]
     bench: bool,
+}
+
+#[derive(clap::Subcommand)]
+enum Merge {
+    /// Merge the shards that `wrt experiment --shard K/N` wrote into the CSVs, table and chart
+    /// of one unsharded run (refusing shards that do not fit together).
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args)]
+struct MergeArgs {
+    /// Folders holding the shards' files (each may hold any number of shards).
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Where the merged CSV files and the chart go.
+    #[arg(long, default_value = "experiment-out")]
+    out: PathBuf,
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    s.parse().map_err(|e: wrt::Error| e.to_string())
 }
 
 /// The experiment config of `path`, or the shipped `config/experiment.toml`.
@@ -72,11 +101,25 @@ pub fn prepare(
     tables_config: Option<&Path>,
     cache: &Path,
 ) -> anyhow::Result<Prepared> {
-    let files = ArmFiles {
+    prepare_files(&arm_files(object, experiment, tables_config), cfg, cache)
+}
+
+/// The files `object`'s arm is assembled from: the shipped ones but for `experiment` and
+/// `tables_config` when given.
+fn arm_files(object: &str, experiment: Option<&Path>, tables_config: Option<&Path>) -> ArmFiles {
+    ArmFiles {
         experiment: crate::shipped::path_or(experiment, wrt::shipped::EXPERIMENT).into(),
         tables: crate::shipped::path_or(tables_config, wrt::shipped::TABLES).into(),
         ..ArmFiles::shipped(object)
-    };
+    }
+}
+
+/// [`prepare`] from `files`.
+fn prepare_files(
+    files: &ArmFiles,
+    cfg: &ExperimentConfig,
+    cache: &Path,
+) -> anyhow::Result<Prepared> {
     let mut parts = files.load()?;
     parts.experiment = cfg.clone();
     parts
@@ -85,6 +128,9 @@ pub fn prepare(
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
+    if let Some(Merge::Merge(m)) = &args.merge {
+        return merge(m);
+    }
     let cfg = load_args_config(args)?;
     let cache = crate::tables::cache_dir(args.cache.as_ref());
     let (experiment, tables) = (args.config.as_deref(), args.tables_config.as_deref());
@@ -95,87 +141,96 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .object
         .as_deref()
         .expect("clap requires --object without --bench");
-    let Prepared { setup, params } = prepare(object, experiment, &cfg, tables, &cache)?;
-    let total = (params.levels.len() * params.controllers.len() * params.trials) as u64;
+    let files = arm_files(object, experiment, tables);
+    let Prepared { setup, params } = prepare_files(&files, &cfg, &cache)?;
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let per_cell = (0..params.trials).filter(|&t| shard.contains(t)).count();
+    let total = (params.levels.len() * params.controllers.len() * per_cell) as u64;
     let bar = ProgressBar::new(total).with_style(
         ProgressStyle::with_template("trials [{bar:40}] {pos}/{len} {per_sec} eta {eta}")
             .expect("a valid template")
             .progress_chars("=> "),
     );
     let start = std::time::Instant::now();
-    let records = experiment::run(&&setup, &params, &|n| bar.set_position(n))?;
+    let records = experiment::run_shard(&&setup, &params, shard, &|n| bar.set_position(n))?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
-
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let trials_csv = args.out.join(format!("{}-trials.csv", object));
-    let decisions_csv = args.out.join(format!("{}-decisions.csv", object));
-    let chart = args.out.join(format!("{}-success.png", object));
-    experiment::write_trials_csv(&trials_csv, &records)?;
-    experiment::write_decisions_csv(&decisions_csv, &records)?;
-    let summaries = experiment::summarise(&records);
-    experiment::bar_chart_png(
-        &chart,
-        &format!("{}: success rate by controller", object),
-        &params.levels,
-        &summaries,
-    )?;
-
-    println!(
-        "{}: {} trials per cell, seed {}, {:.1} s ({:.0} trials/s)",
-        object,
-        params.trials,
-        params.seed,
-        seconds,
+    let ran = format!(
+        "ran {} trials in {seconds:.1} s ({:.0} trials/s)",
+        records.len(),
         records.len() as f64 / seconds
     );
-    print!("{:<14}", "controller");
-    for l in &params.levels {
-        print!(" {:>26}", l.label());
-    }
-    println!();
-    for c in &params.controllers {
-        print!("{:<14}", c.name());
-        for (li, _) in params.levels.iter().enumerate() {
-            let s = summaries
-                .iter()
-                .find(|s| s.controller == *c && s.level == li)
-                .expect("every cell ran");
-            print!(
-                " {:>5.1}% [{:>4.1}, {:>5.1}] ex {:>4.2}",
-                100.0 * s.rate,
-                100.0 * s.ci.0,
-                100.0 * s.ci.1,
-                s.mean_executions
-            );
-        }
-        println!();
-    }
-    let truncated: u32 = records.iter().map(|r| r.truncated_draws).sum();
-    println!(
-        "true-pose draws outside the belief grid (redrawn): {truncated} over {} trials",
-        records.len()
-    );
-    for c in &params.controllers {
-        let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
-        for r in records.iter().filter(|r| r.controller == *c && !r.success) {
-            *causes.entry(r.ending.name()).or_default() += 1;
-        }
-        let listed: Vec<String> = causes.iter().map(|(k, n)| format!("{k} {n}")).collect();
-        if !listed.is_empty() {
-            println!("{:<14} failures: {}", c.name(), listed.join(", "));
-        }
-    }
-    let decide = decision_seconds(&records);
-    if !decide.is_empty() {
+    if args.shard.is_some() {
+        let written = experiment::write_shard(
+            &args.out,
+            object,
+            &params,
+            &files.digest()?,
+            shard,
+            &records,
+        )?;
         println!(
-            "robust-ig decision time: median {:.3} ms, p99 {:.3} ms over {} decisions",
-            quantile(&decide, 0.5) * 1e3,
-            quantile(&decide, 0.99) * 1e3,
-            decide.len()
+            "{object}: shard {shard} of {} trials per cell, seed {}: {ran}",
+            params.trials, params.seed
         );
+        print!("{}", experiment::report_decision_times(&records));
+        println!(
+            "wrote {}, {}, {}",
+            written.trials_csv.display(),
+            written.decisions_csv.display(),
+            written.manifest.display()
+        );
+        return Ok(());
     }
+    let header = ReportHeader {
+        object,
+        trials: params.trials,
+        seed: params.seed,
+        levels: &params.levels,
+        controllers: &params.controllers,
+    };
+    write_outputs(&args.out, &header, &records)?;
+    println!("{ran}");
+    Ok(())
+}
+
+/// `wrt experiment merge DIR...`: the shards' records, written and reported as one run.
+fn merge(args: &MergeArgs) -> anyhow::Result<()> {
+    let m = experiment::merge_shards(&args.dirs)?;
+    let header = ReportHeader {
+        object: &m.object,
+        trials: m.trials,
+        seed: m.seed,
+        levels: &m.levels,
+        controllers: &m.controllers,
+    };
+    write_outputs(&args.out, &header, &m.records)?;
+    println!("merged {} shards of {} trials", m.shards, m.records.len());
+    Ok(())
+}
+
+/// The trial and decision CSVs and the chart of a run in `out`, then its report on stdout:
+/// the table (the same bytes for the same records), the decision times and the files written.
+fn write_outputs(
+    out: &Path,
+    header: &ReportHeader<'_>,
+    records: &[TrialRecord],
+) -> anyhow::Result<()> {
+    let object = header.object;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let trials_csv = out.join(format!("{object}-trials.csv"));
+    let decisions_csv = out.join(format!("{object}-decisions.csv"));
+    let chart = out.join(format!("{object}-success.png"));
+    experiment::write_trials_csv(&trials_csv, records)?;
+    experiment::write_decisions_csv(&decisions_csv, records)?;
+    experiment::bar_chart_png(
+        &chart,
+        &format!("{object}: success rate by controller"),
+        header.levels,
+        &experiment::summarise(records),
+    )?;
+    print!("{}", experiment::report_table(header, records));
+    print!("{}", experiment::report_decision_times(records));
     println!(
         "wrote {}, {}, {}",
         trials_csv.display(),
@@ -183,22 +238,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         chart.display()
     );
     Ok(())
-}
-
-/// Controller 5's decision wall times, sorted.
-fn decision_seconds(records: &[experiment::TrialRecord]) -> Vec<f64> {
-    let mut d: Vec<f64> = records
-        .iter()
-        .filter(|r| r.controller == ControllerKind::RobustIg)
-        .flat_map(|r| r.decide_seconds.iter().copied())
-        .collect();
-    d.sort_by(f64::total_cmp);
-    d
-}
-
-/// The `p` quantile of sorted, non-empty `v` (nearest rank).
-fn quantile(v: &[f64], p: f64) -> f64 {
-    v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
 /// The objects of the paper's full run.
@@ -241,16 +280,13 @@ fn bench(
         seconds += s;
         base_trials += base.len();
         base_seconds += b;
-        decide.extend(decision_seconds(&records));
+        decide.extend(experiment::sorted_decision_seconds(
+            &records,
+            ControllerKind::RobustIg,
+        ));
     }
     decide.sort_by(f64::total_cmp);
-    let ms = |p: f64| {
-        if decide.is_empty() {
-            f64::NAN
-        } else {
-            quantile(&decide, p) * 1e3
-        }
-    };
+    let ms = |p: f64| experiment::nearest_rank(&decide, p).map_or(f64::NAN, |s| s * 1e3);
     let rate = trials as f64 / seconds;
     let base_rate = base_trials as f64 / base_seconds;
     let report = serde_json::json!({
