@@ -19,7 +19,9 @@ pub use chart::bar_chart_png;
 pub use output::{write_decisions_csv, write_trials_csv};
 pub use report::{ReportHeader, report_decision_times, report_table};
 pub use setups::ArmSetup;
-pub use shard::{Merged, Shard, ShardFiles, ShardManifest, merge_shards, write_shard};
+pub use shard::{
+    MANIFEST_FORMAT, Merged, Shard, ShardFiles, ShardManifest, merge_shards, write_shard,
+};
 pub use stats::{
     DecisionTimes, Summary, decision_times, nearest_rank, sorted_decision_seconds, summarise,
     wilson_interval,

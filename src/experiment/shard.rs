@@ -518,3 +518,199 @@ pub fn merge_shards(dirs: &[impl AsRef<Path>]) -> Result<Merged> {
         records,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ErrorKind;
+    use crate::belief::Delta;
+    use crate::policy::{ControllerParams, Ending, SelectionParams};
+
+    fn params() -> ExperimentParams {
+        ExperimentParams {
+            levels: vec![Level {
+                std_xy: 0.01,
+                std_theta: 0.05,
+            }],
+            controllers: vec![ControllerKind::Robust, ControllerKind::OpenLoop],
+            trials: 4,
+            seed: 3,
+            controller: ControllerParams {
+                selection: SelectionParams {
+                    delta: Delta::new(0.1).unwrap(),
+                    failure_penalty: 1.0,
+                    goals_inform: true,
+                },
+                max_attempts: 5,
+            },
+            guarded_script: None,
+        }
+    }
+
+    /// Records as `run` orders them, each with `trial + 1` decisions; trial `t` succeeds when
+    /// `t` is even.
+    fn records(p: &ExperimentParams) -> Vec<TrialRecord> {
+        let mut out = Vec::new();
+        for level in 0..p.levels.len() {
+            for &controller in &p.controllers {
+                for trial in 0..p.trials {
+                    let success = trial % 2 == 0;
+                    out.push(TrialRecord {
+                        controller,
+                        level,
+                        trial,
+                        true_x: 0.1 * trial as f64 + 1e-17,
+                        true_y: -0.3 / (1.0 + trial as f64),
+                        true_theta: std::f64::consts::PI / 7.0,
+                        truncated_draws: trial as u32,
+                        success,
+                        ending: if success {
+                            Ending::Success
+                        } else {
+                            Ending::GaveUp
+                        },
+                        executions: trial + 1,
+                        information_actions: trial,
+                        final_entropy: 1.0 / 3.0,
+                        decide_seconds: (0..=trial).map(|i| 1e-3 * (i + 1) as f64).collect(),
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    fn shard_of(records: &[TrialRecord], shard: Shard) -> Vec<TrialRecord> {
+        records
+            .iter()
+            .filter(|r| shard.contains(r.trial))
+            .cloned()
+            .collect()
+    }
+
+    #[test]
+    fn every_trial_is_in_exactly_one_shard() {
+        for n in 1..6 {
+            for t in 0..30 {
+                let owners = (1..=n)
+                    .filter(|&k| Shard::new(k, n).unwrap().contains(t))
+                    .count();
+                assert_eq!(owners, 1, "trial {t} of {n} shards");
+            }
+        }
+        assert!(Shard::WHOLE.contains(17));
+        assert_eq!("2/8".parse::<Shard>().unwrap(), Shard::new(2, 8).unwrap());
+        for bad in ["0/3", "4/3", "3", "1/0", "-1/2", "x/y", ""] {
+            let e = bad.parse::<Shard>().unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::InvalidConfig, "{bad}");
+        }
+    }
+
+    #[test]
+    fn merged_shards_give_back_every_record_in_run_order_with_its_decision_times() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = params();
+        let all = records(&p);
+        for k in 1..=3 {
+            let s = Shard::new(k, 3).unwrap();
+            write_shard(dir.path(), "pitcher", &p, "files", s, &shard_of(&all, s)).unwrap();
+        }
+        let m = merge_shards(&[dir.path()]).unwrap();
+        assert_eq!(m.records, all);
+        assert_eq!((m.shards, m.trials, m.seed), (3, 4, 3));
+        assert_eq!(m.levels, p.levels);
+        assert_eq!(m.controllers, p.controllers);
+    }
+
+    /// Shard 1/2 written from `edit` of its records (digests and all, as a faulty writer would),
+    /// shard 2/2 as it should be; the merge's error.
+    fn merge_with_shard_1(edit: impl FnOnce(&mut Vec<TrialRecord>)) -> (Error, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let p = params();
+        let all = records(&p);
+        let (one, two) = (Shard::new(1, 2).unwrap(), Shard::new(2, 2).unwrap());
+        let mut first = shard_of(&all, one);
+        edit(&mut first);
+        let files = write_shard(dir.path(), "pitcher", &p, "files", one, &first).unwrap();
+        write_shard(
+            dir.path(),
+            "pitcher",
+            &p,
+            "files",
+            two,
+            &shard_of(&all, two),
+        )
+        .unwrap();
+        let e = merge_shards(&[dir.path()]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::ShardMismatch, "{e}");
+        (e, files.trials_csv)
+    }
+
+    #[test]
+    fn a_shard_missing_a_trial_is_refused_naming_its_csv_and_the_trial() {
+        let (e, csv) = merge_with_shard_1(|r| {
+            r.remove(1);
+        });
+        let want = format!(
+            "{}: shard mismatch: trial 2 of level 0 for robust is missing",
+            csv.display()
+        );
+        assert_eq!(e.to_string(), want);
+    }
+
+    #[test]
+    fn a_shard_with_a_trial_twice_is_refused() {
+        let (e, csv) = merge_with_shard_1(|r| {
+            let again = r[0].clone();
+            r.push(again);
+        });
+        let shown = e.to_string();
+        assert!(
+            shown.starts_with(&format!("{}: ", csv.display())),
+            "{shown}"
+        );
+        assert!(
+            shown.ends_with("trial 0 of level 0 for robust appears twice"),
+            "{shown}"
+        );
+    }
+
+    #[test]
+    fn a_shard_with_another_shards_trial_is_refused() {
+        let (e, _) = merge_with_shard_1(|r| {
+            r[0].trial = 1;
+        });
+        assert!(
+            e.to_string()
+                .ends_with("trial 1 of level 0 for robust is not one of shard 1/2's"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_shard_of_a_level_or_controller_not_in_the_experiment_is_refused() {
+        let (e, _) = merge_with_shard_1(|r| {
+            r[0].controller = ControllerKind::RobustIg;
+        });
+        assert!(
+            e.to_string()
+                .ends_with("no such level or controller in the experiment"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn manifest_names_are_recognised_and_nothing_else() {
+        for yes in ["pitcher-shard-1-of-3.toml", "my-box-shard-10-of-12.toml"] {
+            assert!(is_manifest_name(yes), "{yes}");
+        }
+        for no in [
+            "pitcher-shard-1-of-3-trials.csv",
+            "pitcher-shard-a-of-3.toml",
+            "experiment.toml",
+            "pitcher-shard-1.toml",
+        ] {
+            assert!(!is_manifest_name(no), "{no}");
+        }
+    }
+}
