@@ -5,7 +5,10 @@ use crate::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
-fn atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+pub(super) fn atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> Result<()>,
+) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -37,18 +40,20 @@ pub fn write_trials_csv(path: &Path, records: &[TrialRecord]) -> Result<()> {
     })
 }
 
-/// Writes the wall time of every decision (controller, level, trial, decision index, seconds).
+/// Writes one row per decision: its controller, level, trial and index, its wall time in
+/// seconds, and the belief mass beyond the executed trajectory's table
+/// ([`TrialRecord::uncovered`]), written so that it reads back exactly.
 ///
 /// # Errors
 /// [`ErrorKind::Io`](crate::ErrorKind::Io) naming the path.
 pub fn write_decisions_csv(path: &Path, records: &[TrialRecord]) -> Result<()> {
     atomically(path, |w| {
         let io = |e| Error::io(path.display(), e);
-        writeln!(w, "controller,level,trial,decision,seconds").map_err(io)?;
+        writeln!(w, "controller,level,trial,decision,seconds,uncovered").map_err(io)?;
         for r in records {
-            for (i, s) in r.decide_seconds.iter().enumerate() {
+            for (i, (s, u)) in r.decide_seconds.iter().zip(&r.uncovered).enumerate() {
                 let c = r.controller.name();
-                writeln!(w, "{c},{},{},{i},{s:.9}", r.level, r.trial).map_err(io)?;
+                writeln!(w, "{c},{},{},{i},{s:.9},{u:?}", r.level, r.trial).map_err(io)?;
             }
         }
         Ok(())
