@@ -23,9 +23,11 @@
 //!
 //! # Repeats
 //! An action whose readings leave the belief where it is (every likely class has the prior as
-//! its posterior) is worth `V(b, d - 1) - cost - c FP`: less than not running it, so the search
-//! never spends attempts repeating a trajectory that tells nothing new, which the one-step rule
-//! does when its information gain stays the largest.
+//! its posterior) is worth `V(b, d - 1) - cost - c FP`: less than not running it. A trajectory
+//! that already ran at the same placement, in the episode (`ran`) or earlier on the branch, is
+//! such an action when the object stays put under the action (the identity transition): its
+//! reading is known, the same as last time. The update would multiply that likelihood in again,
+//! as if the reading were new evidence, so the search leaves repeats out rather than expand them.
 //!
 //! # Performance
 //! `O((A K)^d)` updates for `A` feasible actions and `K` expanded classes; placements of the
@@ -98,10 +100,18 @@ struct Search<'m, M: WrtModels> {
     placed: Vec<(usize, Pose2, M::Placed<'m>)>,
     /// Feasibility already checked (an inverse-kinematics run of the path for the arm).
     feasible: Vec<(usize, Pose2, bool)>,
+    /// Whether the object stays put under the actions (the identity transition), so that a
+    /// repeat's reading is known.
+    repeats_known: bool,
+    /// With `repeats_known`, the (trajectory, placement) pairs run in the episode, then along
+    /// the branch being searched.
+    ran: Vec<(usize, Pose2)>,
 }
 
 /// The first action of the best plan of `params.depth` executions from belief `b`, every
-/// trajectory placed at `w*(b)`; `None` when the belief is empty or no trajectory is feasible.
+/// trajectory placed at `w*(b)`, leaving out repeats of the (trajectory, placement) pairs in
+/// `ran` (those executed in the episode so far); `None` when the belief is empty or no
+/// trajectory is feasible that is not a repeat.
 ///
 /// # Errors
 /// [`ErrorKind::InvalidConfig`] for bad parameters; the update's errors other than an
@@ -112,6 +122,7 @@ pub fn lookahead<M: WrtModels>(
     delta: Delta,
     failure_penalty: f64,
     params: LookaheadParams,
+    ran: &[(usize, Pose2)],
 ) -> Result<Option<Lookahead>> {
     params.validate("lookahead")?;
     if !(failure_penalty.is_finite() && failure_penalty >= 0.0) {
@@ -120,6 +131,7 @@ pub fn lookahead<M: WrtModels>(
             format!("must be non-negative and finite, got {failure_penalty}"),
         ));
     }
+    let repeats_known = models.transition().diffusion.is_none();
     let mut search = Search {
         models,
         delta,
@@ -127,6 +139,12 @@ pub fn lookahead<M: WrtModels>(
         params,
         placed: Vec::new(),
         feasible: Vec::new(),
+        repeats_known,
+        ran: if repeats_known {
+            ran.to_vec()
+        } else {
+            Vec::new()
+        },
     };
     search.best(b, params.depth)
 }
@@ -157,7 +175,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
         };
         let mut best: Option<Lookahead> = None;
         for wrt in 0..self.models.roles().len() {
-            if !self.feasible(wrt, &e) {
+            if self.ran.contains(&(wrt, e)) || !self.feasible(wrt, &e) {
                 continue;
             }
             let value = self.q(b, wrt, &e, depth)?;
@@ -176,6 +194,19 @@ impl<'m, M: WrtModels> Search<'m, M> {
             return Ok(leaf);
         }
         Ok(self.best(b, depth)?.map_or(leaf, |l| l.value.max(leaf)))
+    }
+
+    /// [`Search::value`] of `b` reached by running `wrt` at `e`, with that run on the branch.
+    fn value_after(&mut self, b: &Belief, depth: usize, wrt: usize, e: &Pose2) -> Result<f64> {
+        let track = depth > 0 && self.repeats_known;
+        if track {
+            self.ran.push((wrt, *e));
+        }
+        let v = self.value(b, depth);
+        if track {
+            self.ran.pop();
+        }
+        v
     }
 
     /// `max(0, max_g P_b(G_g) - c FP_g(b) - cost)` over the goal trajectories feasible at
@@ -225,7 +256,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
             let reached = goal.then(|| goal_probability(&next, &self.placed[i].2));
             let v = match reached {
                 Some(pg) if self.delta.accepts(pg) => pg,
-                _ => self.value(&next, depth - 1)?,
+                _ => self.value_after(&next, depth - 1, wrt, e)?,
             };
             q += weight * v;
         }

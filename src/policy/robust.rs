@@ -8,6 +8,7 @@ use super::{
     observe_placed, select, uncovered_probability,
 };
 use crate::belief::{Belief, Observation, UpdateReport};
+use crate::world::Pose2;
 use crate::{Error, ErrorKind, Result};
 use std::time::Instant;
 
@@ -56,12 +57,15 @@ pub enum Conclusion {
 /// rule over every feasible trajectory, all placed at `w*(b)`); whoever owns the world executes
 /// it and updates the belief (for example with [`Robust::update`]); [`Robust::observed`] then
 /// takes the updated belief and says whether the episode is over. After `max_attempts`
-/// executions, [`Robust::next`] gives up.
+/// executions, [`Robust::next`] gives up. With information gathering, a trajectory that already
+/// ran at the same placement is not chosen again for its information ([`Candidate::repeat`]).
 pub struct Robust<'m, M: WrtModels> {
     models: &'m M,
     params: ControllerParams,
     mode: Mode,
     attempts: usize,
+    /// Every (trajectory, placement) chosen so far, in order.
+    ran: Vec<(usize, Pose2)>,
     pending: Option<Pending<'m, M>>,
 }
 
@@ -101,6 +105,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
             params,
             mode,
             attempts: 0,
+            ran: Vec::new(),
             pending: None,
         }
     }
@@ -143,7 +148,8 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         let mut info_gains = Vec::new();
         let (chosen, chosen_for, p_goal, fp, info_gain) = if let Mode::Lookahead(la) = self.mode {
             let sel = &self.params.selection;
-            let Some(plan) = lookahead(models, b, sel.delta, sel.failure_penalty, la)? else {
+            let Some(plan) = lookahead(models, b, sel.delta, sel.failure_penalty, la, &self.ran)?
+            else {
                 return Ok(Next::Done(if feasible.is_empty() {
                     Ending::Infeasible
                 } else {
@@ -159,6 +165,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
             let (p_goal, fp) = (goal_probability(b, p), failure_probability(b, p));
             (k, roles[plan.wrt], p_goal, fp, None)
         } else if self.mode == Mode::Information {
+            let repeats_known = models.transition().diffusion.is_none();
             let candidates: Vec<Candidate<'_>> = feasible
                 .iter()
                 .zip(&placed)
@@ -166,6 +173,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
                     role: roles[i],
                     omega: p,
                     result: p,
+                    repeat: repeats_known && self.ran.contains(&(i, e)),
                 })
                 .collect();
             let sel = select(
@@ -211,6 +219,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         let wrt = feasible[chosen];
         let uncovered = uncovered_probability(b, &placed[chosen]);
         self.attempts += 1;
+        self.ran.push((wrt, e));
         self.pending = Some(Pending {
             wrt,
             placed: placed.swap_remove(chosen),
@@ -240,6 +249,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         self.pending = None;
         if let Next::Execute(p) = step {
             self.attempts += 1;
+            self.ran.push((p.wrt, p.placed_at));
             self.pending = Some(Pending {
                 wrt: p.wrt,
                 placed: self.models.placed(p.wrt, &p.placed_at),

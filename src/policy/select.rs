@@ -25,6 +25,11 @@ pub struct Candidate<'a> {
     pub omega: &'a dyn ObservationFn,
     /// `R_tau(w*(b), .)` with the goal predicate applied.
     pub result: &'a dyn ResultFn,
+    /// Whether this trajectory already ran at this placement in the episode while the object
+    /// stays put under the action (the identity transition): its reading is then known, the
+    /// same as last time, so it tells nothing new and is not a candidate for information (see
+    /// [`select`]). It may still be chosen as a goal with the belief in its pre-image.
+    pub repeat: bool,
 }
 
 /// The parameters of the selection rule.
@@ -54,7 +59,8 @@ pub struct Score {
     /// Whether `b` is in the belief pre-image of the goal under this candidate.
     pub in_preimage: bool,
     /// `IG(tau, b)` in nats, computed only when no goal candidate is in its pre-image, and then
-    /// for the information candidates (with `goals_inform`, for every candidate).
+    /// for the information candidates (with `goals_inform`, for every candidate) that are not
+    /// repeats.
     pub info_gain: Option<f64>,
 }
 
@@ -72,7 +78,7 @@ pub enum Choice {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Selection {
     /// What to execute, or `None` when no goal trajectory is in its pre-image and there is no
-    /// information trajectory.
+    /// information trajectory (none that is not a repeat).
     pub choice: Option<Choice>,
     /// One score per candidate, in the candidates' order.
     pub scores: Vec<Score>,
@@ -84,7 +90,12 @@ pub struct Selection {
 /// If some goal candidate has `b` in its belief pre-image, choose the one among them with the
 /// lowest failure probability (then the highest goal probability, then the first). Otherwise
 /// choose the information candidate (or, with `goals_inform`, any candidate) with the largest
-/// `IG - c * FP` (ties to the first).
+/// `IG - c * FP` (ties to the first), leaving out repeats ([`Candidate::repeat`]).
+///
+/// The paper's formula would score a repeat as if its second reading were drawn afresh: the
+/// update multiplies the same likelihood in again, the belief sharpens on no new evidence, and
+/// the rule can spend every attempt re-running one trajectory at one `w*` (the box's gave-ups
+/// did: issue #14). A repeat's information is nothing, so it is not scored.
 ///
 /// # Errors
 /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) for a negative or non-finite
@@ -135,7 +146,7 @@ pub fn select(
 
     let mut best: Option<(usize, f64)> = None;
     for (i, cand) in candidates.iter().enumerate() {
-        if cand.role != Role::Information && !params.goals_inform {
+        if cand.repeat || (cand.role != Role::Information && !params.goals_inform) {
             continue;
         }
         let ig = info_gain(b, cand.omega, sensor, transition, &FailuresOf(cand.result))?;

@@ -192,6 +192,7 @@ fn goal_choice(b: &[f64], goals: &[&TabulatedResultFn]) -> (Option<Choice>, Vec<
             role: Role::Goal,
             omega: &o,
             result: r,
+            repeat: false,
         })
         .collect();
     let params = SelectionParams {
@@ -277,21 +278,25 @@ fn selection_falls_back_to_the_best_information_gain_minus_penalty() {
             role: Role::Goal,
             omega: &blind,
             result: &goal,
+            repeat: false,
         },
         Candidate {
             role: Role::Information,
             omega: &blind,
             result: &harmless,
+            repeat: false,
         },
         Candidate {
             role: Role::Information,
             omega: &tells,
             result: &knocks_half,
+            repeat: false,
         },
         Candidate {
             role: Role::Information,
             omega: &tells,
             result: &harmless,
+            repeat: false,
         },
     ];
     let pick = |c: f64| select_penalised(&b, &cands, c);
@@ -322,11 +327,13 @@ fn a_failure_penalty_past_the_break_even_flips_the_choice_to_the_safe_trajectory
             role: Role::Information,
             omega: &halves,
             result: &harmless,
+            repeat: false,
         },
         Candidate {
             role: Role::Information,
             omega: &all,
             result: &knocks_first,
+            repeat: false,
         },
     ];
     let pick = |c: f64| select_penalised(&b, &cands, c);
@@ -357,11 +364,13 @@ fn selection_ties_go_to_the_first_candidate_and_a_negative_penalty_is_refused() 
             role: Role::Information,
             omega: &tells,
             result: &harmless,
+            repeat: false,
         },
         Candidate {
             role: Role::Information,
             omega: &tells,
             result: &harmless,
+            repeat: false,
         },
     ];
     let params = SelectionParams {
@@ -383,6 +392,7 @@ fn selection_ties_go_to_the_first_candidate_and_a_negative_penalty_is_refused() 
         role: Role::Goal,
         omega: &tells,
         result: &harmless,
+        repeat: false,
     }];
     let sel = select(&b, &only_goal, &exact(), &Transition::IDENTITY, &params).unwrap();
     assert_eq!(sel.choice, None);
@@ -406,11 +416,13 @@ fn with_goals_inform_a_goal_trajectory_can_win_on_information() {
             role: Role::Information,
             omega: &blind,
             result: &harmless,
+            repeat: false,
         },
         Candidate {
             role: Role::Goal,
             omega: &tells,
             result: &goal,
+            repeat: false,
         },
     ];
     let pick = |goals_inform| {
@@ -438,4 +450,42 @@ fn a_selection_without_goals_inform_is_refused_naming_the_key() {
     let stated = format!("{text}goals_inform = false\n");
     let p: SelectionParams = wrt::config::parse_toml(&stated, "selection.toml").unwrap();
     assert!(!p.goals_inform);
+}
+
+/// A repeat (a trajectory already run at this placement) is not scored for information: the
+/// best information candidate loses its turn to the next best, and with every information
+/// candidate a repeat nothing is chosen. A goal in its pre-image is still chosen when it repeats.
+#[test]
+fn repeats_are_not_candidates_for_information_but_a_goal_in_its_preimage_still_is() {
+    use Outcome::*;
+    let b = belief(&[0.5, 0.5]);
+    let tells = omega(&[0.0, 1.0], &[0, 1], 3);
+    let blind = omega(&[0.0], &[0], 3);
+    let harmless = results(&[Ended { goal: false }; 3]);
+    let cand = |omega, repeat| Candidate {
+        role: Role::Information,
+        omega,
+        result: &harmless,
+        repeat,
+    };
+    let sel = select_penalised(&b, &[cand(&blind, false), cand(&tells, true)], 1.0);
+    assert_eq!(sel.choice, Some(Choice::Information(0)));
+    assert_eq!(sel.scores[1].info_gain, None, "a repeat is not scored");
+    let sel = select_penalised(&b, &[cand(&tells, true), cand(&blind, true)], 1.0);
+    assert_eq!(sel.choice, None);
+
+    let sure = belief(&[1.0, 0.0]);
+    let goal = results(&[
+        Ended { goal: true },
+        Ended { goal: false },
+        Ended { goal: false },
+    ]);
+    let again = Candidate {
+        role: Role::Goal,
+        omega: &blind,
+        result: &goal,
+        repeat: true,
+    };
+    let sel = select_penalised(&sure, &[again], 1.0);
+    assert_eq!(sel.choice, Some(Choice::Goal(0)));
 }

@@ -333,7 +333,7 @@ fn the_lookahead_search_values_a_telling_probe_above_a_blind_grasp() {
             execution_cost: k,
             branch_below: 0.0,
         };
-        lookahead(&models, b, delta, 1.0, la).unwrap().unwrap()
+        lookahead(&models, b, delta, 1.0, la, &[]).unwrap().unwrap()
     };
     let k = 0.01;
     for depth in [1, 2, 3] {
@@ -412,11 +412,11 @@ fn bad_search_parameters_are_refused_naming_the_field() {
             "branch_below",
         ),
     ] {
-        let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), 1.0, bad).unwrap_err();
+        let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), 1.0, bad, &[]).unwrap_err();
         assert_eq!(e.kind(), wrt::ErrorKind::InvalidConfig);
         assert!(e.to_string().contains(field), "{e}");
     }
-    let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), -1.0, ok).unwrap_err();
+    let e = lookahead(&models, &prior, Delta::new(0.1).unwrap(), -1.0, ok, &[]).unwrap_err();
     assert!(e.to_string().contains("failure_penalty"), "{e}");
 }
 
@@ -490,5 +490,49 @@ fn a_knock_with_an_impossible_reading_ends_as_knocked() {
         assert_eq!(ep.ending, Ending::Knocked, "information = {information}");
         assert_eq!(ep.executions(), 1);
         assert_eq!(ep.belief, prior, "the impossible reading left the belief");
+    }
+}
+
+/// Regression (issue #14, the box's gave-ups at `max_attempts`): with readings that overlap, the
+/// paper's rule scored a second run of a trajectory at the same placement as if its reading
+/// were new evidence, and spent its attempts re-running it while the belief sharpened on
+/// nothing new. The object stays put, so a repeat's reading is known: neither the rule nor the
+/// search runs a (trajectory, placement) twice for its information. Here the probe runs once
+/// at cell 0 (reading 0 leaves cell 0 at 0.70, outside the goal's pre-image), and with nothing
+/// left to learn at w* the rule gives up instead of re-running it.
+#[test]
+fn regression_a_trajectory_is_not_rerun_for_information_at_the_same_placement() {
+    let models = Toy {
+        sensor: sensor(1.0, 0.0, 5.0),
+        ..Toy::new()
+    };
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let la = LookaheadParams {
+        depth: 2,
+        execution_cost: 0.01,
+        branch_below: 0.0,
+    };
+    for mode in [Mode::Information, Mode::Lookahead(la)] {
+        let mut w = ToyWorld {
+            models: &models,
+            truth: 0,
+            runs: vec![],
+        };
+        let ep =
+            run_robust_from(&models, &mut w, prior.clone(), &toy_params(10), mode, None).unwrap();
+        for (i, a) in w.runs.iter().enumerate() {
+            assert!(
+                !w.runs[i + 1..].contains(a),
+                "{mode:?} ran {a:?} twice: {:?}",
+                w.runs
+            );
+        }
+        assert!(w.runs.len() < 10, "{mode:?}: {:?}", w.runs);
+        if mode == Mode::Information {
+            assert_eq!(w.runs, vec![(PROBE, models.grid.center(0))]);
+            assert_eq!(ep.ending, Ending::GaveUp);
+            let p0 = ep.belief.prob(0);
+            assert!((p0 - 0.705).abs() < 1e-3, "{p0}");
+        }
     }
 }
