@@ -2,7 +2,7 @@
 //! one run or from merged shards, so that both print the same bytes.
 
 use super::{Level, TrialRecord, decision_times, summarise};
-use crate::policy::ControllerKind;
+use crate::policy::{ControllerKind, updates_belief};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -123,7 +123,7 @@ pub fn report_table(header: &ReportHeader<'_>, records: &[TrialRecord]) -> Strin
 /// so what their prior holds beyond the tables changes nothing.
 fn uncovered_summary(controllers: &[ControllerKind], records: &[TrialRecord]) -> Vec<String> {
     let mut lines = Vec::new();
-    for &c in controllers.iter().filter(|c| c.updates_belief()) {
+    for &c in controllers.iter().filter(|&&c| updates_belief(c)) {
         let u: Vec<f64> = records
             .iter()
             .filter(|r| r.controller == c)

@@ -56,15 +56,6 @@ impl ControllerKind {
             ControllerKind::Lookahead => "lookahead",
         }
     }
-
-    /// Whether the controller updates a belief with its readings and decides on it (the robust
-    /// ones and the lookahead); the others run open loop on their prior or the truth.
-    pub fn updates_belief(self) -> bool {
-        matches!(
-            self,
-            ControllerKind::Robust | ControllerKind::RobustIg | ControllerKind::Lookahead
-        )
-    }
 }
 
 /// Parameters shared by the belief-based controllers.

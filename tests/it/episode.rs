@@ -82,10 +82,20 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
             assert_eq!(r.ending, want, "{r:?}");
         }
         if r.ending == Ending::GaveUp {
-            // the budget ran out, or no cell kept any mass to place a trajectory at
+            // the budget ran out, no cell kept any mass to place a trajectory at, or (choosing
+            // for information) every trajectory feasible at w* had already run there
+            let ran: Vec<_> = ds
+                .iter()
+                .map(|d| (d.planned.wrt, d.planned.placed_at))
+                .collect();
+            let nothing_new = t.episode.belief.most_likely_pose().is_none_or(|e| {
+                (0..s.models.roles().len())
+                    .filter(|&w| s.models.feasible(w, &e))
+                    .all(|w| ran.contains(&(w, e)))
+            });
             assert!(
                 ds.len() == p.controller.max_attempts
-                    || t.episode.belief.most_likely_pose().is_none(),
+                    || (kind != ControllerKind::Robust && nothing_new),
                 "{r:?}"
             );
         }

@@ -125,7 +125,7 @@ fn the_shipped_libraries_load_and_their_goal_grasps_work_at_the_nominal_pose() {
     use wrt::sim::{Environment, Simulator, Trajectory};
     use wrt::world::{Object, Scene, Table};
     let sim = Simulator::wam_bh8();
-    for (object, goals, infos) in [("box", 1, 2), ("pitcher", 2, 3)] {
+    for (object, goals, infos) in [("box", 1, 3), ("pitcher", 2, 3)] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(format!("config/wrts/{object}.toml"));
         let lib = Library::load(&path).unwrap();
