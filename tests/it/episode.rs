@@ -83,14 +83,18 @@ fn the_experiments_records_are_the_episodes_and_their_replay_chains_to_the_final
         }
         if r.ending == Ending::GaveUp {
             // the budget ran out, no cell kept any mass to place a trajectory at, or (choosing
-            // for information) every trajectory feasible at w* had already run there
+            // for information) every trajectory that may run for information and is feasible at
+            // w* had already run there
             let ran: Vec<_> = ds
                 .iter()
                 .map(|d| (d.planned.wrt, d.planned.placed_at))
                 .collect();
+            let informs = |w: usize| {
+                s.models.roles()[w] == Role::Information || p.controller.selection.goals_inform
+            };
             let nothing_new = t.episode.belief.most_likely_pose().is_none_or(|e| {
                 (0..s.models.roles().len())
-                    .filter(|&w| s.models.feasible(w, &e))
+                    .filter(|&w| informs(w) && s.models.feasible(w, &e))
                     .all(|w| ran.contains(&(w, e)))
             });
             assert!(
