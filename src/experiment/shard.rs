@@ -549,6 +549,7 @@ mod tests {
                 max_attempts: 5,
             },
             guarded_script: None,
+            lookahead: None,
         }
     }
 

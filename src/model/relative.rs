@@ -27,6 +27,7 @@ use crate::policy::{Outcome, ResultFn, TabulatedResultFn};
 use crate::world::Pose2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// `Omega_tau` and `R_tau` of one trajectory over a grid of relative transforms.
@@ -104,6 +105,7 @@ impl RelativeTable {
                 AxisStencil::new(cells.y.step, self.grid.y.step),
                 AxisStencil::new(cells.theta.step, self.grid.theta.step),
             ],
+            shares: (0..cells.len()).map(|_| OnceLock::new()).collect(),
         }
     }
 }
@@ -147,13 +149,30 @@ impl AxisStencil {
 
 /// A [`RelativeTable`] placed at one estimate: an [`ObservationFn`] and a [`ResultFn`] over the
 /// belief's grid.
-#[derive(Debug, Clone, Copy)]
+///
+/// # Performance
+/// A decision asks each placed trajectory about the same cells several times (goal and failure
+/// probability, information gain, the update, the mass beyond the table), and each answer
+/// integrates over up to 64 sample points. The first question about a cell groups its points
+/// by what they predict ([`Share`]) and keeps the groups; later ones read them. Memory: one
+/// slot per belief-grid cell, and the groups of the cells asked about (usually one to four).
+#[derive(Debug)]
 pub struct Placed<'a> {
     table: &'a RelativeTable,
     cells: &'a Grid,
     inv: Pose2,
     sin_cos: (f64, f64),
     stencil: [AxisStencil; 3],
+    shares: Box<[OnceLock<Box<[Share]>>]>,
+}
+
+/// Sample points of one belief cell that predict the same: the table's nominal observation
+/// class and outcome (both `None` beyond the table), with their summed weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Share {
+    class: Option<usize>,
+    outcome: Option<Outcome>,
+    weight: f64,
 }
 
 impl Placed<'_> {
@@ -170,6 +189,35 @@ impl Placed<'_> {
             self.inv.y + s * w.x + c * w.y,
             self.inv.theta + w.theta,
         )
+    }
+
+    /// The cell's sample points grouped by prediction, in the order [`Placed::over_cell`] first
+    /// meets each group, computed on the first call for the cell.
+    fn shares(&self, cell: CellIndex) -> &[Share] {
+        self.shares[cell as usize].get_or_init(|| {
+            let mut groups: Vec<Share> = Vec::new();
+            self.over_cell(cell, &mut |r, weight| {
+                let (class, outcome) = match r {
+                    Some(r) => (
+                        Some(self.table.omega.nominal_index(r)),
+                        Some(self.table.result.outcome(r)),
+                    ),
+                    None => (None, None),
+                };
+                match groups
+                    .iter_mut()
+                    .find(|g| g.class == class && g.outcome == outcome)
+                {
+                    Some(g) => g.weight += weight,
+                    None => groups.push(Share {
+                        class,
+                        outcome,
+                        weight,
+                    }),
+                }
+            });
+            groups.into_boxed_slice()
+        })
     }
 
     fn relative_cell(&self, cell: CellIndex) -> CellIndex {
@@ -257,11 +305,11 @@ impl ObservationFn for Placed<'_> {
     /// change abruptly within one belief cell (a finger closing on the handle, or just past it);
     /// the centre's prediction alone then rules out the true state's own cell.
     fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
-        self.over_cell(cell, &mut |r, w| match r {
-            Some(r) if self.table.result.outcome(r) == Outcome::Failed => {}
-            Some(r) => each(Some(self.table.omega.nominal_index(r)), w),
-            None => each(None, w),
-        });
+        for g in self.shares(cell) {
+            if g.outcome != Some(Outcome::Failed) {
+                each(g.class, g.weight);
+            }
+        }
     }
 }
 
@@ -300,13 +348,10 @@ impl Placed<'_> {
     /// The summed weight of the sample points of `cell` whose outcome (`None` beyond the table)
     /// passes `pick`.
     fn share(&self, cell: CellIndex, pick: impl Fn(Option<Outcome>) -> bool) -> f64 {
-        let mut share = 0.0;
-        self.over_cell(cell, &mut |r, w| {
-            if pick(r.map(|r| self.table.result.outcome(r))) {
-                share += w;
-            }
-        });
-        share
+        self.shares(cell)
+            .iter()
+            .filter(|g| pick(g.outcome))
+            .fold(0.0, |sum, g| sum + g.weight)
     }
 }
 
