@@ -30,15 +30,15 @@ fn configs(dir: &Path) -> (String, String) {
         "experiment.toml",
         &[
             (
-                "x = { resolution = 0.01, half_extent = 0.12 }",
+                "x = { resolution = 0.01, half_extent = 0.2 }",
                 "x = { resolution = 0.01, half_extent = 0.02 }",
             ),
             (
-                "y = { resolution = 0.01, half_extent = 0.12 }",
+                "y = { resolution = 0.01, half_extent = 0.2 }",
                 "y = { resolution = 0.01, half_extent = 0.02 }",
             ),
             (
-                "theta = { resolution = 0.05236, half_extent = 0.7854 }",
+                "theta = { resolution = 0.05236, half_extent = 2.0944 }",
                 "theta = { resolution = 0.1, half_extent = 0.2 }",
             ),
         ],

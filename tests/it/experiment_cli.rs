@@ -30,15 +30,15 @@ pub(crate) fn small_configs(dir: &Path) -> (String, String) {
     let mut experiment = shipped("experiment.toml");
     for (from, to) in [
         (
-            "x = { resolution = 0.01, half_extent = 0.12 }",
+            "x = { resolution = 0.01, half_extent = 0.2 }",
             "x = { resolution = 0.02, half_extent = 0.06 }",
         ),
         (
-            "y = { resolution = 0.01, half_extent = 0.12 }",
+            "y = { resolution = 0.01, half_extent = 0.2 }",
             "y = { resolution = 0.02, half_extent = 0.06 }",
         ),
         (
-            "theta = { resolution = 0.05236, half_extent = 0.7854 }",
+            "theta = { resolution = 0.05236, half_extent = 2.0944 }",
             "theta = { resolution = 0.1, half_extent = 0.3 }",
         ),
         (

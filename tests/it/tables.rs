@@ -211,7 +211,20 @@ fn the_shipped_tables_config_is_valid_and_bad_ones_are_named() {
     let text = std::fs::read_to_string(&path).unwrap();
     let cfg: TablesConfig = wrt::config::parse_toml(&text, "tables.toml").unwrap();
     cfg.validate().unwrap();
-    assert_eq!(cfg.relative_grid().unwrap().len(), 41 * 41 * 45);
+    assert_eq!(cfg.relative_grid().unwrap().len(), 81 * 81 * 121);
+    // the extent is derived: the tables reach as far as the belief grid, so every cell of the
+    // prior is predicted at the first placement, at the nominal pose
+    let belief = wrt::experiment::ExperimentConfig::built_in().unwrap().grid;
+    for (table, grid) in [
+        (cfg.relative.x, belief.x),
+        (cfg.relative.y, belief.y),
+        (cfg.relative.theta, belief.theta),
+    ] {
+        assert!(
+            (table.half_extent - grid.half_extent).abs() < 1e-9,
+            "{table:?} against the belief grid's {grid:?}"
+        );
+    }
     let edit = |from: &str, to: &str| {
         assert!(text.contains(from), "{from}");
         let t = text.replacen(from, to, 1);
