@@ -53,6 +53,12 @@ impl Transition {
     /// The identity on cells.
     pub const IDENTITY: Transition = Transition { diffusion: None };
 
+    /// Whether the object stays put under the action (no diffusion): the same trajectory at the
+    /// same placement then reads the same again, so a repeat tells nothing new.
+    pub fn is_identity(&self) -> bool {
+        self.diffusion.is_none()
+    }
+
     /// Checks the kernel.
     ///
     /// # Errors

@@ -117,10 +117,10 @@ pub fn report_table(header: &ReportHeader<'_>, records: &[TrialRecord]) -> Strin
     out
 }
 
-/// Per controller that updates a belief with its readings (every one but the open-loop ones):
-/// how many of its decisions placed a trajectory where some of the belief's mass lay beyond the
-/// trajectory's table, and how much mass that was. The open-loop controllers never update theirs,
-/// so what their prior holds beyond the tables changes nothing.
+/// Per controller that updates a belief with its readings ([`updates_belief`]: the robust ones
+/// and the lookahead): how many of its decisions placed a trajectory where some of the belief's
+/// mass lay beyond the trajectory's table, and how much mass that was. The others never update
+/// a belief, so what their prior holds beyond the tables changes nothing.
 fn uncovered_summary(controllers: &[ControllerKind], records: &[TrialRecord]) -> Vec<String> {
     let mut lines = Vec::new();
     for &c in controllers.iter().filter(|&&c| updates_belief(c)) {

@@ -105,7 +105,9 @@ impl RelativeTable {
                 AxisStencil::new(cells.y.step, self.grid.y.step),
                 AxisStencil::new(cells.theta.step, self.grid.theta.step),
             ],
-            shares: (0..cells.len()).map(|_| OnceLock::new()).collect(),
+            shares: (0..cells.len().div_ceil(SHARE_CHUNK))
+                .map(|_| OnceLock::new())
+                .collect(),
         }
     }
 }
@@ -154,8 +156,10 @@ impl AxisStencil {
 /// A decision asks each placed trajectory about the same cells several times (goal and failure
 /// probability, information gain, the update, the mass beyond the table), and each answer
 /// integrates over up to 64 sample points. The first question about a cell groups its points
-/// by what they predict ([`Share`]) and keeps the groups; later ones read them. Memory: one
-/// slot per belief-grid cell, and the groups of the cells asked about (usually one to four).
+/// by what they predict ([`Share`]) and keeps the groups; later ones read them. Memory: a slot
+/// per [`SHARE_CHUNK`] belief-grid cells, the slots of the chunks asked about, and the groups of
+/// the cells asked about (usually one to four): a search that places the library at many
+/// estimates on a narrow belief holds little for each.
 #[derive(Debug)]
 pub struct Placed<'a> {
     table: &'a RelativeTable,
@@ -163,8 +167,12 @@ pub struct Placed<'a> {
     inv: Pose2,
     sin_cos: (f64, f64),
     stencil: [AxisStencil; 3],
-    shares: Box<[OnceLock<Box<[Share]>>]>,
+    shares: Box<[OnceLock<Box<[OnceLock<Box<[Share]>>]>>]>,
 }
+
+/// Belief-grid cells per chunk of [`Placed`]'s kept groups, allocated when one of its cells is
+/// first asked about.
+const SHARE_CHUNK: usize = 256;
 
 /// Sample points of one belief cell that predict the same: the table's nominal observation
 /// class and outcome (both `None` beyond the table), with their summed weight.
@@ -194,7 +202,10 @@ impl Placed<'_> {
     /// The cell's sample points grouped by prediction, in the order [`Placed::over_cell`] first
     /// meets each group, computed on the first call for the cell.
     fn shares(&self, cell: CellIndex) -> &[Share] {
-        self.shares[cell as usize].get_or_init(|| {
+        let (chunk, at) = (cell as usize / SHARE_CHUNK, cell as usize % SHARE_CHUNK);
+        let slots =
+            self.shares[chunk].get_or_init(|| (0..SHARE_CHUNK).map(|_| OnceLock::new()).collect());
+        slots[at].get_or_init(|| {
             let mut groups: Vec<Share> = Vec::new();
             self.over_cell(cell, &mut |r, weight| {
                 let (class, outcome) = match r {
@@ -430,6 +441,37 @@ mod tests {
         assert_eq!(placed.goal_fraction(beside), 0.75);
         let far = cells.nearest(&Pose2::new(0.63, 0.0, 0.0));
         assert_eq!(placed.goal_fraction(far), 0.0);
+    }
+
+    /// The kept groups answer as the points they group: every cell's goal fraction from the
+    /// groups equals the sum over its points, asked twice (once to fill, once to read), and a
+    /// placement allocates slots only for the chunks of the cells asked about.
+    #[test]
+    fn kept_groups_answer_as_their_points_and_only_asked_chunks_are_allocated() {
+        let cells = grid(Pose2::new(0.6, 0.0, 0.0), 0.1);
+        assert!(cells.len() > 4 * SHARE_CHUNK, "{}", cells.len());
+        let table = goal_band(0.01);
+        let placed = table.placed(&cells, Pose2::new(0.605, 0.002, 0.03));
+        let by_points = |c: CellIndex| {
+            let mut goal = 0.0;
+            placed.over_cell(c, &mut |r, w| {
+                if r.is_some_and(|r| table.result.outcome(r) == Outcome::Ended { goal: true }) {
+                    goal += w;
+                }
+            });
+            goal
+        };
+        let asked: Vec<CellIndex> = vec![0, 1, 300, cells.len() as CellIndex - 1];
+        for _ in 0..2 {
+            for &c in &asked {
+                assert!(
+                    (placed.goal_fraction(c) - by_points(c)).abs() < 1e-15,
+                    "cell {c}"
+                );
+            }
+        }
+        let allocated = placed.shares.iter().filter(|c| c.get().is_some()).count();
+        assert_eq!(allocated, 3, "chunks of cells 0 and 1, 300, and the last");
     }
 
     /// A table on a 5 mm relative grid over +-5 cm and +-0.2 rad that reads one observation

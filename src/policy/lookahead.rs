@@ -131,7 +131,7 @@ pub fn lookahead<M: WrtModels>(
             format!("must be non-negative and finite, got {failure_penalty}"),
         ));
     }
-    let repeats_known = models.transition().diffusion.is_none();
+    let repeats_known = models.transition().is_identity();
     let mut search = Search {
         models,
         delta,

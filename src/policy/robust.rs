@@ -165,7 +165,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
             let (p_goal, fp) = (goal_probability(b, p), failure_probability(b, p));
             (k, roles[plan.wrt], p_goal, fp, None)
         } else if self.mode == Mode::Information {
-            let repeats_known = models.transition().diffusion.is_none();
+            let repeats_known = models.transition().is_identity();
             let candidates: Vec<Candidate<'_>> = feasible
                 .iter()
                 .zip(&placed)
