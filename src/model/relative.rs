@@ -167,8 +167,11 @@ pub struct Placed<'a> {
     inv: Pose2,
     sin_cos: (f64, f64),
     stencil: [AxisStencil; 3],
-    shares: Box<[OnceLock<Box<[OnceLock<Box<[Share]>>]>>]>,
+    shares: Box<[OnceLock<ShareChunk>]>,
 }
+
+/// The kept groups of [`SHARE_CHUNK`] consecutive belief-grid cells, each filled when asked.
+type ShareChunk = Box<[OnceLock<Box<[Share]>>]>;
 
 /// Belief-grid cells per chunk of [`Placed`]'s kept groups, allocated when one of its cells is
 /// first asked about.
