@@ -4,7 +4,8 @@
 //! baseline measured in the same run.
 //!
 //! `cargo bench --bench tables`; executions per second = cells / the build's median, and
-//! (cells x one execution) / build is the parallel speed-up.
+//! (cells x one execution) / build is the parallel speed-up. The shipped grid has 793 881 cells
+//! (one build about 85 s on 2 cores), so its 10 samples take some 15 minutes.
 
 #![warn(missing_docs)]
 
