@@ -156,10 +156,10 @@ impl AxisStencil {
 /// A decision asks each placed trajectory about the same cells several times (goal and failure
 /// probability, information gain, the update, the mass beyond the table), and each answer
 /// integrates over up to 64 sample points. The first question about a cell groups its points
-/// by what they predict ([`Share`]) and keeps the groups; later ones read them. Memory: a slot
-/// per [`SHARE_CHUNK`] belief-grid cells, the slots of the chunks asked about, and the groups of
-/// the cells asked about (usually one to four): a search that places the library at many
-/// estimates on a narrow belief holds little for each.
+/// by what they predict (observation class and outcome) and keeps the groups; later ones read
+/// them. Memory: a slot per 256 belief-grid cells, the slots of the chunks asked about, and the
+/// groups of the cells asked about (usually one to four): a search that places the library at
+/// many estimates on a narrow belief holds little for each.
 #[derive(Debug)]
 pub struct Placed<'a> {
     table: &'a RelativeTable,
