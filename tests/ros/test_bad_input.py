@@ -112,7 +112,7 @@ def test_estimator_refuses_bad_input_and_keeps_its_belief(dds_domain, expected):
         assert_state(peer, expected["after_7"])
 
         # Alive, and from the belief as it was: the good answer gives the library's numbers.
-        send_step(peer, 8, step8, joint, sensor, expected["after_8"])
+        send_step(peer, 8, step8, joint, sensor, expected["after_8"], command_sent=True)
         assert_state(peer, expected["after_8"])
         assert peer.proc.poll() is None
         code, err = peer.stop()

@@ -149,16 +149,20 @@ def assert_state(peer, want):
     assert len(peer.markers[-1].markers) == want["markers"]
 
 
-def send_step(peer, command_id, step, joint, sensor, want):
-    """Publishes a command and the contact answering it until the belief shows the update.
+def send_step(peer, command_id, step, joint, sensor, want, command_sent=False):
+    """Publishes a command once (unless `command_sent`: the caller did), then the contact
+    answering it until the belief shows the update.
 
     The two travel on different topics, so the contact can overtake the command (then the node
-    warns of an unknown command id and keeps its belief); sending both again is harmless: a
-    command is remembered once, and an answered one is forgotten.
+    warns of an unknown command id and keeps its belief), and it is sent again until it finds
+    the command. The command is not: the commands topic is reliable, so it arrives, and a
+    command sent again could arrive after its contact was answered and be remembered as pending
+    anew (a later "unknown command id" warning then counted it: test_bad_input failed so once).
     """
     deadline = time.monotonic() + DEADLINE
-    while time.monotonic() < deadline:
+    if not command_sent:
         peer.command_pub.publish(command_msg(command_id, step))
+    while time.monotonic() < deadline:
         peer.contact_pub.publish(contact_msg(command_id, step["distance"], joint, sensor))
         try:
             peer.spin_until(
@@ -211,7 +215,7 @@ def test_belief_follows_the_library_and_survives_bad_input(peer_factory, expecte
     assert_state(peer, expected["after_7"])
 
     # Still answering, from the belief as it was: the next good reading gives the library's numbers.
-    send_step(peer, 8, step8, joint, sensor, expected["after_8"])
+    send_step(peer, 8, step8, joint, sensor, expected["after_8"], command_sent=True)
     assert_state(peer, expected["after_8"])
 
     # A late joiner gets the latest belief at once (transient local).
