@@ -20,8 +20,9 @@
     experiment: config/experiment.toml
     wrts_dir: config/wrts
     # model arm: the folder of cached tables; empty = the wrt command line's default
-    # ($XDG_CACHE_HOME/wrt, else ~/.cache/wrt). Missing tables are built there first (minutes
-    # for the shipped 31^3 grid; `wrt tables --object NAME` builds them ahead of time).
+    # ($XDG_CACHE_HOME/wrt, else ~/.cache/wrt). Missing tables are built there first (about 6
+    # minutes for the pitcher on the shipped 81 x 81 x 121 grid, 2 cores; `wrt tables --object
+    # NAME` builds them ahead of time).
     tables_cache: ""
     # Frame of /wrt/belief, /wrt/pose_estimate and /wrt/belief_markers.
     frame_id: wam/base_link

@@ -707,6 +707,18 @@ mod tests {
     }
 
     #[test]
+    fn a_decision_with_a_mass_beyond_the_tables_out_of_range_is_refused() {
+        let (e, _) = merge_with_shard_1(|r| {
+            r[0].uncovered[0] = 1.5;
+        });
+        assert!(
+            e.to_string()
+                .contains("decision 0 (0.001 s, 1.5 beyond the tables) after 0 decisions"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn manifest_names_are_recognised_and_nothing_else() {
         for yes in ["pitcher-shard-1-of-3.toml", "my-box-shard-10-of-12.toml"] {
             assert!(is_manifest_name(yes), "{yes}");

@@ -391,25 +391,29 @@ mod tests {
         .unwrap()
     }
 
-    /// A table whose goal holds where |x| <= `reach`, on a 5 mm relative grid.
-    fn goal_band(reach: f64) -> RelativeTable {
-        let a = |half: f64| AxisConfig {
+    /// The tests' relative grid: 5 mm over +-5 cm in x and y, 0.05 rad over +-0.2 rad.
+    fn relative_grid() -> Grid {
+        let a = AxisConfig {
             resolution: 0.005,
-            half_extent: half,
+            half_extent: 0.05,
         };
-        let rel = Grid::new(&GridConfig {
+        Grid::new(&GridConfig {
             nominal: Pose2::IDENTITY,
-            x: a(0.05),
-            y: a(0.05),
+            x: a,
+            y: a,
             theta: AxisConfig {
                 resolution: 0.05,
                 half_extent: 0.2,
             },
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    /// A table whose goal holds where |x| <= `reach`, on [`relative_grid`].
+    fn goal_band(reach: f64) -> RelativeTable {
         let o = Observation::new(0, vec![0.0]).unwrap();
         RelativeTable::build(
-            rel,
+            relative_grid(),
             |r| {
                 Ok((
                     o.clone(),
@@ -480,23 +484,9 @@ mod tests {
     /// A table on a 5 mm relative grid over +-5 cm and +-0.2 rad that reads one observation
     /// everywhere and knocks the object only in the table cell at (10 mm, 0).
     fn knocks_at_one_table_cell() -> RelativeTable {
-        let a = AxisConfig {
-            resolution: 0.005,
-            half_extent: 0.05,
-        };
-        let rel = Grid::new(&GridConfig {
-            nominal: Pose2::IDENTITY,
-            x: a,
-            y: a,
-            theta: AxisConfig {
-                resolution: 0.05,
-                half_extent: 0.2,
-            },
-        })
-        .unwrap();
         let o = Observation::new(0, vec![0.0]).unwrap();
         RelativeTable::build(
-            rel,
+            relative_grid(),
             |r| {
                 let knocked = (r.x - 0.01).abs() < 1e-9 && r.y.abs() < 1e-9;
                 let outcome = if knocked {

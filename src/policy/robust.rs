@@ -141,89 +141,86 @@ impl<'m, M: WrtModels> Robust<'m, M> {
         let models = self.models;
         let roles = models.roles();
         let start = Instant::now();
-        let feasible: Vec<usize> = (0..roles.len())
-            .filter(|&i| models.feasible(i, &e))
-            .collect();
-        let mut placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
         let mut info_gains = Vec::new();
-        let (chosen, chosen_for, p_goal, fp, info_gain) = if let Mode::Lookahead(la) = self.mode {
-            let sel = &self.params.selection;
-            let Some(plan) = lookahead(models, b, sel.delta, sel.failure_penalty, la, &self.ran)?
-            else {
-                return Ok(Next::Done(if feasible.is_empty() {
-                    Ending::Infeasible
-                } else {
-                    Ending::GaveUp
-                }));
-            };
-            let k = feasible
-                .iter()
-                .position(|&i| i == plan.wrt)
-                .expect("the search chooses among the trajectories feasible at w*(b)");
-            let p = &placed[k];
-            // The search weighs goal and information alike: a trajectory runs for its own role.
-            let (p_goal, fp) = (goal_probability(b, p), failure_probability(b, p));
-            (k, roles[plan.wrt], p_goal, fp, None)
-        } else if self.mode == Mode::Information {
-            let repeats_known = models.transition().is_identity();
-            let candidates: Vec<Candidate<'_>> = feasible
-                .iter()
-                .zip(&placed)
-                .map(|(&i, p)| Candidate {
-                    role: roles[i],
-                    omega: p,
-                    result: p,
-                    repeat: repeats_known && self.ran.contains(&(i, e)),
-                })
-                .collect();
-            let sel = select(
-                b,
-                &candidates,
-                models.sensor(),
-                models.transition(),
-                &self.params.selection,
-            )?;
-            info_gains = feasible
-                .iter()
-                .zip(&sel.scores)
-                .filter_map(|(&i, s)| s.info_gain.map(|g| (i, g)))
-                .collect();
-            match sel.choice {
-                Some(choice) => {
-                    let (k, reason) = match choice {
-                        Choice::Goal(k) => (k, Role::Goal),
-                        Choice::Information(k) => (k, Role::Information),
-                    };
-                    let s = sel.scores[k];
-                    (
-                        k,
-                        reason,
-                        s.goal_probability,
-                        s.failure_probability,
-                        s.info_gain,
-                    )
-                }
-                None if feasible.is_empty() => return Ok(Next::Done(Ending::Infeasible)),
-                None => return Ok(Next::Done(Ending::GaveUp)),
+        // Each mode checks feasibility (an inverse-kinematics run of the path for the arm) and
+        // places only what it weighs: the search does both itself, the nominal mode needs one.
+        let (wrt, placed, chosen_for, p_goal, fp, info_gain) = match self.mode {
+            Mode::Lookahead(la) => {
+                let sel = &self.params.selection;
+                let found = lookahead(models, b, sel.delta, sel.failure_penalty, la, &self.ran)?;
+                let Some(plan) = found else {
+                    let any = (0..roles.len()).any(|i| models.feasible(i, &e));
+                    return Ok(Next::Done(if any {
+                        Ending::GaveUp
+                    } else {
+                        Ending::Infeasible
+                    }));
+                };
+                let p = models.placed(plan.wrt, &e);
+                // The search weighs goal and information alike: a trajectory runs for its own
+                // role.
+                let (p_goal, fp) = (goal_probability(b, &p), failure_probability(b, &p));
+                (plan.wrt, p, roles[plan.wrt], p_goal, fp, None)
             }
-        } else {
-            let nominal = nominal_goal(models);
-            let Some(k) = nominal.and_then(|g| feasible.iter().position(|&i| i == g)) else {
-                return Ok(Next::Done(Ending::Infeasible));
-            };
-            let p = &placed[k];
-            let (p_goal, fp) = (goal_probability(b, p), failure_probability(b, p));
-            (k, Role::Goal, p_goal, fp, None)
+            Mode::Information => {
+                let feasible: Vec<usize> = (0..roles.len())
+                    .filter(|&i| models.feasible(i, &e))
+                    .collect();
+                let mut placed: Vec<_> = feasible.iter().map(|&i| models.placed(i, &e)).collect();
+                let repeats_known = models.transition().is_identity();
+                let candidates: Vec<Candidate<'_>> = feasible
+                    .iter()
+                    .zip(&placed)
+                    .map(|(&i, p)| Candidate {
+                        role: roles[i],
+                        omega: p,
+                        result: p,
+                        repeat: repeats_known && self.ran.contains(&(i, e)),
+                    })
+                    .collect();
+                let sel = select(
+                    b,
+                    &candidates,
+                    models.sensor(),
+                    models.transition(),
+                    &self.params.selection,
+                )?;
+                info_gains = feasible
+                    .iter()
+                    .zip(&sel.scores)
+                    .filter_map(|(&i, s)| s.info_gain.map(|g| (i, g)))
+                    .collect();
+                let (k, reason) = match sel.choice {
+                    Some(Choice::Goal(k)) => (k, Role::Goal),
+                    Some(Choice::Information(k)) => (k, Role::Information),
+                    None if feasible.is_empty() => return Ok(Next::Done(Ending::Infeasible)),
+                    None => return Ok(Next::Done(Ending::GaveUp)),
+                };
+                let s = sel.scores[k];
+                (
+                    feasible[k],
+                    placed.swap_remove(k),
+                    reason,
+                    s.goal_probability,
+                    s.failure_probability,
+                    s.info_gain,
+                )
+            }
+            Mode::Nominal => {
+                let nominal = nominal_goal(models).filter(|&g| models.feasible(g, &e));
+                let Some(g) = nominal else {
+                    return Ok(Next::Done(Ending::Infeasible));
+                };
+                let p = models.placed(g, &e);
+                let (p_goal, fp) = (goal_probability(b, &p), failure_probability(b, &p));
+                (g, p, Role::Goal, p_goal, fp, None)
+            }
         };
         let decide_seconds = start.elapsed().as_secs_f64();
-        let wrt = feasible[chosen];
-        let uncovered = uncovered_probability(b, &placed[chosen]);
+        let uncovered = uncovered_probability(b, &placed);
         self.attempts += 1;
         self.ran.push((wrt, e));
-        self.pending = Some(Pending {
-            wrt,
-            placed: placed.swap_remove(chosen),
-        });
+        self.pending = Some(Pending { wrt, placed });
         Ok(Next::Execute(Planned {
             wrt,
             chosen_for,
