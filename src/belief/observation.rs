@@ -294,6 +294,14 @@ pub trait ObservationFn {
     fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
         each(Some(self.nominal_index(cell)), 1.0);
     }
+
+    /// Says that [`ObservationFn::cell_nominals`] (and what else the function answers per cell)
+    /// is about to be asked of each of `cells`, so that a function which computes its answers
+    /// once and keeps them can compute them now, all at once (in parallel, say). The answers are
+    /// the same either way. The default does nothing.
+    fn prepare(&self, cells: &[CellIndex]) {
+        let _ = cells;
+    }
 }
 
 /// The paper's observation likelihood: `P(o | w, tau(e)) = N(o; Omega_tau(w, e), Sigma)` times the

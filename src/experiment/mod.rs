@@ -361,6 +361,7 @@ fn mode(params: &ExperimentParams, controller: ControllerKind) -> Result<Mode> {
     match controller {
         ControllerKind::Robust => Ok(Mode::Nominal),
         ControllerKind::RobustIg => Ok(Mode::Information),
+        ControllerKind::GoalDirected => Ok(Mode::GoalDirected),
         ControllerKind::Lookahead => {
             let la = params.lookahead.ok_or_else(|| {
                 Error::invalid_config(
@@ -504,7 +505,10 @@ fn run_episode_from(
             let e = prior.most_likely_pose().unwrap_or(estimate);
             run_guarded_script(models, &mut world, script, prior, &e)?
         }
-        ControllerKind::Robust | ControllerKind::RobustIg | ControllerKind::Lookahead => {
+        ControllerKind::Robust
+        | ControllerKind::RobustIg
+        | ControllerKind::Lookahead
+        | ControllerKind::GoalDirected => {
             let mode = mode(params, controller)?;
             run_robust_from(models, &mut world, prior, &params.controller, mode, opening)?
         }

@@ -27,6 +27,7 @@ use crate::policy::{Outcome, ResultFn, TabulatedResultFn};
 use crate::world::Pose2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use smallvec::SmallVec;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -171,11 +172,14 @@ pub struct Placed<'a> {
 }
 
 /// The kept groups of [`SHARE_CHUNK`] consecutive belief-grid cells, each filled when asked.
-type ShareChunk = Box<[OnceLock<Box<[Share]>>]>;
+type ShareChunk = Box<[OnceLock<CellShares>]>;
+
+/// The groups of one cell, inline up to four (most cells have one to four).
+type CellShares = SmallVec<[Share; 4]>;
 
 /// Belief-grid cells per chunk of [`Placed`]'s kept groups, allocated when one of its cells is
 /// first asked about.
-const SHARE_CHUNK: usize = 256;
+const SHARE_CHUNK: usize = 64;
 
 /// Sample points of one belief cell that predict the same: the table's nominal observation
 /// class and outcome (both `None` beyond the table), with their summed weight.
@@ -205,62 +209,81 @@ impl Placed<'_> {
     /// The cell's sample points grouped by prediction, in the order [`Placed::over_cell`] first
     /// meets each group, computed on the first call for the cell.
     fn shares(&self, cell: CellIndex) -> &[Share] {
+        self.share_slot(cell)
+            .get_or_init(|| self.group(&self.column(cell), cell))
+    }
+
+    /// Where the kept groups of `cell` live (its chunk allocated on first use).
+    fn share_slot(&self, cell: CellIndex) -> &OnceLock<CellShares> {
         let (chunk, at) = (cell as usize / SHARE_CHUNK, cell as usize % SHARE_CHUNK);
         let slots =
             self.shares[chunk].get_or_init(|| (0..SHARE_CHUNK).map(|_| OnceLock::new()).collect());
-        slots[at].get_or_init(|| {
-            let mut groups: Vec<Share> = Vec::new();
-            self.over_cell(cell, &mut |r, weight| {
-                let (class, outcome) = match r {
-                    Some(r) => (
-                        Some(self.table.omega.nominal_index(r)),
-                        Some(self.table.result.outcome(r)),
-                    ),
-                    None => (None, None),
-                };
-                match groups
-                    .iter_mut()
-                    .find(|g| g.class == class && g.outcome == outcome)
-                {
-                    Some(g) => g.weight += weight,
-                    None => groups.push(Share {
-                        class,
-                        outcome,
-                        weight,
-                    }),
+        &slots[at]
+    }
+
+    /// Groups the sample points of `cell` (in column `xy`) by what they predict.
+    fn group(&self, xy: &ColumnPoints, cell: CellIndex) -> CellShares {
+        let mut groups = CellShares::new();
+        self.over_cell(xy, cell, &mut |r, weight| {
+            let (class, outcome) = match r {
+                Some(r) => (
+                    Some(self.table.omega.nominal_index(r)),
+                    Some(self.table.result.outcome(r)),
+                ),
+                None => (None, None),
+            };
+            match groups
+                .iter_mut()
+                .find(|g| g.class == class && g.outcome == outcome)
+            {
+                Some(g) => g.weight += weight,
+                None => groups.push(Share {
+                    class,
+                    outcome,
+                    weight,
+                }),
+            }
+        });
+        groups
+    }
+
+    /// Computes the kept groups of every cell of `cells` not yet asked about, in parallel: a
+    /// decision on a wide belief asks about each of its cells, and the groups of one cell are
+    /// independent of the others'.
+    fn fill(&self, cells: &[CellIndex]) {
+        cells
+            .par_chunk_by(|a, b| *a as usize / SHARE_CHUNK == *b as usize / SHARE_CHUNK)
+            .for_each(|chunk| {
+                let mut column: Option<(usize, ColumnPoints)> = None;
+                for &cell in chunk {
+                    let slot = self.share_slot(cell);
+                    if slot.get().is_some() {
+                        continue;
+                    }
+                    let key = cell as usize / self.cells.theta.n;
+                    let xy = match &column {
+                        Some((k, xy)) if *k == key => xy,
+                        _ => &column.insert((key, self.column(cell))).1,
+                    };
+                    let _ = slot.set(self.group(xy, cell));
                 }
             });
-            groups.into_boxed_slice()
-        })
     }
 
     fn relative_cell(&self, cell: CellIndex) -> CellIndex {
         self.table.grid.nearest(&self.relative(cell))
     }
 
-    /// Calls `each(table cell, weight)` for the table cells that the sample points of belief cell
-    /// `cell` fall in ([`AxisStencil`]), each once, with the summed weight of its points (the
-    /// weights sum to 1), in a fixed order; `None` for the points beyond the table's grid (see
-    /// [`Placed::uncovered_fraction`](ResultFn::uncovered_fraction)), merged into one.
-    ///
-    /// # Performance
-    /// `e^-1 w` changes x and y with w's x and y only, and theta with w's theta only, so the
-    /// table's x-y and theta indices are found separately: at most 16 + 4 lookups for up to 64
-    /// points.
-    fn over_cell(&self, cell: CellIndex, each: &mut dyn FnMut(Option<CellIndex>, f64)) {
+    /// The table's (x, y) cells that the sample points of the belief cells of `cell`'s column
+    /// (its x and y, any theta) fall in, merged, with their weights: `e^-1 w` changes x and y
+    /// with w's x and y only, so every cell of a column shares them.
+    fn column(&self, cell: CellIndex) -> ColumnPoints {
         let w = self.cells.center(cell);
-        let [sx, sy, st] = &self.stencil;
+        let [sx, sy, _] = &self.stencil;
         let g = &self.table.grid;
-        let mut thetas = [(None, 0.0); MAX_POINTS_PER_AXIS];
-        let nt = merge(
-            &mut thetas,
-            st.offsets()
-                .iter()
-                .map(|o| (g.theta.locate(self.inv.theta + w.theta + o), st.weight())),
-        );
-        let mut xys = [(None, 0.0); MAX_POINTS_PER_AXIS * MAX_POINTS_PER_AXIS];
-        let nxy = merge(
-            &mut xys,
+        let mut points = [(None, 0.0); MAX_POINTS_PER_AXIS * MAX_POINTS_PER_AXIS];
+        let n = merge(
+            &mut points,
             sx.offsets().iter().flat_map(|ox| {
                 sy.offsets().iter().map(move |oy| {
                     let r = self.relative_pose(&Pose2::new(w.x + ox, w.y + oy, w.theta));
@@ -271,8 +294,37 @@ impl Placed<'_> {
                 })
             }),
         );
+        ColumnPoints { points, n }
+    }
+
+    /// Calls `each(table cell, weight)` for the table cells that the sample points of belief cell
+    /// `cell` fall in ([`AxisStencil`]), each once, with the summed weight of its points (the
+    /// weights sum to 1), in a fixed order; `None` for the points beyond the table's grid (see
+    /// [`Placed::uncovered_fraction`](ResultFn::uncovered_fraction)), merged into one. `xy` is
+    /// the cell's column ([`Placed::column`]).
+    ///
+    /// # Performance
+    /// `e^-1 w` changes x and y with w's x and y only, and theta with w's theta only, so the
+    /// table's x-y and theta indices are found separately: at most 4 theta lookups per cell for up
+    /// to 64 points, the x-y ones once per column.
+    fn over_cell(
+        &self,
+        xy: &ColumnPoints,
+        cell: CellIndex,
+        each: &mut dyn FnMut(Option<CellIndex>, f64),
+    ) {
+        let w_theta = self.cells.center(cell).theta;
+        let st = &self.stencil[2];
+        let g = &self.table.grid;
+        let mut thetas = [(None, 0.0); MAX_POINTS_PER_AXIS];
+        let nt = merge(
+            &mut thetas,
+            st.offsets()
+                .iter()
+                .map(|o| (g.theta.locate(self.inv.theta + w_theta + o), st.weight())),
+        );
         let mut outside = 0.0;
-        for &(xy, wxy) in &xys[..nxy] {
+        for &(xy, wxy) in xy.points() {
             for &(t, wt) in &thetas[..nt] {
                 match (xy, t) {
                     (Some((ix, iy)), Some(it)) => each(Some(g.index(ix, iy, it)), wxy * wt),
@@ -283,6 +335,19 @@ impl Placed<'_> {
         if outside > 0.0 {
             each(None, outside);
         }
+    }
+}
+
+/// The sample points of a belief column ([`Placed::column`]): table (x, y) cells, `None` beyond
+/// the table, with weights.
+struct ColumnPoints {
+    points: [(Option<(usize, usize)>, f64); MAX_POINTS_PER_AXIS * MAX_POINTS_PER_AXIS],
+    n: usize,
+}
+
+impl ColumnPoints {
+    fn points(&self) -> &[(Option<(usize, usize)>, f64)] {
+        &self.points[..self.n]
     }
 }
 
@@ -312,6 +377,12 @@ impl ObservationFn for Placed<'_> {
 
     fn nominal_index(&self, cell: CellIndex) -> usize {
         self.table.omega.nominal_index(self.relative_cell(cell))
+    }
+
+    /// Groups the sample points of every cell of `cells` now, in parallel ([`Placed`]'s
+    /// performance notes).
+    fn prepare(&self, cells: &[CellIndex]) {
+        self.fill(cells);
     }
 
     /// The table's predictions over the cell's points that the trajectory does not knock, and
@@ -461,7 +532,7 @@ mod tests {
         let placed = table.placed(&cells, Pose2::new(0.605, 0.002, 0.03));
         let by_points = |c: CellIndex| {
             let mut goal = 0.0;
-            placed.over_cell(c, &mut |r, w| {
+            placed.over_cell(&placed.column(c), c, &mut |r, w| {
                 if r.is_some_and(|r| table.result.outcome(r) == Outcome::Ended { goal: true }) {
                     goal += w;
                 }

@@ -32,17 +32,21 @@ pub enum ControllerKind {
     /// Beyond the paper: the first action of a receding-horizon search in belief space
     /// ([`super::lookahead`]), re-planned after every observation.
     Lookahead,
+    /// Beyond the paper: the selection rule of Section 3.6 with the goal-directed information
+    /// gain ([`super::goal_info_gain`]) as its information term.
+    GoalDirected,
 }
 
 impl ControllerKind {
     /// Every controller, in the paper's order.
-    pub const ALL: [ControllerKind; 6] = [
+    pub const ALL: [ControllerKind; 7] = [
         ControllerKind::PerfectInfo,
         ControllerKind::OpenLoop,
         ControllerKind::GuardedScript,
         ControllerKind::Robust,
         ControllerKind::RobustIg,
         ControllerKind::Lookahead,
+        ControllerKind::GoalDirected,
     ];
 
     /// The name used in config files, CSV files and on the command line (`robust-ig`, ...).
@@ -54,6 +58,7 @@ impl ControllerKind {
             ControllerKind::Robust => "robust",
             ControllerKind::RobustIg => "robust-ig",
             ControllerKind::Lookahead => "lookahead",
+            ControllerKind::GoalDirected => "goal-directed",
         }
     }
 }

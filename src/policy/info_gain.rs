@@ -51,9 +51,9 @@
 //! the sum can exceed `H(b)` by a little (see the regression test
 //! `info_gain_of_overlapping_gaussians_can_be_negative`).
 
+use super::readings::{Readings, by_reading};
 use crate::belief::{
-    Belief, CellIndex, FailureFn, GaussianLikelihood, Observation, ObservationFn, SensorModel,
-    Transition,
+    Belief, CellIndex, FailureFn, GaussianLikelihood, ObservationFn, SensorModel, Transition,
 };
 use crate::{ErrorKind, Result};
 use rayon::prelude::*;
@@ -179,45 +179,29 @@ pub fn info_gain(
             unpredicted_s += base * (mixed.mass[c] * base.ln() + mixed.mlnm[c]);
         }
     }
-    // The classes some predicted mass reads, sorted on the first reading in units of its sigma,
-    // in flat arrays. An observation can only reach classes whose Mahalanobis distance is within
-    // the cutoff, and that distance is at least the first reading's: they lie in a window of this
-    // order, and skipping the rest is exact, since their likelihood is zero.
-    let dims = sensor.sigma.len();
-    let key = |o: &Observation| match (o.values().first(), sensor.sigma.first()) {
-        (Some(v), Some(s)) => v / s,
-        _ => 0.0,
-    };
-    let mut order: Vec<(f64, usize)> = (0..n_classes)
-        .filter(|&c| classes.mass[c] > 0.0 || start[c + 1] > start[c])
-        .map(|c| (key(&observations[classes.index[c]]), c))
-        .collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let keys: Vec<f64> = order.iter().map(|o| o.0).collect();
-    let mut values = Vec::with_capacity(order.len() * dims);
-    let mut touched = Vec::with_capacity(order.len());
+    // The classes some predicted mass reads, in the order of their readings ([`Readings`]).
+    let order = by_reading(
+        sensor,
+        (0..n_classes)
+            .filter(|&c| classes.mass[c] > 0.0 || start[c + 1] > start[c])
+            .map(|c| (c, &observations[classes.index[c]])),
+    );
+    mixed.renumber_by_reading(&order, &start, &mut share_cell);
+    let readings = Readings::new(
+        sensor,
+        order.iter().map(|&(_, c)| &observations[classes.index[c]]),
+        order.iter().map(|o| o.0),
+    );
     let (mut bm, mut em, mut share_range) = (
         Vec::with_capacity(order.len()),
         Vec::with_capacity(order.len()),
         Vec::with_capacity(order.len()),
     );
     for &(_, c) in &order {
-        let o = &observations[classes.index[c]];
-        values.extend_from_slice(o.values());
-        touched.push(o.touched());
         bm.push(classes.mass[c]);
         em.push(classes.mlnm[c]);
         share_range.push(start[c]..start[c + 1]);
     }
-    // A hair wider than the cutoff: the window must hold every class the exact test keeps, and
-    // `v/s - u/s` rounds differently from `(v - u)/s`.
-    let reach = if dims == 0 {
-        f64::INFINITY
-    } else {
-        sensor.cutoff * (1.0 + 1e-9) + 1e-9
-    };
-    let prepared = sensor.prepare();
-    let near = Near::new(&values, dims, &sensor.sigma, reach);
     // `scratch`: the likelihood so far at each mixed class with the stamp of the observation it
     // is for (an observation's index + 1), the classes written, in a fixed order, and the
     // classes near the observation.
@@ -225,25 +209,13 @@ pub fn info_gain(
     let posterior_entropy = |scratch: &mut Scratch, k: usize| -> f64 {
         let stamp = k as u32 + 1;
         let observed = &observations[classes.index[k]];
-        let kk = key(observed);
-        let lo = keys.partition_point(|&v| v < kk - reach);
-        let hi = keys.partition_point(|&v| v <= kk + reach);
         // Mixtures with points the model cannot predict read every observation with at least
         // their uninformative part, whether or not a class near the observation touches them:
         // that part of every such mixture is summed once, and the mixtures the observation
         // reaches trade it for their whole likelihood below.
         let (mut z, mut s) = (lf * knocked + unpredicted_z, failed_term + unpredicted_s);
         let (at_cell, written, candidates) = scratch;
-        for j in near.candidates(observed.values(), lo..hi, candidates) {
-            let ll = prepared.log_likelihood_parts(
-                observed.values(),
-                observed.touched(),
-                &values[j * dims..(j + 1) * dims],
-                touched[j],
-            );
-            if ll == f64::NEG_INFINITY {
-                continue;
-            }
+        readings.for_each_within(observed, candidates, |j, ll| {
             let l = ll.exp();
             if bm[j] > 0.0 {
                 z += l * bm[j];
@@ -258,7 +230,7 @@ pub fn info_gain(
                 }
                 at.0 += w * l;
             }
-        }
+        });
         for &cell in written.iter() {
             let c = cell as usize;
             let base = mixed.unpredicted[c] * lf;
@@ -317,112 +289,6 @@ struct Classes {
     weight: Vec<f64>,
 }
 
-/// The most readings [`Near`] buckets on.
-const NEAR_DIMS: usize = 3;
-
-/// The classes an observation may reach, found through buckets: the readings after the first
-/// (which the window already bounds) of widest spread, in units of their sigma, at most
-/// [`NEAR_DIMS`] of them and only those spread wider than the cutoff, cut into cells one cutoff
-/// wide, so a class within the cutoff of an observation lies in its bucket or one beside it on
-/// each axis. A window on the first reading alone admits every class that differs only in the
-/// others (a trajectory ending where it always does, its fingers closed differently), and pairs
-/// of classes, most of them out of reach, then dominate the cost.
-struct Near {
-    dims: Vec<(usize, f64)>,
-    reach: f64,
-    buckets: std::collections::HashMap<[i64; NEAR_DIMS], Vec<u32>>,
-}
-
-impl Near {
-    /// Buckets the classes whose readings are `values` (`dims` per class, flat).
-    fn new(values: &[f64], dims: usize, sigma: &[f64], reach: f64) -> Near {
-        let n = values.len().checked_div(dims).unwrap_or(0);
-        let mut spread: Vec<(usize, f64)> = (1..dims)
-            .map(|d| {
-                let z = (0..n).map(|j| values[j * dims + d] / sigma[d]);
-                let (lo, hi) = z.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(v), b.max(v))
-                });
-                (d, hi - lo)
-            })
-            .collect();
-        spread.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        let dims_used: Vec<(usize, f64)> = spread
-            .iter()
-            .take(NEAR_DIMS)
-            .filter(|d| d.1 > reach)
-            .map(|d| (d.0, sigma[d.0]))
-            .collect();
-        let mut near = Near {
-            dims: dims_used,
-            reach,
-            buckets: Default::default(),
-        };
-        if near.dims.is_empty() {
-            return near;
-        }
-        for j in 0..n {
-            let b = near.bucket(&values[j * dims..(j + 1) * dims]);
-            near.buckets.entry(b).or_default().push(j as u32);
-        }
-        near
-    }
-
-    fn bucket(&self, v: &[f64]) -> [i64; NEAR_DIMS] {
-        let mut b = [0; NEAR_DIMS];
-        for (slot, &(d, sigma)) in b.iter_mut().zip(&self.dims) {
-            *slot = (v[d] / sigma / self.reach).floor() as i64;
-        }
-        b
-    }
-
-    /// The classes of `window` (the window on the first reading) that share a bucket or lie in
-    /// one beside that of `observed`: bucket by bucket in a fixed order, each in class order,
-    /// listed in `out`; the window itself, in class order, when no reading is bucketed.
-    fn candidates<'o>(
-        &self,
-        observed: &[f64],
-        window: std::ops::Range<usize>,
-        out: &'o mut Vec<u32>,
-    ) -> Candidates<'o> {
-        out.clear();
-        if self.dims.is_empty() {
-            return Candidates::Window(window);
-        }
-        let centre = self.bucket(observed);
-        let neighbours = 3usize.pow(self.dims.len() as u32);
-        for i in 0..neighbours {
-            let mut b = centre;
-            let mut rest = i;
-            for slot in b.iter_mut().take(self.dims.len()) {
-                *slot += (rest % 3) as i64 - 1;
-                rest /= 3;
-            }
-            if let Some(js) = self.buckets.get(&b) {
-                out.extend(js.iter().filter(|&&j| window.contains(&(j as usize))));
-            }
-        }
-        Candidates::Listed(out.iter())
-    }
-}
-
-/// What [`Near::candidates`] gives: class indices.
-enum Candidates<'o> {
-    Window(std::ops::Range<usize>),
-    Listed(std::slice::Iter<'o, u32>),
-}
-
-impl Iterator for Candidates<'_> {
-    type Item = usize;
-
-    fn next(&mut self) -> Option<usize> {
-        match self {
-            Candidates::Window(r) => r.next(),
-            Candidates::Listed(l) => l.next().map(|&j| j as usize),
-        }
-    }
-}
-
 /// The predicted cells whose likelihood mixes several nominal observations
 /// ([`ObservationFn::cell_nominals`]), grouped by their mixture: cells with the same shares of
 /// the same classes have the same likelihood for every observation, so one entry stands for all
@@ -463,6 +329,45 @@ impl Mixed {
         }
         self.mass[mixture as usize] += m;
         self.mlnm[mixture as usize] += m * m.ln();
+    }
+}
+
+impl Mixed {
+    /// Renumbers the mixtures in the order of the first reading of their first class in `order`
+    /// (the classes sorted on that reading) and rewrites `share_cell` (grouped by class by
+    /// `start`) to the new numbers. An observation reaches classes of nearby readings, and so the
+    /// mixtures of nearby numbers: the scratch likelihoods it writes stay in cache. Sums over
+    /// mixtures run in the order they are met, so the result does not change.
+    fn renumber_by_reading(
+        &mut self,
+        order: &[(f64, usize)],
+        start: &[usize],
+        share_cell: &mut [u32],
+    ) {
+        let n = self.mass.len();
+        let mut first = vec![usize::MAX; n];
+        for (rank, &(_, c)) in order.iter().enumerate() {
+            for &m in &share_cell[start[c]..start[c + 1]] {
+                let f = &mut first[m as usize];
+                *f = (*f).min(rank);
+            }
+        }
+        let mut by_first: Vec<u32> = (0..n as u32).collect();
+        by_first.sort_by_key(|&m| (first[m as usize], m));
+        let mut new_id = vec![0u32; n];
+        for (new, &old) in by_first.iter().enumerate() {
+            new_id[old as usize] = new as u32;
+        }
+        for m in share_cell.iter_mut() {
+            *m = new_id[*m as usize];
+        }
+        for m in self.unpredicted_cells.iter_mut() {
+            *m = new_id[*m as usize];
+        }
+        let permute = |v: &[f64]| by_first.iter().map(|&old| v[old as usize]).collect();
+        self.mass = permute(&self.mass);
+        self.mlnm = permute(&self.mlnm);
+        self.unpredicted = permute(&self.unpredicted);
     }
 }
 

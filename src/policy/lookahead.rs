@@ -150,12 +150,15 @@ pub fn lookahead<M: WrtModels>(
 }
 
 impl<'m, M: WrtModels> Search<'m, M> {
-    /// Index into `self.placed` of trajectory `wrt` placed at `e`, placing it if new.
-    fn placement(&mut self, wrt: usize, e: &Pose2) -> usize {
+    /// Index into `self.placed` of trajectory `wrt` placed at `e`, placing it if new (and
+    /// preparing it for the cells of `b`, the belief it is first asked about).
+    fn placement(&mut self, wrt: usize, e: &Pose2, b: &Belief) -> usize {
         if let Some(i) = self.placed.iter().position(|(w, p, _)| *w == wrt && p == e) {
             return i;
         }
-        self.placed.push((wrt, *e, self.models.placed(wrt, e)));
+        let placed = self.models.placed(wrt, e);
+        placed.prepare(b.cells());
+        self.placed.push((wrt, *e, placed));
         self.placed.len() - 1
     }
 
@@ -173,6 +176,10 @@ impl<'m, M: WrtModels> Search<'m, M> {
         let Some(e) = b.most_likely_pose() else {
             return Ok(None);
         };
+        // Placements made below this node are dropped when it is done: each keeps per-cell
+        // groups for the belief it was placed on, and a search keeping all of them held gigabytes
+        // on the widest prior. The root's stay for the whole search.
+        let mark = self.placed.len();
         let mut best: Option<Lookahead> = None;
         for wrt in 0..self.models.roles().len() {
             if self.ran.contains(&(wrt, e)) || !self.feasible(wrt, &e) {
@@ -182,6 +189,9 @@ impl<'m, M: WrtModels> Search<'m, M> {
             if best.is_none_or(|l| value > l.value) {
                 best = Some(Lookahead { wrt, value });
             }
+        }
+        if depth < self.params.depth {
+            self.placed.truncate(mark);
         }
         Ok(best)
     }
@@ -220,7 +230,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
             if self.models.roles()[wrt] != Role::Goal || !self.feasible(wrt, &e) {
                 continue;
             }
-            let i = self.placement(wrt, &e);
+            let i = self.placement(wrt, &e, b);
             let p = &self.placed[i].2;
             let value = goal_probability(b, p)
                 - self.failure_penalty * failure_probability(b, p)
@@ -232,7 +242,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
 
     /// `Q(b, wrt, d)` with the trajectory placed at `e = w*(b)`.
     fn q(&mut self, b: &Belief, wrt: usize, e: &Pose2, depth: usize) -> Result<f64> {
-        let i = self.placement(wrt, e);
+        let i = self.placement(wrt, e, b);
         let (fp, branches) = {
             let p = &self.placed[i].2;
             (failure_probability(b, p), branches(self.models, b, p)?)

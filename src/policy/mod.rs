@@ -16,11 +16,13 @@
 //! ([`Episode`]) and its replay ([`replay`]).
 
 mod controllers;
+mod goal_info;
 mod guarded_script;
 mod info_gain;
 mod lookahead;
 mod observe;
 mod preimage;
+mod readings;
 mod records;
 mod replay;
 mod result;
@@ -29,6 +31,7 @@ mod seams;
 mod select;
 
 pub use controllers::{ControllerKind, ControllerParams, run_open_loop};
+pub use goal_info::{goal_info_gain, goal_info_gain_naive};
 pub use guarded_script::{
     GuardedScript, MAX_MOVE, ScriptConfig, ScriptEnd, ScriptRun, ScriptStep, ScriptStepConfig,
     ScriptWorld, run_guarded_script,
@@ -42,4 +45,7 @@ pub use replay::{ReplayedStep, replay, updates_belief};
 pub use result::{FailuresOf, Outcome, ResultFn, TabulatedResultFn};
 pub use robust::{Conclusion, Mode, Next, Robust, run_robust, run_robust_from};
 pub use seams::{Executed, TrueWorld, WrtModels};
-pub use select::{Candidate, Choice, Role, Score, Selection, SelectionParams, select};
+pub use select::{
+    Candidate, Choice, InformationTerm, Role, Score, Selection, SelectionParams, select,
+    select_with,
+};

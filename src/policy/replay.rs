@@ -35,7 +35,10 @@ pub struct ReplayedStep {
 pub fn updates_belief(controller: ControllerKind) -> bool {
     matches!(
         controller,
-        ControllerKind::Robust | ControllerKind::RobustIg | ControllerKind::Lookahead
+        ControllerKind::Robust
+            | ControllerKind::RobustIg
+            | ControllerKind::Lookahead
+            | ControllerKind::GoalDirected
     )
 }
 

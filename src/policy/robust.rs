@@ -3,11 +3,11 @@
 
 use super::controllers::nominal_goal;
 use super::{
-    Candidate, Choice, ControllerParams, Decision, Ending, Episode, LookaheadParams, Outcome,
-    Planned, Role, TrueWorld, WrtModels, failure_probability, goal_probability, lookahead,
-    observe_placed, select, uncovered_probability,
+    Candidate, Choice, ControllerParams, Decision, Ending, Episode, InformationTerm,
+    LookaheadParams, Outcome, Planned, Role, TrueWorld, WrtModels, failure_probability,
+    goal_probability, lookahead, observe_placed, select_with, uncovered_probability,
 };
-use crate::belief::{Belief, Observation, UpdateReport};
+use crate::belief::{Belief, Observation, ObservationFn, UpdateReport};
 use crate::world::Pose2;
 use crate::{Error, ErrorKind, Result};
 use std::time::Instant;
@@ -22,6 +22,9 @@ pub enum Mode {
     Information,
     /// The first action of a receding-horizon search ([`lookahead`]).
     Lookahead(LookaheadParams),
+    /// The selection rule of Section 3.6 with the goal-directed information gain as its
+    /// information term ([`InformationTerm::GoalDirected`]).
+    GoalDirected,
 }
 
 /// What the robust controller wants next.
@@ -157,12 +160,13 @@ impl<'m, M: WrtModels> Robust<'m, M> {
                     }));
                 };
                 let p = models.placed(plan.wrt, &e);
+                p.prepare(b.cells());
                 // The search weighs goal and information alike: a trajectory runs for its own
                 // role.
                 let (p_goal, fp) = (goal_probability(b, &p), failure_probability(b, &p));
                 (plan.wrt, p, roles[plan.wrt], p_goal, fp, None)
             }
-            Mode::Information => {
+            Mode::Information | Mode::GoalDirected => {
                 let feasible: Vec<usize> = (0..roles.len())
                     .filter(|&i| models.feasible(i, &e))
                     .collect();
@@ -178,12 +182,17 @@ impl<'m, M: WrtModels> Robust<'m, M> {
                         repeat: repeats_known && self.ran.contains(&(i, e)),
                     })
                     .collect();
-                let sel = select(
+                let term = match self.mode {
+                    Mode::GoalDirected => InformationTerm::GoalDirected,
+                    _ => InformationTerm::InfoGain,
+                };
+                let sel = select_with(
                     b,
                     &candidates,
                     models.sensor(),
                     models.transition(),
                     &self.params.selection,
+                    term,
                 )?;
                 info_gains = feasible
                     .iter()
@@ -212,6 +221,7 @@ impl<'m, M: WrtModels> Robust<'m, M> {
                     return Ok(Next::Done(Ending::Infeasible));
                 };
                 let p = models.placed(g, &e);
+                p.prepare(b.cells());
                 let (p_goal, fp) = (goal_probability(b, &p), failure_probability(b, &p));
                 (g, p, Role::Goal, p_goal, fp, None)
             }

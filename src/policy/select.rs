@@ -2,7 +2,9 @@
 //! the trajectory with the best `IG - c * FP` among the information ones (and, with
 //! `goals_inform`, the goal ones too, as the paper's pseudo-code does).
 
-use super::{FailuresOf, ResultFn, failure_probability, goal_probability, info_gain};
+use super::{
+    FailuresOf, ResultFn, failure_probability, goal_info_gain, goal_probability, info_gain,
+};
 use crate::belief::{Belief, Delta, ObservationFn, SensorModel, Transition};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -58,10 +60,25 @@ pub struct Score {
     pub failure_probability: f64,
     /// Whether `b` is in the belief pre-image of the goal under this candidate.
     pub in_preimage: bool,
-    /// `IG(tau, b)` in nats, computed only when no goal candidate is in its pre-image, and then
-    /// for the information candidates (with `goals_inform`, for every candidate) that are not
+    /// The information term in nats (`IG(tau, b)`, or `GIG(tau, b)` for the goal-directed rule:
+    /// [`select_with`]), computed only when no goal candidate is in its pre-image, and then for
+    /// the information candidates (with `goals_inform`, for every candidate) that are not
     /// repeats.
     pub info_gain: Option<f64>,
+}
+
+/// What the selection rule weighs against the failure probability when no goal is in its
+/// pre-image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InformationTerm {
+    /// The paper's information gain `IG(tau, b)` ([`info_gain`]): what the reading tells about
+    /// the pose.
+    #[default]
+    InfoGain,
+    /// The goal-directed information gain `GIG(tau, b)` ([`goal_info_gain`]) about the goal
+    /// candidates: what the reading tells about whether a goal trajectory placed at `w*(b)`
+    /// would succeed.
+    GoalDirected,
 }
 
 /// The candidate chosen, by index into the candidate list.
@@ -107,6 +124,31 @@ pub fn select(
     transition: &Transition,
     params: &SelectionParams,
 ) -> Result<Selection> {
+    select_with(
+        b,
+        candidates,
+        sensor,
+        transition,
+        params,
+        InformationTerm::InfoGain,
+    )
+}
+
+/// [`select`] with `term` as the information term: the paper's rule with
+/// [`InformationTerm::InfoGain`], the goal-directed one with [`InformationTerm::GoalDirected`]
+/// (its goals are the goal candidates, feasible ones placed at `w*(b)`). [`Score::info_gain`]
+/// holds the term's value.
+///
+/// # Errors
+/// As [`select`]; with [`InformationTerm::GoalDirected`], those of [`goal_info_gain`].
+pub fn select_with(
+    b: &Belief,
+    candidates: &[Candidate<'_>],
+    sensor: &SensorModel,
+    transition: &Transition,
+    params: &SelectionParams,
+    term: InformationTerm,
+) -> Result<Selection> {
     let c = params.failure_penalty;
     if !(c.is_finite() && c >= 0.0) {
         return Err(Error::invalid_config(
@@ -117,6 +159,7 @@ pub fn select(
     let mut scores: Vec<Score> = candidates
         .iter()
         .map(|cand| {
+            cand.omega.prepare(b.cells());
             let goal_probability = goal_probability(b, cand.result);
             Score {
                 goal_probability,
@@ -144,12 +187,23 @@ pub fn select(
         });
     }
 
+    let goals: Vec<&dyn ResultFn> = candidates
+        .iter()
+        .filter(|cand| cand.role == Role::Goal)
+        .map(|cand| cand.result)
+        .collect();
     let mut best: Option<(usize, f64)> = None;
     for (i, cand) in candidates.iter().enumerate() {
         if cand.repeat || (cand.role != Role::Information && !params.goals_inform) {
             continue;
         }
-        let ig = info_gain(b, cand.omega, sensor, transition, &FailuresOf(cand.result))?;
+        let failure = FailuresOf(cand.result);
+        let ig = match term {
+            InformationTerm::InfoGain => info_gain(b, cand.omega, sensor, transition, &failure)?,
+            InformationTerm::GoalDirected => {
+                goal_info_gain(b, cand.omega, sensor, transition, &failure, &goals)?
+            }
+        };
         scores[i].info_gain = Some(ig);
         let value = ig - c * scores[i].failure_probability;
         if best.is_none_or(|(_, v)| value > v) {

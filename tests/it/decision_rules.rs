@@ -4,9 +4,9 @@
 use crate::support::*;
 use wrt::belief::{Delta, NeverFails, Transition};
 use wrt::policy::{
-    Candidate, Choice, FailuresOf, Outcome, ResultFn, Role, Score, SelectionParams,
-    TabulatedResultFn, belief_preimage, failure_probability, goal_probability, info_gain,
-    info_gain_naive, select,
+    Candidate, Choice, FailuresOf, InformationTerm, Outcome, ResultFn, Role, Score,
+    SelectionParams, TabulatedResultFn, belief_preimage, failure_probability, goal_probability,
+    info_gain, info_gain_naive, select, select_with,
 };
 
 const LN2: f64 = std::f64::consts::LN_2;
@@ -488,4 +488,65 @@ fn repeats_are_not_candidates_for_information_but_a_goal_in_its_preimage_still_i
     };
     let sel = select_penalised(&sure, &[again], 1.0);
     assert_eq!(sel.choice, Some(Choice::Goal(0)));
+}
+
+/// Four equally likely cells, a goal grasp that succeeds in cell 0 alone, and two harmless
+/// probes: one that tells cells 2 and 3 apart from the rest (more about the pose), one that tells
+/// cell 0 from the rest (all about the grasp). The paper's rule takes the first, the goal-directed
+/// one the second, each by numbers worked out by hand.
+#[test]
+fn the_goal_directed_rule_prefers_what_tells_whether_the_grasp_will_hold() {
+    use Outcome::*;
+    let b = belief(&[0.25; 4]);
+    let blind = omega(&[0.0], &[0], 4);
+    let pose = omega(&[0.0, 0.0, 1.0, 2.0], &[0, 0, 1, 1], 4);
+    let grasp = omega(&[0.0, 1.0, 1.0, 1.0], &[0, 1, 1, 1], 4);
+    let mut goal_results = vec![Ended { goal: false }; 4];
+    goal_results[0] = Ended { goal: true };
+    let goal = results(&goal_results);
+    let harmless = results(&[Ended { goal: false }; 4]);
+    let cands = [
+        Candidate {
+            role: Role::Goal,
+            omega: &blind,
+            result: &goal,
+            repeat: false,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &pose,
+            result: &harmless,
+            repeat: false,
+        },
+        Candidate {
+            role: Role::Information,
+            omega: &grasp,
+            result: &harmless,
+            repeat: false,
+        },
+    ];
+    let params = SelectionParams {
+        delta: Delta::new(0.1).unwrap(),
+        failure_penalty: 1.0,
+        goals_inform: false,
+    };
+    let run =
+        |term| select_with(&b, &cands, &exact(), &Transition::IDENTITY, &params, term).unwrap();
+    let h2 = |p: f64| -p * p.ln() - (1.0 - p) * (1.0 - p).ln();
+
+    let paper = run(InformationTerm::InfoGain);
+    assert_eq!(paper.choice, Some(Choice::Information(1)));
+    // IG: the entropy of the partitions {0, 1 | 2 | 3} and {0 | 1, 2, 3}
+    let ig_pose = -0.5 * 0.5f64.ln() - 2.0 * 0.25 * 0.25f64.ln();
+    assert!((paper.scores[1].info_gain.unwrap() - ig_pose).abs() < 1e-12);
+    assert!((paper.scores[2].info_gain.unwrap() - h2(0.25)).abs() < 1e-12);
+
+    let directed = run(InformationTerm::GoalDirected);
+    assert_eq!(directed.choice, Some(Choice::Information(2)));
+    // GIG: H2(1/4) less what is left about "cell 0" after each reading: reading 0 of the pose
+    // probe leaves cells 0 and 1 (H2(1/2) with weight 1/2); the grasp probe leaves nothing
+    let gig_pose = h2(0.25) - 0.5 * h2(0.5);
+    assert!((directed.scores[1].info_gain.unwrap() - gig_pose).abs() < 1e-12);
+    assert!((directed.scores[2].info_gain.unwrap() - h2(0.25)).abs() < 1e-12);
+    assert_eq!(directed.scores[0].info_gain, None);
 }

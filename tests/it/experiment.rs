@@ -223,19 +223,30 @@ fn controller_names_agree_with_config_and_command_line_spellings() {
     assert!(e.to_string().contains("robust-ig"), "{e}");
 }
 
-/// The trial CSV of seed 1 (both selection readings) against the golden files recorded before
-/// the robust controller became step-wise (`policy::Robust`): the refactor must not
-/// change a single bit. `WRT_BLESS=1` rewrites them (only for an intended change of behaviour).
+/// The trial CSV of seed 1 (both selection readings, and the two controllers beyond the paper)
+/// against the golden files recorded before the robust controller became step-wise
+/// (`policy::Robust`), and for the lookahead and goal-directed controllers when they were
+/// built: a refactor must not change a single bit. `WRT_BLESS=1` rewrites them (only for an
+/// intended change of behaviour).
 #[test]
 fn experiment_records_equal_the_golden_files() {
     let s = setup();
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
-    for (goals_inform, name) in [
-        (false, "probe_experiment_seed1.csv"),
-        (true, "probe_experiment_seed1_goals_inform.csv"),
+    for (goals_inform, beyond_the_paper, name) in [
+        (false, false, "probe_experiment_seed1.csv"),
+        (true, false, "probe_experiment_seed1_goals_inform.csv"),
+        (true, true, "probe_experiment_seed1_beyond_the_paper.csv"),
     ] {
         let mut p = params(1);
         p.controller.selection.goals_inform = goals_inform;
+        if beyond_the_paper {
+            p.controllers = vec![ControllerKind::Lookahead, ControllerKind::GoalDirected];
+            p.lookahead = Some(wrt::policy::LookaheadParams {
+                depth: 2,
+                execution_cost: 0.01,
+                branch_below: 0.01,
+            });
+        }
         let records = experiment::run(&s, &p, &|_| {}).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join(name);

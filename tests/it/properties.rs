@@ -6,7 +6,9 @@ use wrt::belief::{
     AxisConfig, Belief, CellIndex, GaussianLikelihood, Grid, GridConfig, NeverFails, Observation,
     ObservationFn, SensorModel, TabulatedObservationFn, Transition,
 };
-use wrt::policy::{info_gain, info_gain_naive};
+use wrt::policy::{
+    Outcome, ResultFn, goal_info_gain, goal_info_gain_naive, info_gain, info_gain_naive,
+};
 use wrt::world::Pose2;
 
 const CELLS: usize = 3 * 3 * 3;
@@ -139,6 +141,31 @@ prop_compose! {
     }
 }
 
+/// A goal trajectory's result over the 27 cells: a random goal fraction per cell.
+#[derive(Debug)]
+struct Goal(Vec<f64>);
+
+impl ResultFn for Goal {
+    fn outcome(&self, cell: CellIndex) -> Outcome {
+        Outcome::Ended {
+            goal: self.0[cell as usize] >= 0.5,
+        }
+    }
+
+    fn goal_fraction(&self, cell: CellIndex) -> f64 {
+        self.0[cell as usize]
+    }
+}
+
+prop_compose! {
+    /// One or two goals, each cell's goal fraction none, all, or between.
+    fn any_goals()(fractions in prop::collection::vec(
+        prop::collection::vec(prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64], CELLS), 1..3))
+        -> Vec<Goal> {
+        fractions.into_iter().map(Goal).collect()
+    }
+}
+
 fn fail_prob(seed: u32) -> impl Fn(CellIndex) -> f64 {
     move |c| {
         if (c.wrapping_mul(2654435761) ^ seed).is_multiple_of(5) {
@@ -182,6 +209,40 @@ proptest! {
         let fast = info_gain(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
         let naive = info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f).unwrap();
         prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
+    }
+
+    #[test]
+    fn fast_goal_info_gain_equals_the_naive_formula(
+        b in any_belief(), o in any_knocking(), s in any_sensor(), goals in any_goals()) {
+        let f = o.p_fail();
+        let goals: Vec<&dyn ResultFn> = goals.iter().map(|g| g as &dyn ResultFn).collect();
+        let fast = goal_info_gain(&b, &o, &s, &Transition::IDENTITY, &f, &goals).unwrap();
+        let naive = goal_info_gain_naive(&b, &o, &s, &Transition::IDENTITY, &f, &goals).unwrap();
+        prop_assert!((fast - naive).abs() < 1e-12, "fast {} naive {}", fast, naive);
+        prop_assert!(fast <= std::f64::consts::LN_2 + 1e-12, "{}", fast);
+    }
+
+    #[test]
+    fn noise_free_goal_info_gain_is_what_the_partition_tells_about_success(
+        b in any_belief(), o in any_omega(), goal in prop::collection::vec(prop_oneof![Just(0.0), Just(1.0)], CELLS)) {
+        // With the indicator likelihood, each reading leaves the cells of its class: the gain is
+        // the mutual information between the class and the goal's success, never negative.
+        let s = SensorModel { sigma: vec![1e-9], sensors: 1, error_rate: 0.0, cutoff: 1.0, failed_likelihood: 0.0 };
+        let g = Goal(goal);
+        let gig = goal_info_gain(&b, &o, &s, &Transition::IDENTITY, &NeverFails, &[&g]).unwrap();
+        let alive: f64 = b.masses().iter().sum();
+        let h2 = |p: f64| { let t = |q: f64| if q > 0.0 { -q * q.ln() } else { 0.0 }; t(p) + t(1.0 - p) };
+        let mut by_class = std::collections::BTreeMap::<usize, (f64, f64)>::new();
+        for (&c, &m) in b.cells().iter().zip(b.masses()) {
+            let e = by_class.entry(o.nominal_index(c)).or_default();
+            e.0 += m;
+            e.1 += m * g.0[c as usize];
+        }
+        let p: f64 = b.cells().iter().zip(b.masses()).map(|(&c, &m)| m * g.0[c as usize]).sum();
+        let expected: f64 = by_class.values().map(|&(m, s)| m * h2(s / m)).sum::<f64>() / alive;
+        let mi = h2(p) - expected;
+        prop_assert!((gig - mi).abs() < 1e-9, "gig {} mi {}", gig, mi);
+        prop_assert!(gig >= -1e-12);
     }
 
     #[test]

@@ -512,7 +512,7 @@ fn regression_a_trajectory_is_not_rerun_for_information_at_the_same_placement() 
         execution_cost: 0.01,
         branch_below: 0.0,
     };
-    for mode in [Mode::Information, Mode::Lookahead(la)] {
+    for mode in [Mode::Information, Mode::GoalDirected, Mode::Lookahead(la)] {
         let mut w = ToyWorld {
             models: &models,
             truth: 0,
@@ -535,4 +535,119 @@ fn regression_a_trajectory_is_not_rerun_for_information_at_the_same_placement() 
             assert!((p0 - 0.705).abs() < 1e-3, "{p0}");
         }
     }
+}
+
+/// Models that count the placements alive: [`Counting`] hands out [`Counted`] tables.
+struct Counting<'m, M> {
+    inner: &'m M,
+    live: std::sync::atomic::AtomicUsize,
+    peak: std::sync::atomic::AtomicUsize,
+    made: std::sync::atomic::AtomicUsize,
+}
+
+struct Counted<'a, P> {
+    inner: P,
+    live: &'a std::sync::atomic::AtomicUsize,
+}
+
+impl<P> Drop for Counted<'_, P> {
+    fn drop(&mut self) {
+        self.live.fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl<P: ObservationFn> ObservationFn for Counted<'_, P> {
+    fn observations(&self) -> &[Observation] {
+        self.inner.observations()
+    }
+    fn nominal_index(&self, cell: CellIndex) -> usize {
+        self.inner.nominal_index(cell)
+    }
+    fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
+        self.inner.cell_nominals(cell, each)
+    }
+}
+
+impl<P: ResultFn> ResultFn for Counted<'_, P> {
+    fn outcome(&self, cell: CellIndex) -> Outcome {
+        self.inner.outcome(cell)
+    }
+    fn goal_fraction(&self, cell: CellIndex) -> f64 {
+        self.inner.goal_fraction(cell)
+    }
+    fn failure_fraction(&self, cell: CellIndex) -> f64 {
+        self.inner.failure_fraction(cell)
+    }
+    fn uncovered_fraction(&self, cell: CellIndex) -> f64 {
+        self.inner.uncovered_fraction(cell)
+    }
+}
+
+impl<M: WrtModels> WrtModels for Counting<'_, M> {
+    type Placed<'a>
+        = Counted<'a, M::Placed<'a>>
+    where
+        Self: 'a;
+    fn roles(&self) -> &[Role] {
+        self.inner.roles()
+    }
+    fn placed(&self, wrt: usize, e: &Pose2) -> Self::Placed<'_> {
+        use std::sync::atomic::Ordering::Relaxed;
+        let live = self.live.fetch_add(1, Relaxed) + 1;
+        self.peak.fetch_max(live, Relaxed);
+        self.made.fetch_add(1, Relaxed);
+        Counted {
+            inner: self.inner.placed(wrt, e),
+            live: &self.live,
+        }
+    }
+    fn feasible(&self, wrt: usize, e: &Pose2) -> bool {
+        self.inner.feasible(wrt, e)
+    }
+    fn sensor(&self) -> &SensorModel {
+        self.inner.sensor()
+    }
+}
+
+/// Regression (issue #14): the search kept every placement it made until it returned, each with
+/// the per-cell groups of the belief it was placed on; on the box's widest prior a depth-2 search
+/// held 4.5 GB. A node's placements are now dropped when its subtree is done: on the point
+/// robot's prior, fewer are ever alive at once than the search makes, and the choice is the same
+/// as without counting.
+#[test]
+fn regression_the_search_drops_the_placements_of_finished_subtrees() {
+    use std::sync::atomic::Ordering::Relaxed;
+    // the experiment tests' coarse grid keeps this quick in a debug build
+    let setup = crate::experiment::setup();
+    let models = &setup.models;
+    let prior = Belief::gaussian(
+        setup.grid.clone(),
+        &wrt::belief::GaussianPrior {
+            mean: setup.estimate,
+            std: [0.01, 0.01, 0.05],
+        },
+        setup.prune_below,
+    )
+    .unwrap();
+    let la = LookaheadParams {
+        depth: 2,
+        execution_cost: 0.01,
+        branch_below: 0.01,
+    };
+    let delta = Delta::new(0.1).unwrap();
+    let counting = Counting {
+        inner: models,
+        live: Default::default(),
+        peak: Default::default(),
+        made: Default::default(),
+    };
+    let counted = lookahead(&counting, &prior, delta, 1.0, la, &[]).unwrap();
+    let plain = lookahead(models, &prior, delta, 1.0, la, &[]).unwrap();
+    assert_eq!(counted, plain);
+    let (peak, made) = (counting.peak.load(Relaxed), counting.made.load(Relaxed));
+    assert_eq!(counting.live.load(Relaxed), 0);
+    let root = models.roles().len();
+    eprintln!("made {made} peak {peak}");
+    assert!(made > 3 * root, "the search made only {made} placements");
+    assert!(peak < made / 2, "{peak} of {made} placements alive at once");
 }
