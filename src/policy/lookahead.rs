@@ -33,11 +33,13 @@
 //! `O((A K)^d)` updates for `A` feasible actions and `K` expanded classes; placements of the
 //! library at each distinct `w*` are computed once per search.
 
-use super::{Role, WrtModels, failure_probability, goal_probability, observe_placed};
+use super::{Role, WrtModels, failure_probability, goal_probability, posterior_placed};
 use crate::belief::{Belief, Delta, NeverFails, Observation, ObservationFn};
 use crate::world::Pose2;
 use crate::{Error, ErrorKind, Result};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Deepest search accepted: the cost grows as `(A K)^d`.
 pub const MAX_DEPTH: usize = 3;
@@ -96,8 +98,9 @@ struct Search<'m, M: WrtModels> {
     delta: Delta,
     failure_penalty: f64,
     params: LookaheadParams,
-    /// Placements already made: (trajectory, estimate) to its tables there.
-    placed: Vec<(usize, Pose2, M::Placed<'m>)>,
+    /// Placements already made: (trajectory, estimate) to its tables there (shared, so that a
+    /// node reads its own while its children search).
+    placed: Vec<(usize, Pose2, Arc<M::Placed<'m>>)>,
     /// Feasibility already checked (an inverse-kinematics run of the path for the arm).
     feasible: Vec<(usize, Pose2, bool)>,
     /// Whether the object stays put under the actions (the identity transition), so that a
@@ -158,7 +161,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
         }
         let placed = self.models.placed(wrt, e);
         placed.prepare(b.cells());
-        self.placed.push((wrt, *e, placed));
+        self.placed.push((wrt, *e, Arc::new(placed)));
         self.placed.len() - 1
     }
 
@@ -231,7 +234,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
                 continue;
             }
             let i = self.placement(wrt, &e, b);
-            let p = &self.placed[i].2;
+            let p = &*self.placed[i].2;
             let value = goal_probability(b, p)
                 - self.failure_penalty * failure_probability(b, p)
                 - self.params.execution_cost;
@@ -241,36 +244,74 @@ impl<'m, M: WrtModels> Search<'m, M> {
     }
 
     /// `Q(b, wrt, d)` with the trajectory placed at `e = w*(b)`.
+    ///
+    /// # Performance
+    /// At the root, the branches are independent subtrees: each is searched by a search of its
+    /// own (with the root's feasibility known so far), in parallel, and their values are summed in
+    /// branch order, so the value does not depend on the threads.
     fn q(&mut self, b: &Belief, wrt: usize, e: &Pose2, depth: usize) -> Result<f64> {
         let i = self.placement(wrt, e, b);
-        let (fp, branches) = {
-            let p = &self.placed[i].2;
-            (failure_probability(b, p), branches(self.models, b, p)?)
-        };
+        let p = Arc::clone(&self.placed[i].2);
+        let fp = failure_probability(b, &*p);
+        let expanded: Vec<(Observation, f64)> = branches(self.models, b, &*p)?
+            .into_iter()
+            .filter(|(_, weight)| *weight >= self.params.branch_below)
+            .collect();
         let goal = self.models.roles()[wrt] == Role::Goal;
+        let values: Vec<Option<f64>> = if depth == self.params.depth && expanded.len() > 1 {
+            let (feasible, ran) = (&self.feasible, &self.ran);
+            let p: &M::Placed<'m> = &p;
+            expanded
+                .par_iter()
+                .map(|(observation, _)| {
+                    let mut sub = Search {
+                        placed: Vec::new(),
+                        feasible: feasible.clone(),
+                        ran: ran.clone(),
+                        ..*self
+                    };
+                    sub.branch(b, p, goal, observation, depth, wrt, e)
+                })
+                .collect::<Result<_>>()?
+        } else {
+            let mut values = Vec::with_capacity(expanded.len());
+            for (observation, _) in &expanded {
+                values.push(self.branch(b, &p, goal, observation, depth, wrt, e)?);
+            }
+            values
+        };
         let mut q = -self.params.execution_cost - self.failure_penalty * fp;
-        for (observation, weight) in branches {
-            if weight < self.params.branch_below {
-                continue;
+        for ((_, weight), v) in expanded.iter().zip(values) {
+            if let Some(v) = v {
+                q += weight * v;
             }
-            let mut next = b.clone();
-            let updated = {
-                let p = &self.placed[i].2;
-                observe_placed(self.models, p, &observation, &mut next)
-            };
-            match updated {
-                Ok(_) => {}
-                Err(err) if err.kind() == ErrorKind::ImpossibleObservation => continue,
-                Err(err) => return Err(err),
-            }
-            let reached = goal.then(|| goal_probability(&next, &self.placed[i].2));
-            let v = match reached {
-                Some(pg) if self.delta.accepts(pg) => pg,
-                _ => self.value_after(&next, depth - 1, wrt, e)?,
-            };
-            q += weight * v;
         }
         Ok(q)
+    }
+
+    /// The value of the branch of `b` where trajectory `wrt`, placed at `e` as `p`, reads
+    /// `observation`; `None` when the reading is impossible (the branch is not expanded).
+    #[allow(clippy::too_many_arguments)]
+    fn branch(
+        &mut self,
+        b: &Belief,
+        p: &M::Placed<'m>,
+        goal: bool,
+        observation: &Observation,
+        depth: usize,
+        wrt: usize,
+        e: &Pose2,
+    ) -> Result<Option<f64>> {
+        let next = match posterior_placed(self.models, p, observation, b) {
+            Ok((next, _)) => next,
+            Err(err) if err.kind() == ErrorKind::ImpossibleObservation => return Ok(None),
+            Err(err) => return Err(err),
+        };
+        let reached = goal.then(|| goal_probability(&next, p));
+        Ok(Some(match reached {
+            Some(pg) if self.delta.accepts(pg) => pg,
+            _ => self.value_after(&next, depth - 1, wrt, e)?,
+        }))
     }
 }
 

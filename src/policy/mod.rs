@@ -38,7 +38,7 @@ pub use guarded_script::{
 };
 pub use info_gain::{info_gain, info_gain_naive};
 pub use lookahead::{Lookahead, LookaheadParams, MAX_DEPTH, lookahead};
-pub use observe::{observe, observe_placed};
+pub use observe::{observe, observe_placed, posterior_placed};
 pub use preimage::{belief_preimage, failure_probability, goal_probability, uncovered_probability};
 pub use records::{Decision, Ending, Episode, Planned};
 pub use replay::{ReplayedStep, replay, updates_belief};

@@ -40,6 +40,22 @@ pub fn observe_placed<M: WrtModels>(
     observation: &Observation,
     b: &mut Belief,
 ) -> Result<UpdateReport> {
+    let (next, report) = posterior_placed(models, placed, observation, b)?;
+    *b = next;
+    Ok(report)
+}
+
+/// [`observe_placed`] into a new belief, leaving `b` as it is: what a search needs, which
+/// updates one belief on many readings.
+///
+/// # Errors
+/// As [`observe`].
+pub fn posterior_placed<M: WrtModels>(
+    models: &M,
+    placed: &M::Placed<'_>,
+    observation: &Observation,
+    b: &Belief,
+) -> Result<(Belief, UpdateReport)> {
     let likelihood = GaussianLikelihood::new(placed, models.sensor(), observation)?;
-    b.update(models.transition(), &FailuresOf(placed), &likelihood)
+    b.updated(models.transition(), &FailuresOf(placed), &likelihood)
 }

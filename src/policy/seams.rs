@@ -30,10 +30,11 @@ pub trait TrueWorld {
     fn execute(&mut self, wrt: usize, e: &Pose2) -> Result<Executed>;
 }
 
-/// The off-line models of a set of WRTs.
-pub trait WrtModels {
+/// The off-line models of a set of WRTs: read-only, so that trials and the search's branches
+/// can share them across threads.
+pub trait WrtModels: Sync {
     /// A trajectory placed at an estimate: `Omega_tau(., e)` and `R_tau(e, .)`.
-    type Placed<'a>: ObservationFn + ResultFn
+    type Placed<'a>: ObservationFn + ResultFn + Sync
     where
         Self: 'a;
 

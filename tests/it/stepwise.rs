@@ -647,7 +647,39 @@ fn regression_the_search_drops_the_placements_of_finished_subtrees() {
     let (peak, made) = (counting.peak.load(Relaxed), counting.made.load(Relaxed));
     assert_eq!(counting.live.load(Relaxed), 0);
     let root = models.roles().len();
-    eprintln!("made {made} peak {peak}");
     assert!(made > 3 * root, "the search made only {made} placements");
     assert!(peak < made / 2, "{peak} of {made} placements alive at once");
+}
+
+/// The root's branches are searched in parallel: the choice and its value are the same, to the
+/// bit, on one thread and on several.
+#[test]
+fn the_search_decides_the_same_on_one_thread_and_on_several() {
+    let setup = crate::experiment::setup();
+    let prior = Belief::gaussian(
+        setup.grid.clone(),
+        &wrt::belief::GaussianPrior {
+            mean: setup.estimate,
+            std: [0.01, 0.01, 0.05],
+        },
+        setup.prune_below,
+    )
+    .unwrap();
+    let la = LookaheadParams {
+        depth: 2,
+        execution_cost: 0.01,
+        branch_below: 0.01,
+    };
+    let delta = Delta::new(0.1).unwrap();
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| lookahead(&setup.models, &prior, delta, 1.0, la, &[]).unwrap())
+    };
+    let one = on(1).expect("a feasible action");
+    let three = on(3).expect("a feasible action");
+    assert_eq!(one.wrt, three.wrt);
+    assert_eq!(one.value.to_bits(), three.value.to_bits());
 }
