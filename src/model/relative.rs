@@ -158,9 +158,11 @@ impl AxisStencil {
 /// probability, information gain, the update, the mass beyond the table), and each answer
 /// integrates over up to 64 sample points. The first question about a cell groups its points
 /// by what they predict (observation class and outcome) and keeps the groups; later ones read
-/// them. Memory: a slot per 256 belief-grid cells, the slots of the chunks asked about, and the
-/// groups of the cells asked about (usually one to four): a search that places the library at
-/// many estimates on a narrow belief holds little for each.
+/// them. A decision on a wide belief groups every cell first, a column of cells at a time and in
+/// parallel ([`ObservationFn::prepare`]). Memory: a pointer per 64 belief-grid cells,
+/// and for the chunks asked about a slot per cell holding up to four groups inline (16 bytes
+/// each; more spill to the heap): a search that places the library at many estimates on a
+/// narrow belief holds little for each.
 #[derive(Debug)]
 pub struct Placed<'a> {
     table: &'a RelativeTable,
@@ -182,12 +184,50 @@ type CellShares = SmallVec<[Share; 4]>;
 const SHARE_CHUNK: usize = 64;
 
 /// Sample points of one belief cell that predict the same: the table's nominal observation
-/// class and outcome (both `None` beyond the table), with their summed weight.
+/// class and outcome (both none beyond the table), with their summed weight. Packed into 16
+/// bytes: a decision reads the groups of every cell of the belief several times.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Share {
-    class: Option<usize>,
-    outcome: Option<Outcome>,
+    class: u32,
+    outcome: u8,
     weight: f64,
+}
+
+impl Share {
+    /// The class of the points beyond the table.
+    const NO_CLASS: u32 = u32::MAX;
+    const NO_OUTCOME: u8 = 0;
+    const FAILED: u8 = 1;
+    const MISSED: u8 = 2;
+    const GOAL: u8 = 3;
+
+    fn new(class: Option<usize>, outcome: Option<Outcome>, weight: f64) -> Share {
+        Share {
+            class: class.map_or(Share::NO_CLASS, |c| {
+                u32::try_from(c).expect("a table has fewer than 2^32 - 1 observations")
+            }),
+            outcome: match outcome {
+                None => Share::NO_OUTCOME,
+                Some(Outcome::Failed) => Share::FAILED,
+                Some(Outcome::Ended { goal: false }) => Share::MISSED,
+                Some(Outcome::Ended { goal: true }) => Share::GOAL,
+            },
+            weight,
+        }
+    }
+
+    fn class(&self) -> Option<usize> {
+        (self.class != Share::NO_CLASS).then_some(self.class as usize)
+    }
+
+    fn outcome(&self) -> Option<Outcome> {
+        match self.outcome {
+            Share::FAILED => Some(Outcome::Failed),
+            Share::MISSED => Some(Outcome::Ended { goal: false }),
+            Share::GOAL => Some(Outcome::Ended { goal: true }),
+            _ => None,
+        }
+    }
 }
 
 impl Placed<'_> {
@@ -232,16 +272,13 @@ impl Placed<'_> {
                 ),
                 None => (None, None),
             };
+            let share = Share::new(class, outcome, 0.0);
             match groups
                 .iter_mut()
-                .find(|g| g.class == class && g.outcome == outcome)
+                .find(|g| g.class == share.class && g.outcome == share.outcome)
             {
                 Some(g) => g.weight += weight,
-                None => groups.push(Share {
-                    class,
-                    outcome,
-                    weight,
-                }),
+                None => groups.push(Share { weight, ..share }),
             }
         });
         groups
@@ -391,8 +428,8 @@ impl ObservationFn for Placed<'_> {
     /// the centre's prediction alone then rules out the true state's own cell.
     fn cell_nominals(&self, cell: CellIndex, each: &mut dyn FnMut(Option<usize>, f64)) {
         for g in self.shares(cell) {
-            if g.outcome != Some(Outcome::Failed) {
-                each(g.class, g.weight);
+            if g.outcome != Share::FAILED {
+                each(g.class(), g.weight);
             }
         }
     }
@@ -435,7 +472,7 @@ impl Placed<'_> {
     fn share(&self, cell: CellIndex, pick: impl Fn(Option<Outcome>) -> bool) -> f64 {
         self.shares(cell)
             .iter()
-            .filter(|g| pick(g.outcome))
+            .filter(|g| pick(g.outcome()))
             .fold(0.0, |sum, g| sum + g.weight)
     }
 }
