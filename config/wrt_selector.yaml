@@ -22,7 +22,8 @@
     # ($XDG_CACHE_HOME/wrt, else ~/.cache/wrt). Missing tables are built there first.
     tables_cache: ""
     # robust: the nominal goal WRT until the goal condition holds (Section 3.4);
-    # robust-ig: with information gathering (Section 3.6).
+    # robust-ig: with information gathering (Section 3.6); goal-directed: with the goal-directed
+    # information gain; lookahead: a search in belief space ([lookahead] of config/experiment.toml).
     controller: robust-ig
     # Done when P(G) > 1 - delta after a goal trajectory.
     delta: 0.1

@@ -9,8 +9,8 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use wrt::belief::Delta;
-use wrt::policy::ControllerParams;
 use wrt::policy::SelectionParams;
+use wrt::policy::{ControllerParams, Mode};
 use wrt::world::Pose2;
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_nodes::estimator::{Backend, Estimator, OutputSettings};
@@ -37,9 +37,13 @@ fn bench(c: &mut Criterion) {
         marker_theta_height: 0.0,
     };
     let belief = est.outputs(Time::default(), &settings).unwrap().belief;
-    for (name, information) in [("robust_ig", true), ("robust", false)] {
+    for (name, mode) in [
+        ("robust_ig", Mode::Information),
+        ("goal_directed", Mode::GoalDirected),
+        ("robust", Mode::Nominal),
+    ] {
         let s = SelectorSettings {
-            information,
+            mode,
             controller: ControllerParams {
                 selection: SelectionParams {
                     delta: Delta::new(0.1).unwrap(),

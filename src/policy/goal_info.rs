@@ -210,13 +210,7 @@ pub fn goal_info_gain_naive(
     if goals.is_empty() {
         return Ok(0.0);
     }
-    let unpruned = Belief::from_masses(
-        b.grid().clone(),
-        b.cells().to_vec(),
-        b.masses().to_vec(),
-        b.failed(),
-        0.0,
-    )?;
+    let unpruned = super::info_gain::unpruned(b)?;
     let prior: Vec<f64> = goals.iter().map(|g| goal_probability(b, *g)).collect();
     let mut expected = vec![0.0; goals.len()];
     for (&j, &bj) in b.cells().iter().zip(b.masses()) {

@@ -396,13 +396,7 @@ pub fn info_gain_naive(
     transition: &Transition,
     failure: &(impl FailureFn + ?Sized),
 ) -> Result<f64> {
-    let unpruned = Belief::from_masses(
-        b.grid().clone(),
-        b.cells().to_vec(),
-        b.masses().to_vec(),
-        b.failed(),
-        0.0,
-    )?;
+    let unpruned = unpruned(b)?;
     let h = b.entropy();
     let mut expected = 0.0;
     for (&j, &bj) in b.cells().iter().zip(b.masses()) {
@@ -416,4 +410,16 @@ pub fn info_gain_naive(
         expected += bj * hj;
     }
     Ok(conditioned_gain(h, expected, b))
+}
+
+/// `b` as a belief that prunes nothing: the naive oracles' posteriors keep every cell, as the
+/// fast forms do.
+pub(super) fn unpruned(b: &Belief) -> Result<Belief> {
+    Belief::from_masses(
+        b.grid().clone(),
+        b.cells().to_vec(),
+        b.masses().to_vec(),
+        b.failed(),
+        0.0,
+    )
 }

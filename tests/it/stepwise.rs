@@ -16,7 +16,7 @@ use wrt::policy::{
     run_robust_from,
 };
 use wrt::probe::demo::Scenario;
-use wrt::probe::models::ProbeModels;
+use wrt::probe::models::{ProbeModels, ProbeSetup};
 use wrt::world::Pose2;
 
 fn scenario() -> (ProbeModels, Belief, Scenario) {
@@ -609,6 +609,27 @@ impl<M: WrtModels> WrtModels for Counting<'_, M> {
     }
 }
 
+/// The point robot on the experiment tests' coarse grid (quick in a debug build), its smallest
+/// level's prior, and a depth-2 search's parameters.
+fn narrow_probe_search() -> (ProbeSetup, Belief, LookaheadParams, Delta) {
+    let setup = crate::experiment::setup();
+    let prior = Belief::gaussian(
+        setup.grid.clone(),
+        &wrt::belief::GaussianPrior {
+            mean: setup.estimate,
+            std: [0.01, 0.01, 0.05],
+        },
+        setup.prune_below,
+    )
+    .unwrap();
+    let la = LookaheadParams {
+        depth: 2,
+        execution_cost: 0.01,
+        branch_below: 0.01,
+    };
+    (setup, prior, la, Delta::new(0.1).unwrap())
+}
+
 /// Regression (issue #14): the search kept every placement it made until it returned, each with
 /// the per-cell groups of the belief it was placed on; on the box's widest prior a depth-2 search
 /// held 4.5 GB. A node's placements are now dropped when its subtree is done: on the point
@@ -655,22 +676,7 @@ fn regression_the_search_drops_the_placements_of_finished_subtrees() {
 /// bit, on one thread and on several.
 #[test]
 fn the_search_decides_the_same_on_one_thread_and_on_several() {
-    let setup = crate::experiment::setup();
-    let prior = Belief::gaussian(
-        setup.grid.clone(),
-        &wrt::belief::GaussianPrior {
-            mean: setup.estimate,
-            std: [0.01, 0.01, 0.05],
-        },
-        setup.prune_below,
-    )
-    .unwrap();
-    let la = LookaheadParams {
-        depth: 2,
-        execution_cost: 0.01,
-        branch_below: 0.01,
-    };
-    let delta = Delta::new(0.1).unwrap();
+    let (setup, prior, la, delta) = narrow_probe_search();
     let on = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

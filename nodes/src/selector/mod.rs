@@ -48,7 +48,7 @@ use std::sync::Arc;
 
 use wrt::belief::{Belief, Grid};
 use wrt::policy::Role;
-use wrt::policy::{Conclusion, ControllerParams, Ending, Next, Planned, Robust, WrtModels};
+use wrt::policy::{Conclusion, ControllerParams, Ending, Mode, Next, Planned, Robust, WrtModels};
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
 
@@ -82,9 +82,10 @@ pub enum Awaiting {
 /// The selector's settings (from the node's parameters).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelectorSettings {
-    /// Information gathering (Section 3.6, `robust-ig`) or the nominal goal WRT (Section 3.4,
-    /// `robust`).
-    pub information: bool,
+    /// How the controller chooses: the nominal goal WRT (Section 3.4, `robust`), information
+    /// gathering (Section 3.6, `robust-ig`), its goal-directed form (`goal-directed`) or the
+    /// search (`lookahead`).
+    pub mode: Mode,
     /// Delta, the failure penalty, goals-inform and the attempt budget.
     pub controller: ControllerParams,
     /// The frame of the commands' estimated poses (the belief grid's frame).
@@ -201,10 +202,10 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                 "no belief received on /wrt/belief yet; not started".into(),
             ));
         };
-        self.controller = Some(Robust::new(
+        self.controller = Some(Robust::with_mode(
             self.models,
             self.settings.controller,
-            self.settings.information,
+            self.settings.mode,
         ));
         self.standing_on = standing_on;
         self.sent = None;
@@ -449,7 +450,11 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                 planned.goal_probability, e.x, e.y, e.theta
             ),
             Role::Information => format!(
-                "information: IG = {:.4} nats, FP = {:.4}, at w* = ({:.4}, {:.4}, {:.4})",
+                "information: {} = {:.4} nats, FP = {:.4}, at w* = ({:.4}, {:.4}, {:.4})",
+                match self.settings.mode {
+                    Mode::GoalDirected => "GIG",
+                    _ => "IG",
+                },
                 planned.info_gain.unwrap_or(0.0),
                 planned.failure_probability,
                 e.x,

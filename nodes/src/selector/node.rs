@@ -6,8 +6,10 @@ use std::time::Duration;
 use futures::StreamExt;
 use ros2_client::ParameterValue;
 use wrt::belief::{Delta, Grid};
-use wrt::policy::SelectionParams;
-use wrt::policy::{ControllerKind, ControllerParams, WrtModels};
+use wrt::policy::{
+    ControllerKind, ControllerParams, LookaheadParams, Mode, SelectionParams, WrtModels,
+};
+
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
 use wrt_msgs::{RosService, RosType};
@@ -56,7 +58,7 @@ pub const ENDPOINTS: [Endpoint; 5] = [
 ];
 
 /// The controllers the node runs (the `controller` parameter).
-pub const CONTROLLERS: &[&str] = &["robust", "robust-ig"];
+pub const CONTROLLERS: &[&str] = &["robust", "robust-ig", "goal-directed", "lookahead"];
 
 /// The parameters the node shares with the `belief_estimator`: which models, from which files.
 pub const BACKEND_PARAMS: &[&str] = &[
@@ -91,7 +93,7 @@ pub fn params_table() -> ParamTable {
             kind: ParamKind::String,
             default: V::String("robust-ig".into()),
             range: ParamRange::OneOf(CONTROLLERS),
-            description: "robust: the nominal goal WRT until the goal condition holds (Section 3.4); robust-ig: with information gathering (Section 3.6)",
+            description: "robust: the nominal goal WRT until the goal condition holds (Section 3.4); robust-ig: with information gathering (Section 3.6); goal-directed: with the goal-directed information gain; lookahead: the first action of a search in belief space, its depth and costs from the built-in config/experiment.toml's [lookahead]",
             read_only: true,
         },
         ParamSpec {
@@ -195,13 +197,15 @@ pub fn params_table() -> ParamTable {
 /// range for the core (delta).
 pub fn settings(p: &Params) -> Result<SelectorSettings> {
     let delta = Delta::new(p.f64("delta")?).map_err(|e| Error::parameter("delta", e))?;
-    let kind = match p.str("controller")? {
-        "robust" => ControllerKind::Robust,
-        _ => ControllerKind::RobustIg,
+    let mode = match p.str("controller")?.parse::<ControllerKind>() {
+        Ok(ControllerKind::Robust) => Mode::Nominal,
+        Ok(ControllerKind::GoalDirected) => Mode::GoalDirected,
+        Ok(ControllerKind::Lookahead) => Mode::Lookahead(built_in_lookahead()?),
+        _ => Mode::Information,
     };
     let n = p.i64("max_attempts")?;
     Ok(SelectorSettings {
-        information: kind == ControllerKind::RobustIg,
+        mode,
         controller: ControllerParams {
             selection: SelectionParams {
                 delta,
@@ -213,6 +217,21 @@ pub fn settings(p: &Params) -> Result<SelectorSettings> {
         },
         frame_id: p.str("frame_id")?.to_owned(),
     })
+}
+
+/// The search's parameters, stated once: the built-in `config/experiment.toml`'s `[lookahead]`.
+fn built_in_lookahead() -> Result<LookaheadParams> {
+    let experiment = wrt::experiment::ExperimentConfig::built_in()
+        .map_err(|e| Error::parameter("controller", e))?;
+    let la = experiment.lookahead.ok_or_else(|| {
+        Error::parameter(
+            "controller",
+            "lookahead needs a [lookahead] table in the built-in config/experiment.toml",
+        )
+    })?;
+    la.validate("lookahead")
+        .map_err(|e| Error::parameter("controller", e))?;
+    Ok(la)
 }
 
 /// How the node's run ended.

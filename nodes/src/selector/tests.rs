@@ -2,7 +2,7 @@ use super::*;
 use crate::estimator::{Backend, ContactOutcome, ContactReader, Estimator, OutputSettings};
 use std::time::Duration;
 use wrt::policy::Outcome;
-use wrt::policy::{TrueWorld, run_robust};
+use wrt::policy::{TrueWorld, run_robust_from};
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeTrueWorld};
 use wrt::world::Pose2;
@@ -31,9 +31,18 @@ fn backend() -> (ProbeModels, Arc<Grid>, f64) {
 }
 
 fn settings(information: bool, max_attempts: usize) -> SelectorSettings {
+    let mode = if information {
+        Mode::Information
+    } else {
+        Mode::Nominal
+    };
+    settings_in(mode, max_attempts)
+}
+
+fn settings_in(mode: Mode, max_attempts: usize) -> SelectorSettings {
     let p = node::settings(&params_table().resolve([]).unwrap()).unwrap();
     SelectorSettings {
-        information,
+        mode,
         controller: ControllerParams {
             max_attempts,
             ..p.controller
@@ -103,11 +112,17 @@ const TRUE_POSE: Pose2 = Pose2 {
 /// whole DDS episode without DDS.
 #[test]
 fn an_episode_through_messages_is_run_robust() {
+    for mode in [Mode::Information, Mode::GoalDirected] {
+        episode_through_messages(mode);
+    }
+}
+
+fn episode_through_messages(mode: Mode) {
     let s = scenario();
     let (models, grid, prune) = backend();
     let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
     est.on_initial_estimate(&estimate(&s)).unwrap();
-    let mut sel = Selector::new(&models, grid.clone(), prune, settings(true, 8), 100);
+    let mut sel = Selector::new(&models, grid.clone(), prune, settings_in(mode, 8), 100);
     assert!(sel.start(Time::default()).is_err(), "no belief yet");
     assert!(
         sel.on_belief(&belief_msg(&est), Time::default())
@@ -159,16 +174,20 @@ fn an_episode_through_messages_is_run_robust() {
 
     let mut world = ProbeTrueWorld::new(&models, TRUE_POSE, s.reading_noise, 7).unwrap();
     let prior = wrt::belief::Belief::gaussian(grid, &s.prior, prune).unwrap();
-    let episode = run_robust(
+    let episode = run_robust_from(
         &models,
         &mut world,
         prior,
-        &settings(true, 8).controller,
-        true,
+        &settings_in(mode, 8).controller,
+        mode,
+        None,
     )
     .unwrap();
     let want: Vec<usize> = episode.decisions.iter().map(|d| d.planned.wrt).collect();
-    assert_eq!(seen, want, "the same decisions as the library loop");
+    assert_eq!(
+        seen, want,
+        "{mode:?}: the same decisions as the library loop"
+    );
     assert!(
         want.len() >= 2,
         "information first, then the goal: {want:?}"
@@ -418,7 +437,7 @@ fn the_parameter_table_and_the_shipped_params_file_agree() {
     );
     let p = params_table().resolve(values).unwrap();
     let s = node::settings(&p).unwrap();
-    assert!(s.information);
+    assert_eq!(s.mode, Mode::Information);
     assert_eq!(s.controller.max_attempts, 10);
     // goals_inform is stated once, by the experiment: the default and this file follow it
     let experiment = wrt::experiment::ExperimentConfig::built_in().unwrap();
@@ -439,6 +458,28 @@ fn the_parameter_table_and_the_shipped_params_file_agree() {
         ros2_client::ParameterValue::String("open-loop".into()),
     )]);
     assert!(bad.unwrap_err().to_string().contains("controller"));
+}
+
+#[test]
+fn every_controller_the_parameter_accepts_runs_as_its_mode() {
+    let mode = |name: &str| {
+        let p = params_table()
+            .resolve([(
+                "controller".to_owned(),
+                ros2_client::ParameterValue::String(name.into()),
+            )])
+            .unwrap();
+        node::settings(&p).unwrap().mode
+    };
+    assert_eq!(mode("robust"), Mode::Nominal);
+    assert_eq!(mode("robust-ig"), Mode::Information);
+    assert_eq!(mode("goal-directed"), Mode::GoalDirected);
+    let built_in = wrt::experiment::ExperimentConfig::built_in().unwrap();
+    assert_eq!(
+        mode("lookahead"),
+        Mode::Lookahead(built_in.lookahead.expect("the shipped config has a search"))
+    );
+    assert_eq!(node::CONTROLLERS.len(), 4, "{:?}", node::CONTROLLERS);
 }
 
 #[test]
