@@ -30,8 +30,10 @@
 //! as if the reading were new evidence, so the search leaves repeats out rather than expand them.
 //!
 //! # Performance
-//! `O((A K)^d)` updates for `A` feasible actions and `K` expanded classes; placements of the
-//! library at each distinct `w*` are computed once per search.
+//! `O((A K)^d)` updates for `A` feasible actions and `K` expanded classes. A node places the
+//! library at its `w*` once, and its placements are dropped when its subtree is done, so that
+//! memory follows one path of the tree rather than the whole of it. The root's branches are
+//! searched in parallel.
 
 use super::{Role, WrtModels, failure_probability, goal_probability, posterior_placed};
 use crate::belief::{Belief, Delta, NeverFails, Observation, ObservationFn};
