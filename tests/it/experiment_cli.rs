@@ -68,12 +68,13 @@ fn ok(o: Output) -> String {
     String::from_utf8(o.stdout).unwrap()
 }
 
-const CONTROLLERS: [&str; 5] = [
+const CONTROLLERS: [&str; 6] = [
     "perfect-info",
     "open-loop",
     "guarded-script",
     "robust",
     "robust-ig",
+    "goal-directed",
 ];
 const CAUSES: [&str; 5] = [
     "wrong-grasp",
@@ -227,6 +228,15 @@ fn bench_reports_rates_and_decision_times_as_json() {
     ]));
     let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     assert_eq!(v["trials"], 2 * 2 * CONTROLLERS.len());
+    for c in ["robust", "robust-ig", "goal-directed"] {
+        let t = &v["decision_times"][c];
+        assert!(t["decisions"].as_u64().unwrap() > 0, "{c}: {t}");
+        let (median, p99) = (
+            t["median_ms"].as_f64().unwrap(),
+            t["p99_ms"].as_f64().unwrap(),
+        );
+        assert!(0.0 <= median && median <= p99, "{c}: {t}");
+    }
     for k in [
         "trials_per_second",
         "open_loop_trials_per_second",

@@ -256,6 +256,13 @@ fn bench(
         prepared.push(prepare(object, experiment, cfg, tables_config, cache)?);
     }
     let (mut trials, mut seconds, mut decide) = (0usize, 0.0, Vec::new());
+    // Every belief-based controller's decision times, over both objects.
+    let mut by_controller: Vec<(ControllerKind, Vec<f64>)> = cfg
+        .controllers
+        .iter()
+        .filter(|c| wrt::policy::updates_belief(**c))
+        .map(|&c| (c, Vec::new()))
+        .collect();
     let (mut base_trials, mut base_seconds) = (0usize, 0.0);
     let mut per_object = Vec::new();
     for (object, p) in BENCH_OBJECTS.iter().zip(&prepared) {
@@ -284,9 +291,25 @@ fn bench(
             &records,
             ControllerKind::RobustIg,
         ));
+        for (c, seconds) in &mut by_controller {
+            seconds.extend(experiment::sorted_decision_seconds(&records, *c));
+        }
     }
     decide.sort_by(f64::total_cmp);
     let ms = |p: f64| experiment::nearest_rank(&decide, p).map_or(f64::NAN, |s| s * 1e3);
+    let decisions: serde_json::Map<String, serde_json::Value> = by_controller
+        .iter_mut()
+        .map(|(c, seconds)| {
+            seconds.sort_by(f64::total_cmp);
+            let at = |p: f64| experiment::nearest_rank(seconds, p).map_or(f64::NAN, |s| s * 1e3);
+            let summary = serde_json::json!({
+                "decisions": seconds.len(),
+                "median_ms": at(0.5),
+                "p99_ms": at(0.99),
+            });
+            (c.name().to_owned(), summary)
+        })
+        .collect();
     let rate = trials as f64 / seconds;
     let base_rate = base_trials as f64 / base_seconds;
     let report = serde_json::json!({
@@ -301,6 +324,7 @@ fn bench(
         "robust_ig_decisions": decide.len(),
         "robust_ig_decision_median_ms": ms(0.5),
         "robust_ig_decision_p99_ms": ms(0.99),
+        "decision_times": decisions,
         "open_loop_trials_per_second": base_rate,
         "open_loop_over_full_rate": base_rate / rate,
         "per_object": per_object,
