@@ -638,24 +638,8 @@ fn narrow_probe_search() -> (ProbeSetup, Belief, LookaheadParams, Delta) {
 #[test]
 fn regression_the_search_drops_the_placements_of_finished_subtrees() {
     use std::sync::atomic::Ordering::Relaxed;
-    // the experiment tests' coarse grid keeps this quick in a debug build
-    let setup = crate::experiment::setup();
+    let (setup, prior, la, delta) = narrow_probe_search();
     let models = &setup.models;
-    let prior = Belief::gaussian(
-        setup.grid.clone(),
-        &wrt::belief::GaussianPrior {
-            mean: setup.estimate,
-            std: [0.01, 0.01, 0.05],
-        },
-        setup.prune_below,
-    )
-    .unwrap();
-    let la = LookaheadParams {
-        depth: 2,
-        execution_cost: 0.01,
-        branch_below: 0.01,
-    };
-    let delta = Delta::new(0.1).unwrap();
     let counting = Counting {
         inner: models,
         live: Default::default(),
