@@ -1,5 +1,8 @@
 //! The belief_estimator's work per message on the demo grid (41 x 41 x 21 cells): a prior from an
-//! initial estimate, an update from a contact, and the three output messages.
+//! initial estimate, an update from a contact (its command, which came first, placed the
+//! trajectory, as in the node), and the three output messages, once with the goal trajectory
+//! already placed at the most likely pose (the probe models keep their latest placements) and once
+//! at a pose not placed before, as after an update that moved the most likely pose.
 
 #![warn(missing_docs)]
 
@@ -31,6 +34,8 @@ fn bench(c: &mut Criterion) {
         unreachable!("model probe loads the probe backend")
     };
     let mut est = Estimator::new(models, grid, prune_below, 1000);
+    // The benches below read this prior, also when a filter leaves the first one out.
+    est.on_initial_estimate(&estimate()).unwrap();
     c.bench_function("estimator/initial_estimate", |b| {
         b.iter(|| est.on_initial_estimate(black_box(&estimate())).unwrap())
     });
@@ -75,6 +80,30 @@ fn bench(c: &mut Criterion) {
             est.outputs(Default::default(), black_box(&settings))
                 .unwrap()
         })
+    });
+    // Priors centred one cell apart, more of them than the models keep placements: each one's
+    // most likely pose is new to the models when its outputs are timed.
+    let poses = 3 * wrt::probe::models::RECENT_PLACEMENTS;
+    let mut next = 0;
+    c.bench_function("estimator/outputs, goal placed at a new pose", |b| {
+        b.iter_batched(
+            || {
+                next = (next + 1) % poses;
+                let mut e = est.clone();
+                let moved = wrt_nodes::replay::demo::pose_estimate(
+                    wrt::world::Pose2::new(
+                        0.58 + 0.01 * (next % 5) as f64,
+                        -0.02 + 0.01 * (next / 5) as f64,
+                        0.0,
+                    ),
+                    [0.03, 0.03, 0.157],
+                );
+                e.on_initial_estimate(&moved).unwrap();
+                e
+            },
+            |e| e.outputs(Default::default(), black_box(&settings)).unwrap(),
+            criterion::BatchSize::LargeInput,
+        )
     });
 }
 

@@ -235,10 +235,12 @@ impl Grid {
 
     /// The per-axis coordinates `(ix, iy, itheta)` of a cell.
     pub fn coords(&self, cell: CellIndex) -> (usize, usize, usize) {
-        let c = cell as usize;
-        let it = c % self.theta.n;
-        let rest = c / self.theta.n;
-        (rest / self.y.n, rest % self.y.n, it)
+        // In u32, as the index is (every axis fits, MAX_CELLS < 2^32): a 32-bit division is
+        // the cheaper one, and the per-cell passes (moments, placements) make two.
+        let (tn, yn) = (self.theta.n as u32, self.y.n as u32);
+        let it = cell % tn;
+        let rest = cell / tn;
+        ((rest / yn) as usize, (rest % yn) as usize, it as usize)
     }
 
     /// The pose at a cell's centre.

@@ -395,14 +395,20 @@ impl TabulatedObservationFn {
     /// Builds the table by evaluating `nominal` at every one of `cells` cells, merging equal
     /// observations.
     pub fn from_fn(cells: usize, mut nominal: impl FnMut(CellIndex) -> Observation) -> Self {
-        let mut seen = std::collections::HashMap::new();
+        // Keys inline (no allocation per cell for up to 8 values) under a fast hash: the probe
+        // places its tables on line, one per decision candidate and update.
+        let mut seen: std::collections::HashMap<_, _, foldhash::fast::FixedState> =
+            Default::default();
         let mut observations = Vec::new();
         let index = (0..cells as CellIndex)
             .map(|c| {
                 let o = nominal(c);
                 let key = (
                     o.touched,
-                    o.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    o.values
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect::<smallvec::SmallVec<[u64; 8]>>(),
                 );
                 *seen.entry(key).or_insert_with(|| {
                     observations.push(o);

@@ -88,23 +88,31 @@ impl Belief {
                 "has no mass on any pose cell: its moments are undefined",
             ));
         }
+        // `grid.center(cell)` per cell, with what depends on one axis (the centres, and the
+        // heading's sine, cosine and offset from the mean) computed once per axis cell: the same
+        // numbers, without a division, three wraps and a sine and cosine per cell.
+        let g = &self.grid;
+        let centres = |a: &super::Axis| (0..a.n).map(|i| a.center(i)).collect::<Vec<_>>();
+        let (xs, ys) = (centres(&g.x), centres(&g.y));
+        let thetas: Vec<f64> = centres(&g.theta)
+            .into_iter()
+            .map(|t| Pose2::new(0.0, 0.0, t).theta)
+            .collect();
+        let trig: Vec<(f64, f64)> = thetas.iter().map(|t| (t.sin(), t.cos())).collect();
         let (mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0);
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let pose = self.grid.center(cell);
-            mx += p * pose.x;
-            my += p * pose.y;
-            s += p * pose.theta.sin();
-            c += p * pose.theta.cos();
+            let (ix, iy, it) = g.coords(cell);
+            mx += p * xs[ix];
+            my += p * ys[iy];
+            s += p * trig[it].0;
+            c += p * trig[it].1;
         }
         let mean = Pose2::new(mx / total, my / total, s.atan2(c));
+        let turns: Vec<f64> = thetas.iter().map(|t| wrap_angle(t - mean.theta)).collect();
         let mut cov = Matrix3::zeros();
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let pose = self.grid.center(cell);
-            let d = Vector3::new(
-                pose.x - mean.x,
-                pose.y - mean.y,
-                wrap_angle(pose.theta - mean.theta),
-            );
+            let (ix, iy, it) = g.coords(cell);
+            let d = Vector3::new(xs[ix] - mean.x, ys[iy] - mean.y, turns[it]);
             cov += d * d.transpose() * p;
         }
         Ok(PoseMoments {

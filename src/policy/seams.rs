@@ -7,7 +7,7 @@
 
 use super::{Outcome, ResultFn, Role};
 use crate::Result;
-use crate::belief::{Observation, ObservationFn, SensorModel, Transition};
+use crate::belief::{CellIndex, Observation, ObservationFn, SensorModel, Transition};
 use crate::world::Pose2;
 
 /// What executing a trajectory in the true world gave.
@@ -43,6 +43,12 @@ pub trait WrtModels: Sync {
 
     /// Trajectory `wrt` placed at `e`.
     fn placed(&self, wrt: usize, e: &Pose2) -> Self::Placed<'_>;
+
+    /// Places trajectory `wrt` at `e` ahead of its use, for the belief cells `cells`, where the
+    /// models keep their latest placements; the default keeps none and does nothing. The
+    /// estimator calls it when a command arrives, while the arm moves, so that the update with
+    /// the command's reading finds the placement made.
+    fn place_ahead(&self, _wrt: usize, _e: &Pose2, _cells: &[CellIndex]) {}
 
     /// `F_tau(e)`: whether trajectory `wrt` is kinematically feasible at `e`.
     fn feasible(&self, wrt: usize, e: &Pose2) -> bool;

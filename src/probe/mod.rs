@@ -118,7 +118,12 @@ impl ProbeWorld {
     pub fn run(&self, probe: &Probe, e: &Pose2, w: &Pose2) -> ProbeRun {
         // In the estimate's frame the probe is where the WRT says and the object sits at e^-1 w.
         let r = e.relative(w);
-        let (s, c) = r.theta.sin_cos();
+        self.run_relative(probe, &r, r.theta.sin_cos())
+    }
+
+    /// [`ProbeWorld::run`] with the object at `r = e^-1 w` in the estimate's frame, `sin_cos`
+    /// being `r.theta.sin_cos()`: the tables compute that once per heading, not per cell.
+    fn run_relative(&self, probe: &Probe, r: &Pose2, (s, c): (f64, f64)) -> ProbeRun {
         let to_obj = |x: f64, y: f64| (c * x + s * y, -s * x + c * y);
         let norm = probe.direction[0].hypot(probe.direction[1]);
         let (dx, dy) = (probe.direction[0] / norm, probe.direction[1] / norm);
@@ -182,9 +187,33 @@ impl ProbeWorld {
         e: &Pose2,
     ) -> Result<(TabulatedObservationFn, TabulatedResultFn)> {
         self.validate(probe)?;
+        // The same arithmetic as `run(probe, e, &grid.center(c))` cell by cell, with what
+        // depends on one axis only computed once: the axes' centres, and per heading the relative
+        // heading and its sine and cosine (`e^-1 w` composed as `Pose2::compose` does).
+        let inv = e.inverse();
+        let (s, c) = inv.theta.sin_cos();
+        let axis = |a: &crate::belief::Axis| (0..a.n).map(|i| a.center(i)).collect::<Vec<_>>();
+        let (xs, ys, thetas) = (axis(&grid.x), axis(&grid.y), axis(&grid.theta));
+        let headings: Vec<(f64, (f64, f64))> = thetas
+            .iter()
+            .map(|&t| {
+                // `grid.center` wraps the heading as `Pose2::new` does, then `compose` again.
+                let w_theta = Pose2::new(0.0, 0.0, t).theta;
+                let theta = Pose2::new(0.0, 0.0, inv.theta + w_theta).theta;
+                (theta, theta.sin_cos())
+            })
+            .collect();
         let mut outcomes = Vec::with_capacity(grid.len());
-        let omega = TabulatedObservationFn::from_fn(grid.len(), |c: CellIndex| {
-            let run = self.run(probe, e, &grid.center(c));
+        let omega = TabulatedObservationFn::from_fn(grid.len(), |cell: CellIndex| {
+            let (ix, iy, it) = grid.coords(cell);
+            let (x, y) = (xs[ix], ys[iy]);
+            let (theta, sin_cos) = headings[it];
+            let r = Pose2 {
+                x: inv.x + c * x - s * y,
+                y: inv.y + s * x + c * y,
+                theta,
+            };
+            let run = self.run_relative(probe, &r, sin_cos);
             outcomes.push(self.outcome(probe, &run));
             self.observation(probe, &run)
         });
@@ -210,6 +239,39 @@ mod tests {
             direction: [1.0, 0.0],
             length: 0.3,
             goal: None,
+        }
+    }
+
+    /// The tables take the per-heading trigonometry out of the per-cell loop; every cell must
+    /// still get exactly what `run` gives it, on a heading axis that wraps and on one that does
+    /// not, with the estimate turned so that relative headings cross +-pi.
+    #[test]
+    fn tables_are_run_cell_by_cell() {
+        use crate::belief::{AxisConfig, GridConfig, ObservationFn};
+        use crate::policy::ResultFn;
+        let axis = |resolution, half_extent| AxisConfig {
+            resolution,
+            half_extent,
+        };
+        for (theta, e) in [
+            (axis(0.3, std::f64::consts::PI), Pose2::new(0.61, 0.02, 3.0)),
+            (axis(0.07, 0.5), Pose2::new(0.58, -0.01, -0.2)),
+        ] {
+            let grid = Grid::new(&GridConfig {
+                nominal: Pose2::new(0.6, 0.0, 0.0),
+                x: axis(0.01, 0.08),
+                y: axis(0.01, 0.08),
+                theta,
+            })
+            .unwrap();
+            let w = world();
+            let p = probe();
+            let (omega, result) = w.tables(&p, &grid, &e).unwrap();
+            for c in 0..grid.len() as CellIndex {
+                let run = w.run(&p, &e, &grid.center(c));
+                assert_eq!(omega.nominal(c), &w.observation(&p, &run), "cell {c}");
+                assert_eq!(result.outcome(c), w.outcome(&p, &run), "cell {c}");
+            }
         }
     }
 

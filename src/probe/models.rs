@@ -11,32 +11,44 @@ use crate::{Error, Result};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use std::sync::Arc;
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
 
-/// `Omega` and `R` of one probe placed at one estimate, over the whole grid.
+/// `Omega` and `R` of one probe placed at one estimate, over the whole grid (shared: a clone is a
+/// reference).
 #[derive(Debug, Clone)]
-pub struct ProbeTables {
-    omega: TabulatedObservationFn,
-    result: TabulatedResultFn,
-}
+pub struct ProbeTables(Arc<(TabulatedObservationFn, TabulatedResultFn)>);
 
 impl ObservationFn for ProbeTables {
     fn observations(&self) -> &[Observation] {
-        self.omega.observations()
+        self.0.0.observations()
     }
 
     fn nominal_index(&self, cell: CellIndex) -> usize {
-        self.omega.nominal_index(cell)
+        self.0.0.nominal_index(cell)
     }
 }
 
 impl ResultFn for ProbeTables {
     fn outcome(&self, cell: CellIndex) -> Outcome {
-        self.result.outcome(cell)
+        self.0.1.outcome(cell)
     }
 }
 
+/// How many of the latest placements [`ProbeModels`] keeps.
+pub const RECENT_PLACEMENTS: usize = 8;
+
+/// The latest placements, most recent last: `(probe, estimate's bits, tables)`.
+type Recent = Mutex<VecDeque<(usize, [u64; 3], ProbeTables)>>;
+
 /// The probes of a scenario as [`WrtModels`]: exact tables computed at each placement.
+///
+/// # Performance
+/// A placement simulates the probe at every cell of the grid (about 3 ms for the demo's 35 301
+/// cells), so the latest [`RECENT_PLACEMENTS`] are kept and shared by clones: the same
+/// trajectory at the same estimate is placed once for the decision that chose it, the update with
+/// its reading and the estimator's outputs. A placement depends on nothing else, so a kept one is
+/// the one that would be computed.
 #[derive(Debug, Clone)]
 pub struct ProbeModels {
     world: ProbeWorld,
@@ -44,6 +56,7 @@ pub struct ProbeModels {
     roles: Vec<Role>,
     grid: Arc<Grid>,
     sensor: SensorModel,
+    recent: Arc<Recent>,
 }
 
 impl ProbeModels {
@@ -84,6 +97,7 @@ impl ProbeModels {
             roles,
             grid,
             sensor,
+            recent: Arc::default(),
         })
     }
 
@@ -101,11 +115,30 @@ impl WrtModels for ProbeModels {
     }
 
     fn placed(&self, wrt: usize, e: &Pose2) -> ProbeTables {
-        let (omega, result) = self
-            .world
-            .tables(&self.probes[wrt], &self.grid, e)
-            .expect("probes were validated when the models were built");
-        ProbeTables { omega, result }
+        let key = [e.x.to_bits(), e.y.to_bits(), e.theta.to_bits()];
+        // A poisoned lock only means another thread panicked while holding it; the list itself
+        // is always whole.
+        let lock = || self.recent.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((_, _, t)) = lock().iter().find(|(w, k, _)| *w == wrt && *k == key) {
+            return t.clone();
+        }
+        let tables = ProbeTables(Arc::new(
+            self.world
+                .tables(&self.probes[wrt], &self.grid, e)
+                .expect("probes were validated when the models were built"),
+        ));
+        let mut recent = lock();
+        if !recent.iter().any(|(w, k, _)| *w == wrt && *k == key) {
+            if recent.len() == RECENT_PLACEMENTS {
+                recent.pop_front();
+            }
+            recent.push_back((wrt, key, tables.clone()));
+        }
+        tables
+    }
+
+    fn place_ahead(&self, wrt: usize, e: &Pose2, _cells: &[CellIndex]) {
+        self.placed(wrt, e);
     }
 
     fn feasible(&self, _wrt: usize, _e: &Pose2) -> bool {
@@ -185,4 +218,70 @@ pub struct ProbeSetup {
     pub prune_below: f64,
     /// Standard deviation of the simulated reading noise, metres.
     pub reading_noise: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::belief::{AxisConfig, GridConfig};
+
+    fn models() -> ProbeModels {
+        let axis = |resolution, half_extent| AxisConfig {
+            resolution,
+            half_extent,
+        };
+        let grid = Grid::new(&GridConfig {
+            nominal: Pose2::new(0.6, 0.0, 0.0),
+            x: axis(0.01, 0.05),
+            y: axis(0.01, 0.05),
+            theta: axis(0.1, 0.3),
+        })
+        .unwrap();
+        let probe = Probe {
+            name: "push_x".into(),
+            start: [-0.2, 0.0],
+            direction: [1.0, 0.0],
+            length: 0.3,
+            goal: None,
+        };
+        let sensor = SensorModel {
+            sigma: vec![0.002],
+            sensors: 1,
+            error_rate: 0.01,
+            cutoff: 5.0,
+            failed_likelihood: 0.01,
+        };
+        let world = ProbeWorld {
+            size: [0.06, 0.2],
+            quantum: 1e-4,
+        };
+        ProbeModels::new(world, vec![probe], Arc::new(grid), sensor).unwrap()
+    }
+
+    /// A kept placement is the one a fresh computation gives, the same estimate finds it again,
+    /// and no more than [`RECENT_PLACEMENTS`] are kept.
+    #[test]
+    fn kept_placements_are_fresh_ones_and_bounded() {
+        let m = models();
+        let at = |i: usize| Pose2::new(0.6 + 0.001 * i as f64, 0.0, 0.01 * i as f64);
+        let first = m.placed(0, &at(0));
+        assert!(Arc::ptr_eq(&first.0, &m.placed(0, &at(0)).0));
+        assert!(
+            Arc::ptr_eq(&first.0, &m.clone().placed(0, &at(0)).0),
+            "clones share them"
+        );
+        let fresh = m.world.tables(&m.probes[0], &m.grid, &at(0)).unwrap();
+        for c in 0..m.grid.len() as CellIndex {
+            assert_eq!(first.nominal(c), fresh.0.nominal(c));
+            assert_eq!(first.outcome(c), fresh.1.outcome(c));
+        }
+        for i in 1..=2 * RECENT_PLACEMENTS {
+            m.placed(0, &at(i));
+        }
+        assert_eq!(m.recent.lock().unwrap().len(), RECENT_PLACEMENTS);
+        assert!(
+            !Arc::ptr_eq(&first.0, &m.placed(0, &at(0)).0),
+            "the oldest went first"
+        );
+    }
 }

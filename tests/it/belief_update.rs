@@ -247,3 +247,59 @@ fn bad_belief_construction_is_refused() {
         assert_eq!(e.kind(), kind, "{cells:?}: {e}");
     }
 }
+
+/// `Belief::moments` takes the per-axis work (centres, the heading's trigonometry and its offset
+/// from the mean) out of the per-cell loop; on a heading axis that wraps and one that does not,
+/// with headings across +-pi, it must give what `grid.center` per cell gave, bit for bit.
+#[test]
+fn moments_are_the_per_cell_sums_bit_for_bit() {
+    use nalgebra::{Matrix3, Vector3};
+    use std::f64::consts::PI;
+    use wrt::belief::{AxisConfig, Grid, GridConfig};
+    use wrt::world::pose::wrap_angle;
+    let axis = |resolution, half_extent| AxisConfig {
+        resolution,
+        half_extent,
+    };
+    for (nominal, theta) in [
+        (Pose2::new(0.6, -0.1, 3.0), axis(0.2, PI)),
+        (Pose2::new(0.6, -0.1, 3.0), axis(0.05, 0.4)),
+        (Pose2::new(0.6, 0.0, 0.0), axis(0.05, 0.5)),
+    ] {
+        let g = std::sync::Arc::new(
+            Grid::new(&GridConfig {
+                nominal,
+                x: axis(0.01, 0.03),
+                y: axis(0.01, 0.02),
+                theta,
+            })
+            .unwrap(),
+        );
+        let n = g.len();
+        let mass: Vec<f64> = (0..n).map(|i| ((i * 7919) % 101) as f64 + 0.5).collect();
+        let b = Belief::from_masses(g.clone(), (0..n as u32).collect(), mass, 0.1, 0.0).unwrap();
+        let total: f64 = b.masses().iter().sum();
+        let (mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0);
+        for (&cell, &p) in b.cells().iter().zip(b.masses()) {
+            let pose = g.center(cell);
+            mx += p * pose.x;
+            my += p * pose.y;
+            s += p * pose.theta.sin();
+            c += p * pose.theta.cos();
+        }
+        let mean = Pose2::new(mx / total, my / total, s.atan2(c));
+        let mut cov = Matrix3::zeros();
+        for (&cell, &p) in b.cells().iter().zip(b.masses()) {
+            let pose = g.center(cell);
+            let d = Vector3::new(
+                pose.x - mean.x,
+                pose.y - mean.y,
+                wrap_angle(pose.theta - mean.theta),
+            );
+            cov += d * d.transpose() * p;
+        }
+        let m = b.moments().unwrap();
+        assert_eq!(m.mean, mean);
+        assert_eq!(m.covariance, cov / total);
+    }
+}

@@ -126,17 +126,29 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         }
     }
 
-    /// The messages describing the current belief, stamped `stamp`, or `None` before a prior.
+    /// The messages describing the current belief, stamped `stamp`, or `None` before a prior:
+    /// [`Estimator::belief_message`], then [`Estimator::pose_and_markers`].
     pub fn outputs(&self, stamp: Time, settings: &OutputSettings) -> Option<Outputs> {
+        let belief = self.belief_message(stamp.clone(), &settings.frame_id)?;
+        let (pose, markers) = self.pose_and_markers(stamp, settings)?;
+        Some(Outputs {
+            belief,
+            pose,
+            markers,
+        })
+    }
+
+    /// `/wrt/belief` for the current belief, or `None` before a prior: what the executive waits
+    /// for, so the node builds and publishes it before the pose estimate and the markers.
+    pub fn belief_message(&self, stamp: Time, frame_id: &str) -> Option<BeliefMsg> {
         let b = self.belief.as_ref()?;
-        let header = header(stamp, &settings.frame_id);
         let g = b.grid();
         let (ml_pose, ml_p) = match b.most_likely() {
             Some(c) => (pose2d(&g.center(c)), b.prob(c)),
             None => (Pose2D::default(), 0.0),
         };
-        let belief = BeliefMsg {
-            header: header.clone(),
+        Some(BeliefMsg {
+            header: header(stamp, frame_id),
             command_id: self.last_command,
             grid: grid_msg(g),
             most_likely_pose: ml_pose,
@@ -146,7 +158,18 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
             failed_probability: b.failed(),
             cell_indices: b.cells().to_vec(),
             probabilities: b.masses().to_vec(),
-        };
+        })
+    }
+
+    /// `/wrt/pose_estimate` (`None` when all the mass is on the knocked state) and
+    /// `/wrt/belief_markers` for the current belief, or `None` before a prior.
+    pub fn pose_and_markers(
+        &self,
+        stamp: Time,
+        settings: &OutputSettings,
+    ) -> Option<(Option<PoseWithCovarianceStamped>, MarkerArray)> {
+        let b = self.belief.as_ref()?;
+        let header = header(stamp, &settings.frame_id);
         let pose = b.moments().ok().map(|m| {
             let mut covariance = [0.0; 36];
             for r in 0..3 {
@@ -169,21 +192,31 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
                 },
             }
         });
-        Some(Outputs {
-            belief,
-            pose,
-            markers: markers(b, &header, settings),
-        })
+        Some((pose, markers(b, &header, settings)))
     }
+}
+
+/// The indices of the `k` most probable cells of `mass`, most probable first (ties to the lower
+/// index): a partial selection, then a sort of those `k` only, so a belief of many cells costs
+/// `O(n + k log k)`, not a sort of every cell.
+fn most_probable(mass: &[f64], k: usize) -> Vec<usize> {
+    let by_mass = |&i: &usize, &j: &usize| mass[j].total_cmp(&mass[i]).then(i.cmp(&j));
+    let mut order: Vec<usize> = (0..mass.len()).collect();
+    if k < order.len() {
+        if k > 0 {
+            order.select_nth_unstable_by(k - 1, by_mass);
+        }
+        order.truncate(k);
+    }
+    order.sort_unstable_by(by_mass);
+    order
 }
 
 /// A DELETEALL marker (so spheres of cells that lost their mass vanish) then one sphere per cell,
 /// most probable first, at most `max_markers`.
 fn markers(b: &Belief, header: &Header, s: &OutputSettings) -> MarkerArray {
-    let mut order: Vec<usize> = (0..b.cells().len()).collect();
     let mass = b.masses();
-    order.sort_by(|&i, &j| mass[j].total_cmp(&mass[i]).then(i.cmp(&j)));
-    order.truncate(s.max_markers);
+    let order = most_probable(mass, s.max_markers);
     let top = order.first().map_or(1.0, |&i| mass[i]);
     let mut out = vec![Marker {
         header: header.clone(),
@@ -220,4 +253,34 @@ fn markers(b: &Belief, header: &Header, s: &OutputSettings) -> MarkerArray {
         });
     }
     MarkerArray { markers: out }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::most_probable;
+
+    /// The partial selection must give exactly what a full sort gave, ties included.
+    #[test]
+    fn most_probable_cells_are_those_of_a_full_sort() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mass: Vec<f64> = (0..2000)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                // few distinct values, so that many cells tie
+                (state % 37) as f64 * 0.01
+            })
+            .collect();
+        let mut sorted: Vec<usize> = (0..mass.len()).collect();
+        sorted.sort_by(|&i, &j| mass[j].total_cmp(&mass[i]).then(i.cmp(&j)));
+        for k in [0, 1, 2, 36, 500, 1999, 2000, 5000] {
+            assert_eq!(
+                most_probable(&mass, k),
+                sorted[..k.min(mass.len())],
+                "k = {k}"
+            );
+        }
+        assert!(most_probable(&[], 3).is_empty());
+    }
 }

@@ -175,6 +175,10 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         while self.commands.len() > self.max_commands {
             self.commands.pop_first();
         }
+        // The reading comes once the arm has run the trajectory: place it now, so that the
+        // contact's update does not wait for the placement (models that keep none skip this).
+        let cells = self.belief.as_ref().map_or(&[][..], |b| b.cells());
+        self.models.place_ahead(wrt, &estimate, cells);
         Ok(())
     }
 

@@ -273,19 +273,23 @@ async fn run_with<M: WrtModels + ContactReader>(
         };
         if changed {
             let stamp = crate::convert::stamp_now();
-            let out = match settings(&node) {
-                Ok(settings) => est.outputs(stamp, &settings),
+            let settings = match settings(&node) {
+                Ok(settings) => settings,
                 Err(e) => {
                     node.log.error(&format!("output settings: {e}"));
-                    None
+                    continue;
                 }
             };
-            if let Some(out) = out {
-                node.publish(&belief_pub, BELIEF, out.belief).await;
-                if let Some(p) = out.pose {
+            // The belief is what the executive waits for: it goes out before the pose estimate
+            // and the markers are even computed.
+            if let Some(belief) = est.belief_message(stamp.clone(), &settings.frame_id) {
+                node.publish(&belief_pub, BELIEF, belief).await;
+            }
+            if let Some((pose, markers)) = est.pose_and_markers(stamp, &settings) {
+                if let Some(p) = pose {
                     node.publish(&pose_pub, POSE_ESTIMATE, p).await;
                 }
-                node.publish(&marker_pub, BELIEF_MARKERS, out.markers).await;
+                node.publish(&marker_pub, BELIEF_MARKERS, markers).await;
             }
         }
     }
