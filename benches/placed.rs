@@ -1,68 +1,51 @@
-//! The arm's tables placed on the belief, on the 19 375-cell prior of the experiment's largest
-//! level (5 cm, 30 degrees): a reading's likelihood integrated over every cell, against one
-//! centre lookup per cell as the baseline in the same run; the belief update it feeds; and the
-//! information gain of the handle grasp on that prior, the costliest part of an opening decision.
+//! The arm's tables placed on the belief, on the prior of the experiment's widest level (5 cm,
+//! 30 degrees; 112 125 cells with the shipped files): a reading's likelihood integrated over
+//! every cell, against one centre lookup per cell as the baseline in the same run; the belief
+//! update it feeds; and the information gain of the handle grasp on that prior, the costliest part
+//! of an opening decision.
 //!
 //! `cargo bench --bench placed`. The pitcher's tables come from the cache of `wrt tables`
-//! (`$XDG_CACHE_HOME/wrt`, else `~/.cache/wrt`), built there first when missing (about a minute).
+//! (`$XDG_CACHE_HOME/wrt`, else `~/.cache/wrt`), built there first when missing (minutes);
+//! `WRT_CONFIG_DIR` points it at other files, as it does `wrt`.
 
 #![warn(missing_docs)]
 
-mod common;
-
-use common::repo;
 use criterion::{Criterion, criterion_group, criterion_main};
-use serde::Deserialize;
 use std::hint::black_box;
-use std::sync::Arc;
 use std::time::Duration;
 use wrt::belief::{
-    Belief, GaussianLikelihood, GaussianPrior, Grid, GridConfig, Likelihood, ObservationFn,
-    Transition,
+    Belief, GaussianLikelihood, GaussianPrior, Likelihood, ObservationFn, Transition,
 };
-use wrt::model::tables::load_or_build;
+use wrt::experiment::ArmFiles;
 use wrt::policy::{FailuresOf, info_gain};
-use wrt::sim::Simulator;
 use wrt::world::Pose2;
 
-/// The parts of config/experiment.toml this benchmark reads.
-#[derive(Deserialize)]
-struct Experiment {
-    estimate: Pose2,
-    grid: GridConfig,
-    prune_below: f64,
-}
-
 fn bench(c: &mut Criterion) {
-    let (tables, scene, library) = common::shipped_pitcher();
-    let exp: Experiment = wrt::config::load_toml(&repo("config/experiment.toml")).unwrap();
-    let loaded = load_or_build(
-        &Simulator::wam_bh8(),
-        &scene,
-        &library,
-        &tables,
-        &wrt::model::cache::default_dir(),
-        &|_, _| {},
-    )
-    .unwrap();
-    let handle = library
+    // The shipped files (or those of `WRT_CONFIG_DIR`), assembled as `wrt experiment` does.
+    let parts = ArmFiles::shipped("pitcher").load().unwrap();
+    let loaded = parts
+        .load_tables(&wrt::model::cache::default_dir(), &|_, _| {})
+        .unwrap();
+    let handle = parts
+        .library
         .wrts
         .iter()
         .position(|w| w.name == "handle_grasp")
         .unwrap();
     let table = &loaded[handle].table;
-    let grid = Arc::new(Grid::new(&exp.grid).unwrap());
-    let e = exp.estimate;
+    let grid = parts.grid.clone();
+    let e = parts.nominal();
+    let widest = parts.experiment.levels.last().unwrap();
     let prior = GaussianPrior {
         mean: e,
-        std: [0.05, 0.05, 30f64.to_radians()],
+        std: [widest.std_xy, widest.std_xy, widest.std_theta],
     };
-    let b = Belief::gaussian(grid.clone(), &prior, exp.prune_below).unwrap();
+    let b = Belief::gaussian(grid.clone(), &prior, parts.experiment.prune_below).unwrap();
     let placed = table.placed(&grid, e);
     // A reading of the handle grasp closing on the handle, 2 cm aside and 17 degrees turned.
     let near = grid.nearest(&Pose2::new(e.x + 0.004, e.y + 0.022, e.theta - 0.305));
     let reading = placed.nominal(near).clone();
-    let sensor = &tables.sensor;
+    let sensor = &parts.tables.sensor;
     let likelihood = GaussianLikelihood::new(&placed, sensor, &reading).unwrap();
 
     let mut g = c.benchmark_group("placed");

@@ -20,7 +20,8 @@
 use super::RelativeTable;
 use super::arm_observation::{ObservationSpec, SENSORS};
 use super::arm_outcome::outcome;
-use crate::belief::{Grid, SensorModel};
+use super::relative::KeptGroups;
+use crate::belief::{CellIndex, Grid, ObservationFn, SensorModel};
 use crate::policy::{Role, WrtModels};
 use crate::sim::{Environment, MotionEnd, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
@@ -101,6 +102,15 @@ pub struct ArmModels {
     table_height: f64,
     sensor: SensorModel,
     empty: Environment,
+    kept: Kept,
+}
+
+/// The placements [`ArmModels`] keeps: at most `capacity`, the latest last, as `(WRT, the
+/// estimate's bits, groups)`.
+#[derive(Default)]
+struct Kept {
+    capacity: usize,
+    latest: std::sync::Mutex<std::collections::VecDeque<(usize, [u64; 3], KeptGroups)>>,
 }
 
 impl ArmModels {
@@ -134,7 +144,19 @@ impl ArmModels {
             table_height,
             sensor,
             empty: Environment::new(vec![])?,
+            kept: Kept::default(),
         })
+    }
+
+    /// The same models keeping the cell groups of their latest `capacity` placements (none by
+    /// default): a trajectory placed again at the same estimate then finds the groups of the
+    /// cells already asked about (on the widest prior, about 25 ms of work per trajectory). The
+    /// estimator node keeps a few, so that a command's placement, made when the command arrives
+    /// ([`WrtModels::place_ahead`]), serves the update with its reading. Memory: up to about
+    /// 80 bytes per belief cell asked about, per kept placement.
+    pub fn keeping_placements(mut self, capacity: usize) -> ArmModels {
+        self.kept.capacity = capacity;
+        self
     }
 
     /// The WRTs, in index order.
@@ -161,7 +183,31 @@ impl WrtModels for ArmModels {
     }
 
     fn placed(&self, wrt: usize, e: &Pose2) -> super::Placed<'_> {
-        self.tables[wrt].placed(&self.cells, *e)
+        if self.kept.capacity == 0 {
+            return self.tables[wrt].placed(&self.cells, *e);
+        }
+        let key = [e.x.to_bits(), e.y.to_bits(), e.theta.to_bits()];
+        // A poisoned lock only means another thread panicked while holding it; the list itself
+        // is always whole.
+        let mut latest = self.kept.latest.lock().unwrap_or_else(|p| p.into_inner());
+        let found = latest
+            .iter()
+            .find(|(w, k, _)| *w == wrt && *k == key)
+            .map(|(_, _, g)| g.clone());
+        let placed = self.tables[wrt].placed_keeping(&self.cells, *e, found.clone());
+        if found.is_none() {
+            if latest.len() == self.kept.capacity {
+                latest.pop_front();
+            }
+            latest.push_back((wrt, key, placed.kept()));
+        }
+        placed
+    }
+
+    fn place_ahead(&self, wrt: usize, e: &Pose2, cells: &[CellIndex]) {
+        if self.kept.capacity > 0 {
+            self.placed(wrt, e).prepare(cells);
+        }
     }
 
     /// `F_tau(e)`: whether the arm can follow `tau(e)`'s Cartesian path from home, checked by
@@ -179,5 +225,91 @@ impl WrtModels for ArmModels {
 
     fn sensor(&self) -> &SensorModel {
         &self.sensor
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::belief::{AxisConfig, GridConfig, Observation};
+    use crate::policy::{Outcome, ResultFn};
+    use std::sync::Arc;
+
+    /// Models of one trajectory whose table reads the relative x (in mm) and reaches the goal
+    /// for x > 0, on a 5 x 5 x 5 belief grid, keeping `kept` placements.
+    fn models(kept: usize) -> ArmModels {
+        let axis = |resolution, half_extent| AxisConfig {
+            resolution,
+            half_extent,
+        };
+        let grid = |nominal| {
+            Grid::new(&GridConfig {
+                nominal,
+                x: axis(0.01, 0.02),
+                y: axis(0.01, 0.02),
+                theta: axis(0.05, 0.1),
+            })
+            .unwrap()
+        };
+        let table = RelativeTable::build(
+            grid(Pose2::IDENTITY),
+            |r| {
+                let o = Observation::new(
+                    1,
+                    vec![(r.x * 1000.0).round() / 1000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                )?;
+                Ok((o, Outcome::Ended { goal: r.x > 0.0 }))
+            },
+            &|_| {},
+        )
+        .unwrap();
+        let library = crate::wrt::Library::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/wrts/pitcher.toml"),
+        )
+        .unwrap();
+        let sensor = sensor_model(0.004, 0.05, 0.01, 5.0, 0.01);
+        ArmModels::new(
+            Simulator::wam_bh8(),
+            library.wrts[..1].to_vec(),
+            vec![table],
+            Arc::new(grid(Pose2::new(0.6, 0.0, 0.0))),
+            0.7,
+            sensor,
+        )
+        .unwrap()
+        .keeping_placements(kept)
+    }
+
+    /// A kept placement answers as a fresh one, shares the groups its first placement made,
+    /// and no more than the capacity are kept.
+    #[test]
+    fn kept_placements_are_fresh_ones_sharing_their_groups_and_bounded() {
+        let (kept, fresh) = (models(2), models(0));
+        let at = |i: usize| Pose2::new(0.6 + 0.004 * i as f64, 0.001, 0.02 * i as f64);
+        let cells: Vec<CellIndex> = (0..kept.cells.len() as CellIndex).collect();
+        kept.place_ahead(0, &at(1), &cells);
+        let (a, b) = (kept.placed(0, &at(1)), fresh.placed(0, &at(1)));
+        let nominals = |p: &super::super::Placed<'_>, c| {
+            let mut v = Vec::new();
+            p.cell_nominals(c, &mut |k, w| v.push((k, w)));
+            v
+        };
+        for &c in &cells {
+            assert_eq!(nominals(&a, c), nominals(&b, c), "cell {c}");
+            assert_eq!(a.goal_fraction(c), b.goal_fraction(c), "cell {c}");
+            assert_eq!(a.failure_fraction(c), b.failure_fraction(c), "cell {c}");
+        }
+        assert!(a.kept().same(&kept.placed(0, &at(1)).kept()));
+        assert!(
+            !fresh.placed(0, &at(1)).kept().same(&b.kept()),
+            "0 keeps none"
+        );
+        kept.placed(0, &at(2));
+        kept.placed(0, &at(3));
+        assert_eq!(kept.kept.latest.lock().unwrap().len(), 2);
+        assert!(
+            !a.kept().same(&kept.placed(0, &at(1)).kept()),
+            "the oldest went first"
+        );
     }
 }

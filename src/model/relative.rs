@@ -94,6 +94,18 @@ impl RelativeTable {
     /// The table placed at estimate `e`, as `Omega_tau(., e)` and `R_tau(e, .)` over the cells of
     /// the belief grid `cells`.
     pub fn placed<'a>(&'a self, cells: &'a Grid, e: Pose2) -> Placed<'a> {
+        self.placed_keeping(cells, e, None)
+    }
+
+    /// [`RelativeTable::placed`], its cells' groups held in `kept` when given: the groups of an
+    /// earlier placement of this table at the same `e` on the same grid ([`Placed::kept`]), so
+    /// that the work it did is not done again.
+    pub(crate) fn placed_keeping<'a>(
+        &'a self,
+        cells: &'a Grid,
+        e: Pose2,
+        kept: Option<KeptGroups>,
+    ) -> Placed<'a> {
         let inv = e.inverse();
         let (s, c) = inv.theta.sin_cos();
         Placed {
@@ -106,9 +118,14 @@ impl RelativeTable {
                 AxisStencil::new(cells.y.step, self.grid.y.step),
                 AxisStencil::new(cells.theta.step, self.grid.theta.step),
             ],
-            shares: (0..cells.len().div_ceil(SHARE_CHUNK))
-                .map(|_| OnceLock::new())
-                .collect(),
+            shares: kept.map_or_else(
+                || {
+                    (0..cells.len().div_ceil(SHARE_CHUNK))
+                        .map(|_| OnceLock::new())
+                        .collect()
+                },
+                |k| k.0,
+            ),
         }
     }
 }
@@ -170,7 +187,20 @@ pub struct Placed<'a> {
     inv: Pose2,
     sin_cos: (f64, f64),
     stencil: [AxisStencil; 3],
-    shares: Box<[OnceLock<ShareChunk>]>,
+    shares: std::sync::Arc<[OnceLock<ShareChunk>]>,
+}
+
+/// The kept groups of a [`Placed`], shared by the placements of one table at one estimate on one
+/// grid.
+#[derive(Clone)]
+pub(crate) struct KeptGroups(std::sync::Arc<[OnceLock<ShareChunk>]>);
+
+impl KeptGroups {
+    /// Whether both are the groups of one placement.
+    #[cfg(test)]
+    pub(crate) fn same(&self, other: &KeptGroups) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 /// The kept groups of [`SHARE_CHUNK`] consecutive belief-grid cells, each filled when asked.
@@ -231,6 +261,12 @@ impl Share {
 }
 
 impl Placed<'_> {
+    /// The groups this placement keeps, to hand to a later placement of the same table at the
+    /// same estimate on the same grid ([`RelativeTable::placed_keeping`]).
+    pub(crate) fn kept(&self) -> KeptGroups {
+        KeptGroups(self.shares.clone())
+    }
+
     /// `e^-1 w` for the centre of belief cell `cell`.
     pub fn relative(&self, cell: CellIndex) -> Pose2 {
         self.relative_pose(&self.cells.center(cell))

@@ -108,6 +108,10 @@ impl WrtModels for ArmReader {
         self.models.placed(wrt, e)
     }
 
+    fn place_ahead(&self, wrt: usize, e: &Pose2, cells: &[wrt::belief::CellIndex]) {
+        self.models.place_ahead(wrt, e, cells)
+    }
+
     fn feasible(&self, wrt: usize, e: &Pose2) -> bool {
         self.models.feasible(wrt, e)
     }

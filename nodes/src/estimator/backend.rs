@@ -128,6 +128,11 @@ impl std::fmt::Debug for ArmReader {
     }
 }
 
+/// How many placements the arm's models keep in the estimator: the pending command's trajectory,
+/// placed when the command arrives, and the goal trajectory at the latest most likely poses (the
+/// belief message's goal probability), a few of each.
+pub const KEPT_PLACEMENTS: usize = 4;
+
 /// The `model` parameter's allowed values.
 pub const MODELS: &[&str] = &["probe", "arm"];
 
@@ -151,7 +156,10 @@ impl Backend {
                     log,
                 )?;
                 Ok(Backend::Arm {
-                    models: Box::new(ArmReader::new(models, world.tables.observation)),
+                    models: Box::new(ArmReader::new(
+                        models.keeping_placements(KEPT_PLACEMENTS),
+                        world.tables.observation,
+                    )),
                     grid: world.grid,
                     prune_below: world.experiment.prune_below,
                 })

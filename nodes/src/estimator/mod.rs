@@ -28,7 +28,9 @@ mod messages;
 pub mod node;
 
 pub use arm_reader::ArmReader;
-pub use backend::{Backend, ContactReader, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT};
+pub use backend::{
+    Backend, ContactReader, KEPT_PLACEMENTS, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT,
+};
 pub use messages::{OutputSettings, Outputs, prior_from_estimate};
 pub use node::{max_pending_commands, output_settings, params_table, run};
 
