@@ -8,12 +8,25 @@ launch-scripts/isolate with the test venv:
     launch-scripts/isolate -- .venv/bin/python tests/ros/bench_estimator_latency.py \
         [--estimator target/release/belief_estimator] [--count 1000] [--batch 50] [--smoke]
 
-The estimator runs the probe backend (config/belief_estimator.yaml, config/demo.toml). In
-batches of --batch: rclpy publishes an initial estimate (a fresh prior, not timed), the batch's
-TrajectoryCommands (not timed), then each ContactObservation alone, timing from just before
-publish() to the callback of the /wrt/belief that follows it (the node publishes exactly one per
-accepted contact; the readings alternate push_x_middle after 0.24 m and push_y after 0.215 m, the
-numbers of the estimator_expect example). After each batch, the same number of echo round trips:
+With `--model probe` (the default) the estimator runs the probe backend (config/belief_estimator.yaml,
+config/demo.toml). In batches of --batch: rclpy publishes an initial estimate (a fresh prior, not
+timed), the batch's TrajectoryCommands (not timed), then each ContactObservation alone, timing
+from just before publish() to the callback of the /wrt/belief that follows it (the node publishes
+exactly one per accepted contact; the readings alternate push_x_middle after 0.24 m and push_y
+after 0.215 m, the numbers of the estimator_expect example).
+
+With `--model arm --contacts FILE` it runs the arm backend (`-p model:=arm`, the object FILE
+names; its tables from the cache, as the node finds them) on what the arm_contacts example wrote
+to FILE: the initial estimate of the experiment's widest prior, then batch after batch (one true
+pose each, cycled until --count) the commands of every feasible WRT placed at the prior's mean
+and their noise-free contacts, published as above, the first contact of each batch on the
+widest prior:
+
+    cargo run --release -p wrt_nodes --example arm_contacts -- pitcher > /tmp/arm_contacts.json
+    launch-scripts/isolate -- .venv/bin/python tests/ros/bench_estimator_latency.py \
+        --model arm --contacts /tmp/arm_contacts.json
+
+After each batch, the same number of echo round trips:
 a ContactObservation published on /bench/ping, echoed by a second rclpy node in its own process
 on /bench/pong, timed to the callback of the echo. Prints one JSON object on stdout (p50, p99,
 mean and count of both in ms, their ratios) and a readable summary on stderr; exits 1 if an
@@ -42,6 +55,7 @@ import rclpy  # noqa: E402
 from conftest import ROOT, NodeProcess  # noqa: E402
 from geometry_msgs.msg import PoseWithCovarianceStamped  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from rclpy.qos import (  # noqa: E402
     DurabilityPolicy,
     HistoryPolicy,
@@ -186,6 +200,10 @@ def main():
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds per answer")
     ap.add_argument("--warmup", type=int, default=20, help="untimed echoes first")
     ap.add_argument("--smoke", action="store_true", help="--count 4 --batch 2 --warmup 2")
+    ap.add_argument("--model", choices=["probe", "arm"], default="probe", help="the estimator's backend")
+    ap.add_argument("--contacts", help="--model arm: the arm_contacts example's output")
+    ap.add_argument("--ready-timeout", type=float, default=600.0,
+                    help="seconds for the estimator to come up (the arm's tables load, or build when missing)")
     ap.add_argument("--pong", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.smoke:
@@ -198,11 +216,23 @@ def main():
         return
     estimator = a.estimator or str(ROOT / "target/release/belief_estimator")
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    est = NodeProcess(
-        [estimator, "--ros-args", "--params-file", "config/belief_estimator.yaml"], env
-    )
+    cmd = [estimator, "--ros-args", "--params-file", "config/belief_estimator.yaml"]
+    if a.model == "arm":
+        if not a.contacts:
+            sys.exit("bench_estimator_latency: --model arm needs --contacts (the arm_contacts example's output)")
+        arm = json.loads(Path(a.contacts).read_text())
+        cmd += ["-p", "model:=arm", "-p", f"object:={arm['object']}"]
+        batches = [
+            [(deserialize_message(bytes.fromhex(p["command"]), TrajectoryCommand),
+              deserialize_message(bytes.fromhex(p["contact"]), ContactObservation)) for p in b["pairs"]]
+            for b in arm["batches"]
+        ]
+        estimate = deserialize_message(bytes.fromhex(arm["estimate"]), PoseWithCovarianceStamped)
+    else:
+        batches, estimate = None, estimate_msg()
+    est = NodeProcess(cmd, env)
     try:
-        est.wait_ready(" up: ", a.timeout)
+        est.wait_ready(" up: ", a.ready_timeout)
     except RuntimeError as e:
         est.stop()
         sys.exit(f"bench_estimator_latency: {e}")
@@ -223,25 +253,33 @@ def main():
         # The first echoes pay for discovery's last handshakes; not timed.
         for _ in range(a.warmup):
             b.timed(lambda: b.ping_pub.publish(contact_msg(0, 0.0)), b.pongs, "a warm-up echo", procs)
-        next_id = 1
+        next_id, batch = 1, 0
         while len(estimator_s) < a.count:
             n = min(a.batch, a.count - len(estimator_s))
-            b.timed(lambda: b.estimate_pub.publish(estimate_msg()), b.beliefs, "the prior's belief", procs)
-            ids = list(range(next_id, next_id + n))
-            next_id += n
-            for i in ids:
-                b.command_pub.publish(command_msg(i, READINGS[i % 2][0]))
+            if batches is None:
+                ids = list(range(next_id, next_id + n))
+                next_id += n
+                pairs = [
+                    (command_msg(i, READINGS[i % 2][0]), contact_msg(i, READINGS[i % 2][1])) for i in ids
+                ]
+            else:
+                pairs = batches[batch % len(batches)][:n]
+                batch += 1
+            b.timed(lambda: b.estimate_pub.publish(estimate), b.beliefs, "the prior's belief", procs)
+            for command, _ in pairs:
+                b.command_pub.publish(command)
                 b.spin_for(0.002)
-            # Every command must be in before its contact (the node reads the two topics in any order).
+            # Every command must be in before its contact (the node reads the two topics in any
+            # order), and placed: the arm moves between a command and its contact.
             b.spin_for(0.3)
-            for i in ids:
-                c = contact_msg(i, READINGS[i % 2][1])
+            for _, c in pairs:
                 estimator_s.append(
-                    b.timed(lambda: b.contact_pub.publish(c), b.beliefs, f"the belief answering {i}", procs)
+                    b.timed(lambda: b.contact_pub.publish(c), b.beliefs,
+                            f"the belief answering {c.command_id}", procs)
                 )
-            for i in ids:
-                p = contact_msg(i, READINGS[i % 2][1])
-                echo_s.append(b.timed(lambda: b.ping_pub.publish(p), b.pongs, f"echo {i}", procs))
+            for _, c in pairs:
+                echo_s.append(b.timed(lambda: b.ping_pub.publish(c), b.pongs,
+                                      f"echo {c.command_id}", procs))
     except (TimeoutError, RuntimeError) as e:
         print(
             f"bench_estimator_latency: {e}; {len(estimator_s)} observations timed\n"
@@ -267,6 +305,7 @@ def main():
         "ratio_p99": round(e["p99_ms"] / r["p99_ms"], 2),
         "count": len(estimator_s),
         "smoke": a.smoke,
+        "model": a.model,
         "estimator_binary": estimator,
     }
     err = sys.stderr

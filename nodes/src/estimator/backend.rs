@@ -128,10 +128,11 @@ impl std::fmt::Debug for ArmReader {
     }
 }
 
-/// How many placements the arm's models keep in the estimator: the pending command's trajectory,
-/// placed when the command arrives, and the goal trajectory at the latest most likely poses (the
-/// belief message's goal probability), a few of each.
-pub const KEPT_PLACEMENTS: usize = 4;
+/// How many placements the arm's models keep in the estimator: the pending commands' trajectories,
+/// each placed when its command arrives (an executive may queue a few), and the goal trajectory
+/// at the latest most likely poses (the belief message's goal probability). At most about 9 MB
+/// each on the experiment's widest prior (112 125 cells).
+pub const KEPT_PLACEMENTS: usize = 8;
 
 /// The `model` parameter's allowed values.
 pub const MODELS: &[&str] = &["probe", "arm"];

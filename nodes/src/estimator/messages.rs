@@ -1,7 +1,7 @@
 //! Conversions between the estimator's state and ROS messages.
 
 use nalgebra::Matrix3;
-use wrt::belief::{Belief, GaussianPrior};
+use wrt::belief::{Belief, GaussianPrior, ObservationFn};
 use wrt::policy::WrtModels;
 use wrt::policy::{Role, goal_probability};
 use wrt::world::Pose2;
@@ -121,7 +121,12 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     pub fn goal_probability(&self, b: &Belief) -> f64 {
         let goal = self.models.roles().iter().position(|r| *r == Role::Goal);
         match (goal, b.most_likely_pose()) {
-            (Some(g), Some(e)) => goal_probability(b, &self.models.placed(g, &e)),
+            (Some(g), Some(e)) => {
+                let placed = self.models.placed(g, &e);
+                // Groups every cell at once, in parallel, where the models integrate over cells.
+                placed.prepare(b.cells());
+                goal_probability(b, &placed)
+            }
             _ => 0.0,
         }
     }
