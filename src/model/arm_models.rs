@@ -22,7 +22,7 @@ use super::arm_observation::{ObservationSpec, SENSORS};
 use super::arm_outcome::outcome;
 use super::relative::KeptGroups;
 use crate::belief::{CellIndex, Grid, ObservationFn, SensorModel};
-use crate::policy::{Role, WrtModels};
+use crate::policy::{KeptPlacements, Role, WrtModels};
 use crate::sim::{Environment, MotionEnd, Simulator, Trajectory};
 use crate::world::{Pose2, Scene};
 use crate::wrt::Wrt;
@@ -102,15 +102,7 @@ pub struct ArmModels {
     table_height: f64,
     sensor: SensorModel,
     empty: Environment,
-    kept: Kept,
-}
-
-/// The placements [`ArmModels`] keeps: at most `capacity`, the latest last, as `(WRT, the
-/// estimate's bits, groups)`.
-#[derive(Default)]
-struct Kept {
-    capacity: usize,
-    latest: std::sync::Mutex<std::collections::VecDeque<(usize, [u64; 3], KeptGroups)>>,
+    kept: KeptPlacements<KeptGroups>,
 }
 
 impl ArmModels {
@@ -144,7 +136,7 @@ impl ArmModels {
             table_height,
             sensor,
             empty: Environment::new(vec![])?,
-            kept: Kept::default(),
+            kept: KeptPlacements::new(0),
         })
     }
 
@@ -155,7 +147,7 @@ impl ArmModels {
     /// ([`WrtModels::place_ahead`]), serves the update with its reading. Memory: up to about
     /// 80 bytes per belief cell asked about, per kept placement.
     pub fn keeping_placements(mut self, capacity: usize) -> ArmModels {
-        self.kept.capacity = capacity;
+        self.kept = KeptPlacements::new(capacity);
         self
     }
 
@@ -183,29 +175,18 @@ impl WrtModels for ArmModels {
     }
 
     fn placed(&self, wrt: usize, e: &Pose2) -> super::Placed<'_> {
-        if self.kept.capacity == 0 {
-            return self.tables[wrt].placed(&self.cells, *e);
+        let table = &self.tables[wrt];
+        if self.kept.capacity() == 0 {
+            return table.placed(&self.cells, *e);
         }
-        let key = [e.x.to_bits(), e.y.to_bits(), e.theta.to_bits()];
-        // A poisoned lock only means another thread panicked while holding it; the list itself
-        // is always whole.
-        let mut latest = self.kept.latest.lock().unwrap_or_else(|p| p.into_inner());
-        let found = latest
-            .iter()
-            .find(|(w, k, _)| *w == wrt && *k == key)
-            .map(|(_, _, g)| g.clone());
-        let placed = self.tables[wrt].placed_keeping(&self.cells, *e, found.clone());
-        if found.is_none() {
-            if latest.len() == self.kept.capacity {
-                latest.pop_front();
-            }
-            latest.push_back((wrt, key, placed.kept()));
-        }
-        placed
+        let groups = self
+            .kept
+            .get_or_insert_with(wrt, e, || table.placed(&self.cells, *e).kept());
+        table.placed_keeping(&self.cells, *e, Some(groups))
     }
 
     fn place_ahead(&self, wrt: usize, e: &Pose2, cells: &[CellIndex]) {
-        if self.kept.capacity > 0 {
+        if self.kept.capacity() > 0 {
             self.placed(wrt, e).prepare(cells);
         }
     }
@@ -306,7 +287,7 @@ mod tests {
         );
         kept.placed(0, &at(2));
         kept.placed(0, &at(3));
-        assert_eq!(kept.kept.latest.lock().unwrap().len(), 2);
+        assert_eq!(kept.kept.len(), 2);
         assert!(
             !a.kept().same(&kept.placed(0, &at(1)).kept()),
             "the oldest went first"

@@ -19,6 +19,7 @@ mod controllers;
 mod goal_info;
 mod guarded_script;
 mod info_gain;
+mod kept;
 mod lookahead;
 mod observe;
 mod preimage;
@@ -37,6 +38,7 @@ pub use guarded_script::{
     ScriptWorld, run_guarded_script,
 };
 pub use info_gain::{info_gain, info_gain_naive};
+pub use kept::KeptPlacements;
 pub use lookahead::{Lookahead, LookaheadParams, MAX_DEPTH, lookahead};
 pub use observe::{observe, observe_placed, posterior_placed};
 pub use preimage::{belief_preimage, failure_probability, goal_probability, uncovered_probability};

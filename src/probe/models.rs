@@ -4,15 +4,14 @@ use super::{Probe, ProbeWorld};
 use crate::belief::{
     CellIndex, Grid, Observation, ObservationFn, SensorModel, TabulatedObservationFn,
 };
-use crate::policy::{Executed, TrueWorld, WrtModels};
+use crate::policy::{Executed, KeptPlacements, TrueWorld, WrtModels};
 use crate::policy::{Outcome, ResultFn, Role, TabulatedResultFn};
 use crate::world::Pose2;
 use crate::{Error, Result};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use std::collections::VecDeque;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// `Omega` and `R` of one probe placed at one estimate, over the whole grid (shared: a clone is a
 /// reference).
@@ -38,9 +37,6 @@ impl ResultFn for ProbeTables {
 /// How many of the latest placements [`ProbeModels`] keeps.
 pub const RECENT_PLACEMENTS: usize = 8;
 
-/// The latest placements, most recent last: `(probe, estimate's bits, tables)`.
-type Recent = Mutex<VecDeque<(usize, [u64; 3], ProbeTables)>>;
-
 /// The probes of a scenario as [`WrtModels`]: exact tables computed at each placement.
 ///
 /// # Performance
@@ -56,7 +52,7 @@ pub struct ProbeModels {
     roles: Vec<Role>,
     grid: Arc<Grid>,
     sensor: SensorModel,
-    recent: Arc<Recent>,
+    recent: Arc<KeptPlacements<ProbeTables>>,
 }
 
 impl ProbeModels {
@@ -97,7 +93,7 @@ impl ProbeModels {
             roles,
             grid,
             sensor,
-            recent: Arc::default(),
+            recent: Arc::new(KeptPlacements::new(RECENT_PLACEMENTS)),
         })
     }
 
@@ -115,26 +111,13 @@ impl WrtModels for ProbeModels {
     }
 
     fn placed(&self, wrt: usize, e: &Pose2) -> ProbeTables {
-        let key = [e.x.to_bits(), e.y.to_bits(), e.theta.to_bits()];
-        // A poisoned lock only means another thread panicked while holding it; the list itself
-        // is always whole.
-        let lock = || self.recent.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some((_, _, t)) = lock().iter().find(|(w, k, _)| *w == wrt && *k == key) {
-            return t.clone();
-        }
-        let tables = ProbeTables(Arc::new(
-            self.world
-                .tables(&self.probes[wrt], &self.grid, e)
-                .expect("probes were validated when the models were built"),
-        ));
-        let mut recent = lock();
-        if !recent.iter().any(|(w, k, _)| *w == wrt && *k == key) {
-            if recent.len() == RECENT_PLACEMENTS {
-                recent.pop_front();
-            }
-            recent.push_back((wrt, key, tables.clone()));
-        }
-        tables
+        self.recent.get_or_insert_with(wrt, e, || {
+            ProbeTables(Arc::new(
+                self.world
+                    .tables(&self.probes[wrt], &self.grid, e)
+                    .expect("probes were validated when the models were built"),
+            ))
+        })
     }
 
     fn place_ahead(&self, wrt: usize, e: &Pose2, _cells: &[CellIndex]) {
@@ -278,7 +261,7 @@ mod tests {
         for i in 1..=2 * RECENT_PLACEMENTS {
             m.placed(0, &at(i));
         }
-        assert_eq!(m.recent.lock().unwrap().len(), RECENT_PLACEMENTS);
+        assert_eq!(m.recent.len(), RECENT_PLACEMENTS);
         assert!(
             !Arc::ptr_eq(&first.0, &m.placed(0, &at(0)).0),
             "the oldest went first"

@@ -4,6 +4,7 @@ use futures::StreamExt;
 use ros2_client::ParameterValue;
 use wrt::experiment::{ArmParts, Level};
 use wrt::world::Pose2;
+use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 use wrt_msgs::sensor_msgs::JointState;
@@ -24,6 +25,15 @@ use crate::topics::{
 };
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
+
+/// How long the node waits between its last message and its exit on SIGINT or SIGTERM, so that
+/// DDS repairs what reliable readers missed of the last samples.
+pub const SHUTDOWN_DRAIN: std::time::Duration = std::time::Duration::from_millis(200);
+
+/// Every this many state messages, sim_arm keeps the stamp of one for its shutdown summary.
+const CHECKPOINT_EVERY: u64 = 1000;
+/// How many of those stamps it keeps (the latest).
+const CHECKPOINTS_KEPT: usize = 10;
 
 /// The node's default name (`-r __node:=...` changes it).
 pub const NODE_NAME: &str = "sim_arm";
@@ -301,10 +311,26 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
         "hidden true pose ({:.4}, {:.4}, {:.4})",
         t.x, t.y, t.theta
     ));
+    // State messages published on each of the three state topics, and the stamps of every
+    // CHECKPOINT_EVERY-th (the latest few): a recorder that matched late still has every message
+    // from a checkpoint on, and can tell by counting (tests/ros/bench_load.py).
+    let mut published: u64 = 0;
+    let mut checkpoints = std::collections::VecDeque::new();
     loop {
         tokio::select! {
             stop = signals.recv() => {
-                node.log.info(&format!("{stop:?}: shutting down"));
+                let marks: Vec<String> = checkpoints
+                    .iter()
+                    .map(|(n, t): &(u64, Time)| format!("{n}@{}.{:09}", t.sec, t.nanosec))
+                    .collect();
+                node.log.info(&format!(
+                    "{stop:?}: shutting down: {published} messages published on each of \
+                     {WAM_JOINT_STATES}, {BHAND_JOINT_STATES} and {WAM_POSE} (message number@stamp: {})",
+                    marks.join(" ")
+                ));
+                // Reliable readers may still be asking for the last samples; the DDS threads
+                // answer them while this task waits, instead of the process taking them along.
+                tokio::time::sleep(SHUTDOWN_DRAIN).await;
                 break;
             }
             Some(m) = commands.next() => match m {
@@ -357,10 +383,18 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                     None => (arm.at(), None),
                     Some(step) => (step.sample, step.answer),
                 };
-                let m = arm.state_messages(&sample, stamp_now());
+                let stamp = stamp_now();
+                let m = arm.state_messages(&sample, stamp.clone());
                 node.publish(&wam_pub, WAM_JOINT_STATES, m.wam).await;
                 node.publish(&bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
                 node.publish(&pose_pub, WAM_POSE, m.pose).await;
+                published += 1;
+                if (published - 1).is_multiple_of(CHECKPOINT_EVERY) {
+                    if checkpoints.len() == CHECKPOINTS_KEPT {
+                        checkpoints.pop_front();
+                    }
+                    checkpoints.push_back((published, stamp));
+                }
                 if let Some(a) = answer {
                     node.log.info(&format!(
                         "command {} answered: outcome {} at via-point {}",
