@@ -39,6 +39,12 @@ pub const REPAIR_INTERVAL_MAX: Duration = Duration::from_millis(100);
 // one reader. A round always sends at least one sample, even a larger one.
 pub const REPAIR_BATCH_MAX_BYTES: usize = 8192;
 
+// Most payload bytes of the fragments one NACK_FRAG repair round (SendRepairFrags)
+// sends to one reader: with FRAGMENT_SIZE-byte fragments, the 256 a NACK_FRAG can name.
+// A fragmented sample is large by definition; repairing it at REPAIR_BATCH_MAX_BYTES
+// per round would take seconds for a megabyte.
+pub const REPAIR_FRAGS_MAX_BYTES: usize = 65536;
+
 // Periodic HEARTBEAT period for reliable Writers. The period is adaptive: while
 // some matched reader is behind (has unacknowledged samples), heartbeats are
 // sent at the FAST period to prompt prompt repair (some peers rely on a

@@ -30,7 +30,7 @@ use crate::{
     constant::{
       DEFAULT_WRITER_MAX_SAMPLES, FALLBACK_MAX_AGGREGATED_DATAGRAM_SIZE, FRAGMENT_SIZE,
       HEARTBEAT_PERIOD_FAST, HEARTBEAT_PERIOD_SLOW, HEARTBEAT_SUBMESSAGE_SERIALIZED_SIZE,
-      NACK_RESPONSE_DELAY, NACK_SUPPRESSION_DURATION, REPAIR_BATCH_MAX_BYTES,
+      NACK_RESPONSE_DELAY, NACK_SUPPRESSION_DURATION, REPAIR_BATCH_MAX_BYTES, REPAIR_FRAGS_MAX_BYTES,
       REPAIR_INTERVAL_DEFAULT, REPAIR_INTERVAL_MAX, REPAIR_INTERVAL_MIN,
     },
     outbound::{SocketId, TrafficClass},
@@ -530,8 +530,10 @@ impl Writer {
           Some(rp) => rp.repair_frags_scheduled = false,
           None => return, // reader is gone
         }
+        let mut sent = false;
         if !self.repair_backlogged(reader_guid) {
           self.handle_repair_frags_send(reader_guid);
+          sent = true;
         }
         if self
           .readers
@@ -539,6 +541,13 @@ impl Writer {
           .is_some_and(RtpsReaderProxy::repair_frags_requested)
         {
           self.schedule_repair_frags(reader_guid, self.repair_interval());
+        } else if sent {
+          // Every fragment the reader asked for went out. A reader asks for at most 256
+          // fragments per NACK_FRAG, and only when a HEARTBEAT prompts it: prompt it now
+          // rather than at the next periodic heartbeat (up to HEARTBEAT_PERIOD_FAST away),
+          // so that a sample of thousands of lost fragments is repaired in rounds a round
+          // trip apart, not a heartbeat period apart.
+          self.send_heartbeat_to(reader_guid);
         }
       } // SendRepairFrags
     } // match
@@ -1582,8 +1591,11 @@ impl Writer {
     reader_proxy: &mut RtpsReaderProxy, /* This is mutable proxy temporarily detached from the
                                          * set of reader proxies */
   ) {
-    // Decide the (max) number of frags to be sent
-    let max_send_count = 8;
+    // Decide the (max) number of frags to be sent: up to REPAIR_FRAGS_MAX_BYTES of
+    // payload per round. A NACK_FRAG names at most 256 fragments (its bitmap), so with
+    // FRAGMENT_SIZE-byte fragments one round serves one NACK_FRAG; the 8 fragments per
+    // round this was repaired 2 KiB every repair interval, seconds for a sample of a megabyte.
+    let max_send_count = (REPAIR_FRAGS_MAX_BYTES / FRAGMENT_SIZE).max(1);
 
     let reader_guid = reader_proxy.remote_reader_guid;
 
@@ -1717,6 +1729,32 @@ impl Writer {
     self
       .heartbeat_message_counter
       .fetch_add(1, atomic::Ordering::SeqCst)
+  }
+
+  // A HEARTBEAT (final flag clear: the reader must answer) to one matched reader, naming
+  // the samples the writer holds.
+  fn send_heartbeat_to(&self, reader_guid: GUID) {
+    let Some(reader_proxy) = self.readers.get(&reader_guid) else {
+      return;
+    };
+    let hb_message = MessageBuilder::new()
+      .ts_msg(self.endianness, Some(Timestamp::now()))
+      .heartbeat_msg(
+        self.entity_id(),
+        self.send_buffer.first_change_sequence_number(),
+        self.send_buffer.last_change_sequence_number(),
+        self.next_heartbeat_count(),
+        self.endianness,
+        reader_guid.entity_id,
+        false, // final_flag: request ACKNACK
+        false, // liveliness_flag
+      )
+      .add_header_and_build(self.my_guid.prefix);
+    self.send_control_to_readers(
+      DeliveryMode::Unicast,
+      hb_message,
+      &mut std::iter::once(reader_proxy),
+    );
   }
 
   #[cfg(feature = "security")]
@@ -2745,11 +2783,15 @@ mod tests {
       },
       discovery::discovery::Discovery,
       messages::submessages::{
-        elements::serialized_payload::SerializedPayload, submessages::AckNack,
+        elements::serialized_payload::SerializedPayload,
+        submessages::{AckNack, NackFrag},
       },
       polling::new_shared_timer,
       rtps::writer_send_buffer::Admission,
-      structure::{guid::EntityKind, sequence_number::SequenceNumberSet},
+      structure::{
+        guid::EntityKind,
+        sequence_number::{FragmentNumber, FragmentNumberSet, SequenceNumberSet},
+      },
       RepresentationIdentifier,
     };
 
@@ -3008,6 +3050,51 @@ mod tests {
       assert!(!f.reader_proxy().repair_mode);
       assert!(f
         .reader_events(StdDuration::from_millis(50))
+        .iter()
+        .all(|event| !matches!(event, TimedEvent::SendRepairFrags { .. })));
+    }
+
+    // One SendRepairFrags round serves a whole NACK_FRAG (256 fragments, the most its
+    // bitmap names), where it sent 8 fragments a round; having sent the last fragment asked
+    // for, the writer sends a HEARTBEAT at once, so that the reader asks for the next ones
+    // without waiting for the periodic one.
+    #[test]
+    fn nack_frag_round_serves_the_whole_request_then_prompts_the_reader() {
+      // One sample of 1172 fragments.
+      let mut f = Fixture::user(1, 300_000, None);
+      f.writer.nackfrag_response_delay = StdDuration::ZERO;
+      let requested: BTreeSet<FragmentNumber> = (1..=256).map(FragmentNumber::new).collect();
+      let nack_frag = NackFrag {
+        reader_id: f.reader_guid.entity_id,
+        writer_id: f.writer.my_guid.entity_id,
+        writer_sn: SequenceNumber::new(1),
+        fragment_number_state: FragmentNumberSet::from_base_and_set(
+          FragmentNumber::new(1),
+          &requested,
+        ),
+        count: 1,
+      };
+      f.writer
+        .handle_ack_nack(f.reader_guid.prefix, &AckSubmessage::NackFrag(nack_frag));
+      assert!(f.reader_proxy().repair_frags_requested());
+      let event = f
+        .reader_events(StdDuration::from_millis(50))
+        .into_iter()
+        .find(|e| matches!(e, TimedEvent::SendRepairFrags { .. }))
+        .expect("SendRepairFrags was not scheduled");
+      let heartbeats = f.writer.heartbeat_message_counter.load(atomic::Ordering::SeqCst);
+      f.writer.handle_timed_event(event);
+      assert!(
+        !f.reader_proxy().repair_frags_requested(),
+        "fragments left for another round"
+      );
+      assert_eq!(
+        f.writer.heartbeat_message_counter.load(atomic::Ordering::SeqCst),
+        heartbeats + 1,
+        "no HEARTBEAT after the last requested fragment"
+      );
+      assert!(f
+        .reader_events(StdDuration::from_millis(30))
         .iter()
         .all(|event| !matches!(event, TimedEvent::SendRepairFrags { .. })));
     }
