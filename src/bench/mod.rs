@@ -173,6 +173,12 @@ pub fn time<T>(budget: Duration, min_samples: usize, mut f: impl FnMut() -> T) -
         std::hint::black_box(f());
         ns.push(t.elapsed().as_nanos() as f64);
     }
+    timing_of(ns)
+}
+
+/// The [`Timing`] of call durations `ns` (nanoseconds, any order, at least one), for callers
+/// that time the calls themselves (one that needs a fresh state before each).
+pub fn timing_of(mut ns: Vec<f64>) -> Timing {
     ns.sort_by(f64::total_cmp);
     let q = |p: f64| ns[((ns.len() - 1) as f64 * p).round() as usize];
     Timing {

@@ -159,8 +159,17 @@ def main():
                 a.timeout,
             )
             # One prior for the whole window: the alternating readings keep every update possible.
+            # The first command goes before it, well ahead of its contact, as every later one
+            # goes a period ahead of its own (the node reads the two topics in any order and
+            # refuses a contact for a command it has not received: the latency bench waits the
+            # same 0.3 s).
+            command_pub.publish(command_msg(1, READINGS[1][0]))
+            commanded.add(1)
             estimate_pub.publish(estimate_msg())
             spin_until(lambda: priors, "the prior's belief", a.timeout)
+            end = time.monotonic() + 0.3
+            while time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.01)
             pids = {"sim_arm": arm.proc.pid, "belief_estimator": est.proc.pid, "bag_recorder": rec.proc.pid}
             cpu0 = {n: cpu_seconds(p) for n, p in pids.items()}
             t0 = time.monotonic()
@@ -177,8 +186,6 @@ def main():
                     if j not in commanded:
                         command_pub.publish(command_msg(j, READINGS[j % 2][0]))
                         commanded.add(j)
-                if i == 1:
-                    ex.spin_once(timeout_sec=1.0 / a.contact_hz)
                 sent[i] = time.perf_counter()
                 contact_pub.publish(contact_msg(i, READINGS[i % 2][1]))
                 next_id += 1
@@ -188,7 +195,8 @@ def main():
             spin_until(lambda: all(i in answered for i in sent), "the last contacts' beliefs", a.timeout)
         except (TimeoutError, RuntimeError) as e:
             missing = [i for i in sent if i not in answered]
-            print(f"bench_load: {e}; unanswered: {missing[:20]}\nestimator log:\n{est.log()}", file=sys.stderr)
+            warnings = "\n".join([line for line in est.lines if "WARN" in line][-10:])
+            print(f"bench_load: {e}; unanswered: {missing[:20]}\nestimator warnings:\n{warnings}", file=sys.stderr)
             ex.shutdown()
             node.destroy_node()
             rclpy.shutdown(context=ctx)

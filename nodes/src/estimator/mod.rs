@@ -26,6 +26,7 @@ mod arm_reader;
 mod backend;
 mod messages;
 pub mod node;
+pub mod path;
 
 pub use arm_reader::ArmReader;
 pub use backend::{

@@ -226,6 +226,10 @@ async fn run_with<M: WrtModels + ContactReader>(
     ));
     loop {
         let changed = tokio::select! {
+            // In this order, not at random: a contact answers a command sent before it, and a
+            // node that fell behind has both queued; taking the contact first would refuse it
+            // as the answer to an unknown command.
+            biased;
             stop = signals.recv() => {
                 node.log.info(&format!("{stop:?}: shutting down"));
                 break;

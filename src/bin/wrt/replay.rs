@@ -36,7 +36,12 @@ fn is_executable(p: &Path) -> bool {
 /// `wrt_replay` in the folder of `exe` (a build puts both binaries in `target/<profile>/`, an
 /// install in the same `bin/`), else the first one on `path` (the `PATH` variable's value).
 fn find(exe: Option<&Path>, path: Option<&OsStr>) -> Option<PathBuf> {
-    let name = format!("{PROGRAM}{}", std::env::consts::EXE_SUFFIX);
+    find_program(PROGRAM, exe, path)
+}
+
+/// The program `program` of the `wrt_nodes` crate beside `exe`, else on `path`: as [`find`].
+pub fn find_program(program: &str, exe: Option<&Path>, path: Option<&OsStr>) -> Option<PathBuf> {
+    let name = format!("{program}{}", std::env::consts::EXE_SUFFIX);
     let beside = exe.and_then(Path::parent).map(|dir| dir.join(&name));
     let on_path = path
         .into_iter()

@@ -1284,24 +1284,7 @@ impl Writer {
           // Answer now instead of at the next heartbeat period.
           if an.reader_sn_state.iter().next().is_none() && reader_proxy.all_acked_before <= last_seq
           {
-            let hb_message = MessageBuilder::new()
-              .ts_msg(self.endianness, Some(Timestamp::now()))
-              .heartbeat_msg(
-                self.entity_id(),
-                self.send_buffer.first_change_sequence_number(),
-                last_seq,
-                self.next_heartbeat_count(),
-                self.endianness,
-                reader_guid.entity_id,
-                false, // final_flag: request ACKNACK
-                false, // liveliness_flag
-              )
-              .add_header_and_build(self.my_guid.prefix);
-            self.send_control_to_readers(
-              DeliveryMode::Unicast,
-              hb_message,
-              &mut std::iter::once(reader_proxy),
-            );
+            self.send_heartbeat_to(reader_guid);
           }
         }
       } // AckNack

@@ -1,0 +1,289 @@
+//! The estimator's path per contact as benchmark workloads, shared by the criterion bench
+//! (`cargo bench -p wrt_nodes --bench estimator_arm`) and `wrt bench --json` (through the
+//! `wrt_node_bench` program), so that both time the same thing: decode the contact's CDR bytes,
+//! build the tables' observation, update through the core's `policy::observe`, the node's whole
+//! handler, the outputs (`/wrt/belief` first) and encoding `/wrt/belief`.
+//!
+//! - **probe**: the demo scenario (`config/demo.toml`, a 35 301-cell grid), the prior of
+//!   `tests/ros/bench_estimator_latency.py` and its `push_x_middle` reading after 0.24 m.
+//! - **arm**: the pitcher's tables (built into the table cache when missing) on the experiment's
+//!   widest prior, one handle-grasp contact with the pitcher 2 cm aside and 17 degrees turned, as
+//!   sim_arm reports it.
+//!
+//! The files are the shipped ones, or those of `WRT_CONFIG_DIR`.
+
+use std::path::Path;
+use std::time::Duration;
+
+use serde::Serialize;
+use wrt::belief::{Belief, Observation};
+use wrt::bench::{Timing, time, timing_of};
+use wrt::experiment::ArmFiles;
+use wrt::policy::{WrtModels, observe};
+use wrt::sim::{Environment, Trajectory};
+use wrt::world::Pose2;
+use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
+use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
+use wrt_msgs::{from_cdr, to_cdr};
+
+use super::{
+    ArmReader, Backend, ContactReader, Estimator, KEPT_PLACEMENTS, OutputSettings,
+    PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT,
+};
+use crate::sim_arm::{contact_observation, trajectory_command};
+use crate::{Error, Result};
+
+/// One backend's estimator with a prior, a command and the contact that answers it.
+pub struct PathWorkload<M> {
+    /// The estimator, holding the prior and the command (placed ahead, as in the node).
+    pub estimator: Estimator<M>,
+    /// The prior's initial estimate.
+    pub estimate: PoseWithCovarianceStamped,
+    /// The command.
+    pub command: TrajectoryCommand,
+    /// The contact answering it.
+    pub contact: ContactObservation,
+    /// The contact's CDR bytes, as the subscription receives them.
+    pub contact_cdr: Vec<u8>,
+    /// The command's trajectory, by index.
+    pub wrt: usize,
+    /// Where the command placed it.
+    pub placed_at: Pose2,
+    /// The tables' observation of the contact.
+    pub observation: Observation,
+    /// The prior.
+    pub prior: Belief,
+}
+
+/// The output settings the node's defaults give (500 markers).
+pub fn default_output_settings() -> OutputSettings {
+    OutputSettings {
+        frame_id: "wam/base_link".into(),
+        max_markers: 500,
+        marker_diameter: 0.01,
+        marker_theta_height: 0.1,
+    }
+}
+
+impl<M: WrtModels + ContactReader> PathWorkload<M> {
+    fn new(
+        mut estimator: Estimator<M>,
+        estimate: PoseWithCovarianceStamped,
+        command: TrajectoryCommand,
+        contact: ContactObservation,
+    ) -> Result<Self> {
+        let refused = |r: crate::wire::Rejected| Error::invalid("the workload", r.0);
+        estimator.on_initial_estimate(&estimate).map_err(refused)?;
+        estimator.on_command(&command).map_err(refused)?;
+        let wrt = estimator
+            .models()
+            .wrt_index(&command.wrt_name)
+            .ok_or_else(|| Error::invalid("the workload", "its WRT is not in the library"))?;
+        let p = &command.estimated_pose;
+        let placed_at = Pose2::new(p.x, p.y, p.theta);
+        let observation = estimator
+            .models()
+            .observation(wrt, &placed_at, &contact)
+            .map_err(|e| Error::invalid("the workload's contact", e))?;
+        let contact_cdr =
+            to_cdr(&contact).map_err(|e| Error::invalid("the workload's contact", e))?;
+        let prior = estimator.belief().cloned().expect("a prior was just set");
+        Ok(PathWorkload {
+            estimator,
+            estimate,
+            command,
+            contact,
+            contact_cdr,
+            wrt,
+            placed_at,
+            observation,
+            prior,
+        })
+    }
+
+    /// Sets the prior again and remembers the command: the state before the contact.
+    pub fn reset(&mut self) {
+        // Both were accepted when the workload was made.
+        let _ = self.estimator.on_initial_estimate(&self.estimate);
+        let _ = self.estimator.on_command(&self.command);
+    }
+
+    /// Times every step with `wrt::bench::time` (each at least `budget`), the estimator left
+    /// after the contact.
+    pub fn timings(&mut self, budget: Duration) -> PathTimings {
+        let decode = time(budget, 10, || {
+            from_cdr::<ContactObservation>(&self.contact_cdr).expect("encoded above")
+        });
+        let models = self.estimator.models();
+        let observation = time(budget, 10, || {
+            models
+                .observation(self.wrt, &self.placed_at, &self.contact)
+                .expect("read above")
+        });
+        let observe_core = time(budget, 3, || {
+            let mut b = self.prior.clone();
+            observe(models, self.wrt, &self.placed_at, &self.observation, &mut b)
+                .expect("possible under the prior");
+            b
+        });
+        let clone = time(budget, 3, || self.prior.clone());
+        let mut on_contact = Vec::new();
+        let start = std::time::Instant::now();
+        while on_contact.len() < 3 || start.elapsed() < budget {
+            self.reset();
+            let t = std::time::Instant::now();
+            let _ = self.estimator.on_contact(&self.contact);
+            on_contact.push(t.elapsed().as_nanos() as f64);
+        }
+        let settings = default_output_settings();
+        let est = &self.estimator;
+        let belief_message = time(budget, 3, || {
+            est.belief_message(Default::default(), &settings.frame_id)
+        });
+        let pose_and_markers = time(budget, 3, || {
+            est.pose_and_markers(Default::default(), &settings)
+        });
+        let msg = est
+            .belief_message(Default::default(), &settings.frame_id)
+            .expect("a belief");
+        let encode_belief = time(budget, 10, || to_cdr(&msg).expect("encodable"));
+        PathTimings {
+            prior_cells: self.prior.cells().len(),
+            posterior_cells: msg.cell_indices.len(),
+            decode,
+            observation,
+            observe_core: Timing {
+                median_ns: (observe_core.median_ns - clone.median_ns).max(0.0),
+                ..observe_core
+            },
+            on_contact: timing_of(on_contact),
+            belief_message,
+            pose_and_markers,
+            encode_belief,
+        }
+    }
+}
+
+/// What [`PathWorkload::timings`] measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct PathTimings {
+    /// Cells of the prior.
+    pub prior_cells: usize,
+    /// Cells of the belief after the contact.
+    pub posterior_cells: usize,
+    /// The contact's CDR bytes to the message.
+    pub decode: Timing,
+    /// The message to the tables' observation.
+    pub observation: Timing,
+    /// The core's update (the placement kept, as the node has it), the prior's clone
+    /// subtracted from the median.
+    pub observe_core: Timing,
+    /// The node's handler: checks, observation, update.
+    pub on_contact: Timing,
+    /// `/wrt/belief`, built.
+    pub belief_message: Timing,
+    /// `/wrt/pose_estimate` and the markers, built.
+    pub pose_and_markers: Timing,
+    /// `/wrt/belief` to CDR bytes.
+    pub encode_belief: Timing,
+}
+
+impl PathTimings {
+    /// The node's work beyond the core's update over the update itself (medians): the
+    /// handler's own part, the outputs and the codec.
+    pub fn overhead_over_update(&self) -> f64 {
+        let extra = (self.on_contact.median_ns - self.observe_core.median_ns).max(0.0)
+            + self.decode.median_ns
+            + self.belief_message.median_ns
+            + self.pose_and_markers.median_ns
+            + self.encode_belief.median_ns;
+        extra / self.observe_core.median_ns
+    }
+}
+
+/// The probe backend's workload on the demo scenario `scenario` (`config/demo.toml`).
+///
+/// # Errors
+/// As [`Backend::load`]; a workload the models refuse.
+pub fn probe(scenario: &Path) -> Result<PathWorkload<wrt::probe::models::ProbeModels>> {
+    let Backend::Probe {
+        models,
+        grid,
+        prune_below,
+    } = Backend::load("probe", scenario)?
+    else {
+        unreachable!("model probe loads the probe backend")
+    };
+    let at = Pose2::new(0.6, 0.0, 0.0);
+    let command = TrajectoryCommand {
+        command_id: 1,
+        wrt_name: "push_x_middle".into(),
+        estimated_pose: crate::convert::pose2d(&at),
+        ..Default::default()
+    };
+    let contact = ContactObservation {
+        command_id: 1,
+        joint_names: vec![PROBE_TRAVEL_JOINT.into()],
+        joint_positions: vec![0.24],
+        sensor_names: vec![PROBE_TIP_SENSOR.into()],
+        touched: vec![true],
+        forces: vec![1.0],
+        ..Default::default()
+    };
+    let estimate = crate::replay::demo::pose_estimate(at, [0.03, 0.03, 0.157]);
+    PathWorkload::new(
+        Estimator::new(models, grid, prune_below, 1000),
+        estimate,
+        command,
+        contact,
+    )
+}
+
+/// The arm backend's workload: `object`'s shipped files (or `WRT_CONFIG_DIR`'s), its tables
+/// from `cache` (built there when missing), the experiment's widest prior, the handle grasp.
+///
+/// # Errors
+/// The files' and the tables' errors; a workload the models refuse.
+pub fn arm(object: &str, cache: &Path) -> Result<PathWorkload<ArmReader>> {
+    let model = |e: wrt::Error| Error::model(format!("the {object} workload"), e);
+    let parts = ArmFiles::shipped(object).load().map_err(model)?;
+    let tables = parts.load_tables(cache, &|_, _| {}).map_err(model)?;
+    let models = parts.models(tables).map_err(model)?;
+    let e = parts.nominal();
+    let widest = parts
+        .experiment
+        .levels
+        .last()
+        .ok_or_else(|| Error::invalid("the arm workload", "the experiment has no levels"))?;
+    let estimate =
+        crate::replay::demo::pose_estimate(e, [widest.std_xy, widest.std_xy, widest.std_theta]);
+    let wrt = models
+        .wrts()
+        .iter()
+        .find(|w| w.role == wrt::policy::Role::Goal)
+        .ok_or_else(|| Error::invalid("the arm workload", "the library has no goal WRT"))?
+        .clone();
+    let sim = models.simulator().clone();
+    let height = models.table_height();
+    let command = trajectory_command(&sim, &wrt, &e, height, 1).map_err(model)?;
+    let truth = Pose2::new(e.x + 0.004, e.y + 0.022, e.theta - 0.305);
+    let env = Environment::from_scene_at(&parts.scene, &truth).map_err(model)?;
+    let t = Trajectory::from_wrt(&wrt, &e, height).map_err(model)?;
+    let exec = sim.execute(&t, &env).map_err(model)?;
+    let contact = contact_observation(sim.robot(), 1, &exec, Default::default());
+    let reader = ArmReader::new(
+        models.keeping_placements(KEPT_PLACEMENTS),
+        parts.tables.observation,
+    );
+    PathWorkload::new(
+        Estimator::new(
+            reader,
+            parts.grid.clone(),
+            parts.experiment.prune_below,
+            1000,
+        ),
+        estimate,
+        command,
+        contact,
+    )
+}
