@@ -142,7 +142,8 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
         Ok(())
     }
 
-    /// Remembers `msg` for the observation that will answer it.
+    /// Remembers `msg` for the observation that will answer it, and places its trajectory on
+    /// the belief now ([`WrtModels::place_ahead`]), while the arm runs it.
     ///
     /// # Errors
     /// [`Rejected`], nothing remembered, for a message [`wire::check_command`] refuses (sizes,
