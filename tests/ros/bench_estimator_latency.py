@@ -65,6 +65,16 @@ from rclpy.qos import (  # noqa: E402
 from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand  # noqa: E402
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# The echo's two topics, both ends: transient local, so that a ping or a pong written before its
+# reader has matched the writer (discovery finishes on each side at its own time; the graph
+# listing shows a peer before DDS has matched it) is delivered on the match instead of lost.
+# Volatile, a first ping could vanish and the bench wait out its timeout (seen once in CI).
+ECHO = QoSProfile(
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
 LATCHED = QoSProfile(
     depth=1,
     reliability=ReliabilityPolicy.RELIABLE,
@@ -115,8 +125,8 @@ def pong(domain):
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node("bench_pong", context=ctx)
-    pub = node.create_publisher(ContactObservation, "/bench/pong", RELIABLE)
-    node.create_subscription(ContactObservation, "/bench/ping", pub.publish, RELIABLE)
+    pub = node.create_publisher(ContactObservation, "/bench/pong", ECHO)
+    node.create_subscription(ContactObservation, "/bench/ping", pub.publish, ECHO)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     stop = []
@@ -140,12 +150,12 @@ class Bench:
         self.beliefs, self.pongs = [], []
         n.create_subscription(Belief, "/wrt/belief", lambda _: self.beliefs.append(time.perf_counter()), LATCHED)
         n.create_subscription(
-            ContactObservation, "/bench/pong", lambda _: self.pongs.append(time.perf_counter()), RELIABLE
+            ContactObservation, "/bench/pong", lambda _: self.pongs.append(time.perf_counter()), ECHO
         )
         self.estimate_pub = n.create_publisher(PoseWithCovarianceStamped, "/wrt/initial_estimate", LATCHED)
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", RELIABLE)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", RELIABLE)
-        self.ping_pub = n.create_publisher(ContactObservation, "/bench/ping", RELIABLE)
+        self.ping_pub = n.create_publisher(ContactObservation, "/bench/ping", ECHO)
 
     def spin_until(self, pred, what, procs):
         deadline = time.monotonic() + self.timeout
