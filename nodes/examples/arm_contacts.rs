@@ -15,10 +15,9 @@
 
 use anyhow::Context as _;
 use wrt::experiment::ArmFiles;
-use wrt::sim::{Environment, MotionEnd, Simulator, Trajectory};
+use wrt::sim::Simulator;
 use wrt::world::Pose2;
-use wrt_msgs::msg::ContactObservation;
-use wrt_nodes::sim_arm::{contact_observation, trajectory_command};
+use wrt_nodes::sim_arm::simulated_exchange;
 
 /// True poses as offsets (m, m, rad) from the nominal pose, within two standard deviations of
 /// the widest prior.
@@ -40,7 +39,6 @@ fn main() -> anyhow::Result<()> {
         .with_context(|| format!("the files of {object}"))?;
     let sim = Simulator::wam_bh8();
     let e = parts.nominal();
-    let height = parts.scene.table().height();
     let widest = parts
         .experiment
         .levels
@@ -53,23 +51,14 @@ fn main() -> anyhow::Result<()> {
     let mut id = 0;
     for (dx, dy, dt) in TRUTHS {
         let truth = Pose2::new(e.x + dx, e.y + dy, e.theta + dt);
-        let env = Environment::from_scene_at(&parts.scene, &truth)?;
         let mut pairs = Vec::new();
         for wrt in &parts.library.wrts {
-            let Ok(t) = Trajectory::from_wrt(wrt, &e, height) else {
+            let Some((command, contact)) =
+                simulated_exchange(&sim, &parts.scene, wrt, &e, &truth, id + 1)?
+            else {
                 continue;
             };
-            let exec = sim.execute(&t, &env)?;
-            if matches!(
-                exec.outcome,
-                MotionEnd::Infeasible { .. } | MotionEnd::Failed { .. }
-            ) {
-                continue;
-            }
             id += 1;
-            let command = trajectory_command(&sim, wrt, &e, height, id)?;
-            let contact: ContactObservation =
-                contact_observation(sim.robot(), id, &exec, Default::default());
             pairs.push(serde_json::json!({
                 "wrt": wrt.name,
                 "command": hex(wrt_msgs::to_cdr(&command)?),

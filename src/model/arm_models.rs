@@ -181,7 +181,7 @@ impl WrtModels for ArmModels {
         }
         let groups = self
             .kept
-            .get_or_insert_with(wrt, e, || table.placed(&self.cells, *e).kept());
+            .get_or_insert_with(wrt, e, || KeptGroups::none_yet(&self.cells));
         table.placed_keeping(&self.cells, *e, Some(groups))
     }
 

@@ -98,8 +98,8 @@ impl RelativeTable {
     }
 
     /// [`RelativeTable::placed`], its cells' groups held in `kept` when given: the groups of an
-    /// earlier placement of this table at the same `e` on the same grid ([`Placed::kept`]), so
-    /// that the work it did is not done again.
+    /// earlier placement of this table at the same `e` on the same grid, so that the work it did
+    /// is not done again.
     pub(crate) fn placed_keeping<'a>(
         &'a self,
         cells: &'a Grid,
@@ -118,14 +118,7 @@ impl RelativeTable {
                 AxisStencil::new(cells.y.step, self.grid.y.step),
                 AxisStencil::new(cells.theta.step, self.grid.theta.step),
             ],
-            shares: kept.map_or_else(
-                || {
-                    (0..cells.len().div_ceil(SHARE_CHUNK))
-                        .map(|_| OnceLock::new())
-                        .collect()
-                },
-                |k| k.0,
-            ),
+            shares: kept.unwrap_or_else(|| KeptGroups::none_yet(cells)).0,
         }
     }
 }
@@ -196,6 +189,15 @@ pub struct Placed<'a> {
 pub(crate) struct KeptGroups(std::sync::Arc<[OnceLock<ShareChunk>]>);
 
 impl KeptGroups {
+    /// The groups of a placement on `cells` before any cell is asked about.
+    pub(crate) fn none_yet(cells: &Grid) -> KeptGroups {
+        KeptGroups(
+            (0..cells.len().div_ceil(SHARE_CHUNK))
+                .map(|_| OnceLock::new())
+                .collect(),
+        )
+    }
+
     /// Whether both are the groups of one placement.
     #[cfg(test)]
     pub(crate) fn same(&self, other: &KeptGroups) -> bool {
@@ -261,8 +263,8 @@ impl Share {
 }
 
 impl Placed<'_> {
-    /// The groups this placement keeps, to hand to a later placement of the same table at the
-    /// same estimate on the same grid ([`RelativeTable::placed_keeping`]).
+    /// The groups this placement keeps (tests compare them by identity).
+    #[cfg(test)]
     pub(crate) fn kept(&self) -> KeptGroups {
         KeptGroups(self.shares.clone())
     }

@@ -4,8 +4,8 @@
 //! build the tables' observation, update through the core's `policy::observe`, the node's whole
 //! handler, the outputs (`/wrt/belief` first) and encoding `/wrt/belief`.
 //!
-//! - **probe**: the demo scenario (`config/demo.toml`, a 35 301-cell grid), the prior of
-//!   `tests/ros/bench_estimator_latency.py` and its `push_x_middle` reading after 0.24 m.
+//! - **probe**: the demo scenario (`config/demo.toml`, a 35 301-cell grid), its prior (which
+//!   `tests/ros/bench_estimator_latency.py` uses too) and the `push_x_middle` reading after 0.24 m.
 //! - **arm**: the pitcher's tables (built into the table cache when missing) on the experiment's
 //!   widest prior, one handle-grasp contact with the pitcher 2 cm aside and 17 degrees turned, as
 //!   sim_arm reports it.
@@ -20,7 +20,6 @@ use wrt::belief::{Belief, Observation};
 use wrt::bench::{Timing, time, timing_of};
 use wrt::experiment::ArmFiles;
 use wrt::policy::{WrtModels, observe};
-use wrt::sim::{Environment, Trajectory};
 use wrt::world::Pose2;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
@@ -30,7 +29,7 @@ use super::{
     ArmReader, Backend, ContactReader, Estimator, KEPT_PLACEMENTS, OutputSettings,
     PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT,
 };
-use crate::sim_arm::{contact_observation, trajectory_command};
+use crate::sim_arm::simulated_exchange;
 use crate::{Error, Result};
 
 /// One backend's estimator with a prior, a command and the contact that answers it.
@@ -120,13 +119,16 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
                 .observation(self.wrt, &self.placed_at, &self.contact)
                 .expect("read above")
         });
-        let observe_core = time(budget, 3, || {
+        // Each call on a fresh copy of the prior, the copy made outside the timed part.
+        let mut observe_core = Vec::new();
+        let start = std::time::Instant::now();
+        while observe_core.len() < 3 || start.elapsed() < budget {
             let mut b = self.prior.clone();
+            let t = std::time::Instant::now();
             observe(models, self.wrt, &self.placed_at, &self.observation, &mut b)
                 .expect("possible under the prior");
-            b
-        });
-        let clone = time(budget, 3, || self.prior.clone());
+            observe_core.push(t.elapsed().as_nanos() as f64);
+        }
         let mut on_contact = Vec::new();
         let start = std::time::Instant::now();
         while on_contact.len() < 3 || start.elapsed() < budget {
@@ -152,10 +154,7 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
             posterior_cells: msg.cell_indices.len(),
             decode,
             observation,
-            observe_core: Timing {
-                median_ns: (observe_core.median_ns - clone.median_ns).max(0.0),
-                ..observe_core
-            },
+            observe_core: timing_of(observe_core),
             on_contact: timing_of(on_contact),
             belief_message,
             pose_and_markers,
@@ -175,8 +174,8 @@ pub struct PathTimings {
     pub decode: Timing,
     /// The message to the tables' observation.
     pub observation: Timing,
-    /// The core's update (the placement kept, as the node has it), the prior's clone
-    /// subtracted from the median.
+    /// The core's update (the placement kept, as the node has it), on a copy of the prior made
+    /// outside the timed part.
     pub observe_core: Timing,
     /// The node's handler: checks, observation, update.
     pub on_contact: Timing,
@@ -201,20 +200,24 @@ impl PathTimings {
     }
 }
 
-/// The probe backend's workload on the demo scenario `scenario` (`config/demo.toml`).
+/// The probe backend's workload on the demo scenario `scenario` (`config/demo.toml`): its prior,
+/// then `push_x_middle` placed at the prior's mean, reading 0.24 m.
 ///
 /// # Errors
-/// As [`Backend::load`]; a workload the models refuse.
+/// The scenario's errors, as [`Backend::load`] gives them; a workload the models refuse.
 pub fn probe(scenario: &Path) -> Result<PathWorkload<wrt::probe::models::ProbeModels>> {
+    let shown = scenario.display().to_string();
+    let s: wrt::probe::demo::Scenario = wrt::config::load_toml(scenario)
+        .map_err(|e| Error::model(format!("probe scenario {shown}"), e))?;
     let Backend::Probe {
         models,
         grid,
         prune_below,
-    } = Backend::load("probe", scenario)?
+    } = Backend::probe(&s).map_err(|e| Error::model(format!("probe scenario {shown}"), e))?
     else {
-        unreachable!("model probe loads the probe backend")
+        unreachable!("Backend::probe makes the probe backend")
     };
-    let at = Pose2::new(0.6, 0.0, 0.0);
+    let at = s.prior.mean;
     let command = TrajectoryCommand {
         command_id: 1,
         wrt_name: "push_x_middle".into(),
@@ -230,7 +233,7 @@ pub fn probe(scenario: &Path) -> Result<PathWorkload<wrt::probe::models::ProbeMo
         forces: vec![1.0],
         ..Default::default()
     };
-    let estimate = crate::replay::demo::pose_estimate(at, [0.03, 0.03, 0.157]);
+    let estimate = crate::replay::demo::pose_estimate(at, s.prior.std);
     PathWorkload::new(
         Estimator::new(models, grid, prune_below, 1000),
         estimate,
@@ -263,14 +266,16 @@ pub fn arm(object: &str, cache: &Path) -> Result<PathWorkload<ArmReader>> {
         .find(|w| w.role == wrt::policy::Role::Goal)
         .ok_or_else(|| Error::invalid("the arm workload", "the library has no goal WRT"))?
         .clone();
-    let sim = models.simulator().clone();
-    let height = models.table_height();
-    let command = trajectory_command(&sim, &wrt, &e, height, 1).map_err(model)?;
     let truth = Pose2::new(e.x + 0.004, e.y + 0.022, e.theta - 0.305);
-    let env = Environment::from_scene_at(&parts.scene, &truth).map_err(model)?;
-    let t = Trajectory::from_wrt(&wrt, &e, height).map_err(model)?;
-    let exec = sim.execute(&t, &env).map_err(model)?;
-    let contact = contact_observation(sim.robot(), 1, &exec, Default::default());
+    let (command, contact) =
+        simulated_exchange(models.simulator(), &parts.scene, &wrt, &e, &truth, 1)
+            .map_err(model)?
+            .ok_or_else(|| {
+                Error::invalid(
+                    "the arm workload",
+                    format!("{} cannot run at the prior's mean", wrt.name),
+                )
+            })?;
     let reader = ArmReader::new(
         models.keeping_placements(KEPT_PLACEMENTS),
         parts.tables.observation,

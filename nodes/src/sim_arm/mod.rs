@@ -745,6 +745,39 @@ pub fn trajectory_command(
     })
 }
 
+/// What an executive and sim_arm would send for `wrt` placed at `e` with the object of `scene`
+/// truly at `truth`: the command ([`trajectory_command`], id `command_id`) and the contact of its
+/// noise-free execution ([`contact_observation`]); `None` when the path cannot be placed, is not
+/// feasible, or its motion fails. For benchmarks that feed the belief_estimator without DDS or a
+/// running sim_arm.
+///
+/// # Errors
+/// The simulator's errors; [`ErrorKind::Unreachable`](wrt::ErrorKind::Unreachable) for a via-point
+/// the arm cannot reach.
+pub fn simulated_exchange(
+    sim: &Simulator,
+    scene: &Scene,
+    wrt: &wrt::wrt::Wrt,
+    e: &Pose2,
+    truth: &Pose2,
+    command_id: u64,
+) -> wrt::Result<Option<(TrajectoryCommand, ContactObservation)>> {
+    let height = scene.table().height();
+    let Ok(t) = Trajectory::from_wrt(wrt, e, height) else {
+        return Ok(None);
+    };
+    let exec = sim.execute(&t, &Environment::from_scene_at(scene, truth)?)?;
+    if matches!(
+        exec.outcome,
+        MotionEnd::Infeasible { .. } | MotionEnd::Failed { .. }
+    ) {
+        return Ok(None);
+    }
+    let command = trajectory_command(sim, wrt, e, height, command_id)?;
+    let contact = contact_observation(sim.robot(), command_id, &exec, Header::default());
+    Ok(Some((command, contact)))
+}
+
 /// Spread, then the F1, F2, F3 proximal angles: `finger_angles` of a `ContactObservation`.
 pub fn hand_angles(h: &HandConfig) -> Vec<f64> {
     vec![h.spread, h.proximal[0], h.proximal[1], h.proximal[2]]
