@@ -4,6 +4,7 @@ project(wrt_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(action_msgs REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
@@ -59,7 +60,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ContactObservation.msg"
   "msg/ExecutionStatus.msg"
   "msg/TrajectoryCommand.msg"
-  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs trajectory_msgs
+  "action/ExecuteGrasp.action"
+  DEPENDENCIES action_msgs builtin_interfaces std_msgs geometry_msgs sensor_msgs trajectory_msgs
     visualization_msgs
 )
 

@@ -39,17 +39,23 @@ fn main() {
 fn run() -> Result<(), String> {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?);
     println!("cargo:rerun-if-changed=msg");
+    println!("cargo:rerun-if-changed=action");
     println!("cargo:rerun-if-changed=std");
     println!("cargo:rerun-if-changed=src/idl.rs");
     println!("cargo:rerun-if-changed=src/error.rs");
 
     let mut entries: BTreeMap<String, Entry> = BTreeMap::new();
     let mut services: Vec<(String, String)> = Vec::new();
-    let mut sources: Vec<(String, PathBuf)> = vec![(OWN_PACKAGE.to_owned(), root.join("msg"))];
+    let mut actions: Vec<(String, String)> = Vec::new();
+    let mut sources: Vec<(String, PathBuf)> = vec![
+        (OWN_PACKAGE.to_owned(), root.join("msg")),
+        (OWN_PACKAGE.to_owned(), root.join("action")),
+    ];
     for pkg in sorted_dir(&root.join("std"))? {
         let name = file_name(&pkg);
-        sources.push((name.clone(), pkg.join("msg")));
-        sources.push((name, pkg.join("srv")));
+        for interface in ["msg", "srv", "action"] {
+            sources.push((name.clone(), pkg.join(interface)));
+        }
     }
     for (package, dir) in &sources {
         if !dir.is_dir() {
@@ -71,9 +77,16 @@ fn run() -> Result<(), String> {
                 Some("srv") => {
                     let (req, resp) =
                         idl::parse_srv(package, &stem, &text).map_err(|e| e.to_string())?;
-                    let (req_text, resp_text) = split_srv_text(&text);
                     services.push((package.clone(), stem.clone()));
-                    for (spec, text) in [(req, req_text), (resp, resp_text)] {
+                    for (spec, text) in [req, resp].into_iter().zip(split_parts(&text)) {
+                        entries.insert(spec.type_name(), Entry { spec, text });
+                    }
+                }
+                Some("action") => {
+                    let specs =
+                        idl::parse_action(package, &stem, &text).map_err(|e| e.to_string())?;
+                    actions.push((package.clone(), stem.clone()));
+                    for (spec, text) in specs.into_iter().zip(split_parts(&text)) {
                         entries.insert(spec.type_name(), Entry { spec, text });
                     }
                 }
@@ -113,6 +126,9 @@ fn run() -> Result<(), String> {
         for (pkg, srv) in services.iter().filter(|(p, _)| p == package) {
             gen_service(&mut out, pkg, srv);
         }
+        for (pkg, action) in actions.iter().filter(|(p, _)| p == package) {
+            gen_action(&mut out, pkg, action);
+        }
         writeln!(out, "}}").unwrap();
     }
     gen_registry(&mut out, &entries);
@@ -137,8 +153,8 @@ fn file_name(p: &Path) -> String {
         .unwrap_or_default()
 }
 
-/// The request and response texts of a `.srv`, split at its `---` line.
-fn split_srv_text(text: &str) -> (String, String) {
+/// The texts of the parts of a `.srv` or `.action`, split at its `---` lines.
+fn split_parts(text: &str) -> Vec<String> {
     let mut parts = vec![String::new()];
     for line in text.lines() {
         if line.trim() == "---" {
@@ -149,8 +165,7 @@ fn split_srv_text(text: &str) -> (String, String) {
             last.push('\n');
         }
     }
-    let resp = parts.pop().unwrap_or_default();
-    (parts.pop().unwrap_or_default(), resp)
+    parts
 }
 
 fn check_references(entries: &BTreeMap<String, Entry>) -> Result<(), String> {
@@ -415,6 +430,28 @@ fn gen_service(out: &mut String, package: &str, srv: &str) {
     writeln!(
         out,
         "    const TYPE_NAME: &'static str = \"{package}/srv/{srv}\";"
+    )
+    .unwrap();
+    writeln!(out, "}}").unwrap();
+}
+
+fn gen_action(out: &mut String, package: &str, action: &str) {
+    writeln!(
+        out,
+        "/// `{package}/action/{action}`: pairs [`{action}Goal`], [`{action}Result`] and [`{action}Feedback`]."
+    )
+    .unwrap();
+    writeln!(out, "#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]").unwrap();
+    writeln!(out, "pub struct {action};").unwrap();
+    writeln!(out, "impl crate::RosAction for {action} {{").unwrap();
+    writeln!(out, "    type Goal = {action}Goal;").unwrap();
+    writeln!(out, "    type Result = {action}Result;").unwrap();
+    writeln!(out, "    type Feedback = {action}Feedback;").unwrap();
+    writeln!(out, "    const PACKAGE: &'static str = {package:?};").unwrap();
+    writeln!(out, "    const NAME: &'static str = {action:?};").unwrap();
+    writeln!(
+        out,
+        "    const TYPE_NAME: &'static str = \"{package}/action/{action}\";"
     )
     .unwrap();
     writeln!(out, "}}").unwrap();

@@ -214,7 +214,8 @@ pub struct Constant {
 pub struct MsgSpec {
     /// The package it belongs to.
     pub package: String,
-    /// `msg` for messages, `srv` for service requests and responses.
+    /// `msg` for messages, `srv` for service requests and responses, `action` for an action's
+    /// goal, result and feedback.
     pub interface: &'static str,
     /// The type name (`Trigger_Request` for a service request).
     pub name: String,
@@ -299,32 +300,61 @@ pub fn parse_msg(package: &str, name: &str, text: &str) -> Result<MsgSpec> {
 /// # Errors
 /// As [`parse_msg`], and when the text does not have exactly one `---` separator.
 pub fn parse_srv(package: &str, name: &str, text: &str) -> Result<(MsgSpec, MsgSpec)> {
-    let file = format!("{package}/srv/{name}");
+    let [request, response] = parse_halves(package, "srv", name, text, ["Request", "Response"])?;
+    Ok((request, response))
+}
+
+/// Parses a `.action` text into its goal (`Name_Goal`), result (`Name_Result`) and feedback
+/// (`Name_Feedback`), as rosidl names them.
+///
+/// # Errors
+/// As [`parse_msg`], and when the text does not have exactly two `---` separators.
+pub fn parse_action(package: &str, name: &str, text: &str) -> Result<[MsgSpec; 3]> {
+    parse_halves(
+        package,
+        "action",
+        name,
+        text,
+        ["Goal", "Result", "Feedback"],
+    )
+}
+
+/// The `N` parts of a `.srv` or `.action` text, named `Name_<suffix>`.
+fn parse_halves<const N: usize>(
+    package: &str,
+    interface: &'static str,
+    name: &str,
+    text: &str,
+    suffixes: [&str; N],
+) -> Result<[MsgSpec; N]> {
+    let file = format!("{package}/{interface}/{name}");
     let parts = parse_parts(package, &file, text)?;
-    if parts.len() != 2 {
-        let line = parts.get(2).map_or(text.lines().count(), |p| p.0);
+    if parts.len() != N {
+        let line = parts.get(N).map_or(text.lines().count(), |p| p.0);
         return Err(Error::parse(
             &file,
             line,
             format!(
-                "a .srv needs exactly one '---' line, found {}",
+                "a .{interface} needs exactly {} '---' line{}, found {}",
+                N - 1,
+                if N == 2 { "" } else { "s" },
                 parts.len() - 1
             ),
         ));
     }
-    let mut it = parts.into_iter().zip(["Request", "Response"]).map(
-        |((_, doc, fields, constants), half)| MsgSpec {
+    let specs: Vec<MsgSpec> = parts
+        .into_iter()
+        .zip(suffixes)
+        .map(|((_, doc, fields, constants), suffix)| MsgSpec {
             package: package.to_owned(),
-            interface: "srv",
-            name: format!("{name}_{half}"),
+            interface,
+            name: format!("{name}_{suffix}"),
             doc,
             fields,
             constants,
-        },
-    );
-    let request = it.next().expect("two parts zipped with two halves");
-    let response = it.next().expect("two parts zipped with two halves");
-    Ok((request, response))
+        })
+        .collect();
+    Ok(specs.try_into().expect("N parts zipped with N suffixes"))
 }
 
 /// A part of an interface text: its first line number, doc, fields and constants.
@@ -729,5 +759,34 @@ mod tests {
         assert!(e.to_string().contains("found 0"), "{e}");
         let e = parse_srv("p", "S", "---\n---\n").unwrap_err();
         assert!(e.to_string().contains("found 2"), "{e}");
+    }
+
+    #[test]
+    fn parses_an_action_into_goal_result_and_feedback() {
+        let [goal, result, feedback] = parse_action(
+            "p",
+            "Grasp",
+            "uint32 n\n---\nbool ok\n---\n# per step\nfloat64 x\n",
+        )
+        .unwrap();
+        assert_eq!(goal.type_name(), "p/action/Grasp_Goal");
+        assert_eq!(result.type_name(), "p/action/Grasp_Result");
+        assert_eq!(feedback.type_name(), "p/action/Grasp_Feedback");
+        assert_eq!(field_names(&goal), ["n"]);
+        assert_eq!(field_names(&result), ["ok"]);
+        assert_eq!(field_names(&feedback), ["x"]);
+    }
+
+    #[test]
+    fn an_action_needs_two_separators() {
+        for (text, found) in [("bool a\n", 0), ("---\n", 1), ("---\n---\n---\n", 3)] {
+            let e = parse_action("p", "A", text).unwrap_err();
+            assert!(e.to_string().contains("p/action/A"), "{e}");
+            assert!(
+                e.to_string()
+                    .contains(&format!("2 '---' lines, found {found}")),
+                "{e}"
+            );
+        }
     }
 }

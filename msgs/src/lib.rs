@@ -1,14 +1,16 @@
 //! # wrt_msgs: the ROS 2 interfaces of wrt, as serde types
 //!
 //! The `.msg` files of this package (`msgs/msg/`) and the standard ROS 2 interfaces the project
-//! uses (`msgs/std/<package>/{msg,srv}/`, written out as text) are the single source of truth:
+//! uses (`msgs/std/<package>/{msg,srv}/`, written out as text) and its action (`msgs/action/`) are the single source of truth:
 //! the build script parses them ([`idl`]) and generates one serde struct per type, so a field
 //! cannot drift from its `.msg`. The same folder is a standard ament interface package that a
 //! ROS 2 user builds with colcon.
 //!
 //! - This package's messages are in [`msg`]: [`msg::TrajectoryCommand`],
 //!   [`msg::ContactObservation`], [`msg::Belief`] (over a [`msg::BeliefGrid`]) and
-//!   [`msg::ExecutionStatus`].
+//!   [`msg::ExecutionStatus`]; its action [`msg::ExecuteGrasp`] (one grasp episode, served by
+//!   `wrt_selector`) pairs [`msg::ExecuteGraspGoal`], [`msg::ExecuteGraspResult`] and
+//!   [`msg::ExecuteGraspFeedback`].
 //! - The standard ones keep their package as module: [`std_msgs::Header`],
 //!   [`geometry_msgs::Pose2D`], [`sensor_msgs::JointState`],
 //!   [`trajectory_msgs::JointTrajectory`], [`visualization_msgs::MarkerArray`],
@@ -78,6 +80,23 @@ pub trait RosService {
     const TYPE_NAME: &'static str;
 }
 
+/// A ROS 2 action: its goal, result and feedback types and its name. ros2-client wraps them in
+/// the action's services and topics (`SendGoal`, `GetResult`, `FeedbackMessage`).
+pub trait RosAction {
+    /// The goal type (`Name_Goal` in ROS).
+    type Goal: RosType;
+    /// The result type (`Name_Result` in ROS).
+    type Result: RosType;
+    /// The feedback type (`Name_Feedback` in ROS).
+    type Feedback: RosType;
+    /// The ROS package, e.g. `wrt_msgs`.
+    const PACKAGE: &'static str;
+    /// The action type's name, e.g. `ExecuteGrasp`.
+    const NAME: &'static str;
+    /// The full name: `wrt_msgs/action/ExecuteGrasp`.
+    const TYPE_NAME: &'static str;
+}
+
 /// One row of [`TYPES`]: a type's name, definition and schema, for lookups at run time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TypeEntry {
@@ -114,6 +133,12 @@ pub fn message_type_name<T: RosType>() -> ros2_client::MessageTypeName {
 #[cfg(feature = "ros2")]
 pub fn service_type_name<S: RosService>() -> ros2_client::ServiceTypeName {
     ros2_client::ServiceTypeName::new(S::PACKAGE, S::NAME)
+}
+
+/// The `ros2_client` name of an action type, for `create_action_server` / `create_action_client`.
+#[cfg(feature = "ros2")]
+pub fn action_type_name<A: RosAction>() -> ros2_client::ActionTypeName {
+    ros2_client::ActionTypeName::new(A::PACKAGE, A::NAME)
 }
 
 include!(concat!(env!("OUT_DIR"), "/generated.rs"));

@@ -120,6 +120,8 @@ fn kind_cell(k: Kind) -> &'static str {
         Kind::Publisher => "publisher",
         Kind::Subscription => "subscription",
         Kind::Server => "server",
+        Kind::Client => "client",
+        Kind::ActionServer => "action server",
     }
 }
 

@@ -39,6 +39,11 @@ pub const EXECUTION_STATUS: &str = "/wrt/execution_status";
 /// `wrt_selector`; called by the launch script or a user.
 pub const START_EPISODE: &str = "~/start_episode";
 
+/// One grasp episode as a ROS 2 action (`wrt_msgs/action/ExecuteGrasp`): goal, one feedback per
+/// decision, result; cancelable. Served by `wrt_selector` under its name; called by a user's
+/// action client (`ros2 action send_goal`, rclpy's `ActionClient`).
+pub const EXECUTE_GRASP: &str = "~/execute_grasp";
+
 /// The WAM's joint states, the seven arm joints (`sensor_msgs/JointState`), as the real driver
 /// names the topic. Published by `sim_arm`, for ROS tools and the recorder.
 pub const WAM_JOINT_STATES: &str = "/wam/joint_states";

@@ -225,9 +225,10 @@ def check_node(domain, node, cmd, ready, rows, flows=None, advertised_as=None):
                     f"{p.what()}: refused on {p.incompatible}, the table says {policies}"
                 )
 
-        # What the node's endpoints advertise, as the table says (services' hidden topics aside).
+        # What the node's endpoints advertise, as the table says (services' and actions' hidden
+        # topics aside: tests/ros/test_action.py checks the action with rclpy's ActionClient).
         for row in rows:
-            if row["kind"] == "server":
+            if row["kind"] not in ("publisher", "subscription"):
                 continue
             want = advertised_as(row) if advertised_as else row
             if want is None:
@@ -333,5 +334,5 @@ def test_the_table_parses_and_covers_every_node():
     for r in rows:
         for profile in PROFILES:
             expect(r[profile])
-        if r["kind"] != "server" and r["reliability"] != "as offered":
+        if r["kind"] in ("publisher", "subscription") and r["reliability"] != "as offered":
             message_class(r["type"])

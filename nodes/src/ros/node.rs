@@ -5,18 +5,21 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use ros2_client::action::{ActionServer, ActionServerQosPolicies};
+use ros2_client::{Client, Publisher, Server, ServiceMapping, Subscription};
 use ros2_client::{
     Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
 };
-use ros2_client::{Publisher, Server, ServiceMapping, Subscription};
 use serde::Serialize;
-use wrt_msgs::{RosService, RosType, message_type_name, service_type_name};
+use wrt_msgs::{
+    RosAction, RosService, RosType, action_type_name, message_type_name, service_type_name,
+};
 
 use super::args::{CommandLine, LogLevel};
 use super::log::Logger;
 use super::names::Names;
 use super::params::{ParamTable, Params, read_params_file};
-use super::qos::{Endpoint, EndpointQos, Kind};
+use super::qos::{ACTION_STATUS, Endpoint, EndpointQos, Kind};
 use crate::{Error, Result};
 
 /// Everything a node needs before it touches DDS, checked: names, parameters, log level.
@@ -229,6 +232,68 @@ impl RosNode {
                 qos,
             )
             .map_err(|e| Error::ros(format!("service server {full}"), e))
+    }
+
+    /// A client of service `S` at `endpoint`'s name (resolved and remapped), with its QoS for
+    /// requests and replies, in the request/reply mapping of ROS 2 since Dashing.
+    ///
+    /// # Errors
+    /// As [`RosNode::publisher`].
+    pub fn client<S: RosService>(
+        &mut self,
+        endpoint: &Endpoint,
+    ) -> Result<Client<S::Request, S::Response>>
+    where
+        S::Request: Message,
+        S::Response: Message,
+    {
+        let qos = Self::check(endpoint, Kind::Client, S::TYPE_NAME)?;
+        let full = self.names.resolve(endpoint.name)?;
+        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        self.node
+            .create_client::<S::Request, S::Response>(
+                ServiceMapping::Enhanced,
+                &parsed,
+                &service_type_name::<S>(),
+                qos.clone(),
+                qos,
+            )
+            .map_err(|e| Error::ros(format!("service client {full}"), e))
+    }
+
+    /// A server of action `A` at `endpoint`'s name (resolved and remapped): its services and
+    /// feedback with the endpoint's QoS, its status with [`ACTION_STATUS`], as rcl_action
+    /// makes them.
+    ///
+    /// # Errors
+    /// As [`RosNode::publisher`].
+    pub fn action_server<A: RosAction>(
+        &mut self,
+        endpoint: &Endpoint,
+    ) -> Result<ActionServer<A::Goal, A::Result, A::Feedback>>
+    where
+        A::Goal: Message,
+        A::Result: Message,
+        A::Feedback: Message,
+    {
+        let qos = Self::check(endpoint, Kind::ActionServer, A::TYPE_NAME)?;
+        let full = self.names.resolve(endpoint.name)?;
+        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        let policies = ActionServerQosPolicies {
+            goal_service: qos.clone(),
+            result_service: qos.clone(),
+            cancel_service: qos.clone(),
+            feedback_publisher: qos,
+            status_publisher: ACTION_STATUS.profile(),
+        };
+        self.node
+            .create_action_server::<A::Goal, A::Result, A::Feedback>(
+                ServiceMapping::Enhanced,
+                &parsed,
+                &action_type_name::<A>(),
+                policies,
+            )
+            .map_err(|e| Error::ros(format!("action server {full}"), e))
     }
 
     /// Publishes `m` on `publisher` (of `topic`). A failure is logged as an error on `/rosout`

@@ -101,7 +101,16 @@ pub enum Kind {
     Subscription,
     /// A service server: a reader of requests and a writer of replies, both with the same QoS.
     Server,
+    /// A service client: a writer of requests and a reader of replies, both with the same QoS.
+    Client,
+    /// An action server: the goal, cancel and result services and the feedback topic with the
+    /// endpoint's QoS, the status topic with [`ACTION_STATUS`] (rcl_action's defaults).
+    ActionServer,
 }
+
+/// The QoS of an action's status topic: rcl_action's `rcl_action_qos_profile_status_default`
+/// (reliable, transient local, keep last 1), which rclpy's `ActionClient` asks for.
+pub const ACTION_STATUS: Qos = LATCHED;
 
 /// The QoS of an endpoint: fixed, or (the recorder's readers) derived from the publishers found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -160,6 +169,27 @@ impl Endpoint {
             other => other,
         };
         Endpoint { qos, ..self }
+    }
+
+    /// A client of service `type_name` at `name`, with `qos` for requests and replies.
+    pub const fn client(name: &'static str, type_name: &'static str, qos: Qos) -> Endpoint {
+        Endpoint {
+            name,
+            type_name,
+            kind: Kind::Client,
+            qos: EndpointQos::Fixed(qos),
+        }
+    }
+
+    /// A server of action `type_name` (`pkg/action/Type`) at `name`, with `qos` for its
+    /// services and feedback (the status topic has [`ACTION_STATUS`]).
+    pub const fn action_server(name: &'static str, type_name: &'static str, qos: Qos) -> Endpoint {
+        Endpoint {
+            name,
+            type_name,
+            kind: Kind::ActionServer,
+            qos: EndpointQos::Fixed(qos),
+        }
     }
 
     /// A server of service `type_name` at `name`, with `qos` for requests and replies.
@@ -240,7 +270,9 @@ pub const USER_PROFILES: [UserProfile; 3] = [
 /// Whether an rclpy peer using `user` for the counterpart of `endpoint` (a subscription to a
 /// publisher, a publisher to a subscription, a client of a server with `user` both ways) is
 /// matched: `Ok(())`, or the policies DDS refuses on. `None` for a server and a profile other
-/// than the default, which is the only one rclpy's clients use.
+/// than the default, which is the only one rclpy's clients use. `None` too for a client and an
+/// action server: their counterparts (a service server, an `ActionClient`) take the QoS rcl
+/// gives them, which the endpoint's QoS is.
 pub fn user_outcome(endpoint: &Endpoint, user: &UserProfile) -> Option<Result<(), Vec<Policy>>> {
     let ours = match endpoint.qos {
         EndpointQos::Fixed(q) => q,
@@ -250,6 +282,7 @@ pub fn user_outcome(endpoint: &Endpoint, user: &UserProfile) -> Option<Result<()
     let refused = match endpoint.kind {
         Kind::Publisher => incompatible(ours, user.qos),
         Kind::Subscription => incompatible(user.qos, ours),
+        Kind::Client | Kind::ActionServer => return None,
         Kind::Server => {
             if user.name != USER_PROFILES[0].name {
                 return None;

@@ -8,7 +8,8 @@
 //! [`Robust`] controller, the same code the experiment runs.
 //!
 //! An episode:
-//! 1. starts (service call, or the first belief with `autostart`) on the latest `/wrt/belief`;
+//! 1. starts (a goal of the `execute_grasp` action, a `start_episode` call, or the first belief
+//!    with `autostart`) on the latest `/wrt/belief`;
 //! 2. the controller chooses a WRT at `w*(b)`; the selector publishes an `ExecutionStatus` and a
 //!    `TrajectoryCommand` (a fresh `command_id`, `estimated_pose = w*(b)`, the joint path);
 //! 3. it waits for the `ContactObservation` answering that id (the arm's outcome) and then for
@@ -35,8 +36,15 @@
 //!   belief is the same. If the restarted estimator missed the pending command, its answer is
 //!   refused there and the selector's belief timeout aborts the episode.
 //! - An `OUTCOME_INFEASIBLE` answer ends the episode as `infeasible`.
+//!
+//! # Canceling
+//! [`Selector::cancel`] ends the episode as `canceled` before its next command: at once when it
+//! waits for a belief (the arm stands still), or when the running command's answer arrives (or
+//! its contact timeout expires). The end comes with [`Action::GoHome`] first, so the node sends
+//! the arm home before it reports the end.
 
 mod commands;
+pub mod goal;
 pub mod node;
 mod session;
 
@@ -59,6 +67,9 @@ use crate::wire::{self, Limits, Rejected, refused};
 /// The `ending` of an episode the selector stopped itself (a timeout, a lost belief).
 pub const ABORTED: &str = "aborted";
 
+/// The `ending` of an episode canceled by its action client.
+pub const CANCELED: &str = "canceled";
+
 /// What the node should publish, in order.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -66,6 +77,8 @@ pub enum Action {
     Command(TrajectoryCommand),
     /// On `/wrt/execution_status`.
     Status(ExecutionStatus),
+    /// Send the arm home (the arm's `go_home` service): the episode was canceled.
+    GoHome,
 }
 
 /// What the selector is waiting for, so the node can arm the matching timeout.
@@ -96,8 +109,43 @@ pub struct SelectorSettings {
 #[derive(Debug, Clone, PartialEq)]
 enum Phase {
     Idle,
-    AwaitContact { id: u64 },
-    AwaitBelief { id: u64 },
+    AwaitContact {
+        id: u64,
+    },
+    AwaitBelief {
+        id: u64,
+    },
+    /// Canceled while command `id` runs: the end waits for its answer.
+    Canceling {
+        id: u64,
+    },
+}
+
+/// What the latest belief message said of itself, for the action's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeliefSummary {
+    /// The last command whose observation it includes (0: a prior).
+    pub command_id: u64,
+    /// w*(b).
+    pub most_likely_pose: wrt_msgs::geometry_msgs::Pose2D,
+    /// H(b) (nats).
+    pub entropy: f64,
+    /// The probability of the goal condition, as the estimator computed it.
+    pub goal_probability: f64,
+    /// b(failed).
+    pub failed_probability: f64,
+}
+
+impl BeliefSummary {
+    fn of(msg: &BeliefMsg) -> BeliefSummary {
+        BeliefSummary {
+            command_id: msg.command_id,
+            most_likely_pose: msg.most_likely_pose.clone(),
+            entropy: msg.entropy,
+            goal_probability: msg.goal_probability,
+            failed_probability: msg.failed_probability,
+        }
+    }
 }
 
 /// The decision last sent, for the statuses that follow it.
@@ -116,9 +164,13 @@ pub struct Selector<'m, M: WrtModels + CommandWriter> {
     grid: Arc<Grid>,
     prune_below: f64,
     settings: SelectorSettings,
+    /// The settings of the running (or last) episode: [`Selector::settings`] with what its
+    /// goal asked for.
+    episode: SelectorSettings,
     controller: Option<Robust<'m, M>>,
     phase: Phase,
     latest: Option<(u64, Belief)>,
+    latest_summary: Option<BeliefSummary>,
     /// The `command_id` of the belief the running episode stands on.
     standing_on: u64,
     sent: Option<Sent>,
@@ -143,10 +195,12 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             models,
             grid,
             prune_below,
+            episode: settings.clone(),
             settings,
             controller: None,
             phase: Phase::Idle,
             latest: None,
+            latest_summary: None,
             standing_on: 0,
             sent: None,
             next_id: first_id.max(1),
@@ -176,9 +230,19 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     pub fn awaiting(&self) -> Awaiting {
         match self.phase {
             Phase::Idle => Awaiting::Nothing,
-            Phase::AwaitContact { id } => Awaiting::Contact(id),
+            Phase::AwaitContact { id } | Phase::Canceling { id } => Awaiting::Contact(id),
             Phase::AwaitBelief { id, .. } => Awaiting::Belief(id),
         }
+    }
+
+    /// The node's settings, which an episode's goal may override ([`goal::episode_settings`]).
+    pub fn settings(&self) -> &SelectorSettings {
+        &self.settings
+    }
+
+    /// What the latest belief said of itself; `None` before any.
+    pub fn belief_summary(&self) -> Option<&BeliefSummary> {
+        self.latest_summary.as_ref()
     }
 
     /// The last status published (the final one once an episode is over).
@@ -186,11 +250,25 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         self.last_status.as_ref()
     }
 
-    /// Starts an episode on the latest belief and makes its first decision.
+    /// Starts an episode with the node's settings on the latest belief and makes its first
+    /// decision.
     ///
     /// # Errors
     /// [`Rejected`] when an episode is running or no belief was received yet; nothing changes.
     pub fn start(&mut self, stamp: Time) -> Result<Vec<Action>, Rejected> {
+        self.start_with(self.settings.clone(), stamp)
+    }
+
+    /// [`Selector::start`] with `settings` for this episode only (an action goal's; the frame
+    /// stays the node's).
+    ///
+    /// # Errors
+    /// As [`Selector::start`].
+    pub fn start_with(
+        &mut self,
+        settings: SelectorSettings,
+        stamp: Time,
+    ) -> Result<Vec<Action>, Rejected> {
         if self.running() {
             let id = self.sent.as_ref().map_or(0, |s| s.id);
             return Err(Rejected(format!(
@@ -202,10 +280,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                 "no belief received on /wrt/belief yet; not started".into(),
             ));
         };
+        self.episode = SelectorSettings {
+            frame_id: self.settings.frame_id.clone(),
+            ..settings
+        };
         self.controller = Some(Robust::with_mode(
             self.models,
-            self.settings.controller,
-            self.settings.mode,
+            self.episode.controller,
+            self.episode.mode,
         ));
         self.standing_on = standing_on;
         self.sent = None;
@@ -227,6 +309,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         let b = self.belief_of(msg)?;
         let id = msg.command_id;
         self.latest = Some((id, b.clone()));
+        self.latest_summary = Some(BeliefSummary::of(msg));
         match self.phase {
             // Cannot fail: no episode runs and a belief was just taken.
             Phase::Idle if self.autostarts() => self.start(stamp),
@@ -269,11 +352,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         let id = msg.command_id;
         let reject = crate::wire::command_rejecter(CONTACT_OBSERVATION, id, "ignored");
         wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
-        let Phase::AwaitContact { id: want } = self.phase else {
+        let (Phase::AwaitContact { id: want } | Phase::Canceling { id: want }) = self.phase else {
             return Err(reject("not waiting for a contact observation".into()));
         };
         if id != want {
             return Err(reject(format!("waiting for command {want}")));
+        }
+        if matches!(self.phase, Phase::Canceling { .. }) {
+            return Ok(self.end_canceled(format!("canceled while command {id} ran"), stamp));
         }
         match msg.outcome {
             ContactObservation::OUTCOME_INFEASIBLE => {
@@ -309,13 +395,49 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         }
     }
 
-    /// Stops the running episode as aborted because of `why` (a timeout, a shutdown). Nothing
-    /// without a running episode.
+    /// Stops the running episode as aborted because of `why` (a timeout, a shutdown); one being
+    /// canceled ends as canceled. Nothing without a running episode.
     pub fn abort(&mut self, why: &str, stamp: Time) -> Vec<Action> {
-        if !self.running() {
-            return vec![];
+        match self.phase {
+            Phase::Idle => vec![],
+            Phase::Canceling { id } => {
+                self.end_canceled(format!("canceled while command {id} ran ({why})"), stamp)
+            }
+            _ => self.end(ABORTED, false, format!("{why}; episode aborted"), stamp),
         }
-        self.end(ABORTED, false, format!("{why}; episode aborted"), stamp)
+    }
+
+    /// Cancels the running episode: no further command is sent. It ends as [`CANCELED`], with
+    /// [`Action::GoHome`] first, at once when no command runs; otherwise when the running
+    /// command's answer arrives (or its contact timeout expires), since the arm cannot be sent
+    /// home mid-motion. Nothing without a running episode, or when one is being canceled.
+    pub fn cancel(&mut self, stamp: Time) -> Vec<Action> {
+        match self.phase {
+            Phase::Idle | Phase::Canceling { .. } => vec![],
+            Phase::AwaitContact { id } => {
+                self.phase = Phase::Canceling { id };
+                vec![]
+            }
+            Phase::AwaitBelief { id } => {
+                self.end_canceled(format!("canceled after command {id}"), stamp)
+            }
+        }
+    }
+
+    /// Whether the running episode is being canceled (its end waits for the running command).
+    pub fn canceling(&self) -> bool {
+        matches!(self.phase, Phase::Canceling { .. })
+    }
+
+    fn end_canceled(&mut self, detail: String, stamp: Time) -> Vec<Action> {
+        let mut actions = vec![Action::GoHome];
+        actions.extend(self.end(
+            CANCELED,
+            false,
+            format!("{detail}; no further command, the arm is sent home"),
+            stamp,
+        ));
+        actions
     }
 
     /// The core belief a message describes, on the models' grid.
@@ -392,7 +514,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                     true,
                     format!(
                         "goal condition holds after command {id}: P(G) = {p:.4} > 1 - delta = {:.4}",
-                        1.0 - self.settings.controller.selection.delta.get()
+                        1.0 - self.episode.controller.selection.delta.get()
                     ),
                     stamp,
                 )
@@ -415,7 +537,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                         "no usable trajectory is feasible at w* = ({:.4}, {:.4}, {:.4})",
                         e.x, e.y, e.theta
                     ),
-                    _ if ctl.attempts() >= self.settings.controller.max_attempts => format!(
+                    _ if ctl.attempts() >= self.episode.controller.max_attempts => format!(
                         "{} attempts made, the goal condition does not hold",
                         ctl.attempts()
                     ),
@@ -451,7 +573,7 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
             ),
             Role::Information => format!(
                 "information: {} = {:.4} nats, FP = {:.4}, at w* = ({:.4}, {:.4}, {:.4})",
-                match self.settings.mode {
+                match self.episode.mode {
                     Mode::GoalDirected => "GIG",
                     _ => "IG",
                 },

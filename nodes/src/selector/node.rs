@@ -10,11 +10,15 @@ use wrt::policy::{
     ControllerKind, ControllerParams, LookaheadParams, Mode, SelectionParams, WrtModels,
 };
 
-use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, ExecutionStatus, TrajectoryCommand};
-use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
-use wrt_msgs::{RosService, RosType};
+use ros2_client::action::{AsyncActionServer, ExecutingGoalHandle, GoalError};
+use wrt_msgs::msg::{
+    Belief as BeliefMsg, ContactObservation, ExecuteGrasp, ExecuteGraspGoal, ExecuteGraspResult,
+    ExecutionStatus, TrajectoryCommand,
+};
+use wrt_msgs::std_srvs::{Trigger, TriggerRequest, TriggerResponse};
+use wrt_msgs::{RosAction, RosService, RosType};
 
-use super::{Action, CommandWriter, Selector, SelectorSettings, Timeouts};
+use super::{Action, CommandWriter, Selector, SelectorSettings, Timeouts, goal};
 use crate::convert::stamp_now;
 use crate::estimator::Backend;
 use crate::ros::params::{
@@ -24,7 +28,8 @@ use crate::ros::qos::{Endpoint, reliable_volatile, transient_local};
 use crate::ros::shutdown::Signals;
 use crate::ros::{RosNode, wait_for_match};
 use crate::topics::{
-    BELIEF, CONTACT_OBSERVATION, EXECUTION_STATUS, START_EPISODE, TRAJECTORY_COMMAND,
+    BELIEF, CONTACT_OBSERVATION, EXECUTE_GRASP, EXECUTION_STATUS, GO_HOME, START_EPISODE,
+    TRAJECTORY_COMMAND,
 };
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
@@ -35,7 +40,7 @@ pub const NODE_NAME: &str = "wrt_selector";
 /// Every endpoint the node creates (besides ros2-client's own,
 /// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: the node creates
 /// each from its row here.
-pub const ENDPOINTS: [Endpoint; 5] = [
+pub const ENDPOINTS: [Endpoint; 7] = [
     Endpoint::publisher(
         TRAJECTORY_COMMAND,
         TrajectoryCommand::TYPE_NAME,
@@ -55,6 +60,14 @@ pub const ENDPOINTS: [Endpoint; 5] = [
         reliable_volatile(DEFAULT_QUEUE_DEPTH),
     ),
     Endpoint::server(START_EPISODE, Trigger::TYPE_NAME, reliable_volatile(10)),
+    // rcl_action's defaults: the services' and the feedback's QoS (the status is latched).
+    Endpoint::action_server(
+        EXECUTE_GRASP,
+        ExecuteGrasp::TYPE_NAME,
+        reliable_volatile(10),
+    ),
+    // The arm's own service: a canceled episode sends the arm home.
+    Endpoint::client(GO_HOME, Trigger::TYPE_NAME, reliable_volatile(10)),
 ];
 
 /// The controllers the node runs (the `controller` parameter).
@@ -197,12 +210,7 @@ pub fn params_table() -> ParamTable {
 /// range for the core (delta).
 pub fn settings(p: &Params) -> Result<SelectorSettings> {
     let delta = Delta::new(p.f64("delta")?).map_err(|e| Error::parameter("delta", e))?;
-    let mode = match p.str("controller")?.parse::<ControllerKind>() {
-        Ok(ControllerKind::Robust) => Mode::Nominal,
-        Ok(ControllerKind::GoalDirected) => Mode::GoalDirected,
-        Ok(ControllerKind::Lookahead) => Mode::Lookahead(built_in_lookahead()?),
-        _ => Mode::Information,
-    };
+    let mode = controller_mode(p.str("controller")?)?;
     let n = p.i64("max_attempts")?;
     Ok(SelectorSettings {
         mode,
@@ -217,6 +225,24 @@ pub fn settings(p: &Params) -> Result<SelectorSettings> {
         },
         frame_id: p.str("frame_id")?.to_owned(),
     })
+}
+
+/// The core's mode of the controller named `name` (one of [`CONTROLLERS`]).
+///
+/// # Errors
+/// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) naming `controller` for another name,
+/// or for `lookahead` without a valid built-in search.
+pub fn controller_mode(name: &str) -> Result<Mode> {
+    match name.parse::<ControllerKind>() {
+        Ok(ControllerKind::Robust) => Ok(Mode::Nominal),
+        Ok(ControllerKind::RobustIg) => Ok(Mode::Information),
+        Ok(ControllerKind::GoalDirected) => Ok(Mode::GoalDirected),
+        Ok(ControllerKind::Lookahead) => Ok(Mode::Lookahead(built_in_lookahead()?)),
+        _ => Err(Error::parameter(
+            "controller",
+            format!("{name:?} is not one of {}", CONTROLLERS.join(", ")),
+        )),
+    }
 }
 
 /// The search's parameters, stated once: the built-in `config/experiment.toml`'s `[lookahead]`.
@@ -293,6 +319,57 @@ pub fn status_line(s: &ExecutionStatus) -> String {
     }
 }
 
+/// The goal the running episode serves, and the result of the last one while its client has
+/// not asked for it.
+struct Goals<'a> {
+    server: &'a AsyncActionServer<
+        ExecuteGraspGoal,
+        ExecuteGraspResult,
+        <ExecuteGrasp as RosAction>::Feedback,
+    >,
+    active: Option<ExecutingGoalHandle<ExecuteGraspGoal>>,
+    /// ros2-client's `send_result_response` resolves only once the client asks for the result:
+    /// polled beside the node's other work, so a client that never asks stalls nothing.
+    result: Option<(GoalId, ResultFuture<'a>)>,
+}
+
+type GoalId = ros2_client::action::GoalId;
+type ResultFuture<'a> = std::pin::Pin<
+    Box<dyn std::future::Future<Output = std::result::Result<(), GoalError<()>>> + 'a>,
+>;
+
+impl<'a> Goals<'a> {
+    /// Ends the active goal, if any, with the episode's final status `end`.
+    async fn finish(
+        &mut self,
+        end: &ExecutionStatus,
+        belief: Option<&super::BeliefSummary>,
+        log: &crate::ros::log::Logger,
+    ) {
+        let Some(handle) = self.active.take() else {
+            return;
+        };
+        if let Some((old, _)) = self.result.take() {
+            // The old goal's client never asked for its result (it went away): end the goal
+            // so it leaves the status list; its result is dropped.
+            log.warn(&format!(
+                "{EXECUTE_GRASP}: the client of goal {} never asked for its result; dropped",
+                goal_id_text(&old)
+            ));
+        }
+        let (status, result) = goal::result(end, belief);
+        let server = self.server;
+        self.result = Some((
+            handle.goal_id(),
+            Box::pin(server.send_result_response(handle, status, result)),
+        ));
+    }
+}
+
+fn goal_id_text(id: &GoalId) -> String {
+    format!("{id:?}")
+}
+
 async fn run_with<M: WrtModels + CommandWriter>(
     mut node: RosNode,
     models: &M,
@@ -303,16 +380,25 @@ async fn run_with<M: WrtModels + CommandWriter>(
     let settings = settings(&start_params)?;
     let autostart = start_params.bool("autostart")?;
     let exit_when_done = start_params.bool("exit_when_done")?;
+    let object = start_params.str("object")?.to_owned();
     let limits = input_limits(&start_params)?;
     let depth = start_params.usize("queue_depth")?;
     let mut signals = Signals::install()?;
-    let [command, status, belief, contact, start] = &ENDPOINTS;
+    let [command, status, belief, contact, start, execute, go_home] = &ENDPOINTS;
     let command_pub = node.publisher::<TrajectoryCommand>(command)?;
     let status_pub = node.publisher::<ExecutionStatus>(status)?;
     let belief_sub = node.subscription::<BeliefMsg>(belief)?;
     let contact_sub = node.subscription::<ContactObservation>(&contact.with_depth(depth))?;
     let service = node.names.resolve(START_EPISODE)?;
     let server = node.server::<Trigger>(start)?;
+    let action = node.names.resolve(EXECUTE_GRASP)?;
+    let action_server = AsyncActionServer::new(node.action_server::<ExecuteGrasp>(execute)?);
+    let home = node.client::<Trigger>(go_home)?;
+    let mut goals = Goals {
+        server: &action_server,
+        active: None,
+        result: None,
+    };
     let mut beliefs = std::pin::pin!(belief_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
     let mut requests = std::pin::pin!(server.receive_request_stream());
@@ -336,7 +422,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
         if autostart {
             format!("an episode starts with the first {BELIEF}")
         } else {
-            format!("call {service} to start an episode")
+            format!("send a goal to the action {action} (or call {service}) to start an episode")
         }
     ));
     let mut deadline = None;
@@ -347,6 +433,12 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 None => std::future::pending().await,
             }
         };
+        let result_sent = async {
+            match goals.result.as_mut() {
+                Some((_, f)) => f.await,
+                None => std::future::pending().await,
+            }
+        };
         let actions: Vec<Action> = tokio::select! {
             stop = signals.recv() => {
                 node.log.info(&format!("{stop:?}: shutting down"));
@@ -354,9 +446,11 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 for a in actions {
                     if let Action::Status(s) = a {
                         println!("{}", status_line(&s));
-                        node.publish(&status_pub, EXECUTION_STATUS, s).await;
+                        node.publish(&status_pub, EXECUTION_STATUS, s.clone()).await;
+                        goals.finish(&s, sel.belief_summary(), &node.log).await;
                     }
                 }
+                drain(&mut goals).await;
                 return Ok(Finished::Stopped);
             }
             Some(m) = beliefs.next() => match m {
@@ -380,6 +474,62 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 }
                 Err(e) => { node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
             },
+            g = action_server.receive_new_goal() => match g {
+                Ok(handle) => {
+                    let id = goal_id_text(&handle.goal_id());
+                    let started = action_server
+                        .get_new_goal(handle.clone())
+                        .ok_or_else(|| super::Rejected("the goal was lost on arrival".into()))
+                        .and_then(|g| goal::episode_settings(&g, sel.settings(), &node.table, &object))
+                        .and_then(|s| sel.start_with(s, stamp_now()));
+                    match started {
+                        Ok(actions) => match accept(&action_server, handle).await {
+                            Ok(h) => {
+                                node.log.info(&format!("{action}: goal {} accepted", goal_id_text(&h.goal_id())));
+                                goals.active = Some(h);
+                                actions
+                            }
+                            Err(e) => {
+                                node.log.error(&format!("{action}: accepting goal {} failed: {e:?}", id));
+                                sel.abort("the action goal could not be accepted", stamp_now())
+                            }
+                        },
+                        Err(why) => {
+                            node.log.warn(&format!("{action}: goal {id} rejected: {}", why.0));
+                            if let Err(e) = action_server.reject_goal(handle).await {
+                                node.log.error(&format!("{action}: rejecting goal failed: {e:?}"));
+                            }
+                            vec![]
+                        }
+                    }
+                }
+                Err(e) => { node.log.warn(&format!("{action}: unreadable goal: {e:?}")); vec![] }
+            },
+            c = action_server.receive_cancel_request() => match c {
+                Ok(cancel) => {
+                    let ours = goals.active.clone().filter(|h| cancel.contains_goal(&h.goal_id()));
+                    if let Err(e) = action_server
+                        .respond_to_cancel_requests(&cancel, ours.iter().map(|h| h.goal_id()))
+                        .await
+                    {
+                        node.log.error(&format!("{action}: cancel reply failed: {e:?}"));
+                    }
+                    match ours {
+                        Some(h) => {
+                            node.log.info(&format!("{action}: goal {} canceling", goal_id_text(&h.goal_id())));
+                            sel.cancel(stamp_now())
+                        }
+                        None => vec![],
+                    }
+                }
+                Err(e) => { node.log.warn(&format!("{action}: unreadable cancel request: {e:?}")); vec![] }
+            },
+            r = result_sent => {
+                if let (Some((id, _)), Err(e)) = (goals.result.take(), r) {
+                    node.log.error(&format!("{action}: result of goal {} not sent: {e:?}", goal_id_text(&id)));
+                }
+                vec![]
+            }
             () = timer => {
                 let aborted = sel.on_timeout(&Timeouts::from_params(&node.params())?, stamp_now());
                 node.log.error(&aborted.why);
@@ -394,7 +544,33 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     if s.done {
                         node.log.info(&status_line(&s));
                     }
-                    node.publish(&status_pub, EXECUTION_STATUS, s).await;
+                    node.publish(&status_pub, EXECUTION_STATUS, s.clone()).await;
+                    if s.done {
+                        goals.finish(&s, sel.belief_summary(), &node.log).await;
+                    } else if let Some(h) = goals.active.clone()
+                        && let Err(e) = action_server.publish_feedback(h, goal::feedback(&s)).await
+                    {
+                        node.log
+                            .error(&format!("{EXECUTE_GRASP}: feedback failed: {e:?}"));
+                    }
+                }
+                Action::GoHome => {
+                    let within = Duration::from_secs_f64(node.params().f64("contact_timeout")?);
+                    let line = match tokio::time::timeout(
+                        within,
+                        home.async_call_service(TriggerRequest::default()),
+                    )
+                    .await
+                    {
+                        Ok(Ok(r)) if r.success => format!("{GO_HOME}: {}", r.message),
+                        Ok(Ok(r)) => format!("{GO_HOME} refused: {}", r.message),
+                        Ok(Err(e)) => format!("{GO_HOME} failed: {e:?}"),
+                        Err(_) => format!(
+                            "{GO_HOME}: no answer within contact_timeout = {} s",
+                            within.as_secs_f64()
+                        ),
+                    };
+                    node.log.info(&line);
                 }
                 Action::Command(c) => {
                     if sel.must_wait_for_match() {
@@ -422,9 +598,33 @@ async fn run_with<M: WrtModels + CommandWriter>(
         if let Some(s) = sel.finished()
             && exit_when_done
         {
-            // Let the final status reach late readers before the participant goes.
-            tokio::time::sleep(Duration::from_millis(300)).await;
-            return Ok(Finished::Episode(s.clone()));
+            let s = s.clone();
+            // Let the final status and the result reach late readers before the participant goes.
+            tokio::join!(
+                tokio::time::sleep(Duration::from_millis(300)),
+                drain(&mut goals)
+            );
+            return Ok(Finished::Episode(s));
         }
+    }
+}
+
+/// Accepts a new goal and starts executing it.
+async fn accept(
+    server: &AsyncActionServer<
+        ExecuteGraspGoal,
+        ExecuteGraspResult,
+        <ExecuteGrasp as RosAction>::Feedback,
+    >,
+    handle: ros2_client::action::NewGoalHandle<ExecuteGraspGoal>,
+) -> std::result::Result<ExecutingGoalHandle<ExecuteGraspGoal>, GoalError<()>> {
+    let accepted = server.accept_goal(handle).await?;
+    server.start_executing_goal(accepted).await
+}
+
+/// Gives the last result up to the shutdown drain's time to reach a client that asks for it.
+async fn drain(goals: &mut Goals<'_>) {
+    if let Some((_, f)) = goals.result.take() {
+        let _ = tokio::time::timeout(Duration::from_millis(300), f).await;
     }
 }

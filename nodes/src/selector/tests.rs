@@ -87,7 +87,7 @@ fn commands(actions: &[Action]) -> Vec<&TrajectoryCommand> {
         .iter()
         .filter_map(|a| match a {
             Action::Command(c) => Some(c),
-            Action::Status(_) => None,
+            _ => None,
         })
         .collect()
 }
@@ -97,7 +97,7 @@ fn statuses(actions: &[Action]) -> Vec<&ExecutionStatus> {
         .iter()
         .filter_map(|a| match a {
             Action::Status(s) => Some(s),
-            Action::Command(_) => None,
+            _ => None,
         })
         .collect()
 }
@@ -704,4 +704,283 @@ fn finished_is_the_final_status_of_a_started_episode() {
     let a = sel.abort("stop", Time::default());
     let done = statuses(&a)[0].clone();
     assert_eq!(sel.finished(), Some(&done));
+}
+
+/// A cancel while the arm runs a command waits for that command's answer, sends nothing more,
+/// and ends the episode as canceled with the arm sent home first.
+#[test]
+fn a_cancel_while_a_command_runs_ends_on_its_answer_with_the_arm_sent_home() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid, prune, 100);
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    let id = c.command_id;
+    assert!(sel.cancel(Time::default()).is_empty(), "the arm is moving");
+    assert!(sel.canceling() && sel.running());
+    assert_eq!(sel.awaiting(), Awaiting::Contact(id));
+    assert!(
+        sel.cancel(Time::default()).is_empty(),
+        "a second cancel changes nothing"
+    );
+    let r = sel.start(Time::default()).unwrap_err();
+    assert!(
+        r.0.contains("running"),
+        "no new episode while canceling: {r}"
+    );
+    let answer = contact(id, &reading(true, 0.2), Outcome::Ended { goal: false });
+    let a = sel.on_contact(&answer, Time::default()).unwrap();
+    assert_eq!(a.first(), Some(&Action::GoHome), "{a:?}");
+    assert!(commands(&a).is_empty(), "no further command: {a:?}");
+    let end = statuses(&a);
+    assert_eq!(end.len(), 1);
+    assert!(end[0].done && !end[0].success);
+    assert_eq!(end[0].ending, CANCELED);
+    assert!(
+        end[0].detail.contains(&format!("command {id}")) && end[0].detail.contains("home"),
+        "{}",
+        end[0].detail
+    );
+    assert!(!sel.running() && !sel.canceling());
+    assert!(sel.cancel(Time::default()).is_empty(), "nothing to cancel");
+}
+
+#[test]
+fn a_cancel_while_waiting_for_the_belief_ends_at_once_and_a_timeout_while_canceling_too() {
+    let (models, grid, prune) = backend();
+    let mut est = Estimator::new(models.clone(), grid, prune, 100);
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    let answer = contact(
+        c.command_id,
+        &reading(true, 0.2),
+        Outcome::Ended { goal: false },
+    );
+    sel.on_contact(&answer, Time::default()).unwrap();
+    assert_eq!(sel.awaiting(), Awaiting::Belief(c.command_id));
+    let a = sel.cancel(Time::default());
+    assert_eq!(a.first(), Some(&Action::GoHome), "{a:?}");
+    assert_eq!(statuses(&a)[0].ending, CANCELED);
+    assert!(!sel.running());
+
+    // the arm never answers the running command: its contact timeout ends the cancel
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    sel.cancel(Time::default());
+    let t = Timeouts {
+        contact: 5.0,
+        belief: 1.0,
+    };
+    sel.deadline(std::time::Instant::now(), || Ok::<_, ()>(t))
+        .unwrap();
+    let aborted = sel.on_timeout(&t, Time::default());
+    assert_eq!(aborted.actions.first(), Some(&Action::GoHome));
+    let end = statuses(&aborted.actions)[0];
+    assert_eq!(end.ending, CANCELED);
+    assert!(end.detail.contains("contact_timeout"), "{}", end.detail);
+    assert!(end.detail.contains(&format!("command {}", c.command_id)));
+}
+
+/// A goal's settings hold for its episode only; the next plain start has the node's.
+#[test]
+fn a_goal_settings_hold_for_its_episode_only() {
+    let (models, grid, prune) = backend();
+    let s = scenario();
+    let mut est = Estimator::new(models.clone(), grid.clone(), prune, 100);
+    est.on_initial_estimate(&estimate(&s)).unwrap();
+    let mut sel = Selector::new(&models, grid, prune, settings(true, 5), 1);
+    sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
+    let one = SelectorSettings {
+        controller: ControllerParams {
+            max_attempts: 1,
+            ..sel.settings().controller
+        },
+        mode: Mode::Nominal,
+        ..sel.settings().clone()
+    };
+    let a = sel.start_with(one, Time::default()).unwrap();
+    let c = commands(&a)[0].clone();
+    assert_eq!(
+        statuses(&a)[0].mode,
+        ExecutionStatus::MODE_GOAL,
+        "robust: the goal WRT"
+    );
+    let answer = contact(
+        c.command_id,
+        &reading(false, 0.0),
+        Outcome::Ended { goal: false },
+    );
+    sel.on_contact(&answer, Time::default()).unwrap();
+    est.on_command(&c).unwrap();
+    est.on_contact(&answer).unwrap();
+    let a = sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
+    let end = statuses(&a);
+    assert!(end[0].done, "one attempt allowed: {a:?}");
+    if !end[0].success {
+        assert!(
+            end[0].detail.contains("1 attempts made"),
+            "{}",
+            end[0].detail
+        );
+    }
+    assert_eq!(
+        sel.settings().controller.max_attempts,
+        5,
+        "the node's settings are kept"
+    );
+    let a = sel.start(Time::default()).unwrap();
+    assert_eq!(
+        statuses(&a)[0].mode,
+        ExecutionStatus::MODE_INFORMATION,
+        "robust-ig again: {a:?}"
+    );
+}
+
+mod goals {
+    use super::*;
+    use ros2_client::action::GoalEndStatus;
+    use wrt_msgs::msg::ExecuteGraspGoal;
+
+    fn node_settings() -> SelectorSettings {
+        settings(true, 10)
+    }
+
+    fn check(g: ExecuteGraspGoal) -> Result<SelectorSettings, Rejected> {
+        goal::episode_settings(&g, &node_settings(), &params_table(), "pitcher")
+    }
+
+    #[test]
+    fn an_empty_goal_takes_the_node_settings() {
+        assert_eq!(check(ExecuteGraspGoal::default()).unwrap(), node_settings());
+    }
+
+    #[test]
+    fn each_goal_field_overrides_its_parameter() {
+        let s = check(ExecuteGraspGoal {
+            controller: "goal-directed".into(),
+            max_attempts: 3,
+            delta: 0.25,
+            object: "pitcher".into(),
+        })
+        .unwrap();
+        assert_eq!(s.mode, Mode::GoalDirected);
+        assert_eq!(s.controller.max_attempts, 3);
+        assert_eq!(s.controller.selection.delta.get(), 0.25);
+        assert_eq!(
+            s.controller.selection.failure_penalty,
+            node_settings().controller.selection.failure_penalty
+        );
+        assert!(matches!(
+            check(ExecuteGraspGoal {
+                controller: "lookahead".into(),
+                ..Default::default()
+            })
+            .unwrap()
+            .mode,
+            Mode::Lookahead(_)
+        ));
+    }
+
+    #[test]
+    fn bad_goals_are_rejected_naming_the_field() {
+        let cases = [
+            (
+                ExecuteGraspGoal {
+                    controller: "open-loop".into(),
+                    ..Default::default()
+                },
+                "goal field controller",
+                "open-loop",
+            ),
+            (
+                ExecuteGraspGoal {
+                    max_attempts: 20_000,
+                    ..Default::default()
+                },
+                "goal field max_attempts",
+                "10000",
+            ),
+            (
+                ExecuteGraspGoal {
+                    delta: 1.5,
+                    ..Default::default()
+                },
+                "goal field delta",
+                "1.5",
+            ),
+            (
+                ExecuteGraspGoal {
+                    delta: f64::NAN,
+                    ..Default::default()
+                },
+                "goal field delta",
+                "NaN",
+            ),
+            (
+                ExecuteGraspGoal {
+                    delta: -0.1,
+                    ..Default::default()
+                },
+                "goal field delta",
+                "-0.1",
+            ),
+            (
+                ExecuteGraspGoal {
+                    object: "box".into(),
+                    ..Default::default()
+                },
+                "goal field object",
+                "\"pitcher\"",
+            ),
+        ];
+        for (g, field, what) in cases {
+            let r = check(g.clone()).unwrap_err();
+            assert!(r.0.contains(field), "{g:?}: {r}");
+            assert!(r.0.contains(what), "{g:?}: {r}");
+            assert!(r.0.ends_with("goal rejected"), "{g:?}: {r}");
+        }
+    }
+
+    #[test]
+    fn results_say_how_the_goal_ended_with_the_belief_it_stood_on() {
+        let end = |success: bool, ending: &str| ExecutionStatus {
+            done: true,
+            success,
+            ending: ending.into(),
+            detail: "why".into(),
+            attempt: 4,
+            ..Default::default()
+        };
+        let b = BeliefSummary {
+            command_id: 7,
+            most_likely_pose: wrt_msgs::geometry_msgs::Pose2D {
+                x: 0.5,
+                y: -0.1,
+                theta: 0.2,
+            },
+            entropy: 1.25,
+            goal_probability: 0.95,
+            failed_probability: 0.01,
+        };
+        let (st, r) = goal::result(&end(true, "success"), Some(&b));
+        assert_eq!(st, GoalEndStatus::Succeeded);
+        assert!(r.success && r.ending == "success" && r.detail == "why" && r.attempts == 4);
+        assert_eq!(
+            (
+                r.belief_command_id,
+                r.most_likely_pose.y,
+                r.entropy,
+                r.goal_probability,
+                r.failed_probability
+            ),
+            (7, -0.1, 1.25, 0.95, 0.01)
+        );
+        assert_eq!(
+            goal::result(&end(false, CANCELED), None).0,
+            GoalEndStatus::Canceled
+        );
+        for ending in ["gave-up", "knocked", "infeasible", ABORTED] {
+            let (st, r) = goal::result(&end(false, ending), None);
+            assert_eq!(st, GoalEndStatus::Aborted, "{ending}");
+            assert_eq!(r.belief_command_id, 0);
+        }
+        let fb = goal::feedback(&end(false, ""));
+        assert_eq!(fb.status.attempt, 4);
+    }
 }
