@@ -150,6 +150,8 @@ pub mod rcl_interfaces;
 /// Owned service request identity ([`RmwRequestId`](request_id::RmwRequestId)).
 pub mod request_id;
 pub mod ros_time;
+/// `rosgraph_msgs`: the `Clock` message of simulated time (backend-neutral).
+pub mod rosgraph_msgs;
 #[cfg(feature = "dds")]
 pub mod rosout;
 #[cfg(feature = "dds")]

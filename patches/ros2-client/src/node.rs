@@ -17,7 +17,7 @@ use rustdds::*;
 
 use crate::{
   action::*,
-  action_msgs, builtin_interfaces,
+  action_msgs,
   context::{Context, DEFAULT_SUBSCRIPTION_QOS},
   entities_info::{NodeEntitiesInfo, ParticipantEntitiesInfo},
   error::{CreateError, CreateResult},
@@ -32,6 +32,7 @@ use crate::{
   qos::{History, QosProfile},
   rcl_interfaces,
   ros_time::ROSTime,
+  rosgraph_msgs,
   rosout::{NodeLoggingHandle, RosoutRaw},
   service::{Client, Server, ServiceMapping},
 };
@@ -166,7 +167,7 @@ impl Spinner {
 
     let ros_clock_reader = self
       .ros_context
-      .create_subscription::<builtin_interfaces::Time>(&self.clock_topic, None)?;
+      .create_subscription::<rosgraph_msgs::Clock>(&self.clock_topic, None)?;
     let ros_clock_stream = ros_clock_reader.async_stream();
     pin_mut!(ros_clock_stream);
 
@@ -206,10 +207,10 @@ impl Spinner {
 
         clock_msg = ros_clock_stream.select_next_some() => {
           match clock_msg {
-            Ok((time,_msg_info)) => {
+            Ok((clock,_msg_info)) => {
               // Simulated time is updated internally unconditionally.
               // The logic in Node decides if it is used.
-              *self.sim_time.lock().unwrap() = time.into();
+              *self.sim_time.lock().unwrap() = clock.clock.into();
             }
             Err(e) => warn!("Simulated clock receive error {e:?}")
           }
@@ -569,6 +570,7 @@ impl Node {
     // Returns `Err` if some declared parameter does not validate.
     let parameters = ParameterStore::new(
       options.declared_parameters.clone(),
+      std::mem::take(&mut options.parameter_descriptors),
       options.allow_undeclared_parameters,
       options.parameter_validator.take(),
       options.parameter_set_action.take(),
@@ -713,7 +715,8 @@ impl Node {
 
     let clock_topic = self.create_topic(
       &Name::new("/", "clock").unwrap(),
-      MessageTypeName::new("builtin_interfaces", "Time"),
+      // What simulators publish and rcl subscribes to.
+      MessageTypeName::new("rosgraph_msgs", "Clock"),
       &DEFAULT_SUBSCRIPTION_QOS,
     )?;
 

@@ -12,7 +12,9 @@
 //! `src/zenoh_backend/node.rs`). Fields not honored by a backend are
 //! documented as no-ops there (logged once at `debug` level).
 
-use crate::parameters::{Parameter, ParameterValue, SetParametersResult};
+use std::collections::BTreeMap;
+
+use crate::parameters::{Parameter, ParameterDescriptor, ParameterValue, SetParametersResult};
 
 /// Signature of a user-supplied parameter validator / set-action callback
 /// (see [`NodeOptions::parameter_validator`] /
@@ -34,6 +36,7 @@ pub struct NodeOptions {
   pub(crate) enable_rosout_reading: bool,
   pub(crate) start_parameter_services: bool,
   pub(crate) declared_parameters: Vec<Parameter>,
+  pub(crate) parameter_descriptors: BTreeMap<String, ParameterDescriptor>,
   pub(crate) allow_undeclared_parameters: bool,
   pub(crate) parameter_validator: Option<Box<ParameterFunc>>,
   pub(crate) parameter_set_action: Option<Box<ParameterFunc>>,
@@ -49,6 +52,7 @@ impl NodeOptions {
       enable_rosout_reading: false,
       start_parameter_services: true,
       declared_parameters: Vec::new(),
+      parameter_descriptors: BTreeMap::new(),
       allow_undeclared_parameters: false,
       parameter_validator: None,
       parameter_set_action: None,
@@ -86,13 +90,38 @@ impl NodeOptions {
     }
   }
 
+  /// Declares parameter `name` with value `value` and no descriptor of its
+  /// own: it is described by its name and type alone (as in rcl).
   pub fn declare_parameter(mut self, name: &str, value: ParameterValue) -> NodeOptions {
+    self.parameter_descriptors.remove(name);
     self.declared_parameters.push(Parameter {
       name: name.to_owned(),
       value,
     });
     // TODO: check for duplicate parameter names
     self
+  }
+
+  /// Declares parameter `name` with value `value`, described by `descriptor`:
+  /// what `describe_parameters` (e.g. `ros2 param describe`, rqt) answers for
+  /// it, and the rules every set of it is checked against, as in rcl
+  /// (`read_only`, `param_type` unless `dynamic_typing`, `range`), before the
+  /// [`parameter_validator`](NodeOptions::parameter_validator).
+  ///
+  /// The descriptor's `name` is replaced by `name`, and a `NotSet`
+  /// `param_type` by the type of `value`. Node creation fails when `value` is
+  /// not of the descriptor's type or not in its range.
+  pub fn declare_parameter_with_descriptor(
+    self,
+    name: &str,
+    value: ParameterValue,
+    descriptor: ParameterDescriptor,
+  ) -> NodeOptions {
+    let mut options = self.declare_parameter(name, value);
+    options
+      .parameter_descriptors
+      .insert(name.to_owned(), descriptor);
+    options
   }
 
   /// Whether parameters that were not declared may be set, both locally and

@@ -198,6 +198,13 @@ impl From<SetParametersResult> for raw::SetParametersResult {
 }
 
 /// Documentation and constraints for a [`Parameter`]
+///
+/// Give one per parameter with
+/// [`NodeOptions::declare_parameter_with_descriptor`](crate::NodeOptions::declare_parameter_with_descriptor);
+/// the `describe_parameters` service answers it, and every set is checked
+/// against it as rcl does: `read_only`, `param_type` (unless `dynamic_typing`)
+/// and `range`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ParameterDescriptor {
   pub name: String,
   pub param_type: ParameterType, // ParameterType.msg defines enum
@@ -223,11 +230,13 @@ impl ParameterDescriptor {
     }
   }
 
+  /// The descriptor rcl gives a parameter declared without one: its name and
+  /// the type of its value, nothing else.
   pub fn from_value(name: &str, value: &ParameterValue) -> Self {
     ParameterDescriptor {
       name: name.to_string(),
       param_type: value.to_parameter_type(),
-      description: "(description missing, not implemented)".to_string(),
+      description: String::new(),
       additional_constraints: "".to_string(),
       read_only: false,
       dynamic_typing: false,
@@ -237,6 +246,11 @@ impl ParameterDescriptor {
 }
 
 /// Optional Limits for a numeric [`Parameter`]
+///
+/// As in rcl: a value is in range when it is `from_value`, `to_value`, or
+/// between them and a whole number of `step`s from `from_value` (`step` 0: any
+/// value between them). Floating-point comparisons allow 100 ULPs, as rclcpp's.
+#[derive(Debug, Clone, PartialEq)]
 pub enum NumericRange {
   NotSpecified,
   IntegerRange {
@@ -249,6 +263,83 @@ pub enum NumericRange {
     to_value: f64,
     step: f64,
   },
+}
+
+impl NumericRange {
+  /// Why `value` is outside this range, or `Ok` when it is inside (or of
+  /// another type than the range's).
+  fn check(&self, name: &str, value: &ParameterValue) -> SetParametersResult {
+    let inside = match (self, value) {
+      (
+        NumericRange::IntegerRange {
+          from_value,
+          to_value,
+          step,
+        },
+        ParameterValue::Integer(v),
+      ) => {
+        *v == *from_value
+          || *v == *to_value
+          || ((from_value..=to_value).contains(&v)
+            && (*step == 0 || (*v - *from_value) % *step == 0))
+      }
+      (
+        NumericRange::FloatingPointRange {
+          from_value,
+          to_value,
+          step,
+        },
+        ParameterValue::Double(v),
+      ) => {
+        let equal = |a: f64, b: f64| (a - b).abs() <= f64::EPSILON * (a + b).abs() * 100.0;
+        equal(*v, *from_value)
+          || equal(*v, *to_value)
+          || ((from_value..=to_value).contains(&v)
+            && (*step == 0.0
+              || equal(
+                *v,
+                *from_value + ((*v - *from_value) / *step).round() * *step,
+              )))
+      }
+      _ => true,
+    };
+    if inside {
+      return Ok(());
+    }
+    let (v, from, to, step) = match (self, value) {
+      (
+        NumericRange::IntegerRange {
+          from_value,
+          to_value,
+          step,
+        },
+        ParameterValue::Integer(v),
+      ) => (
+        v.to_string(),
+        from_value.to_string(),
+        to_value.to_string(),
+        (*step != 0).then(|| step.to_string()),
+      ),
+      (
+        NumericRange::FloatingPointRange {
+          from_value,
+          to_value,
+          step,
+        },
+        ParameterValue::Double(v),
+      ) => (
+        v.to_string(),
+        from_value.to_string(),
+        to_value.to_string(),
+        (*step != 0.0).then(|| step.to_string()),
+      ),
+      _ => unreachable!("only a value of the range's type can be outside it"),
+    };
+    let step = step.map_or(String::new(), |s| format!(" in steps of {s}"));
+    Err(format!(
+      "Parameter '{name}': {v} is outside the range [{from}, {to}]{step}."
+    ))
+  }
 }
 
 impl From<ParameterDescriptor> for raw::ParameterDescriptor {
@@ -331,12 +422,18 @@ impl ParameterChanges {
 /// A Node's parameter values and the rules for changing them, shared by both
 /// middleware backends and by local and remote (service) access.
 ///
+/// Every parameter has a [`ParameterDescriptor`]: the one it was declared
+/// with, or else [`ParameterDescriptor::from_value`].
+///
 /// Rules applied to every set:
 /// - A parameter that does not exist may only be set if undeclared parameters
 ///   are allowed.
+/// - A `read_only` parameter may not be set (nor deleted).
 /// - `use_sim_time` must be a Boolean.
-/// - A parameter may not change its type, unless undeclared parameters are
-///   allowed (treated as dynamic typing).
+/// - A parameter may not change its type, unless its descriptor has
+///   `dynamic_typing` or undeclared parameters are allowed (treated as dynamic
+///   typing).
+/// - A value must be within its descriptor's `range`.
 /// - The user validator, if any, must accept the value.
 ///
 /// Applying a value runs the user set action, if any, and then stores it.
@@ -346,6 +443,8 @@ impl ParameterChanges {
 /// [`ParameterChanges`] the caller should publish as a `ParameterEvent`.
 pub(crate) struct ParameterStore {
   values: Mutex<BTreeMap<String, ParameterValue>>,
+  // Locked only after `values`, when both are.
+  descriptors: Mutex<BTreeMap<String, ParameterDescriptor>>,
   allow_undeclared: bool,
   // Not held at the same time as `values`, as the callbacks may be slow.
   validator: Option<Mutex<Box<ParameterFunc>>>,
@@ -357,12 +456,17 @@ impl ParameterStore {
   /// Built-in parameter present on every node.
   pub const USE_SIM_TIME: &'static str = "use_sim_time";
 
-  /// Create a store holding `declared` plus `use_sim_time` (default `false`).
+  /// Create a store holding `declared` plus `use_sim_time` (default `false`),
+  /// described by `descriptors` (by parameter name; a declared parameter
+  /// without one gets [`ParameterDescriptor::from_value`]).
   ///
-  /// Each declared value is validated and its set action run; the first
-  /// failure is returned.
+  /// Each declared value is checked against its descriptor (type and range;
+  /// a descriptor's `NotSet` type is taken from the value, its name is the
+  /// parameter's) and validated, and its set action run; the first failure is
+  /// returned. So is a descriptor of a parameter that is not declared.
   pub fn new(
     declared: impl IntoIterator<Item = Parameter>,
+    mut descriptors: BTreeMap<String, ParameterDescriptor>,
     allow_undeclared: bool,
     validator: Option<Box<ParameterFunc>>,
     set_action: Option<Box<ParameterFunc>>,
@@ -377,9 +481,25 @@ impl ParameterStore {
       .or_insert(ParameterValue::Boolean(false));
     let initial: Vec<(String, ParameterValue)> =
       values.iter().map(|(n, v)| (n.clone(), v.clone())).collect();
+    if let Some(name) = descriptors.keys().find(|n| !values.contains_key(*n)) {
+      return Err(format!(
+        "Parameter '{name}' has a descriptor but is not declared."
+      ));
+    }
+    for (name, value) in &values {
+      let d = descriptors
+        .entry(name.clone())
+        .or_insert_with(|| ParameterDescriptor::from_value(name, value));
+      d.name = name.clone();
+      if d.param_type == ParameterType::NotSet {
+        d.param_type = value.to_parameter_type();
+      }
+      Self::check_descriptor(d, name, value)?;
+    }
 
     let store = ParameterStore {
       values: Mutex::new(values),
+      descriptors: Mutex::new(descriptors),
       allow_undeclared,
       validator: validator.map(Mutex::new),
       set_action: set_action.map(Mutex::new),
@@ -406,6 +526,18 @@ impl ParameterStore {
     self.values.lock().unwrap().get(name).cloned()
   }
 
+  /// `f(name)` for each of `names`, or none at all when one of them does not
+  /// exist and undeclared parameters are not allowed: that is how rclcpp and
+  /// rclpy answer `describe_parameters` and `get_parameter_types` then (their
+  /// services catch `ParameterNotDeclaredException` and reply with an empty
+  /// list).
+  fn each_or_none<T>(&self, names: &[String], f: impl Fn(&str) -> T) -> Vec<T> {
+    if !self.allow_undeclared && names.iter().any(|n| !self.has(n)) {
+      return Vec::new();
+    }
+    names.iter().map(|n| f(n)).collect()
+  }
+
   /// Values for `names`, with `NotSet` for unknown names.
   pub fn get_many(&self, names: &[String]) -> Vec<ParameterValue> {
     let values = self.values.lock().unwrap();
@@ -415,24 +547,32 @@ impl ParameterStore {
       .collect()
   }
 
-  /// `ParameterType` codes for `names`, with `NOT_SET` for unknown names.
+  /// `ParameterType` codes for `names`, with `NOT_SET` for unknown names when
+  /// undeclared parameters are allowed; with an unknown name otherwise, none
+  /// (as rcl).
   pub fn get_types(&self, names: &[String]) -> Vec<u8> {
-    self
-      .get_many(names)
-      .iter()
-      .map(ParameterValue::to_parameter_type_raw)
-      .collect()
+    self.each_or_none(names, |name| {
+      self.get(name).map_or(ParameterType::NotSet as u8, |v| {
+        ParameterValue::to_parameter_type_raw(&v)
+      })
+    })
   }
 
+  /// Descriptors of `names`; for an unknown name, when undeclared parameters
+  /// are allowed, one with just its name (rclcpp's default descriptor);
+  /// with an unknown name otherwise, none (as rcl).
   pub fn describe(&self, names: &[String]) -> Vec<ParameterDescriptor> {
-    let values = self.values.lock().unwrap();
-    names
-      .iter()
-      .map(|name| match values.get(name) {
-        Some(value) => ParameterDescriptor::from_value(name, value),
-        None => ParameterDescriptor::unknown(name),
+    self.each_or_none(names, |name| {
+      self.descriptor(name).unwrap_or(ParameterDescriptor {
+        name: name.to_string(),
+        ..ParameterDescriptor::from_value(name, &ParameterValue::NotSet)
       })
-      .collect()
+    })
+  }
+
+  /// The descriptor of parameter `name`, if it exists.
+  pub fn descriptor(&self, name: &str) -> Option<ParameterDescriptor> {
+    self.descriptors.lock().unwrap().get(name).cloned()
   }
 
   pub fn has(&self, name: &str) -> bool {
@@ -504,7 +644,9 @@ impl ParameterStore {
   /// Remove a parameter, bypassing the rules (local API).
   pub fn undeclare(&self, name: &str) -> ParameterChanges {
     let mut changes = ParameterChanges::default();
-    if let Some(value) = self.values.lock().unwrap().remove(name) {
+    let mut values = self.values.lock().unwrap();
+    self.descriptors.lock().unwrap().remove(name);
+    if let Some(value) = values.remove(name) {
       changes.deleted_parameters.push(raw::Parameter {
         name: name.to_string(),
         value: value.into(),
@@ -520,7 +662,13 @@ impl ParameterStore {
         "Setting undeclared parameter '{name}' is not allowed."
       ));
     }
+    let descriptor = self.descriptor(name);
+    if descriptor.as_ref().is_some_and(|d| d.read_only) {
+      return Err(format!("Parameter '{name}' is read-only."));
+    }
+    let dynamic_typing = descriptor.as_ref().is_some_and(|d| d.dynamic_typing);
     if !self.allow_undeclared
+      && !dynamic_typing
       && !matches!(value, ParameterValue::NotSet)
       && let Some(existing) = &existing
       && !matches!(existing, ParameterValue::NotSet)
@@ -532,7 +680,27 @@ impl ParameterStore {
         value.to_parameter_type()
       ));
     }
+    if let Some(d) = &descriptor {
+      d.range.check(name, value)?;
+    }
     self.check_value(name, value)
+  }
+
+  /// A declared value against its descriptor: of its type (unless dynamic)
+  /// and in its range.
+  fn check_descriptor(
+    d: &ParameterDescriptor,
+    name: &str,
+    value: &ParameterValue,
+  ) -> SetParametersResult {
+    if !d.dynamic_typing && d.param_type != value.to_parameter_type() {
+      return Err(format!(
+        "Parameter '{name}' is declared of type {:?} with a value of type {:?}.",
+        d.param_type,
+        value.to_parameter_type()
+      ));
+    }
+    d.range.check(name, value)
   }
 
   /// The built-in `use_sim_time` check, or else the user validator.
@@ -574,13 +742,25 @@ impl ParameterStore {
       value: value.clone().into(),
     };
     let mut values = self.values.lock().unwrap();
+    let mut descriptors = self.descriptors.lock().unwrap();
     match value {
       ParameterValue::NotSet => {
+        descriptors.remove(&name);
         if values.remove(&name).is_some() {
           changes.deleted_parameters.push(raw_p);
         }
       }
       _ => {
+        // A new (undeclared) parameter gets a descriptor as a declared one
+        // without its own; with undeclared parameters allowed, its type may
+        // change.
+        let d = descriptors
+          .entry(name.clone())
+          .or_insert_with(|| ParameterDescriptor {
+            dynamic_typing: self.allow_undeclared,
+            ..ParameterDescriptor::from_value(&name, &value)
+          });
+        d.param_type = value.to_parameter_type();
         if values.insert(name, value).is_some() {
           changes.changed_parameters.push(raw_p);
         } else {
@@ -694,9 +874,15 @@ pub mod raw {
 
 #[cfg(test)]
 mod tests {
-  use std::sync::{Arc, Mutex};
+  use std::{
+    collections::BTreeMap,
+    sync::{Arc, Mutex},
+  };
 
-  use super::{Parameter, ParameterStore, ParameterValue};
+  use super::{
+    NumericRange, Parameter, ParameterDescriptor, ParameterStore, ParameterType, ParameterValue,
+    raw,
+  };
 
   fn param(name: &str, value: ParameterValue) -> Parameter {
     Parameter {
@@ -708,6 +894,7 @@ mod tests {
   fn store(allow_undeclared: bool) -> ParameterStore {
     ParameterStore::new(
       vec![param("p", ParameterValue::Integer(1))],
+      BTreeMap::new(),
       allow_undeclared,
       None,
       None,
@@ -733,6 +920,7 @@ mod tests {
   fn declared_use_sim_time_is_kept() {
     let s = ParameterStore::new(
       vec![param("use_sim_time", ParameterValue::Boolean(true))],
+      BTreeMap::new(),
       false,
       None,
       None,
@@ -791,6 +979,7 @@ mod tests {
     let applied_in_action = Arc::clone(&applied);
     let s = ParameterStore::new(
       vec![param("rate", ParameterValue::Integer(1))],
+      BTreeMap::new(),
       false,
       Some(Box::new(|_name, value| match value {
         ParameterValue::Integer(i) if *i <= 0 => Err("must be positive".to_string()),
@@ -812,11 +1001,186 @@ mod tests {
   fn declared_values_are_validated() {
     let result = ParameterStore::new(
       vec![param("rate", ParameterValue::Integer(0))],
+      BTreeMap::new(),
       false,
       Some(Box::new(|_name, _value| Err("no".to_string()))),
       None,
     );
     assert!(result.is_err());
+  }
+
+  fn described(range: NumericRange, read_only: bool) -> ParameterDescriptor {
+    ParameterDescriptor {
+      description: "what it is".to_string(),
+      read_only,
+      range,
+      // Filled in from the value.
+      ..ParameterDescriptor::from_value("", &ParameterValue::NotSet)
+    }
+  }
+
+  fn store_with(value: ParameterValue, d: ParameterDescriptor) -> Result<ParameterStore, String> {
+    ParameterStore::new(
+      vec![param("p", value)],
+      BTreeMap::from([("p".to_string(), d)]),
+      false,
+      None,
+      None,
+    )
+  }
+
+  #[test]
+  fn descriptors_are_answered_and_filled_in() {
+    let range = NumericRange::IntegerRange {
+      from_value: 0,
+      to_value: 10,
+      step: 2,
+    };
+    let s = store_with(ParameterValue::Integer(4), described(range.clone(), false)).unwrap();
+    let names = |n: &[&str]| n.iter().map(|n| n.to_string()).collect::<Vec<_>>();
+    let d = s.describe(&names(&["p", "use_sim_time"]));
+    assert_eq!(d.len(), 2);
+    assert_eq!(
+      (
+        d[0].name.as_str(),
+        d[0].param_type,
+        d[0].description.as_str()
+      ),
+      ("p", ParameterType::Integer, "what it is")
+    );
+    assert_eq!(d[0].range, range);
+    // Not described: rcl's default descriptor, typed.
+    assert_eq!(
+      d[1],
+      ParameterDescriptor::from_value("use_sim_time", &ParameterValue::Boolean(false))
+    );
+    assert!(d[1].description.is_empty());
+    assert_eq!(
+      s.get_types(&names(&["p", "use_sim_time"])),
+      [raw::ParameterType::INTEGER, raw::ParameterType::BOOL]
+    );
+    // One unknown name, and undeclared parameters not allowed: no answer at all.
+    assert!(s.describe(&names(&["p", "nope"])).is_empty());
+    assert!(s.get_types(&names(&["nope", "p"])).is_empty());
+    // Allowed: a default descriptor with the name, and NOT_SET.
+    let s = store(true);
+    let d = s.describe(&names(&["nope"]));
+    assert_eq!(
+      (d[0].name.as_str(), d[0].param_type),
+      ("nope", ParameterType::NotSet)
+    );
+    assert_eq!(
+      s.get_types(&names(&["nope"])),
+      [raw::ParameterType::NOT_SET]
+    );
+    // A parameter set later is described as one declared without a descriptor.
+    s.set("q", ParameterValue::Double(1.0)).unwrap();
+    assert_eq!(
+      s.describe(&names(&["q"]))[0].param_type,
+      ParameterType::Double
+    );
+    s.set("q", ParameterValue::String("x".into())).unwrap();
+    assert_eq!(
+      s.describe(&names(&["q"]))[0].param_type,
+      ParameterType::String
+    );
+    s.set("q", ParameterValue::NotSet).unwrap();
+    assert!(s.descriptor("q").is_none());
+  }
+
+  #[test]
+  fn sets_obey_the_descriptor() {
+    let range = NumericRange::IntegerRange {
+      from_value: 0,
+      to_value: 9,
+      step: 3,
+    };
+    let s = store_with(ParameterValue::Integer(3), described(range, false)).unwrap();
+    for ok in [0, 6, 9] {
+      assert!(s.set("p", ParameterValue::Integer(ok)).is_ok(), "{ok}");
+    }
+    for bad in [-1, 4, 10] {
+      let e = s.set("p", ParameterValue::Integer(bad)).unwrap_err();
+      assert_eq!(
+        e,
+        format!("Parameter 'p': {bad} is outside the range [0, 9] in steps of 3.")
+      );
+    }
+    assert_eq!(s.get("p"), Some(ParameterValue::Integer(9)));
+    assert!(s.set("p", ParameterValue::Double(1.0)).is_err());
+
+    let range = NumericRange::FloatingPointRange {
+      from_value: 0.0,
+      to_value: 1.0,
+      step: 0.1,
+    };
+    let s = store_with(ParameterValue::Double(0.5), described(range, false)).unwrap();
+    assert!(
+      s.set("p", ParameterValue::Double(0.3)).is_ok(),
+      "0.1 * 3 is a step"
+    );
+    assert!(s.set("p", ParameterValue::Double(1.0)).is_ok());
+    let e = s.set("p", ParameterValue::Double(0.35)).unwrap_err();
+    assert!(e.contains("[0, 1] in steps of 0.1"), "{e}");
+    assert!(s.set("p", ParameterValue::Double(1.5)).is_err());
+
+    // Read-only: declared, never set, nor deleted.
+    let s = store_with(
+      ParameterValue::Integer(1),
+      described(NumericRange::NotSpecified, true),
+    )
+    .unwrap();
+    for v in [ParameterValue::Integer(2), ParameterValue::NotSet] {
+      assert_eq!(
+        s.set("p", v).err().as_deref(),
+        Some("Parameter 'p' is read-only.")
+      );
+    }
+    assert_eq!(s.get("p"), Some(ParameterValue::Integer(1)));
+
+    // Dynamic typing lets the type change.
+    let s = store_with(
+      ParameterValue::Integer(1),
+      ParameterDescriptor {
+        dynamic_typing: true,
+        ..described(NumericRange::NotSpecified, false)
+      },
+    )
+    .unwrap();
+    s.set("p", ParameterValue::String("x".into())).unwrap();
+    assert_eq!(s.descriptor("p").unwrap().param_type, ParameterType::String);
+  }
+
+  #[test]
+  fn declarations_must_fit_their_descriptors() {
+    let range = NumericRange::IntegerRange {
+      from_value: 0,
+      to_value: 9,
+      step: 0,
+    };
+    let e = store_with(ParameterValue::Integer(10), described(range, false))
+      .err()
+      .unwrap();
+    assert!(e.contains("outside the range [0, 9]"), "{e}");
+    let typed = ParameterDescriptor {
+      param_type: ParameterType::Double,
+      ..described(NumericRange::NotSpecified, false)
+    };
+    let e = store_with(ParameterValue::Integer(1), typed).err().unwrap();
+    assert!(e.contains("type Double"), "{e}");
+    let e = ParameterStore::new(
+      vec![],
+      BTreeMap::from([(
+        "q".to_string(),
+        described(NumericRange::NotSpecified, false),
+      )]),
+      false,
+      None,
+      None,
+    )
+    .err()
+    .unwrap();
+    assert!(e.contains("'q'") && e.contains("not declared"), "{e}");
   }
 
   #[test]
@@ -825,6 +1189,7 @@ mod tests {
       ["a", "a.b", "a.b.c", "ab", "x.y"]
         .iter()
         .map(|n| param(n, ParameterValue::Integer(0))),
+      BTreeMap::new(),
       false,
       None,
       None,
