@@ -38,7 +38,8 @@
     # Frame of the commands' estimated poses and of the statuses.
     frame_id: wam/base_link
     # Subscribers of /wrt/trajectory_command to wait for before the first command (the arm and
-    # the belief_estimator), for at most match_timeout seconds.
+    # the belief_estimator), for at most match_timeout seconds; a service or action reply waits
+    # as long at most for the caller's reply reader to match (a reply sent before is lost).
     command_subscribers: 2
     match_timeout: 15.0
     # Most seconds from a command to its contact observation, and from that to the belief that

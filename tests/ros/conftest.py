@@ -80,10 +80,10 @@ def rust_decode(type_name, data):
 
 
 def message_class(type_name):
-    """The rclpy class of `pkg/msg/Type` or `pkg/srv/Type_Request`."""
+    """The rclpy class of `pkg/msg/Type`, `pkg/srv/Type_Request` or `pkg/action/Type_Goal`."""
     pkg, kind, name = type_name.split("/")
     module = importlib.import_module(f"{pkg}.{kind}")
-    if kind == "srv":
+    if kind in ("srv", "action"):
         base, half = name.rsplit("_", 1)
         return getattr(getattr(module, base), half)
     return getattr(module, name)

@@ -18,7 +18,6 @@ from geometry_msgs.msg import PoseWithCovarianceStamped
 from peer import LATCHED
 from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
-from rcl_interfaces.msg import Log
 from std_srvs.srv import Trigger
 from test_selector import DEADLINE, SCENARIO, Graph, publish_estimate
 from wrt_msgs.action import ExecuteGrasp
@@ -59,31 +58,15 @@ class ArmGraph(Graph):
 
     def client(self, node=None, ex=None):
         """An ActionClient of the selector's action on `node` (spun by `ex`; default this
-        peer's), ready to send a goal.
-
-        Ready means more than `server_is_ready()`: that sees the server's endpoints from here,
-        not whether the server has discovered this client's reply readers yet, and a ROS 2
-        server replies at once either way (a reply to an unmatched reader is lost). So after
-        the client, the node subscribes once more to the selector's latched /rosout: the
-        selector's writer can only deliver to that reader once it has processed the node's
-        discovery data up to it, which announced the client's readers first."""
+        peer's), once the server is ready. Sending at once is safe: the selector answers a goal
+        only once its reply writer has matched this client's reply reader."""
         node, ex = node or self.node, ex or self.ex
         client = ActionClient(node, ExecuteGrasp, ACTION)
-        seen = []
-        probe = None
         deadline = time.monotonic() + DEADLINE
-        while not seen:
-            assert time.monotonic() < deadline, "the action server and the selector's /rosout"
+        while not client.server_is_ready():
+            assert time.monotonic() < deadline, "the action server"
             self.check_alive()
-            if probe is None and client.server_is_ready():
-                probe = node.create_subscription(
-                    Log,
-                    "/rosout",
-                    lambda m: seen.append(m) if m.name == "wrt_selector" else None,
-                    LATCHED,
-                )
             ex.spin_once(timeout_sec=0.05)
-        node.destroy_subscription(probe)
         return client
 
     def send(self, client, goal, feedback=None):
@@ -149,6 +132,7 @@ def test_a_goal_runs_the_episode_with_feedback_per_decision_and_a_result(graph):
     assert [s.attempt for s in got] == list(range(1, len(graph.commands) + 1))
     assert [s.command_id for s in got] == [c.command_id for c in graph.commands]
     assert not any(s.done for s in got)
+    graph.spin_until(lambda: any(s.done for s in graph.statuses), "the final status")
     assert [s.command_id for s in graph.statuses if not s.done] == [s.command_id for s in got]
     assert graph.homed == [], "a goal that ends by itself does not send the arm home"
     for name in ("wrt_selector", "belief_estimator"):
@@ -173,6 +157,8 @@ def test_a_cancel_mid_episode_sends_no_command_and_the_arm_home(graph):
     assert "home" in res.result.detail, res.result.detail
     assert graph.homed == [1], "home once, after the one command"
     assert len(graph.commands) == 1, "no command after the cancel"
+    # the final status travels on its own topic: it may come after the result
+    graph.spin_until(lambda: any(s.done for s in graph.statuses), "the final status")
     final = graph.statuses[-1]
     assert final.done and final.ending == "canceled", final
     # the next goal runs as usual

@@ -38,10 +38,12 @@
 //! - An `OUTCOME_INFEASIBLE` answer ends the episode as `infeasible`.
 //!
 //! # Canceling
-//! [`Selector::cancel`] ends the episode as `canceled` before its next command: at once when it
-//! waits for a belief (the arm stands still), or when the running command's answer arrives (or
-//! its contact timeout expires). The end comes with [`Action::GoHome`] first, so the node sends
-//! the arm home before it reports the end.
+//! [`Selector::cancel`] ends the episode as `canceled` before its next command. The arm is sent
+//! home ([`Action::GoHome`]) once it has stopped: at once when the episode waits for a belief,
+//! or when the running command's answer arrives. The episode ends when the belief includes that
+//! last command, so that it ends standing on every observation it made (its result's belief
+//! says so) and the next episode starts from that belief, not from one the estimator is about to
+//! replace. Either timeout ends the cancel too.
 
 mod commands;
 pub mod goal;
@@ -115,9 +117,11 @@ enum Phase {
     AwaitBelief {
         id: u64,
     },
-    /// Canceled while command `id` runs: the end waits for its answer.
+    /// Canceled while command `id` runs (`answered`: it has stopped): the end waits for the
+    /// belief that includes it.
     Canceling {
         id: u64,
+        answered: bool,
     },
 }
 
@@ -230,8 +234,14 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     pub fn awaiting(&self) -> Awaiting {
         match self.phase {
             Phase::Idle => Awaiting::Nothing,
-            Phase::AwaitContact { id } | Phase::Canceling { id } => Awaiting::Contact(id),
-            Phase::AwaitBelief { id, .. } => Awaiting::Belief(id),
+            Phase::AwaitContact { id }
+            | Phase::Canceling {
+                id,
+                answered: false,
+            } => Awaiting::Contact(id),
+            Phase::AwaitBelief { id, .. } | Phase::Canceling { id, answered: true } => {
+                Awaiting::Belief(id)
+            }
         }
     }
 
@@ -318,6 +328,23 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
                 self.standing_on = id;
                 Ok(self.judge(&b, stamp))
             }
+            Phase::Canceling {
+                id: want,
+                answered: true,
+            } if id == want => {
+                self.standing_on = id;
+                Ok(self.end_canceled(format!("canceled after command {id}"), false, stamp))
+            }
+            Phase::Canceling { id: want, answered } if id != self.standing_on && id != want => {
+                Ok(self.end_canceled(
+                    format!(
+                        "canceled while command {want} ran; the belief_estimator's belief now \
+                         includes command {id}: it restarted or got a new prior"
+                    ),
+                    !answered,
+                    stamp,
+                ))
+            }
             Phase::AwaitContact { id: want } | Phase::AwaitBelief { id: want }
                 if id != self.standing_on && id != want =>
             {
@@ -352,14 +379,19 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
         let id = msg.command_id;
         let reject = crate::wire::command_rejecter(CONTACT_OBSERVATION, id, "ignored");
         wire::check_contact(msg, &self.limits).map_err(|e| reject(e.to_string()))?;
-        let (Phase::AwaitContact { id: want } | Phase::Canceling { id: want }) = self.phase else {
+        let (Phase::AwaitContact { id: want }
+        | Phase::Canceling {
+            id: want,
+            answered: false,
+        }) = self.phase
+        else {
             return Err(reject("not waiting for a contact observation".into()));
         };
         if id != want {
             return Err(reject(format!("waiting for command {want}")));
         }
-        if matches!(self.phase, Phase::Canceling { .. }) {
-            return Ok(self.end_canceled(format!("canceled while command {id} ran"), stamp));
+        if self.canceling() {
+            return Ok(self.on_canceled_answer(msg, stamp));
         }
         match msg.outcome {
             ContactObservation::OUTCOME_INFEASIBLE => {
@@ -400,41 +432,80 @@ impl<'m, M: WrtModels + CommandWriter> Selector<'m, M> {
     pub fn abort(&mut self, why: &str, stamp: Time) -> Vec<Action> {
         match self.phase {
             Phase::Idle => vec![],
-            Phase::Canceling { id } => {
-                self.end_canceled(format!("canceled while command {id} ran ({why})"), stamp)
-            }
+            Phase::Canceling { id, answered } => self.end_canceled(
+                format!("canceled while command {id} ran ({why})"),
+                !answered,
+                stamp,
+            ),
             _ => self.end(ABORTED, false, format!("{why}; episode aborted"), stamp),
         }
     }
 
-    /// Cancels the running episode: no further command is sent. It ends as [`CANCELED`], with
-    /// [`Action::GoHome`] first, at once when no command runs; otherwise when the running
-    /// command's answer arrives (or its contact timeout expires), since the arm cannot be sent
-    /// home mid-motion. Nothing without a running episode, or when one is being canceled.
-    pub fn cancel(&mut self, stamp: Time) -> Vec<Action> {
+    /// Cancels the running episode: no further command is sent (see the module's Canceling).
+    /// Returns [`Action::GoHome`] when the arm has stopped already; the end comes with the
+    /// belief that includes the last command. Nothing without a running episode, or when one is
+    /// being canceled.
+    pub fn cancel(&mut self) -> Vec<Action> {
         match self.phase {
             Phase::Idle | Phase::Canceling { .. } => vec![],
             Phase::AwaitContact { id } => {
-                self.phase = Phase::Canceling { id };
+                self.phase = Phase::Canceling {
+                    id,
+                    answered: false,
+                };
                 vec![]
             }
             Phase::AwaitBelief { id } => {
-                self.end_canceled(format!("canceled after command {id}"), stamp)
+                self.phase = Phase::Canceling { id, answered: true };
+                vec![Action::GoHome]
             }
         }
     }
 
-    /// Whether the running episode is being canceled (its end waits for the running command).
+    /// Whether the running episode is being canceled.
     pub fn canceling(&self) -> bool {
         matches!(self.phase, Phase::Canceling { .. })
     }
 
-    fn end_canceled(&mut self, detail: String, stamp: Time) -> Vec<Action> {
+    /// The answer to the command a canceled episode was running: the arm has stopped, so it
+    /// goes home; the end waits for the belief, unless the command was not run or knocked the
+    /// object (no belief is waited for then, as in an episode that is not canceled).
+    fn on_canceled_answer(&mut self, msg: &ContactObservation, stamp: Time) -> Vec<Action> {
+        let id = msg.command_id;
+        let stopped = match msg.outcome {
+            ContactObservation::OUTCOME_INFEASIBLE => Some("was infeasible and not run"),
+            ContactObservation::OUTCOME_FAILED => Some("knocked the object"),
+            _ => None,
+        };
+        if let Some(what) = stopped {
+            return self.end_canceled(
+                format!("canceled while command {id} ran; it {what}"),
+                true,
+                stamp,
+            );
+        }
+        self.phase = Phase::Canceling { id, answered: true };
         let mut actions = vec![Action::GoHome];
+        // The estimator's update may have overtaken the arm's answer.
+        if self.latest.as_ref().is_some_and(|(bid, _)| *bid == id) {
+            self.standing_on = id;
+            actions.extend(self.end_canceled(
+                format!("canceled while command {id} ran"),
+                false,
+                stamp,
+            ));
+        }
+        actions
+    }
+
+    /// The end of a canceled episode, after [`Action::GoHome`] when `home` (the arm has not
+    /// been sent home yet).
+    fn end_canceled(&mut self, detail: String, home: bool, stamp: Time) -> Vec<Action> {
+        let mut actions = if home { vec![Action::GoHome] } else { vec![] };
         actions.extend(self.end(
             CANCELED,
             false,
-            format!("{detail}; no further command, the arm is sent home"),
+            format!("{detail}; no further command, the arm sent home"),
             stamp,
         ));
         actions

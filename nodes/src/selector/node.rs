@@ -163,7 +163,7 @@ pub fn params_table() -> ParamTable {
             kind: ParamKind::Double,
             default: V::Double(15.0),
             range: ParamRange::Double { from: 0.0, to: 3600.0 },
-            description: "most seconds to wait for those subscribers before aborting the episode (s)",
+            description: "most seconds to wait for those subscribers before aborting the episode, and for a caller's reply reader before a service or action reply (s)",
             read_only: false,
         },
         ParamSpec {
@@ -467,6 +467,10 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         Ok(a) => (TriggerResponse { success: true, message: "episode started".into() }, a),
                         Err(r) => (TriggerResponse { success: false, message: r.0 }, vec![]),
                     };
+                    let within = reply_match_timeout(&node)?;
+                    if tokio::time::timeout(within, node.node.wait_for_requester(&server, id)).await.is_err() {
+                        node.log.warn(&format!("{service}: the caller's reply reader did not match within match_timeout; replying anyway"));
+                    }
                     if let Err(e) = server.async_send_response(id, reply).await {
                         node.log.error(&format!("{service}: reply failed: {e:?}"));
                     }
@@ -477,6 +481,10 @@ async fn run_with<M: WrtModels + CommandWriter>(
             g = action_server.receive_new_goal() => match g {
                 Ok(handle) => {
                     let id = goal_id_text(&handle.goal_id());
+                    let within = reply_match_timeout(&node)?;
+                    if tokio::time::timeout(within, action_server.wait_for_goal_requester(&node.node, &handle)).await.is_err() {
+                        node.log.warn(&format!("{action}: the client of goal {id} has no reply reader matched within match_timeout; answering anyway"));
+                    }
                     let started = action_server
                         .get_new_goal(handle.clone())
                         .ok_or_else(|| super::Rejected("the goal was lost on arrival".into()))
@@ -517,7 +525,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     match ours {
                         Some(h) => {
                             node.log.info(&format!("{action}: goal {} canceling", goal_id_text(&h.goal_id())));
-                            sel.cancel(stamp_now())
+                            sel.cancel()
                         }
                         None => vec![],
                     }
@@ -607,6 +615,13 @@ async fn run_with<M: WrtModels + CommandWriter>(
             return Ok(Finished::Episode(s));
         }
     }
+}
+
+/// How long a reply waits for the caller's reply reader to match: the `match_timeout` the
+/// node waits for its command subscribers too (a ROS 2 server replies whether or not the
+/// caller can receive it; rmw_fastrtps waits, and so does this node).
+fn reply_match_timeout(node: &RosNode) -> Result<Duration> {
+    Ok(Duration::from_secs_f64(node.params().f64("match_timeout")?))
 }
 
 /// Accepts a new goal and starts executing it.

@@ -706,30 +706,34 @@ fn finished_is_the_final_status_of_a_started_episode() {
     assert_eq!(sel.finished(), Some(&done));
 }
 
-/// A cancel while the arm runs a command waits for that command's answer, sends nothing more,
-/// and ends the episode as canceled with the arm sent home first.
+/// A cancel while the arm runs a command sends nothing more, sends the arm home once that
+/// command's answer says it stopped, and ends the episode as canceled with the belief that
+/// includes the command.
 #[test]
-fn a_cancel_while_a_command_runs_ends_on_its_answer_with_the_arm_sent_home() {
+fn a_cancel_while_a_command_runs_sends_the_arm_home_on_its_answer_and_ends_on_its_belief() {
     let (models, grid, prune) = backend();
     let mut est = Estimator::new(models.clone(), grid, prune, 100);
     let (mut sel, c) = started(&models, &mut est, true, 5);
     let id = c.command_id;
-    assert!(sel.cancel(Time::default()).is_empty(), "the arm is moving");
+    assert!(sel.cancel().is_empty(), "the arm is moving");
     assert!(sel.canceling() && sel.running());
     assert_eq!(sel.awaiting(), Awaiting::Contact(id));
-    assert!(
-        sel.cancel(Time::default()).is_empty(),
-        "a second cancel changes nothing"
-    );
+    assert!(sel.cancel().is_empty(), "a second cancel changes nothing");
     let r = sel.start(Time::default()).unwrap_err();
     assert!(
         r.0.contains("running"),
         "no new episode while canceling: {r}"
     );
     let answer = contact(id, &reading(true, 0.2), Outcome::Ended { goal: false });
-    let a = sel.on_contact(&answer, Time::default()).unwrap();
-    assert_eq!(a.first(), Some(&Action::GoHome), "{a:?}");
+    assert_eq!(
+        sel.on_contact(&answer, Time::default()).unwrap(),
+        [Action::GoHome]
+    );
+    assert_eq!(sel.awaiting(), Awaiting::Belief(id));
+    est.on_contact(&answer).unwrap();
+    let a = sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
     assert!(commands(&a).is_empty(), "no further command: {a:?}");
+    assert!(!a.contains(&Action::GoHome), "home once: {a:?}");
     let end = statuses(&a);
     assert_eq!(end.len(), 1);
     assert!(end[0].done && !end[0].success);
@@ -740,11 +744,19 @@ fn a_cancel_while_a_command_runs_ends_on_its_answer_with_the_arm_sent_home() {
         end[0].detail
     );
     assert!(!sel.running() && !sel.canceling());
-    assert!(sel.cancel(Time::default()).is_empty(), "nothing to cancel");
+    assert_eq!(
+        sel.belief_summary().unwrap().command_id,
+        id,
+        "the belief it ended on"
+    );
+    assert!(sel.cancel().is_empty(), "nothing to cancel");
+    // the next episode stands on that belief: its answers are not taken for a restart
+    let a = sel.start(Time::default()).unwrap();
+    assert_eq!(commands(&a).len(), 1, "{a:?}");
 }
 
 #[test]
-fn a_cancel_while_waiting_for_the_belief_ends_at_once_and_a_timeout_while_canceling_too() {
+fn a_cancel_while_waiting_for_the_belief_sends_the_arm_home_at_once_and_timeouts_end_it() {
     let (models, grid, prune) = backend();
     let mut est = Estimator::new(models.clone(), grid, prune, 100);
     let (mut sel, c) = started(&models, &mut est, true, 5);
@@ -755,14 +767,16 @@ fn a_cancel_while_waiting_for_the_belief_ends_at_once_and_a_timeout_while_cancel
     );
     sel.on_contact(&answer, Time::default()).unwrap();
     assert_eq!(sel.awaiting(), Awaiting::Belief(c.command_id));
-    let a = sel.cancel(Time::default());
-    assert_eq!(a.first(), Some(&Action::GoHome), "{a:?}");
-    assert_eq!(statuses(&a)[0].ending, CANCELED);
+    assert_eq!(sel.cancel(), [Action::GoHome]);
+    est.on_contact(&answer).unwrap();
+    let a = sel.on_belief(&belief_msg(&est), Time::default()).unwrap();
+    assert_eq!(statuses(&a)[0].ending, CANCELED, "{a:?}");
+    assert!(!a.contains(&Action::GoHome));
     assert!(!sel.running());
 
     // the arm never answers the running command: its contact timeout ends the cancel
     let (mut sel, c) = started(&models, &mut est, true, 5);
-    sel.cancel(Time::default());
+    sel.cancel();
     let t = Timeouts {
         contact: 5.0,
         belief: 1.0,
@@ -775,6 +789,15 @@ fn a_cancel_while_waiting_for_the_belief_ends_at_once_and_a_timeout_while_cancel
     assert_eq!(end.ending, CANCELED);
     assert!(end.detail.contains("contact_timeout"), "{}", end.detail);
     assert!(end.detail.contains(&format!("command {}", c.command_id)));
+
+    // a knocked object ends the cancel at the answer: no belief is waited for
+    let (mut sel, c) = started(&models, &mut est, true, 5);
+    sel.cancel();
+    let knocked = contact(c.command_id, &reading(false, 0.0), Outcome::Failed);
+    let a = sel.on_contact(&knocked, Time::default()).unwrap();
+    assert_eq!(a.first(), Some(&Action::GoHome));
+    assert!(statuses(&a)[0].detail.contains("knocked"), "{a:?}");
+    assert!(!sel.running());
 }
 
 /// A goal's settings hold for its episode only; the next plain start has the node's.

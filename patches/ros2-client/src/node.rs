@@ -904,6 +904,44 @@ impl Node {
   }
 
   pub(crate) fn wait_for_reader(&self, writer: GUID) -> impl Future<Output = ()> {
+    self.wait_for_reader_of(writer, None)
+  }
+
+  /// Waits until `server`'s reply writer has matched a reader of the participant that sent
+  /// the request `request`, as rmw_fastrtps waits before it sends a reply: a ROS 2 client's
+  /// reply reader is volatile, so a reply written before the server has discovered it is lost,
+  /// and the client waits for it forever. A request arrives as soon as the *client* has
+  /// matched the server's request reader, which says nothing of the server's discovery of the
+  /// client's reply reader.
+  ///
+  /// Resolves at once when such a reader is matched. It may never resolve when the client has
+  /// gone: bound it with a timeout of the caller's runtime. Requires a running [`Spinner`].
+  ///
+  /// A Fast DDS client names its reply reader in the request's related sample identity, a
+  /// RustDDS client its request writer; both are of the client's participant, which is what
+  /// this matches on.
+  pub fn wait_for_requester<Req, Resp>(
+    &self,
+    server: &crate::service::Server<Req, Resp>,
+    request: crate::service::RmwRequestId,
+  ) -> impl Future<Output = ()>
+  where
+    Req: Message + 'static,
+    Resp: Message + 'static,
+  {
+    self.wait_for_reader_of(
+      server.reply_writer_guid(),
+      Some(GUID::from(request.writer_gid)),
+    )
+  }
+
+  /// Waits until `writer` has matched a remote reader, of the participant of the entity
+  /// `participant` if given.
+  pub(crate) fn wait_for_reader_of(
+    &self,
+    writer: GUID,
+    participant: Option<GUID>,
+  ) -> impl Future<Output = ()> {
     // Register the event receiver *before* reading the current match state, so
     // a match that occurs between the check and the registration is not
     // missed.
@@ -914,7 +952,7 @@ impl Node {
       .lock()
       .unwrap()
       .get(&writer)
-      .map(|readers| !readers.is_empty()) // there is someone matched
+      .map(|readers| matched_reader(readers, participant)) // there is someone matched
       .unwrap_or(false); // we do not even know who is asking
 
     match (already_present, status_receiver) {
@@ -924,6 +962,7 @@ impl Node {
       }
       (false, Some(status_receiver)) => ReaderWait::Wait {
         this_writer: writer,
+        participant,
         writers_to_remote_readers: Arc::clone(&self.writers_to_remote_readers),
         status_event_stream: Box::pin(status_receiver),
       },
@@ -1542,10 +1581,20 @@ macro_rules! rosout {
 // Node so that it does not borrow the node and thus can be Send.
 //use pin_project::pin_project;
 #[must_use = "futures do nothing unless you `.await` or poll them"]
+/// Whether `readers` holds a reader (of the participant of the entity `participant`, if given).
+fn matched_reader(readers: &BTreeSet<GUID>, participant: Option<GUID>) -> bool {
+  match participant {
+    None => !readers.is_empty(),
+    Some(p) => readers.iter().any(|r| r.prefix == p.prefix),
+  }
+}
+
 pub enum ReaderWait<'a> {
   // We need to wait for an event that is for us
   Wait {
     this_writer: GUID, // Writer who is waiting for Readers to appear
+    // Only a reader of this entity's participant counts, if given.
+    participant: Option<GUID>,
     // Same map as `Node::writers_to_remote_readers`, kept up to date by the
     // Spinner from the raw DDS event, independently of `GraphEvent` mapping.
     writers_to_remote_readers: Arc<Mutex<BTreeMap<GUID, BTreeSet<GUID>>>>,
@@ -1564,6 +1613,7 @@ impl Future for ReaderWait<'_> {
 
       ReaderWait::Wait {
         this_writer,
+        participant,
         ref writers_to_remote_readers,
         ref mut status_event_stream,
       } => {
@@ -1584,7 +1634,7 @@ impl Future for ReaderWait<'_> {
                 .lock()
                 .unwrap()
                 .get(&this_writer)
-                .map(|readers| !readers.is_empty())
+                .map(|readers| matched_reader(readers, participant))
                 .unwrap_or(false)
               {
                 debug!("wait_for_reader: Matched remote reader.");

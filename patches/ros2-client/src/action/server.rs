@@ -354,6 +354,20 @@ where
     Ok(NewGoalHandle { inner, req_id })
   }
 
+  /// Waits until the client that sent goal `handle` can receive the goal's response (accept
+  /// or reject): see [`Node::wait_for_requester`], which this is for the goal service. It
+  /// may never resolve when that client has gone: bound it with a timeout.
+  pub fn wait_for_goal_requester(
+    &self,
+    node: &crate::Node,
+    handle: &NewGoalHandle<G>,
+  ) -> impl Future<Output = ()>
+  where
+    G: 'static,
+  {
+    node.wait_for_requester(&self.actionserver.my_goal_server, handle.req_id)
+  }
+
   /// Convert a newly received goal into a accepted goal, i.e. accept it
   /// for execution later. Client will be notified of acceptance.
   /// Note: Once the goal is accepted, the server must eventually call

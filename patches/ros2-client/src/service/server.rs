@@ -86,6 +86,11 @@ where
     } // match
   }
 
+  /// The GUID of the writer of this server's replies.
+  pub(crate) fn reply_writer_guid(&self) -> GUID {
+    self.response_sender.guid()
+  }
+
   /// Send response to request by Client.
   /// rmw_req_id identifies request being responded.
   pub fn send_response(&self, rmw_req_id: RmwRequestId, response: Resp) -> WriteResult<(), ()> {
