@@ -139,12 +139,20 @@ def python_value(type_name, label):
     return examples()[type_name]
 
 
+# The parts rosidl makes of a .action (its services and feedback message wrap these).
+ACTION_PARTS = ("Goal", "Result", "Feedback")
+
+
 def test_dump_covers_every_type_and_example(rust_dump):
     types = {t for t, _ in rust_dump}
     assert {t for t, label in rust_dump if label == "sample"} == types
     assert {t for t, label in rust_dump if label == "default"} == types
     assert {t for t, label in rust_dump if label == "example"} == set(examples())
-    own = {f"wrt_msgs/msg/{p.stem}" for p in (ROOT / "msgs" / "msg").glob("*.msg")}
+    own = {f"wrt_msgs/msg/{p.stem}" for p in (ROOT / "msgs" / "msg").glob("*.msg")} | {
+        f"wrt_msgs/action/{p.stem}_{part}"
+        for p in (ROOT / "msgs" / "action").glob("*.action")
+        for part in ACTION_PARTS
+    }
     std = {
         f"{p.parts[-3]}/msg/{p.stem}" for p in (ROOT / "msgs" / "std").glob("*/msg/*.msg")
     } | {
@@ -167,7 +175,12 @@ def cases():
         for p in (ROOT / "msgs" / "std").glob("*/srv/*.srv")
         for half in ("Request", "Response")
     )
-    names = [f"wrt_msgs/msg/{s}" for s in own] + std
+    actions = sorted(
+        f"wrt_msgs/action/{p.stem}_{part}"
+        for p in (ROOT / "msgs" / "action").glob("*.action")
+        for part in ACTION_PARTS
+    )
+    names = [f"wrt_msgs/msg/{s}" for s in own] + actions + std
     out = [(t, label) for t in names for label in ("sample", "default")]
     return out + [(t, "example") for t in examples()]
 
