@@ -23,6 +23,8 @@
 //!   who subscribes.
 //! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
 //!   shows.
+//! - [`parameters`]: every node's parameters as `describe_parameters` answers them, the table
+//!   `docs/parameters.md` shows.
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
 //!   (binary `wrt_replay`, also `wrt replay`).
 //!
@@ -37,6 +39,7 @@ pub mod convert;
 pub mod endpoints;
 pub mod error;
 pub mod estimator;
+pub mod parameters;
 pub mod replay;
 pub mod ros;
 pub mod selector;

@@ -67,7 +67,10 @@ impl NodeSetup {
 
     /// Creates the node on `ctx` with `/rosout` and the standard parameter services (list, get,
     /// set, describe from rclpy or `ros2 param`), and spawns its spinner on the current tokio
-    /// runtime. Sets are checked against the table: type, range, read-only.
+    /// runtime. Each parameter is declared with its table row's descriptor
+    /// ([`ParamSpec::descriptor`](super::params::ParamSpec::descriptor)), which
+    /// `describe_parameters` answers and ros2-client checks sets against (read-only, type, range);
+    /// the table then checks the rest (finite, non-empty, one of).
     ///
     /// # Errors
     /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when the node cannot be created.
@@ -86,7 +89,15 @@ impl NodeSetup {
                 table.validate(name, value, !running.load(Ordering::SeqCst))
             }));
         for (name, value) in self.params.values() {
-            options = options.declare_parameter(name, value.clone());
+            options = match self.table.spec(name) {
+                Some(spec) => options.declare_parameter_with_descriptor(
+                    name,
+                    value.clone(),
+                    spec.descriptor(),
+                ),
+                // `use_sim_time` from the command line: ros2-client describes it.
+                None => options.declare_parameter(name, value.clone()),
+            };
         }
         let node_name = NodeName::new(self.names.namespace(), self.names.node())
             .map_err(|e| Error::name(self.names.fully_qualified(), format!("{e:?}")))?;

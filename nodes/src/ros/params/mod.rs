@@ -32,5 +32,6 @@ pub mod value;
 pub use file::{key_matches, params_from_yaml, read_params_file};
 pub use table::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
+    value_text,
 };
 pub use value::{Yaml, parse_value, to_parameter};

@@ -77,11 +77,12 @@ pub struct ParamSpec {
 }
 
 impl ParamSpec {
-    /// The ROS descriptor of this parameter: type, description, range, read-only.
+    /// The ROS descriptor of this parameter: type, description, range (step 0: any value in it),
+    /// read-only, and in `additional_constraints` what a range cannot say (non-empty, one of).
     ///
-    /// ros2-client 0.12's built-in `describe_parameters` service answers from the values alone
-    /// (type only) and takes no descriptors, so this is not yet what `ros2 param describe` shows;
-    /// the ranges are enforced on every set all the same (see [`ParamTable::validate`]).
+    /// The node declares each parameter with it (patches/ros2-client), so it is what
+    /// `describe_parameters` (`ros2 param describe`, rqt_reconfigure) answers, and ros2-client
+    /// refuses a set that breaks it before [`ParamTable::validate`] sees it.
     pub fn descriptor(&self) -> ParameterDescriptor {
         ParameterDescriptor {
             name: self.name.to_owned(),
@@ -163,14 +164,7 @@ impl ParamTable {
                 ParamRange::NonEmpty => " non-empty".to_owned(),
                 ParamRange::OneOf(c) => format!(" one of {}", c.join(", ")),
             };
-            let default = match &s.default {
-                ParameterValue::String(v) => format!("{v:?}"),
-                ParameterValue::Integer(v) => v.to_string(),
-                ParameterValue::Double(v) => format!("{v:?}"),
-                ParameterValue::Boolean(v) => v.to_string(),
-                ParameterValue::StringArray(v) => format!("[{}]", v.join(", ")),
-                other => format!("{other:?}"),
-            };
+            let default = value_text(&s.default);
             let ro = if s.read_only { ", read-only" } else { "" };
             out.push_str(&format!(
                 "  {} ({:?}{range}{ro}; default {default})\n      {}\n",
@@ -314,6 +308,19 @@ impl ParamTable {
             values.insert(name, value);
         }
         Ok(Params { values })
+    }
+}
+
+/// `v` as `--help` and `docs/parameters.md` show a default: a string quoted, a double with its
+/// point, an array in brackets.
+pub fn value_text(v: &ParameterValue) -> String {
+    match v {
+        ParameterValue::String(v) => format!("{v:?}"),
+        ParameterValue::Integer(v) => v.to_string(),
+        ParameterValue::Double(v) => format!("{v:?}"),
+        ParameterValue::Boolean(v) => v.to_string(),
+        ParameterValue::StringArray(v) => format!("[{}]", v.join(", ")),
+        other => format!("{other:?}"),
     }
 }
 
