@@ -8,10 +8,10 @@
 //! `tests/ros/test_qos.py` reads that table and checks each promised outcome over DDS from rclpy.
 
 use crate::ros::qos::{
-    Durability, Endpoint, EndpointQos, Kind, LATCHED, Reliability, USER_PROFILES,
+    Durability, Endpoint, EndpointQos, Kind, LATCHED, Qos, Reliability, USER_PROFILES,
     reliable_volatile, user_outcome,
 };
-use crate::topics::{PARAMETER_EVENTS, ROSOUT};
+use crate::topics::{CLOCK, PARAMETER_EVENTS, ROSOUT};
 
 /// The endpoints of one node, under its default name.
 #[derive(Debug, Clone, Copy)]
@@ -26,12 +26,22 @@ pub struct NodeEndpoints {
 /// reliable, volatile, keep last 1).
 const PARAMETER_SERVICE: crate::ros::qos::Qos = reliable_volatile(1);
 
+/// The QoS of ros2-client's `/clock` reader: its default subscription QoS (`context.rs`
+/// `DEFAULT_SUBSCRIPTION_QOS`: best effort, volatile, keep last 1), which any clock publisher
+/// matches.
+const CLOCK_READER: Qos = Qos {
+    reliability: Reliability::BestEffort,
+    durability: Durability::Volatile,
+    depth: 1,
+};
+
 /// What ros2-client 0.12 creates for every node (`NodeOptions::enable_rosout`,
-/// `start_parameter_services`): `/rosout` (also a 10 s lifespan), `/parameter_events` and the
-/// six standard parameter services. Not created from this table (ros2-client makes them); copied
-/// from its source (`builtin_topics.rs`, `node.rs`) and checked from rclpy by
-/// `tests/ros/test_qos.py`.
-pub const EVERY_NODE: [Endpoint; 8] = [
+/// `start_parameter_services`, `Node::spinner`): `/rosout` (also a 10 s lifespan),
+/// `/parameter_events`, the six standard parameter services and the `/clock` reader of
+/// `use_sim_time` (`rosgraph_msgs/msg/Clock` in patches/ros2-client). Not created from this table
+/// (ros2-client makes them); copied from its source (`builtin_topics.rs`, `node.rs`) and checked
+/// from rclpy by `tests/ros/test_qos.py`.
+pub const EVERY_NODE: [Endpoint; 9] = [
     Endpoint::publisher(ROSOUT, "rcl_interfaces/msg/Log", LATCHED),
     Endpoint::publisher(
         PARAMETER_EVENTS,
@@ -68,6 +78,7 @@ pub const EVERY_NODE: [Endpoint; 8] = [
         "rcl_interfaces/srv/SetParametersAtomically",
         PARAMETER_SERVICE,
     ),
+    Endpoint::subscription(CLOCK, "rosgraph_msgs/msg/Clock", CLOCK_READER),
 ];
 
 /// The node name [`NodeEndpoints::node`] has for [`EVERY_NODE`].

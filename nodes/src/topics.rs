@@ -65,3 +65,7 @@ pub const ROSOUT: &str = "/rosout";
 /// The parameter change topic ros2-client creates for every node
 /// (`rcl_interfaces/msg/ParameterEvent`).
 pub const PARAMETER_EVENTS: &str = "/parameter_events";
+
+/// The simulated time a simulator publishes (`rosgraph_msgs/msg/Clock`); ros2-client reads it on
+/// every node for `use_sim_time`.
+pub const CLOCK: &str = "/clock";

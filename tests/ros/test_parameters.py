@@ -11,8 +11,8 @@ empty answer, as from rclcpp and rclpy nodes; a set outside a range is refused w
 naming the range, and a set of a read-only parameter as read-only.
 
 The graph test lists the topics and types rclpy sees with the four nodes up: one type per topic,
-the one ROS uses for it (docs/qos.md's for the nodes' topics, rosgraph_msgs/msg/Clock for
-`/clock`), and no topic or type of any other kind (ros2-client subscribed to `/clock` as
+the one ROS uses for it (docs/qos.md's, which has `/clock` as rosgraph_msgs/msg/Clock), and no
+topic or type of any other kind (ros2-client subscribed to `/clock` as
 builtin_interfaces/msg/Time before patches/ros2-client).
 """
 
@@ -40,8 +40,6 @@ TABLE_HEADER = (
 )
 EVERY_NODE = "every node"
 NODES = ["sim_arm", "belief_estimator", "wrt_selector", "bag_recorder"]
-# The type ROS gives the topics ros2-client uses besides a node's own (rcl's time source).
-ROS_TOPICS = {"/clock": "rosgraph_msgs/msg/Clock"}
 
 
 def cells(line):
@@ -240,13 +238,15 @@ def test_every_parameter_is_described(dds_domain, tmp_path):
 
 
 def expected_types():
-    """{topic: type} of every topic the four nodes (and ros2-client on each) use, by ROS."""
-    want = dict(ROS_TOPICS)
+    """{topic: type} of every topic the four nodes (and ros2-client on each, `/clock` among
+    them) use, from docs/qos.md."""
+    want = {}
     for r in qos_table():
         if r["kind"] == "server" or r["reliability"] == "as offered":
             continue
         assert r["name"].startswith("/"), r
         assert want.setdefault(r["name"], r["type"]) == r["type"], r
+    assert want["/clock"] == "rosgraph_msgs/msg/Clock", want
     return want
 
 
