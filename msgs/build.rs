@@ -10,6 +10,9 @@ mod error;
 #[allow(dead_code)]
 #[path = "src/idl.rs"]
 mod idl;
+#[allow(dead_code)]
+#[path = "src/type_hash.rs"]
+mod type_hash;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -42,6 +45,7 @@ fn run() -> Result<(), String> {
     println!("cargo:rerun-if-changed=std");
     println!("cargo:rerun-if-changed=src/idl.rs");
     println!("cargo:rerun-if-changed=src/error.rs");
+    println!("cargo:rerun-if-changed=src/type_hash.rs");
 
     let mut entries: BTreeMap<String, Entry> = BTreeMap::new();
     let mut services: Vec<(String, String)> = Vec::new();
@@ -108,14 +112,14 @@ fn run() -> Result<(), String> {
         }
         writeln!(out, "pub mod {module} {{").unwrap();
         for e in list {
-            gen_struct(&mut out, e, &entries);
+            gen_struct(&mut out, e, &entries)?;
         }
         for (pkg, srv) in services.iter().filter(|(p, _)| p == package) {
-            gen_service(&mut out, pkg, srv);
+            gen_service(&mut out, pkg, srv, &entries)?;
         }
         writeln!(out, "}}").unwrap();
     }
-    gen_registry(&mut out, &entries);
+    gen_registry(&mut out, &entries, &services);
 
     let dest =
         PathBuf::from(std::env::var("OUT_DIR").map_err(|e| e.to_string())?).join("generated.rs");
@@ -292,7 +296,25 @@ fn schema(e: &Entry, entries: &BTreeMap<String, Entry>) -> String {
     s
 }
 
-fn gen_struct(out: &mut String, e: &Entry, entries: &BTreeMap<String, Entry>) {
+/// The parsed definition of `type_name`, for the type hashes' nested types.
+fn resolve<'a>(
+    entries: &'a BTreeMap<String, Entry>,
+    nested_in: &'a str,
+) -> impl FnMut(&str) -> Result<MsgSpec, String> + 'a {
+    move |name| {
+        entries.get(name).map(|e| e.spec.clone()).ok_or_else(|| {
+            format!(
+                "{nested_in}: its type hash needs {name}, which has no .msg file in msg/ or std/"
+            )
+        })
+    }
+}
+
+fn gen_struct(
+    out: &mut String,
+    e: &Entry,
+    entries: &BTreeMap<String, Entry>,
+) -> Result<(), String> {
     let spec = &e.spec;
     let name = rust_name(&spec.name);
     let type_name = spec.type_name();
@@ -377,12 +399,15 @@ fn gen_struct(out: &mut String, e: &Entry, entries: &BTreeMap<String, Entry>) {
         schema(e, entries)
     )
     .unwrap();
+    let hash = type_hash::TypeDescription::of_msg(spec, resolve(entries, &type_name))?.rihs01();
+    writeln!(out, "    const TYPE_HASH: &'static str = {hash:?};").unwrap();
     writeln!(out, "}}").unwrap();
     writeln!(
         out,
         "#[cfg(feature = \"ros2\")]\nimpl ros2_client::Message for {name} {{}}"
     )
     .unwrap();
+    Ok(())
 }
 
 fn type_text(ty: &idl::FieldType) -> String {
@@ -399,7 +424,20 @@ fn type_text(ty: &idl::FieldType) -> String {
     }
 }
 
-fn gen_service(out: &mut String, package: &str, srv: &str) {
+fn gen_service(
+    out: &mut String,
+    package: &str,
+    srv: &str,
+    entries: &BTreeMap<String, Entry>,
+) -> Result<(), String> {
+    let type_name = format!("{package}/srv/{srv}");
+    let half = |h: &str| &entries[&format!("{type_name}_{h}")].spec;
+    let hash = type_hash::TypeDescription::of_service(
+        half("Request"),
+        half("Response"),
+        resolve(entries, &type_name),
+    )?
+    .rihs01();
     writeln!(
         out,
         "/// `{package}/srv/{srv}`: pairs [`{srv}Request`] with [`{srv}Response`]."
@@ -417,10 +455,16 @@ fn gen_service(out: &mut String, package: &str, srv: &str) {
         "    const TYPE_NAME: &'static str = \"{package}/srv/{srv}\";"
     )
     .unwrap();
+    writeln!(out, "    const TYPE_HASH: &'static str = {hash:?};").unwrap();
     writeln!(out, "}}").unwrap();
+    Ok(())
 }
 
-fn gen_registry(out: &mut String, entries: &BTreeMap<String, Entry>) {
+fn gen_registry(
+    out: &mut String,
+    entries: &BTreeMap<String, Entry>,
+    services: &[(String, String)],
+) {
     let paths: Vec<String> = entries
         .values()
         .map(|e| {
@@ -463,7 +507,21 @@ fn gen_registry(out: &mut String, entries: &BTreeMap<String, Entry>) {
     writeln!(out, "pub static TYPES: &[TypeEntry] = &[").unwrap();
     for p in &paths {
         let p = p.replace("$crate", "crate");
-        writeln!(out, "    TypeEntry {{ type_name: <{p} as RosType>::TYPE_NAME, definition: <{p} as RosType>::DEFINITION, schema: <{p} as RosType>::SCHEMA }},").unwrap();
+        writeln!(out, "    TypeEntry {{ type_name: <{p} as RosType>::TYPE_NAME, definition: <{p} as RosType>::DEFINITION, schema: <{p} as RosType>::SCHEMA, type_hash: <{p} as RosType>::TYPE_HASH }},").unwrap();
+    }
+    writeln!(out, "];").unwrap();
+
+    writeln!(
+        out,
+        "/// Every service type of this crate, in type-name order, for lookups by name."
+    )
+    .unwrap();
+    writeln!(out, "pub static SERVICES: &[ServiceEntry] = &[").unwrap();
+    let mut services = services.to_vec();
+    services.sort();
+    for (pkg, srv) in &services {
+        let p = format!("crate::{}::{srv}", module_name(pkg));
+        writeln!(out, "    ServiceEntry {{ type_name: <{p} as RosService>::TYPE_NAME, type_hash: <{p} as RosService>::TYPE_HASH }},").unwrap();
     }
     writeln!(out, "];").unwrap();
 }

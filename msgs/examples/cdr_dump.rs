@@ -5,6 +5,7 @@
 //! cdr_dump                      # one line per value: TYPE_NAME <TAB> LABEL <TAB> HEX
 //! cdr_dump decode TYPE_NAME HEX # decodes HEX as TYPE_NAME and prints it re-encoded
 //! cdr_dump schemas              # one line per type: TYPE_NAME <TAB> HEX of its rosbag2 schema
+//! cdr_dump hashes               # one line per type and service: TYPE_NAME <TAB> RIHS01 hash
 //! ```
 //! Labels: `sample` (the rule of `wrt_msgs::sample`, for every type), `default` (every type) and
 //! `example` (hand-made values of the types the project publishes, built the same way in
@@ -87,6 +88,15 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        [cmd] if cmd == "hashes" => {
+            for e in wrt_msgs::TYPES {
+                println!("{}\t{}", e.type_name, e.type_hash);
+            }
+            for e in wrt_msgs::SERVICES {
+                println!("{}\t{}", e.type_name, e.type_hash);
+            }
+            ExitCode::SUCCESS
+        }
         [cmd, ty, h] if cmd == "decode" => match decode(ty, h) {
             Ok(out) => {
                 println!("{out}");
@@ -98,7 +108,9 @@ fn main() -> ExitCode {
             }
         },
         _ => {
-            eprintln!("usage: cdr_dump | cdr_dump decode TYPE_NAME HEX | cdr_dump schemas");
+            eprintln!(
+                "usage: cdr_dump | cdr_dump decode TYPE_NAME HEX | cdr_dump schemas | cdr_dump hashes"
+            );
             ExitCode::from(2)
         }
     }

@@ -34,6 +34,7 @@ pub mod cdr;
 pub mod error;
 pub mod idl;
 pub mod sample;
+pub mod type_hash;
 
 pub use cdr::{from_cdr, to_cdr};
 pub use error::{Error, ErrorKind, Result};
@@ -62,6 +63,10 @@ pub trait RosType:
     /// line of 80 `=`, a line `MSG: pkg/msg/Type` and that type's definition: the rosbag2
     /// `ros2msg` schema format.
     const SCHEMA: &'static str;
+    /// The RIHS01 type hash (REP 2011) of the type, `RIHS01_` and 64 lowercase hex digits, as
+    /// rosidl computes it: what rosbag2 stores as `type_description_hash` and what a DDS
+    /// endpoint of the type advertises. See [`type_hash`].
+    const TYPE_HASH: &'static str;
 }
 
 /// A ROS 2 service: its request and response types and its name.
@@ -76,6 +81,9 @@ pub trait RosService {
     const NAME: &'static str;
     /// The full name: `std_srvs/srv/Trigger`.
     const TYPE_NAME: &'static str;
+    /// The RIHS01 hash of the service type (request, response and event together, see
+    /// [`type_hash::TypeDescription::of_service`]): what the service's DDS endpoints advertise.
+    const TYPE_HASH: &'static str;
 }
 
 /// One row of [`TYPES`]: a type's name, definition and schema, for lookups at run time.
@@ -87,6 +95,38 @@ pub struct TypeEntry {
     pub definition: &'static str,
     /// As [`RosType::SCHEMA`].
     pub schema: &'static str,
+    /// As [`RosType::TYPE_HASH`].
+    pub type_hash: &'static str,
+}
+
+/// One row of [`SERVICES`]: a service type's name and hash, for lookups at run time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServiceEntry {
+    /// As [`RosService::TYPE_NAME`].
+    pub type_name: &'static str,
+    /// As [`RosService::TYPE_HASH`].
+    pub type_hash: &'static str,
+}
+
+/// The RIHS01 hash of the message, service half or service named `type_name`
+/// (`pkg/msg/Type`, `pkg/srv/Type_Request`, `pkg/srv/Type`), if this crate has it.
+///
+/// # Example
+/// ```
+/// assert_eq!(
+///     wrt_msgs::type_hash("geometry_msgs/msg/Pose"),
+///     Some("RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa")
+/// );
+/// assert!(wrt_msgs::type_hash("std_srvs/srv/Trigger").is_some());
+/// assert!(wrt_msgs::type_hash("geometry_msgs/msg/Nope").is_none());
+/// ```
+pub fn type_hash(type_name: &str) -> Option<&'static str> {
+    type_entry(type_name).map(|e| e.type_hash).or_else(|| {
+        SERVICES
+            .binary_search_by(|e| e.type_name.cmp(type_name))
+            .ok()
+            .map(|i| SERVICES[i].type_hash)
+    })
 }
 
 /// The entry of the type named `type_name` (`pkg/msg/Type`), if this crate has it.
