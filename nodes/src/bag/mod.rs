@@ -4,7 +4,9 @@
 //! and `mcap-ros2-support` open: one `.mcap` file (profile `ros2`, one `ros2msg` schema per type
 //! with the full nested definitions, `cdr` channels with `offered_qos_profiles` and
 //! `topic_type_hash` metadata, a `rosbag2` Metadata record, Statistics in the summary) and a
-//! `metadata.yaml` (version 9) beside it.
+//! `metadata.yaml` (version 9) beside it, both readable by others (`0666` less the umask). Each
+//! topic's RIHS01 type hash ([`Definitions::type_hash`], from the same definitions as its
+//! schema) is the channel's `topic_type_hash` and the metadata's `type_description_hash`.
 //!
 //! - [`Definitions`]: `.msg` texts by type name and the schemas built from them.
 //! - [`BagWriter`]: the writer (chunking and crash safety are described there).

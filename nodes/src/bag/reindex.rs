@@ -114,7 +114,14 @@ pub fn reindex(dir: &Path) -> Result<Reindexed> {
                     type_name,
                     qos,
                 };
-                let id = out.add_topic_with_schema(spec, &text, false)?;
+                // The hash the recorder computed, kept as is (empty in a bag that had none).
+                let type_hash = m
+                    .channel
+                    .metadata
+                    .get("topic_type_hash")
+                    .cloned()
+                    .unwrap_or_default();
+                let id = out.add_topic_with_schema(spec, &text, false, type_hash)?;
                 topics.insert(m.channel.topic.clone(), id);
                 id
             }

@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use wrt_msgs::idl::{self, Array, BaseType, MsgSpec, TypeRef};
+use wrt_msgs::type_hash::TypeDescription;
 
 use crate::{Error, Result};
 
@@ -150,6 +151,24 @@ impl Definitions {
         Ok(s)
     }
 
+    /// The RIHS01 type hash of `type_name` (REP 2011), as rosidl computes it from the same
+    /// definitions [`Definitions::schema`] uses: `wrt_msgs`' precomputed
+    /// [`TYPE_HASH`](wrt_msgs::RosType::TYPE_HASH) for its types, else
+    /// [`wrt_msgs::type_hash`] over the added definitions, so a type loaded from a folder gets
+    /// its hash with no code of its own.
+    ///
+    /// # Errors
+    /// As [`Definitions::schema`]: a type whose definition, or a nested type's, is missing
+    /// has no hash.
+    pub fn type_hash(&self, type_name: &str) -> Result<String> {
+        if let Some(e) = wrt_msgs::type_entry(type_name) {
+            return Ok(e.type_hash.to_owned());
+        }
+        let root = self.spec(type_name, "")?;
+        let description = TypeDescription::of_msg(&root, |dep| self.spec(dep, type_name))?;
+        Ok(description.rihs01())
+    }
+
     /// Whether messages of `type_name` start with a `std_msgs/Header` (their publish time is
     /// then the header stamp).
     ///
@@ -266,6 +285,55 @@ mod tests {
         // The root text lacked a final newline; the rule still starts a line of its own.
         assert!(s.contains(&format!("Inner j\n{SCHEMA_RULE}\n")));
         assert!(d.starts_with_header("t/msg/Outer").unwrap());
+    }
+
+    #[test]
+    fn type_hashes_of_wrt_msgs_and_added_types() {
+        let mut d = Definitions::new();
+        assert_eq!(
+            d.type_hash("geometry_msgs/msg/Pose").unwrap(),
+            "RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa"
+        );
+        // std_msgs/String is shipped as text, not a wrt_msgs type: computed at run time. The
+        // value is rosidl's (share/std_msgs/msg/String.json of the Kilted wheels).
+        assert_eq!(
+            d.type_hash("std_msgs/msg/String").unwrap(),
+            "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
+        );
+        // The same fields under another name hash differently: the type names are hashed.
+        d.add(
+            "t/msg/Pose",
+            "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n",
+        )
+        .unwrap();
+        let added = d.type_hash("t/msg/Pose").unwrap();
+        assert!(added.starts_with("RIHS01_") && added.len() == 71, "{added}");
+        assert_ne!(added, d.type_hash("geometry_msgs/msg/Pose").unwrap());
+        // Comments, constants and defaults do not change a hash; a field's type does.
+        d.add("t/msg/A", "int32 a\n").unwrap();
+        let plain = d.type_hash("t/msg/A").unwrap();
+        d.add("t/msg/A", "# doc\nint32 K=3\nint32 a 7 # the a\n")
+            .unwrap();
+        assert_eq!(d.type_hash("t/msg/A").unwrap(), plain);
+        d.add("t/msg/A", "int64 a\n").unwrap();
+        assert_ne!(d.type_hash("t/msg/A").unwrap(), plain);
+    }
+
+    #[test]
+    fn a_type_without_its_definitions_has_no_hash() {
+        let mut d = Definitions::new();
+        let e = d.type_hash("nope_msgs/msg/Nope").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::UnknownType);
+        assert!(e.to_string().contains("nope_msgs/msg/Nope"), "{e}");
+        d.add(
+            "t/msg/Holder",
+            "geometry_msgs/Pose p\nnope_msgs/Missing m\n",
+        )
+        .unwrap();
+        let e = d.type_hash("t/msg/Holder").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::UnknownType);
+        assert!(e.to_string().contains("nope_msgs/msg/Missing"), "{e}");
+        assert!(e.to_string().contains("nested in t/msg/Holder"), "{e}");
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! Writer tests: bags written here are read back with the `mcap` crate's readers.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -96,7 +97,26 @@ fn finished_bag_has_everything_rosbag2_needs() {
             defs.schema(&schema.name).unwrap()
         );
         assert!(c.metadata["offered_qos_profiles"].contains("reliability: reliable"));
-        assert_eq!(c.metadata["topic_type_hash"], "");
+        let hash = &c.metadata["topic_type_hash"];
+        assert_eq!(*hash, defs.type_hash(&schema.name).unwrap());
+        assert!(hash.starts_with("RIHS01_") && hash.len() == 71, "{hash}");
+    }
+    let by_topic: BTreeMap<String, String> = summary
+        .channels
+        .values()
+        .map(|c| (c.topic.clone(), c.metadata["topic_type_hash"].clone()))
+        .collect();
+    assert_eq!(by_topic["/wam/joint_states"], JointState::TYPE_HASH);
+    // std_msgs/String is shipped as text: its hash is computed at run time, rosidl's value.
+    assert_eq!(
+        by_topic["/chatter"],
+        "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
+    );
+    for t in &info.topics_with_message_count {
+        assert_eq!(
+            t.topic_metadata.type_description_hash,
+            by_topic[&t.topic_metadata.name]
+        );
     }
     let md = &summary.metadata_indexes;
     assert_eq!(md.len(), 1);
@@ -139,6 +159,23 @@ fn finished_bag_has_everything_rosbag2_needs() {
     assert_eq!(back, info);
     assert_eq!(back.relative_file_paths, ["run1_0.mcap"]);
     assert_eq!(back.topics_with_message_count[0].message_count, 5);
+    assert!(yaml.contains(&format!("type_description_hash: {}", JointState::TYPE_HASH)));
+
+    // Both files readable by others, as rosbag2 writes them: 0666 less the umask.
+    let mode = |f: &str| {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::metadata(bag.join(f)).unwrap().permissions().mode() & 0o777
+    };
+    let umask = umask();
+    assert_eq!(mode("metadata.yaml"), 0o666 & !umask);
+    assert_eq!(mode("run1_0.mcap"), 0o666 & !umask);
+}
+
+/// The process umask, from /proc (reading it with umask(2) would change it).
+fn umask() -> u32 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let line = status.lines().find(|l| l.starts_with("Umask:")).unwrap();
+    u32::from_str_radix(line["Umask:".len()..].trim(), 8).unwrap()
 }
 
 #[test]
@@ -183,6 +220,18 @@ fn a_killed_writer_leaves_its_closed_chunks_readable_and_reindex_restores_the_ba
     assert_eq!(msgs[0].publish_time, 100 * 1_000_000_000 + 7);
     assert_eq!(&*msgs[11].data, string_msg("m5").as_slice());
     assert!(bag.join("metadata.yaml").exists());
+    // The hashes the recorder computed survive the reindex.
+    for c in summary.channels.values() {
+        let type_name = &c.schema.as_ref().unwrap().name;
+        let hash = Definitions::new().type_hash(type_name).unwrap();
+        assert_eq!(c.metadata["topic_type_hash"], hash);
+    }
+    assert_eq!(
+        r.info.topics_with_message_count[0]
+            .topic_metadata
+            .type_description_hash,
+        JointState::TYPE_HASH
+    );
     // Only the bag's own files remain.
     let mut names: Vec<_> = std::fs::read_dir(&bag)
         .unwrap()
@@ -192,6 +241,43 @@ fn a_killed_writer_leaves_its_closed_chunks_readable_and_reindex_restores_the_ba
     assert_eq!(names, ["crash_0.mcap", "metadata.yaml"]);
     // Reindexing a complete bag keeps it as it is.
     assert_eq!(reindex(&bag).unwrap().info.message_count, 12);
+}
+
+#[test]
+fn a_reindexed_channel_without_a_hash_keeps_it_empty() {
+    // A bag from a writer that knew no hash (an older recorder, another tool): rosbag2 writes
+    // an empty type_description_hash for a type it has no hash of, and so does reindex.
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("nohash");
+    let defs = Definitions::new();
+    let mut w = BagWriter::create(&bag, opts(1)).unwrap();
+    let schema = defs.schema("std_msgs/msg/String").unwrap();
+    let t = w
+        .add_topic_with_schema(
+            spec("/chatter", "std_msgs/msg/String"),
+            &schema,
+            false,
+            String::new(),
+        )
+        .unwrap();
+    w.write(t, 5, &string_msg("a")).unwrap();
+    w.write(t, 6, &string_msg("b")).unwrap();
+    std::mem::forget(w);
+
+    let r = reindex(&bag).unwrap();
+    assert_eq!(r.info.message_count, 2);
+    assert_eq!(
+        r.info.topics_with_message_count[0]
+            .topic_metadata
+            .type_description_hash,
+        ""
+    );
+    let bytes = std::fs::read(bag.join("nohash_0.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let c = summary.channels.values().next().unwrap();
+    assert_eq!(c.metadata["topic_type_hash"], "");
+    let yaml = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    assert!(yaml.contains("type_description_hash: \"\"\n"), "{yaml}");
 }
 
 #[test]

@@ -95,6 +95,8 @@ struct Topic {
     spec: TopicSpec,
     channel: u16,
     has_header: bool,
+    /// RIHS01, or empty when unknown (a reindexed bag that had none).
+    type_hash: String,
     count: u64,
 }
 
@@ -215,7 +217,8 @@ impl BagWriter {
     pub fn add_topic(&mut self, defs: &Definitions, spec: TopicSpec) -> Result<TopicId> {
         let schema = defs.schema(&spec.type_name)?;
         let has_header = defs.starts_with_header(&spec.type_name)?;
-        self.add_topic_with_schema(spec, &schema, has_header)
+        let type_hash = defs.type_hash(&spec.type_name)?;
+        self.add_topic_with_schema(spec, &schema, has_header, type_hash)
     }
 
     pub(crate) fn add_topic_with_schema(
@@ -223,6 +226,7 @@ impl BagWriter {
         spec: TopicSpec,
         schema: &str,
         has_header: bool,
+        type_hash: String,
     ) -> Result<TopicId> {
         check_absolute(&spec.name)?;
         if self.topics.iter().any(|t| t.spec.name == spec.name) {
@@ -239,7 +243,7 @@ impl BagWriter {
             .map_err(|e| Error::mcap(&path, e))?;
         let metadata = BTreeMap::from([
             ("offered_qos_profiles".to_owned(), qos),
-            ("topic_type_hash".to_owned(), String::new()),
+            ("topic_type_hash".to_owned(), type_hash.clone()),
         ]);
         let channel = mcap
             .add_channel(schema_id, &spec.name, "cdr", &metadata)
@@ -248,6 +252,7 @@ impl BagWriter {
             spec,
             channel,
             has_header,
+            type_hash,
             count: 0,
         });
         Ok(TopicId(self.topics.len() - 1))
@@ -398,7 +403,7 @@ impl BagWriter {
                         type_name: t.spec.type_name.clone(),
                         serialization_format: "cdr".into(),
                         offered_qos_profiles: t.spec.qos.clone(),
-                        type_description_hash: String::new(),
+                        type_description_hash: t.type_hash.clone(),
                     },
                     message_count: t.count,
                 })
@@ -456,12 +461,20 @@ impl BagWriter {
 /// Writes `text` to `path` through a temporary file in the same folder, renamed over it, so a
 /// reader never sees half a file.
 ///
+/// The file is created with mode `0666` less the umask, as `File::create` (the `.mcap`) and
+/// rosbag2's own writer make theirs (`0644` under the usual umask), not with the `0600` of a
+/// temporary file: a bag is meant to be read by others.
+///
 /// # Errors
 /// [`ErrorKind::Io`](crate::ErrorKind::Io) naming `path`.
 pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
     use std::io::Write;
+    use std::os::unix::fs::PermissionsExt;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+    let mut tmp = tempfile::Builder::new()
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(dir)
+        .map_err(|e| Error::io(dir, e))?;
     tmp.write_all(text.as_bytes())
         .and_then(|()| tmp.as_file().sync_all())
         .map_err(|e| Error::io(path, e))?;
