@@ -1,7 +1,9 @@
 """The bag recorder (nodes/src/bag/recorder.rs) records rclpy publishers into a rosbag2 bag.
 
 Bags are opened with two independent readers, rosbags (the bag folder with metadata.yaml) and
-mcap-ros2-support (the .mcap file), and must give back the published values. A recorder killed
+mcap-ros2-support (the .mcap file), and must give back the published values. Each topic's RIHS01
+type hash in the bag equals rosbags' `hash_rihs01` and the hash the rclpy publisher advertises
+(what rosbag2 itself would record). A recorder killed
 with SIGKILL must leave every message of its closed chunks readable, and --reindex must make
 that bag whole again.
 """
@@ -23,6 +25,7 @@ from mcap_ros2.decoder import DecoderFactory
 from peer import Peer as PeerBase
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from std_msgs.msg import String
 from test_cdr import examples
 from wrt_msgs.msg import Belief, ContactObservation
@@ -81,6 +84,16 @@ def stop(recorder, sig=signal.SIGINT):
     recorder.send_signal(sig)
     out, err = recorder.communicate(timeout=30)
     return out, err
+
+
+def rosbags_hash(type_name):
+    """rosbags' RIHS01 hash of a Kilted type, or of a wrt_msgs type from its .msg text."""
+    store = get_typestore(Stores.ROS2_KILTED)
+    pkg, _, name = type_name.split("/")
+    if pkg == "wrt_msgs":
+        for f in (ROOT / "msgs/msg").glob("*.msg"):
+            store.register(get_types_from_msg(f.read_text(), f"wrt_msgs/msg/{f.stem}"))
+    return store.hash_rihs01(type_name)
 
 
 def joint_state(i):
@@ -147,6 +160,10 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
             end = time.monotonic() + 1.0
             while time.monotonic() < end:
                 peer.ex.spin_once(timeout_sec=0.05)
+            advertised = {
+                t: {str(i.topic_type_hash) for i in peer.node.get_publishers_info_by_topic(t)}
+                for t in topics
+            }
             out, err = stop(rec)
             assert rec.returncode == 0, err
         finally:
@@ -157,6 +174,9 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
         peer.close()
 
     assert "bag_recorder: 121 messages" in out, out + err
+    expected_hashes = {t: rosbags_hash(ty) for t, ty in topics.items()}
+    assert all(h.startswith("RIHS01_") for h in expected_hashes.values()), expected_hashes
+    assert advertised == {t: {h} for t, h in expected_hashes.items()}
     assert sorted(p.name for p in bag.iterdir()) == ["bag_0.mcap", "metadata.yaml"]
 
     with AnyReader([bag]) as reader:
@@ -164,6 +184,8 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
         assert {c.topic: c.msgcount for c in reader.connections} == {
             t: len(v) for t, v in sent.items()
         }
+        # metadata.yaml's type_description_hash, as rosbags reads it.
+        assert {c.topic: c.digest for c in reader.connections} == expected_hashes
         got = {t: [] for t in topics}
         for conn, _, raw in reader.messages():
             got[conn.topic].append(plain(reader.deserialize(raw, conn.msgtype)))
@@ -175,6 +197,7 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
     for _, channel, message, ros_msg in decoded_messages(bag / "bag_0.mcap"):
         decoded[channel.topic].append(plain(ros_msg))
         assert "reliability: reliable" in channel.metadata["offered_qos_profiles"]
+        assert channel.metadata["topic_type_hash"] == expected_hashes[channel.topic]
         if channel.topic == "/wam/joint_states":
             stamps.append(message.publish_time)
             assert message.log_time > 1_600_000_000 * 10**9
