@@ -4,19 +4,22 @@ Two references, both independent of the Rust code: rosidl's own, i.e. the `type_
 `.json` type descriptions rosidl_generator_type_description installs beside every interface of
 the Kilted wheels (and of wrt_msgs, built into the venv by prepare-python-peer), and rosbags'
 `hash_rihs01` (its Kilted type store for the standard types, the `.msg` texts for wrt_msgs).
-No DDS: these tests run locally.
+These need no DDS; the last test checks, over DDS, the hashes a Rust node's endpoints advertise.
 """
 
 import json
+import os
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, cdr_dump_cmd
+from conftest import ROOT, NodeProcess, cdr_dump_cmd
+from peer import Peer, exe
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from test_qos import node_rows
 
 MSGS = ROOT / "msgs"
 
@@ -123,3 +126,46 @@ def test_hash_equals_rosbags(rust, type_name):
 def test_the_char_exception_is_service_event_info_alone():
     store = rosbags_store()
     assert [t for t in TEXTS if uses_char(t, store)] == ["service_msgs/msg/ServiceEventInfo"]
+
+
+def test_rust_endpoints_advertise_their_type_hash(dds_domain):
+    """sim_arm's publishers and subscription (docs/qos.md's rows) show rclpy, through the
+    `typehash=` USER_DATA of their discovery data, the hash rclpy's own endpoints of the type
+    carry: rosbags' value. (Its services and ros2-client's own endpoints, /rosout and the
+    parameter services, do not yet: see docs/nodes.md, Type hashes.)"""
+    # The "every node" rows (/rosout) are ros2-client's own endpoints, made without a hash.
+    rows = [
+        r
+        for r in node_rows("sim_arm")
+        if r["node"] == "sim_arm" and r["kind"] in ("publisher", "subscription")
+    ]
+    assert {r["kind"] for r in rows} == {"publisher", "subscription"}, rows
+    store = get_typestore(Stores.ROS2_KILTED)
+    store.register({t: parse(TEXTS[t], t) for t in TEXTS if t.startswith("wrt_msgs/")})
+    env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
+    cmd = exe("WRT_SIM_ARM", "sim_arm") + ["--ros-args", "--params-file", "config/sim_arm.yaml"]
+    proc = NodeProcess(cmd, env)
+    peer = None
+    try:
+        proc.wait_ready(" up: ", 20.0)
+        peer = Peer(dds_domain, "type_hash_peer", rosout=False)
+
+        def seen(row):
+            info = (
+                peer.node.get_publishers_info_by_topic
+                if row["kind"] == "publisher"
+                else peer.node.get_subscriptions_info_by_topic
+            )(row["name"])
+            return {str(i.topic_type_hash) for i in info if i.node_name == "sim_arm"}
+
+        def missing():
+            return [r["name"] for r in rows if not seen(r)]
+
+        peer.spin_until(lambda: not missing(), lambda: f"sim_arm's endpoints {missing()}")
+        for r in rows:
+            assert seen(r) == {store.hash_rihs01(r["type"])}, r
+    finally:
+        if peer is not None:
+            peer.close()
+        code = proc.stop()
+    assert code == 0, proc.log()
