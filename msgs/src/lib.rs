@@ -65,7 +65,7 @@ pub trait RosType:
     const SCHEMA: &'static str;
     /// The RIHS01 type hash (REP 2011) of the type, `RIHS01_` and 64 lowercase hex digits, as
     /// rosidl computes it: what rosbag2 stores as `type_description_hash` and what a DDS
-    /// endpoint of the type advertises. See [`type_hash`].
+    /// endpoint of the type advertises. See [`type_hash`](mod@type_hash).
     const TYPE_HASH: &'static str;
 }
 

@@ -154,7 +154,7 @@ impl Definitions {
     /// The RIHS01 type hash of `type_name` (REP 2011), as rosidl computes it from the same
     /// definitions [`Definitions::schema`] uses: `wrt_msgs`' precomputed
     /// [`TYPE_HASH`](wrt_msgs::RosType::TYPE_HASH) for its types, else
-    /// [`wrt_msgs::type_hash`] over the added definitions, so a type loaded from a folder gets
+    /// [`wrt_msgs::type_hash`](mod@wrt_msgs::type_hash) over the added definitions, so a type loaded from a folder gets
     /// its hash with no code of its own.
     ///
     /// # Errors

@@ -5,10 +5,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use ros2_client::dds::rustdds::{DomainParticipant, QosPolicies, TopicKind, policy::UserData};
 use ros2_client::{
     Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
 };
-use ros2_client::dds::rustdds::{DomainParticipant, QosPolicies, TopicKind, policy::UserData};
 use ros2_client::{Publisher, Server, ServiceMapping, Subscription};
 use serde::Serialize;
 use wrt_msgs::{RosService, RosType, message_type_name, service_type_name};
