@@ -3,7 +3,7 @@
 Bags are opened with two independent readers, rosbags (the bag folder with metadata.yaml) and
 mcap-ros2-support (the .mcap file), and must give back the published values. Each topic's RIHS01
 type hash in the bag equals rosbags' `hash_rihs01` and the hash the rclpy publisher advertises
-(what rosbag2 itself would record). A recorder killed
+(what rosbag2 itself would record), and the recorder's readers advertise the same. A recorder killed
 with SIGKILL must leave every message of its closed chunks readable, and --reindex must make
 that bag whole again.
 """
@@ -164,6 +164,11 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
                 t: {str(i.topic_type_hash) for i in peer.node.get_publishers_info_by_topic(t)}
                 for t in topics
             }
+            # The recorder's readers (the only subscriptions here) advertise it too.
+            advertised_by_recorder = {
+                t: {str(i.topic_type_hash) for i in peer.node.get_subscriptions_info_by_topic(t)}
+                for t in topics
+            }
             out, err = stop(rec)
             assert rec.returncode == 0, err
         finally:
@@ -177,6 +182,7 @@ def test_recorded_bag_decodes_in_rosbags_and_mcap_ros2(tmp_path, dds_domain):
     expected_hashes = {t: rosbags_hash(ty) for t, ty in topics.items()}
     assert all(h.startswith("RIHS01_") for h in expected_hashes.values()), expected_hashes
     assert advertised == {t: {h} for t, h in expected_hashes.items()}
+    assert advertised_by_recorder == {t: {h} for t, h in expected_hashes.items()}
     assert sorted(p.name for p in bag.iterdir()) == ["bag_0.mcap", "metadata.yaml"]
 
     with AnyReader([bag]) as reader:

@@ -18,6 +18,7 @@ use super::{
     BagInfo, BagWriter, Definitions, NODE_NAME, TopicId, TopicSpec, WriterOptions, reindex,
 };
 use crate::ros::log::Logger;
+use crate::ros::node::type_hash_user_data;
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
 use crate::ros::shutdown::Signals;
 use crate::ros::{NodeSetup, RosNode, args, participant};
@@ -308,6 +309,8 @@ pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
     let (tx, rx) = mpsc::channel();
     let tick = (cfg.writer.chunk_interval / 4).max(Duration::from_millis(5));
     let thread_log = log.clone();
+    // The readers advertise each type's hash, as rosbag2's do; the writer thread owns `defs`.
+    let reader_defs = defs.clone();
     let thread = std::thread::spawn(move || writer_thread(writer, defs, rx, tick, thread_log));
 
     let mut signals = Signals::install()?;
@@ -345,7 +348,11 @@ pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
                 }
                 Err(_) => return Err(writer_stopped()),
             };
-            let qos = dds::reader_qos(&offered, READER_DEPTH);
+            let mut qos = dds::reader_qos(&offered, READER_DEPTH);
+            // Known once the writer took the topic: the same definitions give its schema.
+            if let Ok(hash) = reader_defs.type_hash(&type_name) {
+                qos = qos.with_user_data(type_hash_user_data(&hash));
+            }
             let reader = match dds::raw_reader(&dp, &subscriber, topic, &type_name, &qos) {
                 Ok(r) => r,
                 Err(e) => {
