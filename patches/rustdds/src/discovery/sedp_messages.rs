@@ -1448,6 +1448,137 @@ mod tests {
     info!("{msg:?}");
   }
 
+  /// The value of the PID_USER_DATA parameter in `sdata` as on the wire (length prefix,
+  /// octets, padding).
+  fn user_data_parameter(sdata: &[u8], big_endian: bool) -> Vec<u8> {
+    // `to_pl_cdr_bytes` gives the parameter list alone (no encapsulation header).
+    let u16_at = |i: usize| {
+      let b = [sdata[i], sdata[i + 1]];
+      if big_endian {
+        u16::from_be_bytes(b)
+      } else {
+        u16::from_le_bytes(b)
+      }
+    };
+    let mut at = 0;
+    while at + 4 <= sdata.len() {
+      let (pid, len) = (u16_at(at), usize::from(u16_at(at + 2)));
+      if pid == 0x002c {
+        // PID_USER_DATA
+        return sdata[at + 4..at + 4 + len].to_vec();
+      }
+      at += 4 + len;
+    }
+    panic!("no PID_USER_DATA in {sdata:x?}");
+  }
+
+  #[test]
+  fn td_endpoint_user_data_is_sent_as_pid_user_data() {
+    // What ROS 2 (REP 2011) puts there: 81 octets, so the parameter needs padding.
+    let text =
+      b"typehash=RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa;";
+    let user_data = UserData {
+      value: text.to_vec(),
+    };
+    let qos = QosPolicies::builder()
+      .reliable(crate::Duration::ZERO)
+      .build()
+      .with_user_data(user_data.clone());
+    let on_wire = |len: [u8; 4]| {
+      let mut v = len.to_vec();
+      v.extend_from_slice(text);
+      v.resize(v.len().next_multiple_of(4), 0);
+      v
+    };
+    let on_wire_le = on_wire((text.len() as u32).to_le_bytes());
+    let on_wire_be = on_wire((text.len() as u32).to_be_bytes());
+
+    let writer_guid = GUID::dummy_test_guid(EntityKind::WRITER_NO_KEY_USER_DEFINED);
+    let dwd = DiscoveredWriterData {
+      last_updated: Instant::now(),
+      writer_proxy: WriterProxy::new(writer_guid, vec![], vec![]),
+      publication_topic_data: PublicationBuiltinTopicData::new_with_qos(
+        writer_guid,
+        None,
+        "rt/chatter".to_string(),
+        "std_msgs::msg::dds_::String_".to_string(),
+        &qos,
+        None,
+      ),
+      user_data: Vec::new(),
+    };
+    let reader_guid = GUID::dummy_test_guid(EntityKind::READER_NO_KEY_USER_DEFINED);
+    let drd = DiscoveredReaderData {
+      reader_proxy: ReaderProxy::new(reader_guid, false, vec![], vec![]),
+      subscription_topic_data: SubscriptionBuiltinTopicData::new(
+        reader_guid,
+        None,
+        "rt/chatter".to_string(),
+        "std_msgs::msg::dds_::String_".to_string(),
+        &qos,
+        None,
+      ),
+      content_filter: None,
+      user_data: Vec::new(),
+    };
+
+    for (rep, big_endian, on_wire) in [
+      (RepresentationIdentifier::PL_CDR_LE, false, &on_wire_le),
+      (RepresentationIdentifier::PL_CDR_BE, true, &on_wire_be),
+    ] {
+      let sdata = dwd.to_pl_cdr_bytes(rep).unwrap();
+      assert_eq!(&user_data_parameter(&sdata, big_endian), on_wire);
+      let back: DiscoveredWriterData = PlCdrDeserializerAdapter::from_bytes(&sdata, rep).unwrap();
+      assert_eq!(
+        back.publication_topic_data.qos().user_data(),
+        Some(user_data.clone())
+      );
+      // The raw field keeps the parameter's value as received.
+      assert_eq!(&back.user_data, on_wire);
+
+      let sdata = drd.to_pl_cdr_bytes(rep).unwrap();
+      assert_eq!(&user_data_parameter(&sdata, big_endian), on_wire);
+      let back: DiscoveredReaderData = PlCdrDeserializerAdapter::from_bytes(&sdata, rep).unwrap();
+      assert_eq!(
+        back.subscription_topic_data.qos().user_data(),
+        Some(user_data.clone())
+      );
+      assert_eq!(&back.user_data, on_wire);
+    }
+
+    // Without the policy there is no parameter.
+    let plain = DiscoveredWriterData {
+      publication_topic_data: PublicationBuiltinTopicData::new_with_qos(
+        writer_guid,
+        None,
+        "rt/chatter".to_string(),
+        "std_msgs::msg::dds_::String_".to_string(),
+        &QosPolicies::builder().build(),
+        None,
+      ),
+      ..dwd.clone()
+    };
+    let sdata = plain
+      .to_pl_cdr_bytes(RepresentationIdentifier::PL_CDR_LE)
+      .unwrap();
+    let back: DiscoveredWriterData =
+      PlCdrDeserializerAdapter::from_bytes(&sdata, RepresentationIdentifier::PL_CDR_LE).unwrap();
+    assert_eq!(back.publication_topic_data.qos().user_data(), None);
+    assert!(back.user_data.is_empty());
+  }
+
+  #[test]
+  fn td_malformed_remote_user_data_is_ignored_not_fatal() {
+    // A length prefix longer than the octets that follow.
+    let bad = Parameter::new(
+      ParameterId::PID_USER_DATA,
+      vec![0xff, 0, 0, 0, b'a', 0, 0, 0],
+    );
+    let pl_map = std::collections::BTreeMap::from([(ParameterId::PID_USER_DATA, vec![&bad])]);
+    let qos = QosPolicies::from_parameter_list(speedy::Endianness::LittleEndian, &pl_map).unwrap();
+    assert_eq!(qos.user_data(), None);
+  }
+
   #[test]
   fn td_discovered_writer_data_ser_deser() {
     let mut writer_proxy = writer_proxy_data().unwrap();
