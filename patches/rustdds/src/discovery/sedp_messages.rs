@@ -16,7 +16,7 @@ use crate::{
       policy::{
         DataRepresentation, Deadline, DestinationOrder, Durability, History, LatencyBudget,
         Lifespan, Liveliness, Ownership, Presentation, Reliability, ResourceLimits,
-        TimeBasedFilter,
+        TimeBasedFilter, UserData,
       },
       HasQoSPolicy, QosPolicies,
     },
@@ -180,6 +180,7 @@ pub struct SubscriptionBuiltinTopicData {
   // pub durability_service: Option<DurabilityService>,
   lifespan: Option<Lifespan>,
   data_representation: Option<DataRepresentation>,
+  user_data: Option<UserData>,
 
   // From spec Remote Procedure Call over DDS:
   service_instance_name: Option<String>,
@@ -220,6 +221,7 @@ impl SubscriptionBuiltinTopicData {
       presentation: None,
       lifespan: None,
       data_representation: None,
+      user_data: None,
       // DDS-RPC
       // TODO: these are not implemented
       service_instance_name: None,  // Note: Not implemented
@@ -268,6 +270,7 @@ impl SubscriptionBuiltinTopicData {
     self.presentation = qos.presentation;
     self.lifespan = qos.lifespan;
     self.data_representation = qos.data_representation.clone();
+    self.user_data = qos.user_data.clone();
     // history does not exist
     // resource_limits does not exist
   }
@@ -287,6 +290,7 @@ impl SubscriptionBuiltinTopicData {
       resource_limits: None, // nor Resource Limits, see Figure 8.30 in RTPS spec 2.5
       lifespan: self.lifespan,
       data_representation: self.data_representation.clone(),
+      user_data: self.user_data.clone(),
 
       #[cfg(feature = "security")]
       property: None, // TODO: no property QoS?
@@ -489,6 +493,7 @@ impl ParameterListable for DiscoveredReaderData {
           presentation: _,
           lifespan: _,
           data_representation: _,
+          user_data: _,
 
           service_instance_name,
           related_datawriter_key,
@@ -645,6 +650,7 @@ pub struct PublicationBuiltinTopicData {
   pub destination_order: Option<DestinationOrder>,
   pub presentation: Option<Presentation>,
   pub data_representation: Option<DataRepresentation>,
+  pub user_data: Option<UserData>,
 
   // From Remote Procedure Call over DDS:
   pub service_instance_name: Option<String>,
@@ -684,6 +690,7 @@ impl PublicationBuiltinTopicData {
       destination_order: None,
       presentation: None,
       data_representation: None,
+      user_data: None,
 
       service_instance_name: None,  // TODO: These are not supported/used
       related_datareader_key: None, // TODO
@@ -719,6 +726,7 @@ impl PublicationBuiltinTopicData {
     self.destination_order = qos.destination_order;
     self.presentation = qos.presentation;
     self.data_representation = qos.data_representation.clone();
+    self.user_data = qos.user_data.clone();
   }
 
   pub fn qos(&self) -> QosPolicies {
@@ -736,6 +744,7 @@ impl PublicationBuiltinTopicData {
       resource_limits: None, // nor Resource Limits, see Figure 8.30 in RTPS spec 2.5
       lifespan: self.lifespan,
       data_representation: self.data_representation.clone(),
+      user_data: self.user_data.clone(),
       #[cfg(feature = "security")]
       property: None, // TODO: no property Qos?
     }
@@ -949,6 +958,7 @@ impl ParameterListable for DiscoveredWriterData {
           presentation: _,
           lifespan: _,
           data_representation: _,
+          user_data: _,
 
           service_instance_name,
           related_datareader_key,
@@ -1097,6 +1107,7 @@ impl HasQoSPolicy for TopicBuiltinTopicData {
       resource_limits: self.resource_limits,
       lifespan: self.lifespan,
       data_representation: None, // Topic-level DATA_REPRESENTATION not tracked
+      user_data: None,           // a Topic has TOPIC_DATA, not USER_DATA
       #[cfg(feature = "security")]
       property: None, // TODO: no property Qos?
     }
@@ -1435,6 +1446,137 @@ mod tests {
 
     let msg = Message::read_from_buffer(&raw_data).unwrap();
     info!("{msg:?}");
+  }
+
+  /// The value of the PID_USER_DATA parameter in `sdata` as on the wire (length prefix,
+  /// octets, padding).
+  fn user_data_parameter(sdata: &[u8], big_endian: bool) -> Vec<u8> {
+    // `to_pl_cdr_bytes` gives the parameter list alone (no encapsulation header).
+    let u16_at = |i: usize| {
+      let b = [sdata[i], sdata[i + 1]];
+      if big_endian {
+        u16::from_be_bytes(b)
+      } else {
+        u16::from_le_bytes(b)
+      }
+    };
+    let mut at = 0;
+    while at + 4 <= sdata.len() {
+      let (pid, len) = (u16_at(at), usize::from(u16_at(at + 2)));
+      if pid == 0x002c {
+        // PID_USER_DATA
+        return sdata[at + 4..at + 4 + len].to_vec();
+      }
+      at += 4 + len;
+    }
+    panic!("no PID_USER_DATA in {sdata:x?}");
+  }
+
+  #[test]
+  fn td_endpoint_user_data_is_sent_as_pid_user_data() {
+    // What ROS 2 (REP 2011) puts there: 81 octets, so the parameter needs padding.
+    let text =
+      b"typehash=RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa;";
+    let user_data = UserData {
+      value: text.to_vec(),
+    };
+    let qos = QosPolicies::builder()
+      .reliable(crate::Duration::ZERO)
+      .build()
+      .with_user_data(user_data.clone());
+    let on_wire = |len: [u8; 4]| {
+      let mut v = len.to_vec();
+      v.extend_from_slice(text);
+      v.resize(v.len().next_multiple_of(4), 0);
+      v
+    };
+    let on_wire_le = on_wire((text.len() as u32).to_le_bytes());
+    let on_wire_be = on_wire((text.len() as u32).to_be_bytes());
+
+    let writer_guid = GUID::dummy_test_guid(EntityKind::WRITER_NO_KEY_USER_DEFINED);
+    let dwd = DiscoveredWriterData {
+      last_updated: Instant::now(),
+      writer_proxy: WriterProxy::new(writer_guid, vec![], vec![]),
+      publication_topic_data: PublicationBuiltinTopicData::new_with_qos(
+        writer_guid,
+        None,
+        "rt/chatter".to_string(),
+        "std_msgs::msg::dds_::String_".to_string(),
+        &qos,
+        None,
+      ),
+      user_data: Vec::new(),
+    };
+    let reader_guid = GUID::dummy_test_guid(EntityKind::READER_NO_KEY_USER_DEFINED);
+    let drd = DiscoveredReaderData {
+      reader_proxy: ReaderProxy::new(reader_guid, false, vec![], vec![]),
+      subscription_topic_data: SubscriptionBuiltinTopicData::new(
+        reader_guid,
+        None,
+        "rt/chatter".to_string(),
+        "std_msgs::msg::dds_::String_".to_string(),
+        &qos,
+        None,
+      ),
+      content_filter: None,
+      user_data: Vec::new(),
+    };
+
+    for (rep, big_endian, on_wire) in [
+      (RepresentationIdentifier::PL_CDR_LE, false, &on_wire_le),
+      (RepresentationIdentifier::PL_CDR_BE, true, &on_wire_be),
+    ] {
+      let sdata = dwd.to_pl_cdr_bytes(rep).unwrap();
+      assert_eq!(&user_data_parameter(&sdata, big_endian), on_wire);
+      let back: DiscoveredWriterData = PlCdrDeserializerAdapter::from_bytes(&sdata, rep).unwrap();
+      assert_eq!(
+        back.publication_topic_data.qos().user_data(),
+        Some(user_data.clone())
+      );
+      // The raw field keeps the parameter's value as received.
+      assert_eq!(&back.user_data, on_wire);
+
+      let sdata = drd.to_pl_cdr_bytes(rep).unwrap();
+      assert_eq!(&user_data_parameter(&sdata, big_endian), on_wire);
+      let back: DiscoveredReaderData = PlCdrDeserializerAdapter::from_bytes(&sdata, rep).unwrap();
+      assert_eq!(
+        back.subscription_topic_data.qos().user_data(),
+        Some(user_data.clone())
+      );
+      assert_eq!(&back.user_data, on_wire);
+    }
+
+    // Without the policy there is no parameter.
+    let plain = DiscoveredWriterData {
+      publication_topic_data: PublicationBuiltinTopicData::new_with_qos(
+        writer_guid,
+        None,
+        "rt/chatter".to_string(),
+        "std_msgs::msg::dds_::String_".to_string(),
+        &QosPolicies::builder().build(),
+        None,
+      ),
+      ..dwd.clone()
+    };
+    let sdata = plain
+      .to_pl_cdr_bytes(RepresentationIdentifier::PL_CDR_LE)
+      .unwrap();
+    let back: DiscoveredWriterData =
+      PlCdrDeserializerAdapter::from_bytes(&sdata, RepresentationIdentifier::PL_CDR_LE).unwrap();
+    assert_eq!(back.publication_topic_data.qos().user_data(), None);
+    assert!(back.user_data.is_empty());
+  }
+
+  #[test]
+  fn td_malformed_remote_user_data_is_ignored_not_fatal() {
+    // A length prefix longer than the octets that follow.
+    let bad = Parameter::new(
+      ParameterId::PID_USER_DATA,
+      vec![0xff, 0, 0, 0, b'a', 0, 0, 0],
+    );
+    let pl_map = std::collections::BTreeMap::from([(ParameterId::PID_USER_DATA, vec![&bad])]);
+    let qos = QosPolicies::from_parameter_list(speedy::Endianness::LittleEndian, &pl_map).unwrap();
+    assert_eq!(qos.user_data(), None);
   }
 
   #[test]
