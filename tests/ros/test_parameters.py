@@ -242,7 +242,14 @@ def expected_types():
     them) use, from docs/qos.md."""
     want = {}
     for r in qos_table():
-        if r["kind"] == "server" or r["reliability"] == "as offered":
+        if r["kind"] in ("server", "client") or r["reliability"] == "as offered":
+            continue
+        if r["kind"] == "action server":
+            # An action's two topics, under the node's name (rcl_action's layout).
+            name = r["name"].replace("~", f"/{r['node']}", 1)
+            pkg, _, action = r["type"].split("/")
+            want[f"{name}/_action/feedback"] = f"{pkg}/action/{action}_FeedbackMessage"
+            want[f"{name}/_action/status"] = "action_msgs/msg/GoalStatusArray"
             continue
         assert r["name"].startswith("/"), r
         assert want.setdefault(r["name"], r["type"]) == r["type"], r

@@ -34,18 +34,24 @@ def rust():
 
 
 def rosidl_hash(type_name):
-    """The hash rosidl computed for `pkg/msg/Type`, `pkg/srv/Type_Request` or `pkg/srv/Type`."""
+    """The hash rosidl computed for `pkg/msg/Type`, `pkg/srv/Type_Request`, `pkg/srv/Type` or
+    `pkg/action/Type_Goal` (an action's parts are in the action's own description)."""
     pkg, kind, name = type_name.split("/")
-    base = re.sub(r"_(Request|Response)$", "", name) if kind == "srv" else name
+    part = {"srv": r"_(Request|Response)$", "action": r"_(Goal|Result|Feedback)$"}.get(kind)
+    base = re.sub(part, "", name) if part else name
     path = Path(sys.prefix) / "share" / pkg / kind / f"{base}.json"
     hashes = json.loads(path.read_text())["type_hashes"]
     return {h["type_name"]: h["hash_string"] for h in hashes}[type_name]
 
 
 def interface_texts():
-    """{type_name: .msg text} of every message and service half the Rust crate is built from,
-    and the service type names."""
+    """{type_name: .msg text} of every message, service half and action part the Rust crate is
+    built from, and the service type names."""
     texts, services = {}, []
+    for f in sorted((MSGS / "action").glob("*.action")):
+        goal, result, feedback = re.split(r"^---\s*$", f.read_text(), flags=re.M)
+        for part, text in (("Goal", goal), ("Result", result), ("Feedback", feedback)):
+            texts[f"wrt_msgs/action/{f.stem}_{part}"] = text
     sources = [("wrt_msgs", MSGS / "msg")] + [
         (p.name, p / kind) for p in sorted((MSGS / "std").iterdir()) for kind in ("msg", "srv")
     ]

@@ -161,13 +161,15 @@ fn rust_shape<T: RosType>() -> Shape {
 fn specs_on_disk() -> BTreeMap<String, MsgSpec> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files: Vec<(String, PathBuf)> = Vec::new();
-    for f in std::fs::read_dir(root.join("msg")).unwrap() {
-        files.push(("wrt_msgs".into(), f.unwrap().path()));
+    for own in ["msg", "action"] {
+        for f in std::fs::read_dir(root.join(own)).unwrap() {
+            files.push(("wrt_msgs".into(), f.unwrap().path()));
+        }
     }
     for pkg in std::fs::read_dir(root.join("std")).unwrap() {
         let pkg = pkg.unwrap().path();
         let name = pkg.file_name().unwrap().to_string_lossy().into_owned();
-        for sub in ["msg", "srv"] {
+        for sub in ["msg", "srv", "action"] {
             if let Ok(dir) = std::fs::read_dir(pkg.join(sub)) {
                 for f in dir {
                     files.push((name.clone(), f.unwrap().path()));
@@ -188,6 +190,11 @@ fn specs_on_disk() -> BTreeMap<String, MsgSpec> {
                 let (req, resp) = idl::parse_srv(&pkg, &stem, &text).unwrap();
                 specs.insert(req.type_name(), req);
                 specs.insert(resp.type_name(), resp);
+            }
+            Some("action") => {
+                for part in idl::parse_action(&pkg, &stem, &text).unwrap() {
+                    specs.insert(part.type_name(), part);
+                }
             }
             other => panic!("{}: unexpected file ({other:?})", path.display()),
         }
