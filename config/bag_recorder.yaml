@@ -19,6 +19,9 @@ bag_recorder:
       - /wam/joint_states
       - /wam/pose
       - /bhand/joint_states
+      - /robot_description
+      - /tf
+      - /tf_static
     # Extra .msg folders laid out as PKG/msg/TYPE.msg (a ROS install's share/ works).
     definitions: []
     # A chunk closes at whichever comes first; a SIGKILL loses at most the open chunk.

@@ -31,6 +31,10 @@
     joint_speed: 1.0
     # Frame of /wam/pose, the contact observations and the initial estimate.
     frame_id: wam/base_link
+    # Debug, simulation only: also publish the hidden true object pose on /tf as the frame
+    # sim/object_true under frame_id, to compare with the estimate's wrt/object_estimate in RViz
+    # or Foxglove (docs/visualise.md). Off: no topic carries the true pose.
+    debug_true_pose_frame: false
     # Bounds on what the node accepts from the wire (docs/limits.md): most elements in any
     # array of an incoming message, most bytes in any string (longer is refused with a /rosout
     # warning naming the field), and the history depth of the reliable, volatile subscriptions.

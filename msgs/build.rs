@@ -203,10 +203,16 @@ fn rust_path(t: &TypeRef) -> String {
     format!("crate::{}::{}", module_name(&t.package), rust_name(&t.name))
 }
 
+/// The generated code names the string type by its full path: `std_msgs/String` is a struct
+/// `String` in the module its fields are generated in.
+const RUST_STRING: &str = "::std::string::String";
+
 fn element_type(base: &BaseType) -> String {
     match base {
+        BaseType::Primitive(Primitive::String) | BaseType::BoundedString(_) => {
+            RUST_STRING.to_owned()
+        }
         BaseType::Primitive(p) => p.rust_type().to_owned(),
-        BaseType::BoundedString(_) => "String".to_owned(),
         BaseType::Named(t) => rust_path(t),
     }
 }
@@ -232,7 +238,7 @@ fn literal(prim: Primitive, lit: &Literal) -> String {
                 format!("{s}_f64")
             }
         }
-        Literal::Str(s) => format!("String::from({s:?})"),
+        Literal::Str(s) => format!("{RUST_STRING}::from({s:?})"),
         Literal::Array(items) => items
             .iter()
             .map(|i| literal(prim, i))

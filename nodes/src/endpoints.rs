@@ -247,6 +247,9 @@ mod tests {
             WAM_JOINT_STATES,
             WAM_POSE,
             BHAND_JOINT_STATES,
+            ROBOT_DESCRIPTION,
+            TF,
+            TF_STATIC,
         ];
         want.sort_unstable();
         assert_eq!(got, want);

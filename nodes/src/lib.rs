@@ -41,6 +41,7 @@ pub mod replay;
 pub mod ros;
 pub mod selector;
 pub mod sim_arm;
+pub mod tf;
 pub mod topics;
 pub mod wire;
 

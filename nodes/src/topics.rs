@@ -51,6 +51,20 @@ pub const BHAND_JOINT_STATES: &str = "/bhand/joint_states";
 /// ROS tools and the recorder.
 pub const WAM_POSE: &str = "/wam/pose";
 
+/// The URDF of the robot `sim_arm` simulates (`std_msgs/String`, transient local), as
+/// `robot_state_publisher` publishes it: what RViz's RobotModel and Foxglove's URDF panel read.
+/// Published by `sim_arm`.
+pub const ROBOT_DESCRIPTION: &str = "/robot_description";
+
+/// tf2's moving frames (`tf2_msgs/TFMessage`): the links behind the robot's moving joints,
+/// stamped as the joint states they come from, published by `sim_arm`; the most likely object
+/// pose `wrt/object_estimate`, published by the `belief_estimator`.
+pub const TF: &str = "/tf";
+
+/// tf2's fixed frames (`tf2_msgs/TFMessage`, transient local, all in one message): the links
+/// behind the robot's fixed joints. Published by `sim_arm`.
+pub const TF_STATIC: &str = "/tf_static";
+
 /// Back to the home posture (`std_srvs/Trigger`), as the real driver names the service. Served
 /// by `sim_arm`.
 pub const GO_HOME: &str = "/wam/go_home";

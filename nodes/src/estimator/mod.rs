@@ -25,6 +25,7 @@
 mod arm_reader;
 mod backend;
 mod messages;
+mod tf;
 pub mod node;
 pub mod path;
 

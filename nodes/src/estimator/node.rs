@@ -6,6 +6,7 @@ use wrt::policy::WrtModels;
 use wrt_msgs::RosType;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
 use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};
+use wrt_msgs::tf2_msgs::TFMessage;
 use wrt_msgs::visualization_msgs::MarkerArray;
 
 use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
@@ -16,7 +17,7 @@ use crate::ros::params::{
 use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
 use crate::topics::{
-    BELIEF, BELIEF_MARKERS, CONTACT_OBSERVATION, INITIAL_ESTIMATE, POSE_ESTIMATE,
+    BELIEF, BELIEF_MARKERS, CONTACT_OBSERVATION, INITIAL_ESTIMATE, POSE_ESTIMATE, TF,
     TRAJECTORY_COMMAND,
 };
 use crate::wire::DEFAULT_QUEUE_DEPTH;
@@ -25,10 +26,15 @@ use crate::{Error, Result};
 /// The node's default name (`-r __node:=...` changes it).
 pub const NODE_NAME: &str = "belief_estimator";
 
+/// How often the estimate's frame goes out again, freshly stamped, while the belief stays as it
+/// is: `/tf` is volatile, and a viewer started after the last update would not know the frame
+/// until the next.
+pub const OBJECT_FRAME_PERIOD: std::time::Duration = std::time::Duration::from_secs(1);
+
 /// Every endpoint the node creates (besides ros2-client's own,
 /// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: the node creates
 /// each from its row here.
-pub const ENDPOINTS: [Endpoint; 6] = [
+pub const ENDPOINTS: [Endpoint; 7] = [
     // Latched outputs: a late joiner (RViz, a recorder, a restarted executive) gets the latest.
     Endpoint::publisher(BELIEF, BeliefMsg::TYPE_NAME, LATCHED),
     Endpoint::publisher(POSE_ESTIMATE, PoseWithCovarianceStamped::TYPE_NAME, LATCHED),
@@ -49,6 +55,8 @@ pub const ENDPOINTS: [Endpoint; 6] = [
         ContactObservation::TYPE_NAME,
         reliable_volatile(DEFAULT_QUEUE_DEPTH),
     ),
+    // tf2_ros's TransformBroadcaster QoS, which RViz's and tf2's listeners match.
+    Endpoint::publisher(TF, TFMessage::TYPE_NAME, reliable_volatile(100)),
 ];
 
 /// The node's parameter declarations (the one place that lists them).
@@ -166,7 +174,9 @@ pub fn max_pending_commands(p: &Params) -> Result<usize> {
 /// Subscribes to [`INITIAL_ESTIMATE`] (transient local: the vision's latest estimate, even one
 /// published before the node started), [`TRAJECTORY_COMMAND`] and [`CONTACT_OBSERVATION`]
 /// (reliable, volatile) and, after every prior and every update, publishes [`BELIEF`],
-/// [`POSE_ESTIMATE`] and [`BELIEF_MARKERS`] (transient local, so a late joiner gets the latest).
+/// [`POSE_ESTIMATE`] and [`BELIEF_MARKERS`] (transient local, so a late joiner gets the latest)
+/// and the most likely pose as a frame on [`TF`], again every [`OBJECT_FRAME_PERIOD`] while the
+/// belief stays the same.
 /// Rejected input is a warning on `/rosout`; the belief stays as it was and the node goes on.
 ///
 /// # Errors
@@ -208,13 +218,17 @@ async fn run_with<M: WrtModels + ContactReader>(
 ) -> Result<()> {
     let mut signals = Signals::install()?;
     let depth = node.params().usize("queue_depth")?;
-    let [belief, pose, markers, estimate, command, contact] = &ENDPOINTS;
+    let [belief, pose, markers, estimate, command, contact, tf] = &ENDPOINTS;
     let belief_pub = node.publisher::<BeliefMsg>(belief)?;
     let pose_pub = node.publisher::<PoseWithCovarianceStamped>(pose)?;
     let marker_pub = node.publisher::<MarkerArray>(markers)?;
     let estimate_sub = node.subscription::<PoseWithCovarianceStamped>(estimate)?;
     let command_sub = node.subscription::<TrajectoryCommand>(&command.with_depth(depth))?;
     let contact_sub = node.subscription::<ContactObservation>(&contact.with_depth(depth))?;
+    let tf_pub = node.publisher::<TFMessage>(tf)?;
+    let mut object_frame: Option<TFMessage> = None;
+    let mut object_ticker = tokio::time::interval(OBJECT_FRAME_PERIOD);
+    object_ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut estimates = std::pin::pin!(estimate_sub.async_stream());
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
@@ -274,6 +288,13 @@ async fn run_with<M: WrtModels + ContactReader>(
                 },
                 Err(e) => { node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); false }
             },
+            _ = object_ticker.tick() => {
+                if let Some(m) = object_frame.as_mut() {
+                    restamp(m, crate::convert::stamp_now());
+                    node.publish(&tf_pub, TF, m.clone()).await;
+                }
+                false
+            },
         };
         if changed {
             let stamp = crate::convert::stamp_now();
@@ -289,15 +310,27 @@ async fn run_with<M: WrtModels + ContactReader>(
             if let Some(belief) = est.belief_message(stamp.clone(), &settings.frame_id) {
                 node.publish(&belief_pub, BELIEF, belief).await;
             }
-            if let Some((pose, markers)) = est.pose_and_markers(stamp, &settings) {
+            if let Some((pose, markers)) = est.pose_and_markers(stamp.clone(), &settings) {
                 if let Some(p) = pose {
                     node.publish(&pose_pub, POSE_ESTIMATE, p).await;
                 }
                 node.publish(&marker_pub, BELIEF_MARKERS, markers).await;
             }
+            object_frame = est.object_frame(stamp, &settings.frame_id);
+            if let Some(m) = &object_frame {
+                node.publish(&tf_pub, TF, m.clone()).await;
+                object_ticker.reset();
+            }
         }
     }
     Ok(())
+}
+
+/// Gives every transform of `m` the stamp `stamp`.
+fn restamp(m: &mut TFMessage, stamp: wrt_msgs::builtin_interfaces::Time) {
+    for t in &mut m.transforms {
+        t.header.stamp = stamp.clone();
+    }
 }
 
 fn est_grid_len<M: WrtModels + ContactReader>(est: &Estimator<M>) -> usize {

@@ -30,6 +30,7 @@
 //! distribution the true pose is sampled from. A full episode needs no other publisher.
 
 pub mod node;
+mod tf;
 
 use std::time::Duration;
 
@@ -248,7 +249,8 @@ impl SimArm {
         Ok(())
     }
 
-    /// The hidden true pose (for tests and logs; no topic carries it).
+    /// The hidden true pose (for tests and logs; only `/tf` carries it, with the debug parameter
+    /// `debug_true_pose_frame` on).
     pub fn true_pose(&self) -> Pose2 {
         self.true_pose
     }

@@ -8,7 +8,9 @@ use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
 use wrt_msgs::msg::{ContactObservation, TrajectoryCommand};
 use wrt_msgs::sensor_msgs::JointState;
+use wrt_msgs::std_msgs::String as StringMsg;
 use wrt_msgs::std_srvs::{Trigger, TriggerResponse};
+use wrt_msgs::tf2_msgs::TFMessage;
 use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
@@ -20,8 +22,8 @@ use crate::ros::params::{
 use crate::ros::qos::{Endpoint, LATCHED, reliable_volatile};
 use crate::ros::shutdown::Signals;
 use crate::topics::{
-    BHAND_JOINT_STATES, CONTACT_OBSERVATION, GO_HOME, INITIAL_ESTIMATE, RESET, TRAJECTORY_COMMAND,
-    WAM_JOINT_STATES, WAM_POSE,
+    BHAND_JOINT_STATES, CONTACT_OBSERVATION, GO_HOME, INITIAL_ESTIMATE, RESET, ROBOT_DESCRIPTION,
+    TF, TF_STATIC, TRAJECTORY_COMMAND, WAM_JOINT_STATES, WAM_POSE,
 };
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
@@ -41,7 +43,7 @@ pub const NODE_NAME: &str = "sim_arm";
 /// Every endpoint the node creates (besides ros2-client's own,
 /// [`crate::endpoints::EVERY_NODE`]), in the order docs/qos.md lists them: [`run`] creates each
 /// from its row here.
-pub const ENDPOINTS: [Endpoint; 8] = [
+pub const ENDPOINTS: [Endpoint; 11] = [
     // Latched: the estimator reads it whenever it starts.
     Endpoint::publisher(
         INITIAL_ESTIMATE,
@@ -71,6 +73,12 @@ pub const ENDPOINTS: [Endpoint; 8] = [
     ),
     Endpoint::server(GO_HOME, Trigger::TYPE_NAME, reliable_volatile(10)),
     Endpoint::server(RESET, Trigger::TYPE_NAME, reliable_volatile(10)),
+    // As robot_state_publisher and tf2_ros's broadcasters offer them, so RViz, Foxglove and tf2
+    // listeners match: the description and the fixed frames latched, the moving frames volatile
+    // with tf2's depth.
+    Endpoint::publisher(ROBOT_DESCRIPTION, StringMsg::TYPE_NAME, LATCHED),
+    Endpoint::publisher(TF, TFMessage::TYPE_NAME, reliable_volatile(100)),
+    Endpoint::publisher(TF_STATIC, TFMessage::TYPE_NAME, LATCHED),
 ];
 
 /// The node's parameter declarations (the one place that lists them).
@@ -202,6 +210,14 @@ pub fn params_table() -> ParamTable {
             read_only: true,
         },
     ]);
+    specs.push(ParamSpec {
+        name: "debug_true_pose_frame",
+        kind: ParamKind::Bool,
+        default: V::Boolean(false),
+        range: ParamRange::Any,
+        description: "debug, simulation only: also publish the hidden true object pose on /tf as the frame sim/object_true under frame_id (planar, z = 0), beside the estimate's wrt/object_estimate",
+        read_only: true,
+    });
     specs.extend(input_limit_params());
     ParamTable::new(specs).expect("the sim_arm's table is valid")
 }
@@ -259,9 +275,10 @@ pub fn settings(p: &Params, world: &ArmParts) -> Result<Settings> {
 /// Runs the node on `arm` until SIGINT or SIGTERM.
 ///
 /// # Behaviour
-/// Publishes [`INITIAL_ESTIMATE`] (transient local) at once and after each reset; subscribes to
-/// [`TRAJECTORY_COMMAND`]; publishes [`WAM_JOINT_STATES`], [`BHAND_JOINT_STATES`] and
-/// [`WAM_POSE`] at the rate (moving or not, as the real driver does) and a [`CONTACT_OBSERVATION`]
+/// Publishes [`INITIAL_ESTIMATE`] (transient local) at once and after each reset, and
+/// [`ROBOT_DESCRIPTION`] and [`TF_STATIC`] (transient local) at once; subscribes to
+/// [`TRAJECTORY_COMMAND`]; publishes [`WAM_JOINT_STATES`], [`BHAND_JOINT_STATES`], [`WAM_POSE`]
+/// and [`TF`] (same stamp) at the rate (moving or not, as the real driver does) and a [`CONTACT_OBSERVATION`]
 /// when a motion stops; serves [`GO_HOME`] and [`RESET`] (`std_srvs/Trigger`). The first reply
 /// to a new rclpy client can take about 3 s to arrive: a caller that retries sooner runs a
 /// reset twice (a trial is skipped). Rejected input is
@@ -274,7 +291,19 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
     let mut arm = arm.with_limits(input_limits(&node.params())?);
     let depth = node.params().usize("queue_depth")?;
     let mut signals = Signals::install()?;
-    let [estimate, wam, bhand, pose, contact, command, home, reset] = &ENDPOINTS;
+    let [
+        estimate,
+        wam,
+        bhand,
+        pose,
+        contact,
+        command,
+        home,
+        reset,
+        description,
+        tf,
+        tf_static,
+    ] = &ENDPOINTS;
     let estimate_pub = node.publisher::<PoseWithCovarianceStamped>(estimate)?;
     let wam_pub = node.publisher::<JointState>(wam)?;
     let bhand_pub = node.publisher::<JointState>(bhand)?;
@@ -283,6 +312,11 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
     let command_sub = node.subscription::<TrajectoryCommand>(&command.with_depth(depth))?;
     let go_home = node.server::<Trigger>(home)?;
     let reset = node.server::<Trigger>(reset)?;
+    let description_pub = node.publisher::<StringMsg>(description)?;
+    let tf_pub = node.publisher::<TFMessage>(tf)?;
+    let tf_static_pub = node.publisher::<TFMessage>(tf_static)?;
+    let frames = arm.link_frames();
+    let true_pose_frame = node.params().bool("debug_true_pose_frame")?;
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut home_requests = std::pin::pin!(go_home.receive_request_stream());
     let mut reset_requests = std::pin::pin!(reset.receive_request_stream());
@@ -295,6 +329,10 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
         arm.initial_estimate(stamp_now()),
     )
     .await;
+    node.publish(&description_pub, ROBOT_DESCRIPTION, arm.robot_description())
+        .await;
+    node.publish(&tf_static_pub, TF_STATIC, frames.fixed_frames(stamp_now()))
+        .await;
     let s = arm.settings();
     node.log.info(&format!(
         "sim_arm {} up: object {}, estimate ({:.3}, {:.3}, {:.3}) at level {} ({}), published on {INITIAL_ESTIMATE}; waiting for {TRAJECTORY_COMMAND}",
@@ -311,7 +349,7 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
         "hidden true pose ({:.4}, {:.4}, {:.4})",
         t.x, t.y, t.theta
     ));
-    // State messages published on each of the three state topics, and the stamps of every
+    // State messages published on each of the four state topics, and the stamps of every
     // CHECKPOINT_EVERY-th (the latest few): a recorder that matched late still has every message
     // from a checkpoint on, and can tell by counting (tests/ros/bench_load.py).
     let mut published: u64 = 0;
@@ -325,7 +363,7 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                     .collect();
                 node.log.info(&format!(
                     "{stop:?}: shutting down: {published} messages published on each of \
-                     {WAM_JOINT_STATES}, {BHAND_JOINT_STATES} and {WAM_POSE} (message number@stamp: {})",
+                     {WAM_JOINT_STATES}, {BHAND_JOINT_STATES}, {WAM_POSE} and {TF} (message number@stamp: {})",
                     marks.join(" ")
                 ));
                 // Reliable readers may still be asking for the last samples; the DDS threads
@@ -388,6 +426,8 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                 node.publish(&wam_pub, WAM_JOINT_STATES, m.wam).await;
                 node.publish(&bhand_pub, BHAND_JOINT_STATES, m.bhand).await;
                 node.publish(&pose_pub, WAM_POSE, m.pose).await;
+                let tf_msg = arm.tf_message(&frames, &sample, stamp.clone(), true_pose_frame);
+                node.publish(&tf_pub, TF, tf_msg).await;
                 published += 1;
                 if (published - 1).is_multiple_of(CHECKPOINT_EVERY) {
                     if checkpoints.len() == CHECKPOINTS_KEPT {

@@ -638,3 +638,84 @@ fn the_estimator_refuses_a_contact_from_another_arm() {
         ContactOutcome::Updated(_)
     ));
 }
+
+// /robot_description, /tf and /tf_static.
+
+#[test]
+fn the_robot_description_is_the_simulated_urdf() {
+    let a = arm(Truth::Given(NOMINAL));
+    let text = a.robot_description().data;
+    let read = wrt::robot::Robot::from_urdf_str(&text).unwrap();
+    assert_eq!(read.urdf_digest(), a.simulator().robot().urdf_digest());
+}
+
+#[test]
+fn the_tf_tool_frame_is_the_published_pose_and_the_true_pose_only_on_request() {
+    use nalgebra::{Isometry3, Quaternion as NQuaternion, Translation3, UnitQuaternion};
+    use std::collections::HashMap;
+    let mut a = arm(Truth::Given(Pose2::new(0.56, 0.01, 0.05)));
+    let frames = a.link_frames();
+    let statics = frames.fixed_frames(stamp());
+    let iso = |t: &wrt_msgs::geometry_msgs::Transform| {
+        let q = &t.rotation;
+        Isometry3::from_parts(
+            Translation3::new(t.translation.x, t.translation.y, t.translation.z),
+            UnitQuaternion::from_quaternion(NQuaternion::new(q.w, q.x, q.y, q.z)),
+        )
+    };
+    // At home, then where a command left the arm (and the hand).
+    let mut samples = vec![a.at()];
+    let c = command(&a, "body_grasp", NOMINAL, 1);
+    a.on_command(&c, stamp()).unwrap();
+    samples.push(*play(&mut a).0.last().unwrap());
+    assert_ne!(samples[0], samples[1]);
+    for s in &samples {
+        let tf = a.tf_message(&frames, s, stamp(), false);
+        assert_eq!(tf.transforms.len(), frames.moving_count());
+        let parent: HashMap<&str, (&str, Isometry3<f64>)> = tf
+            .transforms
+            .iter()
+            .chain(&statics.transforms)
+            .map(|t| {
+                assert_eq!(t.header.stamp, stamp());
+                (
+                    t.child_frame_id.as_str(),
+                    (t.header.frame_id.as_str(), iso(&t.transform)),
+                )
+            })
+            .collect();
+        let mut at = wrt::robot::TOOL_LINK;
+        let mut tool = Isometry3::identity();
+        while let Some((p, t)) = parent.get(at) {
+            tool = t * tool;
+            at = p;
+        }
+        assert_eq!(at, a.settings().frame_id);
+        let pose = a.state_messages(s, stamp()).pose;
+        let want = iso(&wrt_msgs::geometry_msgs::Transform {
+            translation: wrt_msgs::geometry_msgs::Vector3 {
+                x: pose.pose.position.x,
+                y: pose.pose.position.y,
+                z: pose.pose.position.z,
+            },
+            rotation: pose.pose.orientation.clone(),
+        });
+        let d = tool.inverse() * want;
+        assert!(d.translation.vector.norm() < 1e-9 && d.rotation.angle() < 1e-9);
+        assert!(
+            !tf.transforms
+                .iter()
+                .any(|t| t.child_frame_id == crate::tf::TRUE_POSE_FRAME)
+        );
+    }
+    let with = a.tf_message(&frames, &samples[0], stamp(), true);
+    let t = with.transforms.last().unwrap();
+    assert_eq!(t.child_frame_id, crate::tf::TRUE_POSE_FRAME);
+    assert_eq!(t.header.frame_id, "wam/base_link");
+    let p = a.true_pose();
+    assert_eq!(
+        (t.transform.translation.x, t.transform.translation.y),
+        (p.x, p.y)
+    );
+    assert!((crate::convert::quaternion_yaw(&t.transform.rotation) - p.theta).abs() < 1e-12);
+}

@@ -1,0 +1,43 @@
+# Shared by msgs/CMakeLists.txt (wrt_msgs) and msgs/std/tf2_msgs/CMakeLists.txt: call it after the
+# find_package() of the interface packages a build depends on.
+
+# The ROS 2 PyPI wheels export their *__rosidl_generator_py targets with include folders of the
+# machine they were built on (/opt/python/...), which CMake's generate step rejects. Point them at
+# this machine's Python and NumPy headers instead. Only targets whose folders do not exist are
+# touched, so a normal build on a ROS 2 install is unaffected.
+function(wrt_msgs_fix_wheel_include_dirs)
+  set(_fix_targets "")
+  get_property(_imported DIRECTORY PROPERTY IMPORTED_TARGETS)
+  foreach(_target IN LISTS _imported)
+    if(NOT _target MATCHES "__rosidl_generator_py$")
+      continue()
+    endif()
+    get_target_property(_dirs ${_target} INTERFACE_INCLUDE_DIRECTORIES)
+    if(NOT _dirs)
+      continue()
+    endif()
+    foreach(_dir IN LISTS _dirs)
+      if(NOT _dir MATCHES "^\\$<" AND NOT EXISTS "${_dir}")
+        list(APPEND _fix_targets ${_target})
+        break()
+      endif()
+    endforeach()
+  endforeach()
+  if(NOT _fix_targets)
+    return()
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+  foreach(_target IN LISTS _fix_targets)
+    get_target_property(_dirs ${_target} INTERFACE_INCLUDE_DIRECTORIES)
+    set(_kept "")
+    foreach(_dir IN LISTS _dirs)
+      if(_dir MATCHES "^\\$<" OR EXISTS "${_dir}")
+        list(APPEND _kept "${_dir}")
+      endif()
+    endforeach()
+    list(APPEND _kept ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS})
+    list(REMOVE_DUPLICATES _kept)
+    set_target_properties(${_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_kept}")
+    message(STATUS "${PROJECT_NAME}: replaced missing include folders of ${_target}")
+  endforeach()
+endfunction()
