@@ -56,6 +56,11 @@ FLOWS = {
         "/bhand/joint_states": ("default", "sensor_data"),
         "/wam/pose": ("default", "sensor_data"),
         "/wrt/initial_estimate": ("transient_local",),
+        # What RViz and tf2 listeners read: the moving frames at the joint states' rate, the
+        # description and the fixed frames latched (published once, before the probes).
+        "/tf": ("default", "sensor_data"),
+        "/tf_static": ("transient_local",),
+        "/robot_description": ("transient_local",),
     },
 }
 # What the recorder records in its test: one topic per profile, published with that profile.
