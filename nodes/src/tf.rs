@@ -204,10 +204,7 @@ mod tests {
             proximal: [0.3, 1.0, 1.7],
         };
         let arm = home() + wrt::robot::ArmConfig::from([0.1, -0.2, 0.3, -0.1, 0.2, 0.1, -0.3]);
-        let stamp = Time {
-            sec: 5,
-            nanosec: 7,
-        };
+        let stamp = Time { sec: 5, nanosec: 7 };
         let moving = frames.moving_frames(&robot.joint_values(&arm, &hand), stamp.clone());
         let fixed = frames.fixed_frames(stamp.clone());
         assert_eq!(
@@ -238,6 +235,44 @@ mod tests {
                 .find(|j| tree.links[j.child].name == t.child_frame_id)
                 .unwrap();
             assert_eq!(j.kind, JointKind::Fixed, "{}", t.child_frame_id);
+        }
+    }
+
+    /// The shipped Foxglove layout names only topics the node set publishes and frames it has.
+    #[test]
+    fn the_foxglove_layout_names_what_the_nodes_publish() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/foxglove/wrt.json");
+        let layout: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let topics = crate::endpoints::node_set_topics();
+        let panels = layout["configById"].as_object().unwrap();
+        let scene = &panels["3D!wrt-scene"];
+        let named = scene["topics"].as_object().unwrap().keys().cloned();
+        let paths = panels.values().flat_map(|p| {
+            let plotted = p["paths"].as_array().into_iter().flatten();
+            plotted
+                .filter_map(|v| v["value"].as_str())
+                .chain(p["topicPath"].as_str())
+                .map(|v| v.split('.').next().unwrap().to_owned())
+                .collect::<Vec<_>>()
+        });
+        for t in named.chain(paths) {
+            assert!(
+                topics.contains(&t.as_str()),
+                "{t} is no topic of the node set"
+            );
+        }
+        let robot = Robot::wam_bh8();
+        let root = &robot.tree().links[robot.tree().root].name;
+        assert_eq!(scene["followTf"], root.as_str());
+        for f in scene["transforms"].as_object().unwrap().keys() {
+            let f = f.strip_prefix("frame:").unwrap();
+            assert!([OBJECT_ESTIMATE_FRAME, TRUE_POSE_FRAME].contains(&f), "{f}");
+        }
+        for l in layout["layout"].to_string().split('"') {
+            if l.contains('!') {
+                assert!(panels.contains_key(l), "{l} has no configuration");
+            }
         }
     }
 

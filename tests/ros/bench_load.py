@@ -9,9 +9,9 @@ launch-scripts/isolate with the test venv:
         [--bin-dir target/release] [--seconds 10] [--rate-hz 1000] [--contact-hz 100] [--smoke]
 
 - sim_arm (config/sim_arm.yaml, `-p joint_state_rate_hz:=RATE`) publishes /wam/joint_states,
-  /bhand/joint_states and /wam/pose at RATE; its initial estimate is remapped away from the
-  estimator's. On SIGINT it logs how many it published on each; the bag recorder, recording the
-  three, must hold exactly that many.
+  /bhand/joint_states, /wam/pose and /tf (its 15 moving link frames) at RATE; its initial
+  estimate is remapped away from the estimator's. On SIGINT it logs how many it published on
+  each; the bag recorder, recording the four, must hold exactly that many.
 - The belief_estimator (the probe backend, config/belief_estimator.yaml) gets a prior, then from
   rclpy a ContactObservation every 1/CONTACT_HZ s, its TrajectoryCommand one period before (the
   readings of tests/ros/bench_estimator_latency.py, alternating), each answered by a /wrt/belief
@@ -45,7 +45,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosbags.highlevel import AnyReader  # noqa: E402
 from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand  # noqa: E402
 
-STATE_TOPICS = ["/wam/joint_states", "/bhand/joint_states", "/wam/pose"]
+STATE_TOPICS = ["/wam/joint_states", "/bhand/joint_states", "/wam/pose", "/tf"]
 TICK = os.sysconf("SC_CLK_TCK")
 
 
@@ -220,7 +220,9 @@ def main():
         with AnyReader([bag]) as reader:
             for c, _, raw in reader.messages():
                 m = reader.deserialize(raw, c.msgtype)
-                stamps[c.topic].append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec)
+                # A TFMessage has no header: its transforms carry the joint states' stamp.
+                h = m.transforms[0].header if c.topic == "/tf" else m.header
+                stamps[c.topic].append(h.stamp.sec * 10**9 + h.stamp.nanosec)
         # From the first checkpoint the recorder holds on every topic on, each message sim_arm
         # published must be in the bag: number n of `published` means published - n + 1 of them.
         first = max(min(v) for v in stamps.values()) if all(stamps.values()) else None

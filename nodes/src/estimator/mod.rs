@@ -25,9 +25,9 @@
 mod arm_reader;
 mod backend;
 mod messages;
-mod tf;
 pub mod node;
 pub mod path;
+mod tf;
 
 pub use arm_reader::ArmReader;
 pub use backend::{
