@@ -46,6 +46,8 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand  # noqa: E402
 
 STATE_TOPICS = ["/wam/joint_states", "/bhand/joint_states", "/wam/pose", "/tf"]
+# The belief_estimator's frame on /tf (nodes/src/tf.rs), not one of sim_arm's state messages.
+ESTIMATE_FRAME = "wrt/object_estimate"
 TICK = os.sysconf("SC_CLK_TCK")
 
 
@@ -220,8 +222,14 @@ def main():
         with AnyReader([bag]) as reader:
             for c, _, raw in reader.messages():
                 m = reader.deserialize(raw, c.msgtype)
-                # A TFMessage has no header: its transforms carry the joint states' stamp.
-                h = m.transforms[0].header if c.topic == "/tf" else m.header
+                if c.topic == "/tf":
+                    # The estimator's frame shares the topic; sim_arm's are counted. A TFMessage
+                    # has no header: its transforms carry the joint states' stamp.
+                    if m.transforms[0].child_frame_id == ESTIMATE_FRAME:
+                        continue
+                    h = m.transforms[0].header
+                else:
+                    h = m.header
                 stamps[c.topic].append(h.stamp.sec * 10**9 + h.stamp.nanosec)
         # From the first checkpoint the recorder holds on every topic on, each message sim_arm
         # published must be in the bag: number n of `published` means published - n + 1 of them.
