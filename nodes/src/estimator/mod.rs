@@ -27,6 +27,7 @@ mod backend;
 mod messages;
 pub mod node;
 pub mod path;
+mod tf;
 
 pub use arm_reader::ArmReader;
 pub use backend::{
