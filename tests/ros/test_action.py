@@ -13,7 +13,7 @@ import time
 
 import pytest
 import rclpy
-from action_msgs.msg import GoalStatus
+from action_msgs.msg import GoalStatus, GoalStatusArray
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from peer import LATCHED
 from rclpy.action import ActionClient
@@ -209,6 +209,14 @@ def test_a_client_that_goes_away_mid_goal_leaves_the_server_serving(graph):
         lambda: any("never asked for its result" in w for w in graph.warnings("wrt_selector")),
         "the dropped result on /rosout",
     )
+    # and the orphaned goal has left the executing goals of the status list
+    statuses = []
+    graph.node.create_subscription(
+        GoalStatusArray, f"{ACTION}/_action/status", statuses.append, LATCHED
+    )
+    graph.spin_until(lambda: statuses, "the action's latched status list")
+    executing = [g for g in statuses[-1].status_list if g.status == GoalStatus.STATUS_EXECUTING]
+    assert executing == [], statuses[-1]
     for name in ("wrt_selector", "belief_estimator"):
         code, _, err = graph.stop(name)
         assert code == 0, err

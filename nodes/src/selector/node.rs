@@ -330,7 +330,7 @@ struct Goals<'a> {
     active: Option<ExecutingGoalHandle<ExecuteGraspGoal>>,
     /// ros2-client's `send_result_response` resolves only once the client asks for the result:
     /// polled beside the node's other work, so a client that never asks stalls nothing.
-    result: Option<(GoalId, ResultFuture<'a>)>,
+    result: Option<(ExecutingGoalHandle<ExecuteGraspGoal>, ResultFuture<'a>)>,
 }
 
 type GoalId = ros2_client::action::GoalId;
@@ -349,18 +349,25 @@ impl<'a> Goals<'a> {
         let Some(handle) = self.active.take() else {
             return;
         };
-        if let Some((old, _)) = self.result.take() {
-            // The old goal's client never asked for its result (it went away): end the goal
-            // so it leaves the status list; its result is dropped.
+        if let Some((old, waiting)) = self.result.take() {
+            // The old goal's client never asked for its result (it went away). Its result is
+            // dropped, and the goal is ended as aborted (ros2-client sets the end status only
+            // once the result is asked for), so it leaves the status list.
+            drop(waiting);
             log.warn(&format!(
                 "{EXECUTE_GRASP}: the client of goal {} never asked for its result; dropped",
-                goal_id_text(&old)
+                goal_id_text(&old.goal_id())
             ));
+            if let Err(e) = self.server.abort_executing_goal(old).await {
+                log.error(&format!(
+                    "{EXECUTE_GRASP}: ending the old goal failed: {e:?}"
+                ));
+            }
         }
         let (status, result) = goal::result(end, belief);
         let server = self.server;
         self.result = Some((
-            handle.goal_id(),
+            handle.clone(),
             Box::pin(server.send_result_response(handle, status, result)),
         ));
     }
@@ -533,8 +540,8 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 Err(e) => { node.log.warn(&format!("{action}: unreadable cancel request: {e:?}")); vec![] }
             },
             r = result_sent => {
-                if let (Some((id, _)), Err(e)) = (goals.result.take(), r) {
-                    node.log.error(&format!("{action}: result of goal {} not sent: {e:?}", goal_id_text(&id)));
+                if let (Some((h, _)), Err(e)) = (goals.result.take(), r) {
+                    node.log.error(&format!("{action}: result of goal {} not sent: {e:?}", goal_id_text(&h.goal_id())));
                 }
                 vec![]
             }
