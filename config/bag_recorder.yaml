@@ -19,6 +19,7 @@ bag_recorder:
       - /wam/joint_states
       - /wam/pose
       - /bhand/joint_states
+      - /diagnostics
     # Extra .msg folders laid out as PKG/msg/TYPE.msg (a ROS install's share/ works).
     definitions: []
     # A chunk closes at whichever comes first; a SIGKILL loses at most the open chunk.
@@ -26,3 +27,6 @@ bag_recorder:
     chunk_messages: 10000
     # Seconds.
     chunk_interval: 1.0
+    # Seconds between two reports of this node's status on /diagnostics (a DiagnosticArray for
+    # rqt_runtime_monitor; keys and levels in docs/nodes.md), 0 = none, else 0.01 to 60.
+    diagnostics_period: 1.0

@@ -40,3 +40,6 @@
     max_array_length: 1000
     max_string_length: 256
     queue_depth: 100
+    # Seconds between two reports of this node's status on /diagnostics (a DiagnosticArray for
+    # rqt_runtime_monitor; keys and levels in docs/nodes.md), 0 = none, else 0.01 to 60.
+    diagnostics_period: 1.0

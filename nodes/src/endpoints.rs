@@ -11,7 +11,7 @@ use crate::ros::qos::{
     Durability, Endpoint, EndpointQos, Kind, LATCHED, Reliability, USER_PROFILES,
     reliable_volatile, user_outcome,
 };
-use crate::topics::{PARAMETER_EVENTS, ROSOUT};
+use crate::topics::{DIAGNOSTICS as DIAGNOSTICS_TOPIC, PARAMETER_EVENTS, ROSOUT};
 
 /// The endpoints of one node, under its default name.
 #[derive(Debug, Clone, Copy)]
@@ -70,26 +70,54 @@ pub const EVERY_NODE: [Endpoint; 8] = [
     ),
 ];
 
+/// The `/diagnostics` publisher every node of the set creates through
+/// [`crate::diagnostics::Diagnostics`] (so [`TABLE`] lists it under each node): reliable,
+/// volatile, keep last 10, the rclcpp default QoS diagnostic_updater publishes with, which any
+/// rclpy profile but transient local reads.
+pub const DIAGNOSTICS: Endpoint = Endpoint::publisher(
+    DIAGNOSTICS_TOPIC,
+    <wrt_msgs::diagnostic_msgs::DiagnosticArray as wrt_msgs::RosType>::TYPE_NAME,
+    reliable_volatile(10),
+);
+
 /// The node name [`NodeEndpoints::node`] has for [`EVERY_NODE`].
 pub const EVERY_NODE_NAME: &str = "every node";
 
-/// Every node's endpoints: the four nodes of the set, then what each of them also has.
-pub const TABLE: [NodeEndpoints; 5] = [
+/// Every node's endpoints: the four nodes of the set (each followed by its [`DIAGNOSTICS`]
+/// publisher, made by the shared helper rather than from the node's own table), then what each
+/// of them also has.
+pub const TABLE: [NodeEndpoints; 9] = [
     NodeEndpoints {
         node: crate::sim_arm::node::NODE_NAME,
         endpoints: &crate::sim_arm::node::ENDPOINTS,
+    },
+    NodeEndpoints {
+        node: crate::sim_arm::node::NODE_NAME,
+        endpoints: &[DIAGNOSTICS],
     },
     NodeEndpoints {
         node: crate::estimator::node::NODE_NAME,
         endpoints: &crate::estimator::node::ENDPOINTS,
     },
     NodeEndpoints {
+        node: crate::estimator::node::NODE_NAME,
+        endpoints: &[DIAGNOSTICS],
+    },
+    NodeEndpoints {
         node: crate::selector::node::NODE_NAME,
         endpoints: &crate::selector::node::ENDPOINTS,
     },
     NodeEndpoints {
+        node: crate::selector::node::NODE_NAME,
+        endpoints: &[DIAGNOSTICS],
+    },
+    NodeEndpoints {
         node: crate::bag::NODE_NAME,
         endpoints: &[crate::bag::dds::RECORDED],
+    },
+    NodeEndpoints {
+        node: crate::bag::NODE_NAME,
+        endpoints: &[DIAGNOSTICS],
     },
     NodeEndpoints {
         node: EVERY_NODE_NAME,
@@ -217,10 +245,16 @@ mod tests {
     #[test]
     fn names_are_unique_per_node_and_types_well_formed() {
         for n in &TABLE {
-            let mut names: Vec<_> = n.endpoints.iter().map(|e| (e.name, e.kind)).collect();
+            // A node's rows may come in several groups (its own, then its /diagnostics).
+            let all: Vec<_> = TABLE
+                .iter()
+                .filter(|m| m.node == n.node)
+                .flat_map(|m| m.endpoints)
+                .collect();
+            let mut names: Vec<_> = all.iter().map(|e| (e.name, e.kind)).collect();
             names.sort_by_key(|(name, _)| *name);
             names.dedup();
-            assert_eq!(names.len(), n.endpoints.len(), "{}", n.node);
+            assert_eq!(names.len(), all.len(), "{}", n.node);
             for e in n.endpoints {
                 if let EndpointQos::Fixed(_) = e.qos {
                     let want = if e.kind == Kind::Server { "srv" } else { "msg" };
@@ -247,6 +281,7 @@ mod tests {
             WAM_JOINT_STATES,
             WAM_POSE,
             BHAND_JOINT_STATES,
+            DIAGNOSTICS,
         ];
         want.sort_unstable();
         assert_eq!(got, want);

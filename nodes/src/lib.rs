@@ -19,6 +19,8 @@
 //! - [`bag`]: the rosbag2 MCAP recorder (binary `bag_recorder`).
 //! - [`convert`]: the message <-> core conversions several nodes share (stamps, headers, poses,
 //!   yaw quaternions, the belief grid).
+//! - [`diagnostics`]: `/diagnostics`, each node's status as diagnostic_updater reports it (the
+//!   shared publisher and timer, and each node's status as a function of its state).
 //! - [`topics`]: every topic and service name of the node set, once, with who publishes and
 //!   who subscribes.
 //! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
@@ -34,6 +36,7 @@
 pub mod arm_config;
 pub mod bag;
 pub mod convert;
+pub mod diagnostics;
 pub mod endpoints;
 pub mod error;
 pub mod estimator;

@@ -59,6 +59,13 @@ pub const GO_HOME: &str = "/wam/go_home";
 /// (`std_srvs/Trigger`). Served by `sim_arm`; called by the launch script between trials.
 pub const RESET: &str = "/sim_arm/reset";
 
+/// Each node's health, about once a second (`diagnostic_msgs/DiagnosticArray`, one
+/// `DiagnosticStatus` per node, as ROS 2's diagnostic_updater publishes it; docs/nodes.md lists
+/// the keys and levels). Published by every node of the set (`sim_arm`, `belief_estimator`,
+/// `wrt_selector`, `bag_recorder`), for rqt_runtime_monitor, a diagnostic aggregator or a
+/// recorder.
+pub const DIAGNOSTICS: &str = "/diagnostics";
+
 /// The log topic ros2-client creates for every node (`rcl_interfaces/msg/Log`).
 pub const ROSOUT: &str = "/rosout";
 

@@ -4,9 +4,9 @@
 //! The binary `bag_recorder` only calls [`main`]; everything it does is here, so the
 //! configuration is unit-tested without DDS.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
-use std::sync::{Arc, mpsc};
+use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use clap::{CommandFactory, FromArgMatches, Parser};
@@ -17,6 +17,7 @@ use super::dds::{self, READER_DEPTH, RawReader};
 use super::{
     BagInfo, BagWriter, Definitions, NODE_NAME, TopicId, TopicSpec, WriterOptions, reindex,
 };
+use crate::diagnostics::{Diagnostics, RECORDER_TASK, Recording, recorder_status};
 use crate::ros::log::Logger;
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
 use crate::ros::shutdown::Signals;
@@ -127,6 +128,7 @@ pub fn params_table() -> ParamTable {
             description: "a chunk closes when its first message is this old (s)",
             read_only: true,
         },
+        crate::diagnostics::period_param(),
     ])
     .expect("the bag_recorder's table is valid")
 }
@@ -216,23 +218,40 @@ fn writer_thread(
     rx: mpsc::Receiver<Cmd>,
     tick: Duration,
     log: Arc<Logger>,
+    recording: Arc<Mutex<Recording>>,
 ) {
     let mut warned = false;
+    let mut names: BTreeMap<TopicId, String> = BTreeMap::new();
+    let note = |f: &dyn Fn(&mut Recording)| {
+        if let Ok(mut r) = recording.lock() {
+            f(&mut r);
+        }
+    };
     loop {
         match rx.recv_timeout(tick) {
             Ok(Cmd::Add(spec, reply)) => {
-                let _ = reply.send(w.add_topic(&defs, spec));
+                let name = spec.name.clone();
+                let added = w.add_topic(&defs, spec);
+                if let Ok(id) = &added {
+                    names.insert(*id, name);
+                }
+                let _ = reply.send(added);
             }
             Ok(Cmd::Write(t, log_time, data)) => {
+                let topic = names.get(&t).map_or("", String::as_str);
                 if let Err(e) = w.write(t, log_time, &data) {
                     if e.kind() != ErrorKind::Invalid {
                         log.error(&format!("{e}; stopping"));
+                        note(&|r| r.failed(e.to_string()));
                         return;
                     }
+                    note(&|r| r.health.refused(topic));
                     if !warned {
                         log.warn(&format!("skipped a message: {e}"));
                         warned = true;
                     }
+                } else {
+                    note(&|r| r.written(topic, data.len()));
                 }
             }
             Ok(Cmd::Stop(reply)) => {
@@ -247,6 +266,7 @@ fn writer_thread(
         }
         if let Err(e) = w.flush_due(Instant::now()) {
             log.error(&format!("{e}; stopping"));
+            note(&|r| r.failed(e.to_string()));
             return;
         }
     }
@@ -285,7 +305,8 @@ async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>, lo
 /// As [`BagWriter::create`] and [`Definitions::add_dir`]; [`ErrorKind::Ros`] when DDS refuses
 /// the subscriber or the signal handlers; [`ErrorKind::State`] when the writer thread stopped
 /// (a write error) or the bag cannot be finished.
-pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
+pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()> {
+    let mut diagnostics = Diagnostics::new(&mut node, RECORDER_TASK)?;
     let RosNode { node, log, .. } = node;
     let log = Arc::new(log);
     let mut defs = Definitions::new();
@@ -308,7 +329,19 @@ pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
     let (tx, rx) = mpsc::channel();
     let tick = (cfg.writer.chunk_interval / 4).max(Duration::from_millis(5));
     let thread_log = log.clone();
-    let thread = std::thread::spawn(move || writer_thread(writer, defs, rx, tick, thread_log));
+    let recording = Arc::new(Mutex::new(Recording::new(
+        cfg.output.display().to_string(),
+        cfg.topics.iter().cloned(),
+    )));
+    let thread_recording = recording.clone();
+    let thread = std::thread::spawn(move || {
+        writer_thread(writer, defs, rx, tick, thread_log, thread_recording)
+    });
+    let note = |f: &dyn Fn(&mut Recording)| {
+        if let Ok(mut r) = recording.lock() {
+            f(&mut r);
+        }
+    };
 
     let mut signals = Signals::install()?;
     let mut done: BTreeSet<String> = BTreeSet::new();
@@ -318,6 +351,17 @@ pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
         tokio::select! {
             _ = signals.recv() => break,
             _ = poll.tick() => {}
+            () = diagnostics.tick() => {
+                let made = recording
+                    .lock()
+                    .map(|r| (recorder_status(&r), r.health.refused_total()));
+                if let Ok((status, shown)) = made
+                    && diagnostics.publish(&log, &status).await
+                {
+                    note(&|r| r.health.reported_up_to(shown));
+                }
+                continue;
+            }
         }
         let found = dds::discovered_publishers(&dp);
         let pending: Vec<&String> = cfg.topics.iter().filter(|t| !done.contains(*t)).collect();
@@ -341,6 +385,7 @@ pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
                 Ok(Ok(id)) => id,
                 Ok(Err(e)) => {
                     log.warn(&format!("not recording {topic}: {e}"));
+                    note(&|r| r.not_recorded(topic, e.to_string()));
                     continue;
                 }
                 Err(_) => return Err(writer_stopped()),
@@ -350,9 +395,11 @@ pub async fn record(cfg: Config, ctx: &Context, node: RosNode) -> Result<()> {
                 Ok(r) => r,
                 Err(e) => {
                     log.warn(&format!("not recording {topic}: {e}"));
+                    note(&|r| r.not_recorded(topic, e.to_string()));
                     continue;
                 }
             };
+            note(&|r| r.subscribed(topic));
             log.info(&format!("recording {topic} ({type_name})"));
             tasks.push(tokio::spawn(read_topic(
                 reader,

@@ -9,6 +9,7 @@ use wrt_msgs::msg::{Belief as BeliefMsg, ContactObservation, TrajectoryCommand};
 use wrt_msgs::visualization_msgs::MarkerArray;
 
 use super::{Backend, ContactOutcome, ContactReader, Estimator, MODELS, OutputSettings};
+use crate::diagnostics::{Diagnostics, ESTIMATOR_TASK, Health, estimator_status};
 use crate::ros::RosNode;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
@@ -128,6 +129,7 @@ pub fn params_table() -> ParamTable {
         },
     ]);
     specs.extend(input_limit_params());
+    specs.push(crate::diagnostics::period_param());
     ParamTable::new(specs).expect("the belief_estimator's table is valid")
 }
 
@@ -176,6 +178,7 @@ pub fn max_pending_commands(p: &Params) -> Result<usize> {
 pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
     let max_commands = max_pending_commands(&node.params())?;
     let limits = input_limits(&node.params())?;
+    let tables = crate::diagnostics::tables_loaded(&backend);
     match backend {
         Backend::Probe {
             models,
@@ -185,6 +188,7 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
             run_with(
                 node,
                 Estimator::new(models, grid, prune_below, max_commands).with_limits(limits),
+                &tables,
             )
             .await
         }
@@ -196,6 +200,7 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
             run_with(
                 node,
                 Estimator::new(*models, grid, prune_below, max_commands).with_limits(limits),
+                &tables,
             )
             .await
         }
@@ -205,6 +210,7 @@ pub async fn run(node: RosNode, backend: Backend) -> Result<()> {
 async fn run_with<M: WrtModels + ContactReader>(
     mut node: RosNode,
     mut est: Estimator<M>,
+    tables: &str,
 ) -> Result<()> {
     let mut signals = Signals::install()?;
     let depth = node.params().usize("queue_depth")?;
@@ -218,6 +224,8 @@ async fn run_with<M: WrtModels + ContactReader>(
     let mut estimates = std::pin::pin!(estimate_sub.async_stream());
     let mut commands = std::pin::pin!(command_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
+    let mut diagnostics = Diagnostics::new(&mut node, ESTIMATOR_TASK)?;
+    let mut health = Health::default();
     node.log.info(&format!(
         "belief estimator {} up: {} WRTs, {} grid cells; waiting for {INITIAL_ESTIMATE}",
         node.names.fully_qualified(),
@@ -225,6 +233,8 @@ async fn run_with<M: WrtModels + ContactReader>(
         est_grid_len(&est),
     ));
     loop {
+        // When the contact behind this update arrived, for the update's latency.
+        let mut contact_at = None;
         let changed = tokio::select! {
             // In this order, not at random: a contact answers a command sent before it, and a
             // node that fell behind has both queued; taking the contact first would refuse it
@@ -245,20 +255,21 @@ async fn run_with<M: WrtModels + ContactReader>(
                         ));
                         true
                     }
-                    Err(r) => { node.log.warn(&r.0); false }
+                    Err(r) => { health.refused(INITIAL_ESTIMATE); node.log.warn(&r.0); false }
                 },
-                Err(e) => { node.log.warn(&format!("{INITIAL_ESTIMATE}: unreadable message: {e:?}")); false }
+                Err(e) => { health.refused(INITIAL_ESTIMATE); node.log.warn(&format!("{INITIAL_ESTIMATE}: unreadable message: {e:?}")); false }
             },
             Some(m) = commands.next() => {
                 match m {
-                    Ok((msg, _)) => if let Err(r) = est.on_command(&msg) { node.log.warn(&r.0) },
-                    Err(e) => node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")),
+                    Ok((msg, _)) => if let Err(r) = est.on_command(&msg) { health.refused(TRAJECTORY_COMMAND); node.log.warn(&r.0) },
+                    Err(e) => { health.refused(TRAJECTORY_COMMAND); node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")) }
                 }
                 false
             },
             Some(m) = contacts.next() => match m {
-                Ok((msg, _)) => match est.on_contact(&msg) {
+                Ok((msg, _)) => { let received = std::time::Instant::now(); match est.on_contact(&msg) {
                     Ok(ContactOutcome::Updated(r)) => {
+                        contact_at = Some(received);
                         let b = est.belief().expect("an update needs a belief");
                         node.log.info(&format!(
                             "belief updated from command {}: {} cells, entropy {:.4} nats, {:.3e} pruned",
@@ -270,10 +281,17 @@ async fn run_with<M: WrtModels + ContactReader>(
                         node.log.info(&format!("command {} was infeasible and not run: belief unchanged", msg.command_id));
                         false
                     }
-                    Err(r) => { node.log.warn(&r.0); false }
-                },
-                Err(e) => { node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); false }
+                    Err(r) => { health.refused(CONTACT_OBSERVATION); node.log.warn(&r.0); false }
+                }},
+                Err(e) => { health.refused(CONTACT_OBSERVATION); node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); false }
             },
+            () = diagnostics.tick() => {
+                let status = estimator_status(&est, tables, &health);
+                if diagnostics.publish(&node.log, &status).await {
+                    health.reported();
+                }
+                false
+            }
         };
         if changed {
             let stamp = crate::convert::stamp_now();
@@ -288,6 +306,10 @@ async fn run_with<M: WrtModels + ContactReader>(
             // and the markers are even computed.
             if let Some(belief) = est.belief_message(stamp.clone(), &settings.frame_id) {
                 node.publish(&belief_pub, BELIEF, belief).await;
+            }
+            if let Some(at) = contact_at {
+                health.handled();
+                health.set_latency(at.elapsed());
             }
             if let Some((pose, markers)) = est.pose_and_markers(stamp, &settings) {
                 if let Some(p) = pose {

@@ -16,6 +16,7 @@ use wrt_msgs::{RosService, RosType};
 
 use super::{Action, CommandWriter, Selector, SelectorSettings, Timeouts};
 use crate::convert::stamp_now;
+use crate::diagnostics::{Diagnostics, Health, SELECTOR_TASK, selector_status};
 use crate::estimator::Backend;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
@@ -187,6 +188,7 @@ pub fn params_table() -> ParamTable {
         },
     ]);
     specs.extend(input_limit_params());
+    specs.push(crate::diagnostics::period_param());
     ParamTable::new(specs).expect("the wrt_selector's table is valid")
 }
 
@@ -259,17 +261,18 @@ pub enum Finished {
 /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created;
 /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a bad start-up parameter.
 pub async fn run(node: RosNode, backend: Backend) -> Result<Finished> {
+    let tables = crate::diagnostics::tables_loaded(&backend);
     match backend {
         Backend::Probe {
             models,
             grid,
             prune_below,
-        } => run_with(node, &models, grid, prune_below).await,
+        } => run_with(node, &models, grid, prune_below, &tables).await,
         Backend::Arm {
             models,
             grid,
             prune_below,
-        } => run_with(node, &*models, grid, prune_below).await,
+        } => run_with(node, &*models, grid, prune_below, &tables).await,
     }
 }
 
@@ -298,6 +301,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
     models: &M,
     grid: Arc<Grid>,
     prune_below: f64,
+    tables: &str,
 ) -> Result<Finished> {
     let start_params = node.params();
     let settings = settings(&start_params)?;
@@ -340,6 +344,10 @@ async fn run_with<M: WrtModels + CommandWriter>(
         }
     ));
     let mut deadline = None;
+    let mut diagnostics = Diagnostics::new(&mut node, SELECTOR_TASK)?;
+    let mut health = Health::default();
+    // When the message behind the latest actions arrived, for the decision's latency.
+    let mut event_at = std::time::Instant::now();
     loop {
         let timer = async {
             match deadline {
@@ -359,16 +367,24 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 }
                 return Ok(Finished::Stopped);
             }
-            Some(m) = beliefs.next() => match m {
-                Ok((msg, _)) => sel.on_belief(&msg, stamp_now()).unwrap_or_else(|r| { node.log.warn(&r.0); vec![] }),
-                Err(e) => { node.log.warn(&format!("{BELIEF}: unreadable message: {e:?}")); vec![] }
-            },
-            Some(m) = contacts.next() => match m {
-                Ok((msg, _)) => sel.on_contact(&msg, stamp_now()).unwrap_or_else(|r| { node.log.warn(&r.0); vec![] }),
-                Err(e) => { node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); vec![] }
-            },
+            Some(m) = beliefs.next() => { event_at = std::time::Instant::now(); match m {
+                Ok((msg, _)) => sel.on_belief(&msg, stamp_now()).unwrap_or_else(|r| { health.refused(BELIEF); node.log.warn(&r.0); vec![] }),
+                Err(e) => { health.refused(BELIEF); node.log.warn(&format!("{BELIEF}: unreadable message: {e:?}")); vec![] }
+            }},
+            Some(m) = contacts.next() => { event_at = std::time::Instant::now(); match m {
+                Ok((msg, _)) => sel.on_contact(&msg, stamp_now()).unwrap_or_else(|r| { health.refused(CONTACT_OBSERVATION); node.log.warn(&r.0); vec![] }),
+                Err(e) => { health.refused(CONTACT_OBSERVATION); node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); vec![] }
+            }},
+            () = diagnostics.tick() => {
+                let status = selector_status(&sel, tables, &health);
+                if diagnostics.publish(&node.log, &status).await {
+                    health.reported();
+                }
+                vec![]
+            }
             Some(r) = requests.next() => match r {
                 Ok((id, _)) => {
+                    event_at = std::time::Instant::now();
                     let (reply, actions) = match sel.start(stamp_now()) {
                         Ok(a) => (TriggerResponse { success: true, message: "episode started".into() }, a),
                         Err(r) => (TriggerResponse { success: false, message: r.0 }, vec![]),
@@ -378,7 +394,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     }
                     actions
                 }
-                Err(e) => { node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
+                Err(e) => { health.refused(START_EPISODE); node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
             },
             () = timer => {
                 let aborted = sel.on_timeout(&Timeouts::from_params(&node.params())?, stamp_now());
@@ -413,6 +429,8 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         }
                     }
                     node.publish(&command_pub, TRAJECTORY_COMMAND, c).await;
+                    health.handled();
+                    health.set_latency(event_at.elapsed());
                 }
             }
         }

@@ -263,6 +263,20 @@ impl SimArm {
         self.playback.is_some()
     }
 
+    /// The command whose motion is being played back (its answer not sent yet), if any; a
+    /// motion without one is a way home.
+    pub fn running_command(&self) -> Option<u64> {
+        self.playback
+            .as_ref()
+            .and_then(|p| p.answer.as_ref())
+            .map(|a| a.command_id)
+    }
+
+    /// The trial number: 0 at start, one more at each reset.
+    pub fn trial(&self) -> usize {
+        self.trial
+    }
+
     /// Where the arm and hand are.
     pub fn at(&self) -> Sample {
         self.at

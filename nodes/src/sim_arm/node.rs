@@ -13,6 +13,7 @@ use wrt_msgs::{RosService, RosType};
 
 use super::{Settings, SimArm, Truth};
 use crate::convert::stamp_now;
+use crate::diagnostics::{ARM_TASK, ArmDiagnostics, Diagnostics, Health, arm_status};
 use crate::ros::RosNode;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
@@ -203,6 +204,7 @@ pub fn params_table() -> ParamTable {
         },
     ]);
     specs.extend(input_limit_params());
+    specs.push(crate::diagnostics::period_param());
     ParamTable::new(specs).expect("the sim_arm's table is valid")
 }
 
@@ -288,6 +290,10 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
     let mut reset_requests = std::pin::pin!(reset.receive_request_stream());
     let mut ticker = tokio::time::interval(arm.period());
     ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut diagnostics = Diagnostics::new(&mut node, ARM_TASK)?;
+    let mut health = Health::default();
+    // When the command being run arrived, for its answer's latency.
+    let mut command_at = None;
 
     node.publish(
         &estimate_pub,
@@ -335,14 +341,20 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
             }
             Some(m) = commands.next() => match m {
                 Ok((msg, _)) => match arm.on_command(&msg, stamp_now()) {
-                    Ok(None) => node.log.info(&format!(
-                        "trajectory command {} ({}): {} via-points, running",
-                        msg.command_id, msg.wrt_name, msg.trajectory.points.len()
-                    )),
-                    Ok(Some(warning)) => node.log.warn(&warning),
-                    Err(r) => node.log.warn(&r.0),
+                    Ok(warning) => {
+                        health.handled();
+                        command_at = Some(std::time::Instant::now());
+                        match warning {
+                            None => node.log.info(&format!(
+                                "trajectory command {} ({}): {} via-points, running",
+                                msg.command_id, msg.wrt_name, msg.trajectory.points.len()
+                            )),
+                            Some(warning) => node.log.warn(&warning),
+                        }
+                    }
+                    Err(r) => { health.refused(TRAJECTORY_COMMAND); node.log.warn(&r.0) }
                 },
-                Err(e) => node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")),
+                Err(e) => { health.refused(TRAJECTORY_COMMAND); node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")) }
             },
             Some(r) = home_requests.next() => match r {
                 Ok((id, _)) => {
@@ -352,7 +364,7 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                         node.log.error(&format!("{GO_HOME}: reply failed: {e:?}"));
                     }
                 }
-                Err(e) => node.log.warn(&format!("{GO_HOME}: unreadable request: {e:?}")),
+                Err(e) => { health.refused(GO_HOME); node.log.warn(&format!("{GO_HOME}: unreadable request: {e:?}")) }
             },
             Some(r) = reset_requests.next() => match r {
                 Ok((id, _)) => {
@@ -376,7 +388,7 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                         node.log.error(&format!("{RESET}: reply failed: {e:?}"));
                     }
                 }
-                Err(e) => node.log.warn(&format!("{RESET}: unreadable request: {e:?}")),
+                Err(e) => { health.refused(RESET); node.log.warn(&format!("{RESET}: unreadable request: {e:?}")) }
             },
             _ = ticker.tick() => {
                 let (sample, answer) = match arm.next_step() {
@@ -401,6 +413,15 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                         a.command_id, a.outcome, a.waypoint_index
                     ));
                     node.publish(&contact_pub, CONTACT_OBSERVATION, a).await;
+                    if let Some(at) = command_at.take() {
+                        health.set_latency(at.elapsed());
+                    }
+                }
+            }
+            () = diagnostics.tick() => {
+                let status = arm_status(&ArmDiagnostics::of(&arm), &health);
+                if diagnostics.publish(&node.log, &status).await {
+                    health.reported();
                 }
             }
         }
