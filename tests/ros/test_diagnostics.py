@@ -13,7 +13,7 @@ import time
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from peer import Peer, exe
+from peer import LATCHED, Peer, exe
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectoryPoint
 from wrt_msgs.msg import Belief, TrajectoryCommand
@@ -87,7 +87,8 @@ class Graph(Peer):
         self.command_pub = self.node.create_publisher(
             TrajectoryCommand, "/wrt/trajectory_command", RELIABLE
         )
-        self.belief_pub = self.node.create_publisher(Belief, "/wrt/belief", RELIABLE)
+        # The selector reads beliefs transient local (the estimator's latest at once).
+        self.belief_pub = self.node.create_publisher(Belief, "/wrt/belief", LATCHED)
 
     def on_array(self, msg):
         now = time.monotonic()
@@ -180,14 +181,23 @@ def test_every_node_reports_its_status_and_counts_refusals(graph):
         "belief_estimator": "refused on /wrt/trajectory_command",
         "wrt_selector": "refused on /wrt/belief",
     }
+    def first_counting(node, key):
+        """The index of `node`'s first report counting the refusal, or None."""
+        return next((i for i, (_, r) in enumerate(g.reports[node]) if values(r)[key] == "1"),
+                    None)
+
+    # Each refusing node's first report that counts it, and the one after that.
+    g.spin_until(
+        lambda: all((i := first_counting(n, k)) is not None and len(g.reports[n]) > i + 1
+                    for n, k in refusals.items()),
+        "two reports of each refusing node after the refusal",
+    )
     for node, key in refusals.items():
-        g.spin_until(lambda n=node, k=key: values(g.latest(n))[k] == "1",
-                     f"{node} counting the refusal")
-        s = g.latest(node)
+        i = first_counting(node, key)
+        s, after = g.reports[node][i][1], g.reports[node][i + 1][1]
         assert s.level == DiagnosticStatus.WARN, (node, s.message)
         assert "1 message(s) refused since the last report" in s.message, s.message
         assert values(s)["messages refused"] == "1"
-        after = g.next_report(node, "the one after the refusal")
         assert after.level == DiagnosticStatus.OK, (node, after.message)
         assert values(after)[key] == "1", "the count stays"
     assert values(g.latest("sim_arm"))["motion"] == "idle", "the refused command did not run"
