@@ -114,6 +114,39 @@ mod tests {
     }
 
     #[test]
+    fn the_state_read_off_a_running_arm() {
+        use crate::sim_arm::{Settings, Truth, trajectory_command};
+        let w = crate::arm_config::testing::world();
+        let settings = Settings {
+            truth: Truth::Given(wrt::world::Pose2::new(0.55, 0.0, 0.0)),
+            estimate: wrt::world::Pose2::new(0.55, 0.0, 0.0),
+            level: wrt::experiment::Level::paper()[0],
+            level_index: 1,
+            noise: w.experiment.noise,
+            joint_speed: 20.0,
+            rate_hz: 50.0,
+            frame_id: "wam/base_link".into(),
+        };
+        let mut a = SimArm::new(w, settings).unwrap();
+        assert_eq!(ArmDiagnostics::of(&a), idle());
+        let wrt = a.library().get("handle_grasp").unwrap().clone();
+        let e = a.settings().estimate;
+        let cmd = trajectory_command(a.simulator(), &wrt, &e, a.table_height(), 9).unwrap();
+        a.on_command(&cmd, wrt_msgs::builtin_interfaces::Time::default())
+            .unwrap();
+        let running = ArmDiagnostics::of(&a);
+        assert_eq!((running.running, running.moving), (Some(9), true));
+        let s = arm_status(&running, &Health::default());
+        assert_eq!(s.value("pending commands"), Some("1"));
+        while a.next_step().is_some_and(|step| !step.last) {}
+        assert_eq!(ArmDiagnostics::of(&a).running, None, "answered");
+        assert!(a.go_home().0);
+        let home = ArmDiagnostics::of(&a);
+        assert_eq!((home.running, home.moving), (None, true));
+        assert_eq!(arm_status(&home, &Health::default()).message, "going home");
+    }
+
+    #[test]
     fn a_knocked_object_is_an_error_and_refusals_a_warning() {
         let mut h = Health::default();
         h.handled();
