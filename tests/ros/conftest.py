@@ -225,7 +225,8 @@ def plain(v):
     if isinstance(v, (bool, int, float, str)):
         return v
     if isinstance(v, (bytes, bytearray)):
-        return list(v)
+        # rclpy gives each `byte` (octet) as a 1-byte bytes; the bag readers give its integer.
+        return v[0] if len(v) == 1 else list(v)
     if hasattr(v, "tolist"):
         return v.tolist()
     if isinstance(v, (list, tuple)):

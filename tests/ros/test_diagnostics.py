@@ -144,9 +144,12 @@ def test_every_node_reports_its_status_and_counts_refusals(graph):
     g = graph
     g.spin_until(lambda: all(g.reports.values()), lambda: "a report of every node: "
                  + ", ".join(n for n, r in g.reports.items() if not r))
-    # The estimator's status holds its prior once the estimate is in; wait for the settled one.
+    # The estimator's status holds its prior once sim_arm's estimate is in; wait for it there...
     g.spin_until(lambda: values(g.latest("belief_estimator"))["belief"].endswith("nats"),
                  "the estimator's belief in its report")
+    # ... and the selector's, once that belief reached it.
+    g.spin_until(lambda: values(g.latest("wrt_selector"))["episode state"] == "idle",
+                 "the selector's report with a belief")
     for node, name in NAMES.items():
         s = g.latest(node)
         assert s.name == name
