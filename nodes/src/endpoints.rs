@@ -148,6 +148,8 @@ fn kind_cell(k: Kind) -> &'static str {
         Kind::Publisher => "publisher",
         Kind::Subscription => "subscription",
         Kind::Server => "server",
+        Kind::Client => "client",
+        Kind::ActionServer => "action server",
     }
 }
 
@@ -257,7 +259,11 @@ mod tests {
             assert_eq!(names.len(), all.len(), "{}", n.node);
             for e in n.endpoints {
                 if let EndpointQos::Fixed(_) = e.qos {
-                    let want = if e.kind == Kind::Server { "srv" } else { "msg" };
+                    let want = match e.kind {
+                        Kind::Server | Kind::Client => "srv",
+                        Kind::ActionServer => "action",
+                        Kind::Publisher | Kind::Subscription => "msg",
+                    };
                     let parts: Vec<_> = e.type_name.split('/').collect();
                     assert!(parts.len() == 3 && parts[1] == want, "{}", e.type_name);
                 }

@@ -3,7 +3,7 @@
 use wrt::policy::WrtModels;
 
 use super::{Health, Level, Status, seconds};
-use crate::selector::{ABORTED, Awaiting, CommandWriter, Selector};
+use crate::selector::{ABORTED, Awaiting, CANCELED, CommandWriter, Selector};
 use crate::topics::{BELIEF, CONTACT_OBSERVATION};
 
 /// The task of the `wrt_selector` status (its name is `wrt_selector: episode`).
@@ -14,8 +14,9 @@ pub const SELECTOR_TASK: &str = "episode";
 const ERROR_ENDINGS: [&str; 2] = [ABORTED, "knocked"];
 
 /// The `wrt_selector` status: `ERROR` after an episode that ended aborted or knocked, `WARN`
-/// after one that ended otherwise without success and when messages were refused since the last
-/// report (until the next episode starts), else `OK` with the episode state. `tables` is
+/// after one that ended otherwise without success (until the next episode starts; a canceled
+/// one is what its client asked for: `OK`) and when messages were refused since the last
+/// report, else `OK` with the episode state. `tables` is
 /// [`super::tables_loaded`]; `health` counts the commands sent (handled) and the time from the
 /// message that led to a command (belief, contact or start request) to its publication
 /// (latency).
@@ -56,7 +57,7 @@ pub fn selector_status<M: WrtModels + CommandWriter>(
         )
         .add("tables loaded", tables);
     health.add_refusals(&mut s, &[BELIEF, CONTACT_OBSERVATION]);
-    if let Some(l) = last.filter(|l| l.done && !l.success) {
+    if let Some(l) = last.filter(|l| l.done && !l.success && l.ending != CANCELED) {
         let level = if ERROR_ENDINGS.contains(&l.ending.as_str()) {
             Level::Error
         } else {
@@ -135,7 +136,7 @@ mod tests {
             .iter()
             .find_map(|a| match a {
                 Action::Command(c) => Some(c.command_id),
-                Action::Status(_) => None,
+                _ => None,
             })
             .expect("a first command");
         h.handled();
@@ -151,7 +152,19 @@ mod tests {
         assert_eq!(s.value("commands sent"), Some("1"));
         assert_eq!(s.value("last decision latency (s)"), Some("0.040"));
 
-        // The node stops (or a timeout expires) before the contact comes.
+        // Canceled by its client (ended when the running command's wait ends): what was asked
+        // for, no warning.
+        assert!(
+            sel.cancel(stamp()).is_empty(),
+            "the running command is awaited"
+        );
+        sel.abort("SIGINT received", stamp());
+        let s = selector_status(&sel, &tables, &h);
+        assert_eq!(s.level, Level::Ok, "{s:?}");
+        assert_eq!(s.value("last episode"), Some("canceled after 1 attempt(s)"));
+
+        // A second episode, which the node stops (or a timeout ends) before the contact comes.
+        sel.start(stamp()).unwrap();
         sel.abort("SIGINT received", stamp());
         let s = selector_status(&sel, &tables, &h);
         assert_eq!(s.level, Level::Error, "{s:?}");
