@@ -354,8 +354,9 @@ pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()>
             () = diagnostics.tick() => {
                 let made = recording
                     .lock()
+                    .ok()
                     .map(|r| (recorder_status(&r), r.health.refused_total()));
-                if let Ok((status, shown)) = made
+                if let Some((status, shown)) = made
                     && diagnostics.publish(&log, &status).await
                 {
                     note(&|r| r.health.reported_up_to(shown));

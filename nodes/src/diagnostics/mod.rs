@@ -18,7 +18,7 @@ mod selector;
 pub use arm::{ARM_TASK, ArmDiagnostics, arm_status};
 pub use estimator::{ESTIMATOR_TASK, estimator_status, tables_loaded};
 pub use recorder::{RECORDER_TASK, Recording, recorder_status};
-pub use selector::{SELECTOR_TASK, selector_status};
+pub use selector::{SELECTOR_INPUTS, SELECTOR_TASK, selector_base, selector_status};
 
 use std::collections::BTreeMap;
 use std::fmt::Display;
@@ -269,6 +269,14 @@ impl Health {
         self.latency
     }
 
+    /// Takes `newer`'s counts and latency, keeping what this one says was reported (the
+    /// reporter of [`Diagnostics::spawn`] marks the reports in its copy).
+    pub fn update_from(&mut self, newer: &Health) {
+        let reported = self.reported;
+        *self = newer.clone();
+        self.reported = reported.min(self.refused_total());
+    }
+
     /// Adds the refusal counts to `status` ([`REFUSED_KEY`], then [`refused_key`] for each of
     /// `topics` and any other topic with refusals), and a `WARN` when some came since the last
     /// report.
@@ -368,10 +376,90 @@ impl Diagnostics {
     }
 }
 
+/// What a node's loop shares with the reporter [`Diagnostics::spawn`] starts: the status without
+/// the refusals (remade by the loop after each event) and the counts.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Shared {
+    /// The node's status but for [`Health::add_refusals`].
+    pub status: Status,
+    /// The node's counts (refreshed with [`Health::update_from`]).
+    pub health: Health,
+}
+
+impl Diagnostics {
+    /// Reports from a task of its own, for a node whose loop must not wake up for the reports
+    /// (the selector: its `select!` would drop and remake the action server's futures every
+    /// period). At each tick the task publishes `shared`'s status with the refusals on
+    /// `topics` added, and marks the report; it ends when the [`Reporter`] is dropped. Nothing
+    /// runs when diagnostics are off.
+    ///
+    /// # Panics
+    /// Outside a tokio runtime.
+    pub fn spawn(
+        mut self,
+        log: Logger,
+        shared: std::sync::Arc<std::sync::Mutex<Shared>>,
+        topics: &'static [&'static str],
+    ) -> Reporter {
+        if self.publisher.is_none() {
+            return Reporter(None);
+        }
+        Reporter(Some(tokio::spawn(async move {
+            loop {
+                self.tick().await;
+                // No guard lives across the await below (a poisoned lock ends the reports).
+                let made = shared.lock().ok().map(|sh| {
+                    let mut status = sh.status.clone();
+                    sh.health.add_refusals(&mut status, topics);
+                    (status, sh.health.refused_total())
+                });
+                let Some((status, shown)) = made else {
+                    return;
+                };
+                if self.publish(&log, &status).await
+                    && let Ok(mut sh) = shared.lock()
+                {
+                    sh.health.reported_up_to(shown);
+                }
+            }
+        })))
+    }
+}
+
+/// The task [`Diagnostics::spawn`] started; dropping it stops the reports.
+#[derive(Debug)]
+pub struct Reporter(Option<tokio::task::JoinHandle<()>>);
+
+impl Drop for Reporter {
+    fn drop(&mut self) {
+        if let Some(t) = &self.0 {
+            t.abort();
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::ros::params::ParamTable;
+
+    #[test]
+    fn a_shared_copy_keeps_its_reported_mark() {
+        let mut loop_side = Health::default();
+        let mut shared = Health::default();
+        loop_side.refused("/a");
+        shared.update_from(&loop_side);
+        assert_eq!(shared.refused_since_report(), 1);
+        shared.reported_up_to(1);
+        loop_side.refused("/a");
+        loop_side.handled();
+        shared.update_from(&loop_side);
+        assert_eq!(
+            (shared.refused_total(), shared.refused_since_report()),
+            (2, 1)
+        );
+        assert_eq!(shared.handled_total(), 1);
+    }
 
     #[test]
     fn merge_summary_is_diagnostic_updaters() {

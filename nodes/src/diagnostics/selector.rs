@@ -13,14 +13,28 @@ pub const SELECTOR_TASK: &str = "episode";
 /// a lost belief) or the object was knocked over.
 const ERROR_ENDINGS: [&str; 2] = [ABORTED, "knocked"];
 
-/// The `wrt_selector` status: `ERROR` after an episode that ended aborted or knocked, `WARN`
-/// after one that ended otherwise without success (until the next episode starts; a canceled
-/// one is what its client asked for: `OK`) and when messages were refused since the last
-/// report, else `OK` with the episode state. `tables` is
+/// The topics whose refusals the `wrt_selector` status counts by name.
+pub const SELECTOR_INPUTS: &[&str] = &[BELIEF, CONTACT_OBSERVATION];
+
+/// [`selector_base`] with the refusals of `health` (on [`SELECTOR_INPUTS`]) added.
+pub fn selector_status<M: WrtModels + CommandWriter>(
+    sel: &Selector<'_, M>,
+    tables: &str,
+    health: &Health,
+) -> Status {
+    let mut s = selector_base(sel, tables, health);
+    health.add_refusals(&mut s, SELECTOR_INPUTS);
+    s
+}
+
+/// The `wrt_selector` status but for the refusals: `ERROR` after an episode that ended aborted
+/// or knocked, `WARN` after one that ended otherwise without success (until the next episode
+/// starts; a canceled one is what its client asked for: `OK`), else `OK` with the episode state
+/// (and, with [`selector_status`], `WARN` when messages were refused since the last report). `tables` is
 /// [`super::tables_loaded`]; `health` counts the commands sent (handled) and the time from the
 /// message that led to a command (belief, contact or start request) to its publication
 /// (latency).
-pub fn selector_status<M: WrtModels + CommandWriter>(
+pub fn selector_base<M: WrtModels + CommandWriter>(
     sel: &Selector<'_, M>,
     tables: &str,
     health: &Health,
@@ -56,7 +70,6 @@ pub fn selector_status<M: WrtModels + CommandWriter>(
             health.latency().map_or("none yet".to_owned(), seconds),
         )
         .add("tables loaded", tables);
-    health.add_refusals(&mut s, &[BELIEF, CONTACT_OBSERVATION]);
     if let Some(l) = last.filter(|l| l.done && !l.success && l.ending != CANCELED) {
         let level = if ERROR_ENDINGS.contains(&l.ending.as_str()) {
             Level::Error

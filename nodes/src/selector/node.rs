@@ -20,7 +20,9 @@ use wrt_msgs::{RosAction, RosService, RosType};
 
 use super::{Action, CommandWriter, Selector, SelectorSettings, Timeouts, goal};
 use crate::convert::stamp_now;
-use crate::diagnostics::{Diagnostics, Health, SELECTOR_TASK, selector_status};
+use crate::diagnostics::{
+    Diagnostics, Health, SELECTOR_INPUTS, SELECTOR_TASK, Shared, selector_base,
+};
 use crate::estimator::Backend;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
@@ -430,8 +432,18 @@ async fn run_with<M: WrtModels + CommandWriter>(
         }
     ));
     let mut deadline = None;
-    let mut diagnostics = Diagnostics::new(&mut node, SELECTOR_TASK)?;
+    // Reported from a task of its own: a report must not wake this loop, whose select! would
+    // drop and remake the action server's futures at every period.
+    let shared = Arc::new(std::sync::Mutex::new(Shared::default()));
+    let reporter_log =
+        crate::ros::log::Logger::new(node.node.logging_handle(), crate::ros::args::LogLevel::Info);
+    let _reporter = Diagnostics::new(&mut node, SELECTOR_TASK)?.spawn(
+        reporter_log,
+        shared.clone(),
+        SELECTOR_INPUTS,
+    );
     let mut health = Health::default();
+    share_status(&shared, &sel, tables, &health);
     // When the message behind the latest actions arrived, for the decision's latency.
     let mut event_at = std::time::Instant::now();
     loop {
@@ -469,13 +481,6 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 Ok((msg, _)) => sel.on_contact(&msg, stamp_now()).unwrap_or_else(|r| { health.refused(CONTACT_OBSERVATION); node.log.warn(&r.0); vec![] }),
                 Err(e) => { health.refused(CONTACT_OBSERVATION); node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); vec![] }
             }},
-            () = diagnostics.tick() => {
-                let status = selector_status(&sel, tables, &health);
-                if diagnostics.publish(&node.log, &status).await {
-                    health.reported();
-                }
-                vec![]
-            }
             Some(r) = requests.next() => match r {
                 Ok((id, _)) => {
                     event_at = std::time::Instant::now();
@@ -611,6 +616,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 }
             }
         }
+        share_status(&shared, &sel, tables, &health);
         deadline = sel.deadline(std::time::Instant::now(), || {
             Timeouts::from_params(&node.params())
         })?;
@@ -645,5 +651,18 @@ async fn accept(
 async fn drain(goals: &mut Goals<'_>) {
     if let Some((_, f)) = goals.result.take() {
         let _ = tokio::time::timeout(Duration::from_millis(300), f).await;
+    }
+}
+
+/// The selector's status (but for its refusals) and counts, for its diagnostics reporter.
+fn share_status<M: WrtModels + CommandWriter>(
+    shared: &std::sync::Mutex<Shared>,
+    sel: &super::Selector<'_, M>,
+    tables: &str,
+    health: &Health,
+) {
+    if let Ok(mut sh) = shared.lock() {
+        sh.status = selector_base(sel, tables, health);
+        sh.health.update_from(health);
     }
 }
