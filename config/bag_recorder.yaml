@@ -22,6 +22,7 @@ bag_recorder:
       - /robot_description
       - /tf
       - /tf_static
+      - /diagnostics
     # Extra .msg folders laid out as PKG/msg/TYPE.msg (a ROS install's share/ works).
     definitions: []
     # A chunk closes at whichever comes first; a SIGKILL loses at most the open chunk.
@@ -29,3 +30,6 @@ bag_recorder:
     chunk_messages: 10000
     # Seconds.
     chunk_interval: 1.0
+    # Seconds between two reports of this node's status on /diagnostics (a DiagnosticArray for
+    # rqt_runtime_monitor; keys and levels in docs/nodes.md), 0 = none, else 0.01 to 60.
+    diagnostics_period: 1.0

@@ -20,6 +20,9 @@ use wrt_msgs::{RosAction, RosService, RosType};
 
 use super::{Action, CommandWriter, Selector, SelectorSettings, Timeouts, goal};
 use crate::convert::stamp_now;
+use crate::diagnostics::{
+    Diagnostics, Health, SELECTOR_INPUTS, SELECTOR_TASK, Shared, selector_base,
+};
 use crate::estimator::Backend;
 use crate::ros::params::{
     ParamKind, ParamRange, ParamSpec, ParamTable, Params, input_limit_params, input_limits,
@@ -200,6 +203,7 @@ pub fn params_table() -> ParamTable {
         },
     ]);
     specs.extend(input_limit_params());
+    specs.push(crate::diagnostics::period_param());
     ParamTable::new(specs).expect("the wrt_selector's table is valid")
 }
 
@@ -285,17 +289,18 @@ pub enum Finished {
 /// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when an endpoint cannot be created;
 /// [`ErrorKind::Parameter`](crate::ErrorKind::Parameter) for a bad start-up parameter.
 pub async fn run(node: RosNode, backend: Backend) -> Result<Finished> {
+    let tables = crate::diagnostics::tables_loaded(&backend);
     match backend {
         Backend::Probe {
             models,
             grid,
             prune_below,
-        } => run_with(node, &models, grid, prune_below).await,
+        } => run_with(node, &models, grid, prune_below, &tables).await,
         Backend::Arm {
             models,
             grid,
             prune_below,
-        } => run_with(node, &*models, grid, prune_below).await,
+        } => run_with(node, &*models, grid, prune_below, &tables).await,
     }
 }
 
@@ -382,6 +387,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
     models: &M,
     grid: Arc<Grid>,
     prune_below: f64,
+    tables: &str,
 ) -> Result<Finished> {
     let start_params = node.params();
     let settings = settings(&start_params)?;
@@ -409,6 +415,13 @@ async fn run_with<M: WrtModels + CommandWriter>(
     let mut beliefs = std::pin::pin!(belief_sub.async_stream());
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
     let mut requests = std::pin::pin!(server.receive_request_stream());
+    // Streams, so that a goal or cancel request half-read when another branch wins the select
+    // is finished on the next turn instead of being started over.
+    let mut new_goals =
+        std::pin::pin!(futures::stream::repeat(()).then(|()| action_server.receive_new_goal()));
+    let mut cancels = std::pin::pin!(
+        futures::stream::repeat(()).then(|()| action_server.receive_cancel_request())
+    );
     // Ids from the clock: a restarted selector does not reuse the ids the estimator remembers.
     let first_id = u64::try_from(
         std::time::SystemTime::now()
@@ -433,6 +446,20 @@ async fn run_with<M: WrtModels + CommandWriter>(
         }
     ));
     let mut deadline = None;
+    // Reported from a task of its own: a report must not wake this loop, whose select! would
+    // drop and remake the action server's futures at every period.
+    let shared = Arc::new(std::sync::Mutex::new(Shared::default()));
+    let reporter_log =
+        crate::ros::log::Logger::new(node.node.logging_handle(), crate::ros::args::LogLevel::Info);
+    let _reporter = Diagnostics::new(&mut node, SELECTOR_TASK)?.spawn(
+        reporter_log,
+        shared.clone(),
+        SELECTOR_INPUTS,
+    );
+    let mut health = Health::default();
+    share_status(&shared, &sel, tables, &health);
+    // When the message behind the latest actions arrived, for the decision's latency.
+    let mut event_at = std::time::Instant::now();
     loop {
         let timer = async {
             match deadline {
@@ -460,16 +487,17 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 drain(&mut goals).await;
                 return Ok(Finished::Stopped);
             }
-            Some(m) = beliefs.next() => match m {
-                Ok((msg, _)) => sel.on_belief(&msg, stamp_now()).unwrap_or_else(|r| { node.log.warn(&r.0); vec![] }),
-                Err(e) => { node.log.warn(&format!("{BELIEF}: unreadable message: {e:?}")); vec![] }
-            },
-            Some(m) = contacts.next() => match m {
-                Ok((msg, _)) => sel.on_contact(&msg, stamp_now()).unwrap_or_else(|r| { node.log.warn(&r.0); vec![] }),
-                Err(e) => { node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); vec![] }
-            },
+            Some(m) = beliefs.next() => { event_at = std::time::Instant::now(); match m {
+                Ok((msg, _)) => sel.on_belief(&msg, stamp_now()).unwrap_or_else(|r| { health.refused(BELIEF); node.log.warn(&r.0); vec![] }),
+                Err(e) => { health.refused(BELIEF); node.log.warn(&format!("{BELIEF}: unreadable message: {e:?}")); vec![] }
+            }},
+            Some(m) = contacts.next() => { event_at = std::time::Instant::now(); match m {
+                Ok((msg, _)) => sel.on_contact(&msg, stamp_now()).unwrap_or_else(|r| { health.refused(CONTACT_OBSERVATION); node.log.warn(&r.0); vec![] }),
+                Err(e) => { health.refused(CONTACT_OBSERVATION); node.log.warn(&format!("{CONTACT_OBSERVATION}: unreadable message: {e:?}")); vec![] }
+            }},
             Some(r) = requests.next() => match r {
                 Ok((id, _)) => {
+                    event_at = std::time::Instant::now();
                     let (reply, actions) = match sel.start(stamp_now()) {
                         Ok(a) => (TriggerResponse { success: true, message: "episode started".into() }, a),
                         Err(r) => (TriggerResponse { success: false, message: r.0 }, vec![]),
@@ -483,10 +511,11 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     }
                     actions
                 }
-                Err(e) => { node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
+                Err(e) => { health.refused(START_EPISODE); node.log.warn(&format!("{service}: unreadable request: {e:?}")); vec![] }
             },
-            g = action_server.receive_new_goal() => match g {
+            Some(g) = new_goals.next() => match g {
                 Ok(handle) => {
+                    event_at = std::time::Instant::now();
                     let id = goal_id_text(&handle.goal_id());
                     let within = reply_match_timeout(&node)?;
                     if tokio::time::timeout(within, action_server.wait_for_goal_requester(&node.node, &handle)).await.is_err() {
@@ -518,9 +547,9 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         }
                     }
                 }
-                Err(e) => { node.log.warn(&format!("{action}: unreadable goal: {e:?}")); vec![] }
+                Err(e) => { health.refused(&action); node.log.warn(&format!("{action}: unreadable goal: {e:?}")); vec![] }
             },
-            c = action_server.receive_cancel_request() => match c {
+            Some(c) = cancels.next() => match c {
                 Ok(cancel) => {
                     let ours = goals.active.clone().filter(|h| cancel.contains_goal(&h.goal_id()));
                     if let Err(e) = action_server
@@ -537,7 +566,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         None => vec![],
                     }
                 }
-                Err(e) => { node.log.warn(&format!("{action}: unreadable cancel request: {e:?}")); vec![] }
+                Err(e) => { health.refused(&action); node.log.warn(&format!("{action}: unreadable cancel request: {e:?}")); vec![] }
             },
             r = result_sent => {
                 if let (Some((h, _)), Err(e)) = (goals.result.take(), r) {
@@ -604,9 +633,12 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         }
                     }
                     node.publish(&command_pub, TRAJECTORY_COMMAND, c).await;
+                    health.handled();
+                    health.set_latency(event_at.elapsed());
                 }
             }
         }
+        share_status(&shared, &sel, tables, &health);
         deadline = sel.deadline(std::time::Instant::now(), || {
             Timeouts::from_params(&node.params())
         })?;
@@ -648,5 +680,18 @@ async fn accept(
 async fn drain(goals: &mut Goals<'_>) {
     if let Some((_, f)) = goals.result.take() {
         let _ = tokio::time::timeout(Duration::from_millis(300), f).await;
+    }
+}
+
+/// The selector's status (but for its refusals) and counts, for its diagnostics reporter.
+fn share_status<M: WrtModels + CommandWriter>(
+    shared: &std::sync::Mutex<Shared>,
+    sel: &super::Selector<'_, M>,
+    tables: &str,
+    health: &Health,
+) {
+    if let Ok(mut sh) = shared.lock() {
+        sh.status = selector_base(sel, tables, health);
+        sh.health.update_from(health);
     }
 }
