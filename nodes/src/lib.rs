@@ -51,4 +51,7 @@ pub mod tf;
 pub mod topics;
 pub mod wire;
 
+#[cfg(test)]
+mod docs_table;
+
 pub use error::{Error, ErrorKind, Result};

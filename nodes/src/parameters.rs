@@ -113,31 +113,12 @@ pub fn markdown_table() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
     /// `docs/parameters.md` holds the table the code declares. With `WRT_BLESS=1` the test
     /// rewrites the table in the page instead (review the diff).
     #[test]
     fn docs_parameters_table_is_the_code() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/parameters.md");
-        let page = std::fs::read_to_string(&path).unwrap();
-        let want = markdown_table();
-        let start = page
-            .find(TABLE_HEADER)
-            .expect("docs/parameters.md has the table header");
-        let len = page[start..]
-            .find("\n\n")
-            .map_or(page.len() - start, |i| i + 1);
-        let have = &page[start..start + len];
-        if have != want && std::env::var_os("WRT_BLESS").is_some() {
-            let new = format!("{}{want}{}", &page[..start], &page[start + len..]);
-            std::fs::write(&path, new).unwrap();
-            return;
-        }
-        assert_eq!(
-            have, want,
-            "docs/parameters.md's table is not the code's (rerun with WRT_BLESS=1 to rewrite it)"
-        );
+        crate::docs_table::assert_page_holds("parameters.md", TABLE_HEADER, &markdown_table());
     }
 
     /// Every row has the node's, the name's and the nine fields' cells, whatever a description

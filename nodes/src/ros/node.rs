@@ -175,8 +175,7 @@ impl RosNode {
         name: &str,
         qos: &QosProfile,
     ) -> Result<ros2_client::dds::rustdds::Topic> {
-        let full = self.names.resolve(name)?;
-        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        let (full, parsed) = self.ros_name(name)?;
         let node_name = NodeName::new(self.names.namespace(), self.names.node())
             .map_err(|e| Error::name(self.names.fully_qualified(), format!("{e:?}")))?;
         let dds_qos = QosPolicies::from(qos).with_user_data(type_hash_user_data(M::TYPE_HASH));
@@ -188,6 +187,13 @@ impl RosNode {
                 TopicKind::NoKey,
             )
             .map_err(|e| Error::ros(format!("topic {full}"), e))
+    }
+
+    /// `name` resolved under the node's namespace and remaps, as text and as ros2-client's name.
+    fn ros_name(&self, name: &str) -> Result<(String, Name)> {
+        let full = self.names.resolve(name)?;
+        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        Ok((full, parsed))
     }
 
     /// Checks that `endpoint` is a `kind` of `type_name` with a fixed QoS, and returns that QoS:
@@ -266,8 +272,7 @@ impl RosNode {
         S::Response: Message,
     {
         let qos = Self::check(endpoint, Kind::Server, S::TYPE_NAME)?;
-        let full = self.names.resolve(endpoint.name)?;
-        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        let (full, parsed) = self.ros_name(endpoint.name)?;
         self.node
             .create_server::<S::Request, S::Response>(
                 ServiceMapping::Enhanced,
@@ -293,8 +298,7 @@ impl RosNode {
         S::Response: Message,
     {
         let qos = Self::check(endpoint, Kind::Client, S::TYPE_NAME)?;
-        let full = self.names.resolve(endpoint.name)?;
-        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        let (full, parsed) = self.ros_name(endpoint.name)?;
         self.node
             .create_client::<S::Request, S::Response>(
                 ServiceMapping::Enhanced,
@@ -322,8 +326,7 @@ impl RosNode {
         A::Feedback: Message,
     {
         let qos = Self::check(endpoint, Kind::ActionServer, A::TYPE_NAME)?;
-        let full = self.names.resolve(endpoint.name)?;
-        let parsed = Name::parse(&full).map_err(|e| Error::name(&full, format!("{e:?}")))?;
+        let (full, parsed) = self.ros_name(endpoint.name)?;
         let policies = ActionServerQosPolicies {
             goal_service: qos.clone(),
             result_service: qos.clone(),
