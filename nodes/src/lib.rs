@@ -39,6 +39,7 @@ pub mod convert;
 pub mod endpoints;
 pub mod error;
 pub mod estimator;
+pub mod keystore;
 pub mod parameters;
 pub mod replay;
 pub mod ros;

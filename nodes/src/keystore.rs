@@ -1,0 +1,371 @@
+//! The documents of an SROS2 keystore, made from the endpoint tables: one enclave per node, a
+//! governance document (authenticated, encrypted discovery and data) and per enclave a
+//! permissions document that grants exactly the DDS topics the node's endpoints use.
+//!
+//! `launch-scripts/keystore` prints them with the `wrt_keystore_documents` binary and makes the
+//! keys, certificates and S/MIME signatures with openssl, in the layout of
+//! `ros2 security create_keystore` / `create_enclave` (sros2).
+//!
+//! The DDS names follow ROS 2's mapping (rmw, ros2-client's `Name::to_dds_name`, sros2's
+//! `permissions.xsl`): a topic `/x` is `rt/x`; a service `/s` is `rq/sRequest` and `rr/sReply`;
+//! an action `/a` is the services `a/_action/{send_goal,cancel_goal,get_result}` and the topics
+//! `a/_action/{feedback,status}`. Every participant also reads and writes `ros_discovery_info`
+//! (the node list of `rmw_dds_common`, no prefix), as sros2 grants for rmw_fastrtps.
+
+use crate::endpoints::{EVERY_NODE, NodeEndpoints, TABLE, node_set_topics};
+use crate::ros::names::Names;
+use crate::ros::qos::{Endpoint, Kind};
+use crate::{Error, Result};
+
+/// The namespace of the node set's enclaves: the node `sim_arm` runs in the enclave
+/// `/wrt/sim_arm`.
+pub const ENCLAVE_NAMESPACE: &str = "/wrt";
+
+/// The topic of `rmw_dds_common`'s node list, which every participant reads and writes.
+pub const ROS_DISCOVERY_INFO: &str = "ros_discovery_info";
+
+/// The enclave of node `node` of the set (`/wrt/<node>`).
+pub fn enclave(node: &str) -> String {
+    format!("{ENCLAVE_NAMESPACE}/{node}")
+}
+
+/// The enclaves of the node set, one per node of [`TABLE`], in its order.
+pub fn enclaves() -> Vec<String> {
+    nodes().map(|n| enclave(n.node)).collect()
+}
+
+fn nodes() -> impl Iterator<Item = &'static NodeEndpoints> {
+    TABLE
+        .iter()
+        .filter(|n| n.node != crate::endpoints::EVERY_NODE_NAME)
+}
+
+/// What one enclave may publish and subscribe to: DDS topic names, sorted, each once.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Grant {
+    /// DDS topics the participant may write.
+    pub publish: Vec<String>,
+    /// DDS topics the participant may read.
+    pub subscribe: Vec<String>,
+}
+
+impl Grant {
+    fn add(&mut self, e: &Endpoint, names: &Names) -> Result<()> {
+        let fqn = names.expand(e.name)?;
+        let (publish, subscribe): (Vec<String>, Vec<String>) = match e.kind {
+            Kind::Publisher => (vec![format!("rt{fqn}")], vec![]),
+            Kind::Subscription => (vec![], vec![format!("rt{fqn}")]),
+            Kind::Server => (
+                vec![format!("rr{fqn}Reply")],
+                vec![format!("rq{fqn}Request")],
+            ),
+            Kind::Client => (
+                vec![format!("rq{fqn}Request")],
+                vec![format!("rr{fqn}Reply")],
+            ),
+            Kind::ActionServer => {
+                let services = ["cancel_goal", "get_result", "send_goal"];
+                let mut publish: Vec<String> = services
+                    .iter()
+                    .map(|s| format!("rr{fqn}/_action/{s}Reply"))
+                    .collect();
+                publish.push(format!("rt{fqn}/_action/feedback"));
+                publish.push(format!("rt{fqn}/_action/status"));
+                let subscribe = services
+                    .iter()
+                    .map(|s| format!("rq{fqn}/_action/{s}Request"))
+                    .collect();
+                (publish, subscribe)
+            }
+        };
+        self.publish.extend(publish);
+        self.subscribe.extend(subscribe);
+        Ok(())
+    }
+
+    fn finish(mut self) -> Grant {
+        for list in [&mut self.publish, &mut self.subscribe] {
+            list.sort_unstable();
+            list.dedup();
+        }
+        self
+    }
+}
+
+/// The grant of the node `node` of the set, in namespace `/` under its default name: its own
+/// endpoints, those ros2-client makes for every node ([`EVERY_NODE`]) and
+/// [`ROS_DISCOVERY_INFO`]. The bag recorder reads the topics it records by default
+/// ([`node_set_topics`]); recording others needs a wider permissions document.
+///
+/// # Errors
+/// [`ErrorKind::Name`](crate::ErrorKind::Name) when `node` is not a node of the set, naming it
+/// and the nodes there are.
+pub fn grant(node: &str) -> Result<Grant> {
+    let Some(entry) = nodes().find(|n| n.node == node) else {
+        let known: Vec<_> = nodes().map(|n| n.node).collect();
+        return Err(Error::name(
+            node,
+            format!("is not a node of the set ({})", known.join(", ")),
+        ));
+    };
+    let names = Names::new("/", node, &[])?;
+    let mut g = Grant::default();
+    if node == crate::bag::NODE_NAME {
+        for topic in node_set_topics() {
+            g.subscribe.push(format!("rt{topic}"));
+        }
+    } else {
+        for e in entry.endpoints {
+            g.add(e, &names)?;
+        }
+    }
+    for e in &EVERY_NODE {
+        g.add(e, &names)?;
+    }
+    g.publish.push(ROS_DISCOVERY_INFO.to_owned());
+    g.subscribe.push(ROS_DISCOVERY_INFO.to_owned());
+    Ok(g.finish())
+}
+
+/// The node of the set whose enclave is `enclave` (`/wrt/<node>`).
+///
+/// # Errors
+/// [`ErrorKind::Name`](crate::ErrorKind::Name) naming `enclave` and the set's enclaves.
+pub fn node_of_enclave(enclave: &str) -> Result<&'static str> {
+    nodes()
+        .map(|n| n.node)
+        .find(|n| self::enclave(n) == enclave)
+        .ok_or_else(|| {
+            Error::name(
+                enclave,
+                format!("is not an enclave of the set ({})", enclaves().join(", ")),
+            )
+        })
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn topics_xml(out: &mut String, tag: &str, topics: &[String]) {
+    if topics.is_empty() {
+        return;
+    }
+    out.push_str(&format!("        <{tag}>\n          <topics>\n"));
+    for t in topics {
+        out.push_str(&format!("            <topic>{}</topic>\n", escape(t)));
+    }
+    out.push_str(&format!("          </topics>\n        </{tag}>\n"));
+}
+
+/// The permissions document of `enclave` (as sros2's `permissions.xsl` writes it): one grant for
+/// the subject `CN=<enclave>`, valid from `not_before` to `not_after` (the certificate's dates,
+/// `YYYY-MM-DDTHH:MM:SS` UTC), allowing `grant` on domain `domain`, denying everything else.
+pub fn permissions_xml(
+    enclave: &str,
+    grant: &Grant,
+    domain: u16,
+    not_before: &str,
+    not_after: &str,
+) -> String {
+    let e = escape(enclave);
+    let mut out = String::from(
+        "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" \
+         xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd\">\n  <permissions>\n",
+    );
+    out.push_str(&format!(
+        "    <grant name=\"{e}\">\n      <subject_name>CN={e}</subject_name>\n      <validity>\n        \
+         <not_before>{}</not_before>\n        <not_after>{}</not_after>\n      </validity>\n",
+        escape(not_before),
+        escape(not_after)
+    ));
+    out.push_str(&format!(
+        "      <allow_rule>\n        <domains>\n          <id>{domain}</id>\n        </domains>\n"
+    ));
+    topics_xml(&mut out, "publish", &grant.publish);
+    topics_xml(&mut out, "subscribe", &grant.subscribe);
+    out.push_str("      </allow_rule>\n      <default>DENY</default>\n    </grant>\n");
+    out.push_str("  </permissions>\n</dds>\n");
+    out
+}
+
+/// The governance document of domain `domain`: sros2's default (no unauthenticated
+/// participants, join access control, encrypted discovery and liveliness, signed RTPS messages,
+/// and for every topic discovery and liveliness protection, read and write access control and
+/// encrypted metadata and data).
+pub fn governance_xml(domain: u16) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+    xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains>
+        <id>{domain}</id>
+      </domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>SIGN</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+"#
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ErrorKind;
+
+    #[test]
+    fn one_enclave_per_node_of_the_set() {
+        assert_eq!(
+            enclaves(),
+            [
+                "/wrt/sim_arm",
+                "/wrt/belief_estimator",
+                "/wrt/wrt_selector",
+                "/wrt/bag_recorder"
+            ]
+        );
+        for e in enclaves() {
+            assert_eq!(enclave(node_of_enclave(&e).unwrap()), e);
+        }
+        let err = node_of_enclave("/wrt/intruder").unwrap_err();
+        assert_eq!(err.kind(), ErrorKind::Name);
+        assert!(err.to_string().contains("/wrt/intruder"), "{err}");
+        assert!(
+            grant("intruder")
+                .unwrap_err()
+                .to_string()
+                .contains("sim_arm")
+        );
+    }
+
+    #[test]
+    fn the_estimator_may_not_command_the_arm() {
+        let g = grant(crate::estimator::node::NODE_NAME).unwrap();
+        assert!(
+            g.subscribe
+                .contains(&"rt/wrt/trajectory_command".to_owned())
+        );
+        assert!(!g.publish.contains(&"rt/wrt/trajectory_command".to_owned()));
+        assert!(g.publish.contains(&"rt/wrt/belief".to_owned()));
+        assert!(
+            g.subscribe
+                .contains(&"rq/belief_estimator/get_parametersRequest".to_owned())
+        );
+        assert!(
+            g.publish
+                .contains(&"rr/belief_estimator/get_parametersReply".to_owned())
+        );
+        assert!(g.publish.contains(&ROS_DISCOVERY_INFO.to_owned()));
+        assert!(g.publish.contains(&"rt/rosout".to_owned()));
+        assert!(g.subscribe.contains(&"rt/clock".to_owned()));
+    }
+
+    #[test]
+    fn every_endpoint_of_a_node_is_granted_and_only_those() {
+        use crate::topics::*;
+        let g = grant(crate::selector::node::NODE_NAME).unwrap();
+        for t in [TRAJECTORY_COMMAND, EXECUTION_STATUS] {
+            assert!(g.publish.contains(&format!("rt{t}")), "{t}");
+        }
+        for t in [BELIEF, CONTACT_OBSERVATION] {
+            assert!(g.subscribe.contains(&format!("rt{t}")), "{t}");
+        }
+        // the action server, the start_episode server and the go_home client
+        let action = "/wrt_selector/execute_grasp/_action";
+        assert!(g.publish.contains(&format!("rr{action}/send_goalReply")));
+        assert!(g.publish.contains(&format!("rt{action}/status")));
+        assert!(
+            g.subscribe
+                .contains(&format!("rq{action}/cancel_goalRequest"))
+        );
+        assert!(
+            g.subscribe
+                .contains(&"rq/wrt_selector/start_episodeRequest".to_owned())
+        );
+        assert!(g.publish.contains(&format!("rq{GO_HOME}Request")));
+        assert!(g.subscribe.contains(&format!("rr{GO_HOME}Reply")));
+        // nothing the selector does not use
+        assert!(!g.subscribe.contains(&format!("rt{WAM_JOINT_STATES}")));
+        assert!(!g.publish.contains(&format!("rt{BELIEF}")));
+        let mut sorted = g.publish.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted, g.publish);
+    }
+
+    #[test]
+    fn the_recorder_reads_what_it_records_and_writes_nothing_of_the_set() {
+        let g = grant(crate::bag::NODE_NAME).unwrap();
+        for t in node_set_topics() {
+            assert!(g.subscribe.contains(&format!("rt{t}")), "{t}");
+            assert!(!g.publish.contains(&format!("rt{t}")), "{t}");
+        }
+    }
+
+    #[test]
+    fn permissions_document_has_the_grant() {
+        let g = Grant {
+            publish: vec!["rt/a".into()],
+            subscribe: vec!["rt/b&c".into()],
+        };
+        let x = permissions_xml(
+            "/wrt/sim_arm",
+            &g,
+            7,
+            "2026-01-01T00:00:00",
+            "2036-01-01T00:00:00",
+        );
+        for want in [
+            "<grant name=\"/wrt/sim_arm\">",
+            "<subject_name>CN=/wrt/sim_arm</subject_name>",
+            "<not_before>2026-01-01T00:00:00</not_before>",
+            "<not_after>2036-01-01T00:00:00</not_after>",
+            "<id>7</id>",
+            "<publish>\n          <topics>\n            <topic>rt/a</topic>",
+            "<subscribe>\n          <topics>\n            <topic>rt/b&amp;c</topic>",
+            "<default>DENY</default>",
+        ] {
+            assert!(x.contains(want), "{want} not in\n{x}");
+        }
+        assert!(x.find("<publish>") < x.find("<subscribe>"));
+        let empty = permissions_xml("/e", &Grant::default(), 0, "a", "b");
+        assert!(!empty.contains("<publish>") && !empty.contains("<subscribe>"));
+    }
+
+    #[test]
+    fn governance_encrypts_discovery_and_data() {
+        let x = governance_xml(42);
+        for want in [
+            "<id>42</id>",
+            "<allow_unauthenticated_participants>false",
+            "<discovery_protection_kind>ENCRYPT",
+            "<data_protection_kind>ENCRYPT",
+            "<metadata_protection_kind>ENCRYPT",
+            "<enable_read_access_control>true",
+            "<enable_write_access_control>true",
+        ] {
+            assert!(x.contains(want), "{want}");
+        }
+    }
+}
