@@ -22,6 +22,9 @@ pub enum ErrorKind {
     /// The ROS 2 middleware refused to create an entity (participant, node, topic, endpoint,
     /// raw reader) or a signal handler could not be installed.
     Ros,
+    /// SROS2: the enclave's files are missing under `ROS_SECURITY_STRATEGY=Enforce`, or DDS
+    /// Security refused them (an expired or foreign certificate, a bad signature, ...).
+    Security,
     /// The core library refused the models or their configuration.
     Model,
     /// A file or folder could not be read or written.
@@ -65,6 +68,8 @@ enum Repr {
     Name { name: String, reason: String },
     #[error("{what}: {reason}")]
     Ros { what: String, reason: String },
+    #[error("SROS2 {what}: {reason}")]
+    Security { what: String, reason: String },
     // Each cause is in the message and deliberately not a `source()`: chain printers (anyhow's
     // `{:#}`, `Debug`) would print it a second time, and `{}` alone must still tell the reason.
     #[error("{what}: {cause}")]
@@ -108,6 +113,7 @@ impl Error {
             Repr::DomainId { .. } => ErrorKind::DomainId,
             Repr::Name { .. } => ErrorKind::Name,
             Repr::Ros { .. } => ErrorKind::Ros,
+            Repr::Security { .. } => ErrorKind::Security,
             Repr::Model { .. } => ErrorKind::Model,
             Repr::Io { .. } => ErrorKind::Io,
             Repr::Mcap { .. } => ErrorKind::Mcap,
@@ -155,6 +161,14 @@ impl Error {
     pub(crate) fn name(name: impl Into<String>, reason: impl fmt::Display) -> Self {
         Repr::Name {
             name: name.into(),
+            reason: reason.to_string(),
+        }
+        .into()
+    }
+
+    pub(crate) fn security(what: impl Into<String>, reason: impl fmt::Display) -> Self {
+        Repr::Security {
+            what: what.into(),
             reason: reason.to_string(),
         }
         .into()

@@ -418,7 +418,7 @@ pub fn main(argv: impl IntoIterator<Item = String>) -> Result<()> {
         .build()
         .map_err(|e| Error::io(std::path::Path::new("tokio runtime"), e))?
         .block_on(async {
-            let ctx = participant::context_from_env()?;
+            let ctx = participant::context_from_env(setup.enclave.as_deref())?;
             let node = setup.create(&ctx)?;
             record(cfg, &ctx, node).await
         })

@@ -10,6 +10,7 @@
 //! | `-r __node:=name` (or `__name`) | the node's name |
 //! | `-p name:=value`, `--param name:=value` | a parameter; the value is YAML (`3`, `2.5`, `true`, `'text'`, `[1, 2]`) |
 //! | `--params-file file.yaml` | a params file (see [`super::params`]) |
+//! | `-e /enclave`, `--enclave /enclave` | the SROS2 enclave (see [`super::security`]) |
 //! | `--log-level level` | `debug`, `info`, `warn`, `error` or `fatal` (optionally `name:=level`) |
 //! | `--enable-rosout-logs`, `--disable-rosout-logs`, `--enable-stdout-logs`, `--disable-stdout-logs` | accepted |
 //!
@@ -48,6 +49,8 @@ pub struct RosArgs {
     pub params_files: Vec<PathBuf>,
     /// `--log-level`: the level for the node's console and `/rosout` output.
     pub log_level: Option<LogLevel>,
+    /// `--enclave` / `-e`: the SROS2 enclave (the last one given wins).
+    pub enclave: Option<String>,
 }
 
 /// A log severity, as `--log-level` names it.
@@ -139,6 +142,13 @@ pub fn parse(args: impl IntoIterator<Item = String>) -> Result<CommandLine> {
                 }
                 line.ros.params_files.push(path.into());
             }
+            "-e" | "--enclave" => {
+                let enclave = value_of(&arg)?;
+                if enclave.is_empty() {
+                    return Err(Error::args(&arg, "the enclave is empty"));
+                }
+                line.ros.enclave = Some(enclave);
+            }
             "--log-level" => {
                 let level = value_of(&arg)?;
                 // `name:=level` sets one logger's level; this node has one logger.
@@ -160,7 +170,7 @@ pub fn parse(args: impl IntoIterator<Item = String>) -> Result<CommandLine> {
             other => {
                 return Err(Error::args(
                     other,
-                    "is not a ROS argument this node understands (-r, -p, --params-file, --log-level)",
+                    "is not a ROS argument this node understands (-r, -p, --params-file, -e, --log-level)",
                 ));
             }
         }
@@ -234,6 +244,25 @@ mod tests {
         assert_eq!(l.user, ["a", "b"]);
         assert_eq!(l.ros.remaps.len(), 1);
         assert_eq!(l.ros.params, [("k".to_owned(), ParameterValue::Integer(1))]);
+    }
+
+    #[test]
+    fn enclave_long_and_short_the_last_wins() {
+        let l = p(&[
+            "--ros-args",
+            "--enclave",
+            "/wrt/a",
+            "-e",
+            "/wrt/belief_estimator",
+        ])
+        .unwrap();
+        assert_eq!(l.ros.enclave.as_deref(), Some("/wrt/belief_estimator"));
+        assert_eq!(p(&["--ros-args"]).unwrap().ros.enclave, None);
+        for bad in [&["--ros-args", "-e"][..], &["--ros-args", "--enclave", ""]] {
+            let e = p(bad).unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::Args);
+            assert!(e.to_string().contains(bad[1]), "{e}");
+        }
     }
 
     #[test]
@@ -352,7 +381,7 @@ mod tests {
         assert!(err(&["--ros-args", "-p", "a:=[1, 'x'"]).contains("\"a:=[1, 'x'\""));
         assert!(err(&["--ros-args", "-p", "a:=[1, x]"]).contains("a:=[1, x]"));
         assert!(err(&["--ros-args", "--log-level", "loud"]).contains("\"loud\""));
-        assert!(err(&["--ros-args", "--enclave", "/e"]).contains("\"--enclave\""));
+        assert!(err(&["--ros-args", "--log-config-file", "f"]).contains("\"--log-config-file\""));
         assert!(err(&["--ros-args", "stray"]).contains("\"stray\""));
     }
 }

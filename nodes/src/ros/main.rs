@@ -91,7 +91,7 @@ where
         .map_err(|e| Error::io(std::path::Path::new("tokio runtime"), e))?;
     runtime
         .block_on(async {
-            let ctx = participant::context_from_env()?;
+            let ctx = participant::context_from_env(setup.enclave.as_deref())?;
             let node = setup.create(&ctx)?;
             run(node, prepared).await
         })

@@ -14,6 +14,7 @@ pub mod node;
 pub mod params;
 pub mod participant;
 pub mod qos;
+pub mod security;
 pub mod shutdown;
 
 pub use main::{NodeMain, main};

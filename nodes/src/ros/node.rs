@@ -35,6 +35,8 @@ pub struct NodeSetup {
     pub log_level: LogLevel,
     /// The arguments outside `--ros-args`.
     pub user_args: Vec<String>,
+    /// `--enclave`: the SROS2 enclave asked for on the command line.
+    pub enclave: Option<String>,
 }
 
 impl NodeSetup {
@@ -65,6 +67,7 @@ impl NodeSetup {
             params,
             log_level: ros.log_level.unwrap_or(LogLevel::Info),
             user_args: line.user.clone(),
+            enclave: ros.enclave.clone(),
         })
     }
 

@@ -1,7 +1,11 @@
-//! The DDS participant, with the domain id of `ROS_DOMAIN_ID` (ros2-client reads no environment).
+//! The DDS participant, with the domain id of `ROS_DOMAIN_ID` and the SROS2 settings (ros2-client
+//! reads no environment).
 
-use ros2_client::{Context, ContextOptions};
+use std::path::Path;
 
+use ros2_client::{Context, ContextOptions, CreateError};
+
+use super::security::{self, Plan, SecurityEnv};
 use crate::{Error, Result};
 
 /// The largest domain id ROS 2 allows (ids above 101 and below 215 need care on Linux: their
@@ -36,17 +40,42 @@ pub fn domain_id(value: Option<&str>) -> Result<u16> {
         .ok_or_else(|| Error::domain_id(raw, format!("is outside 0..={MAX_DOMAIN_ID}")))
 }
 
-/// A ROS 2 context (one DDS participant) on the domain of `ROS_DOMAIN_ID`.
+/// A ROS 2 context (one DDS participant) on the domain of `ROS_DOMAIN_ID`, secured as the
+/// `ROS_SECURITY_*` variables and `--enclave` (`enclave`) say ([`super::security`]).
 ///
 /// # Errors
 /// [`ErrorKind::DomainId`](crate::ErrorKind::DomainId) as [`domain_id`];
-/// [`ErrorKind::Ros`](crate::ErrorKind::Ros) when DDS cannot create the participant.
-pub fn context_from_env() -> Result<Context> {
+/// [`ErrorKind::Security`](crate::ErrorKind::Security) and
+/// [`ErrorKind::Name`](crate::ErrorKind::Name) as [`security::plan`], and when DDS Security
+/// refuses the enclave's files; [`ErrorKind::Ros`](crate::ErrorKind::Ros) when DDS cannot create
+/// the participant.
+pub fn context_from_env(enclave: Option<&str>) -> Result<Context> {
     dds_log_from_env();
     let raw = std::env::var("ROS_DOMAIN_ID").ok();
     let id = domain_id(raw.as_deref())?;
-    Context::with_options(ContextOptions::new().domain_id(id))
-        .map_err(|e| Error::ros(format!("DDS participant on domain {id}"), e))
+    let options = ContextOptions::new().domain_id(id);
+    match security::plan(&SecurityEnv::from_process(), enclave, Path::exists)? {
+        Plan::Unsecured => Context::with_options(options)
+            .map_err(|e| Error::ros(format!("DDS participant on domain {id}"), e)),
+        Plan::UnsecuredPermissive { warning } => {
+            eprintln!("[WARN] {warning}");
+            Context::with_options(options)
+                .map_err(|e| Error::ros(format!("DDS participant on domain {id}"), e))
+        }
+        Plan::Secured { enclave, dir } => {
+            // SROS2 keys are not encrypted (sros2 writes them so): no password.
+            Context::with_options(options.enable_security(&dir, String::new())).map_err(|e| {
+                match e {
+                    // ros2-client's form of RustDDS's NotAllowedBySecurity.
+                    CreateError::Middleware { reason } => security::refused(&enclave, &dir, reason),
+                    other => Error::ros(
+                        format!("secured DDS participant on domain {id} (enclave {enclave})"),
+                        other,
+                    ),
+                }
+            })
+        }
+    }
 }
 
 /// Sends the log records of RustDDS and ros2-client to stderr when `RUST_LOG` is set (for example

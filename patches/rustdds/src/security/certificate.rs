@@ -127,6 +127,27 @@ impl Certificate {
       .map_err(|e| security_error(&format!("Signature verification failure: {e:?}")))
   }
 
+  /// Checks that `now` lies in the certificate's validity period (notBefore ..=
+  /// notAfter). DDS Security 1.1 section 9.3.2.1 (validate_local_identity) and
+  /// 9.3.2.3 (begin_handshake_request / reply) require a valid certificate: an
+  /// expired or not yet valid one must not authenticate anybody.
+  pub fn check_validity_at(&self, now: chrono::DateTime<chrono::Utc>) -> SecurityResult<()> {
+    let (not_before, not_after) = (self.cert.validity_not_before(), self.cert.validity_not_after());
+    if now < not_before {
+      Err(security_error(&format!(
+        "Certificate of {} is not valid before {not_before} (now {now})",
+        self.subject_name.serialize()
+      )))
+    } else if now > not_after {
+      Err(security_error(&format!(
+        "Certificate of {} expired at {not_after} (now {now})",
+        self.subject_name.serialize()
+      )))
+    } else {
+      Ok(())
+    }
+  }
+
   // Verify that `self` was signed by `other` Certificate
   // e.g.
   // `someones_identity.verify_signed_by_certificate( certificate_authority )`
@@ -212,5 +233,30 @@ iHhbVPRB9Uxts9CwglxYgZoUdGUAxreYIIaLO4yLqw==
     let cert = Certificate::from_pem(cert_pem).unwrap();
 
     println!("{cert:?}");
+  }
+
+  #[test]
+  pub fn validity_period_is_checked() {
+    // sros2CA, valid from 2023-07-23T08:28:36Z to 2033-07-21T08:28:36Z
+    let cert_pem = r#"-----BEGIN CERTIFICATE-----
+MIIBOzCB4qADAgECAhR361786/qVPfJWWDw4Wg5cmJUwBTAKBggqhkjOPQQDAjAS
+MRAwDgYDVQQDDAdzcm9zMkNBMB4XDTIzMDcyMzA4MjgzNloXDTMzMDcyMTA4Mjgz
+NlowEjEQMA4GA1UEAwwHc3JvczJDQTBZMBMGByqGSM49AgEGCCqGSM49AwEHA0IA
+BMpvJQ/91ZqnmRRteTL2qaEFz2d7SGAQQk9PIhhZCV1tlLwYf/hI4xWLJaEv8FxJ
+TjxXRGJ1U+/IqqqIvJVpWaSjFjAUMBIGA1UdEwEB/wQIMAYBAf8CAQEwCgYIKoZI
+zj0EAwIDSAAwRQIgEiyVGRc664+/TE/HImA4WNwsSi/alHqPYB58BWINj34CIQDD
+iHhbVPRB9Uxts9CwglxYgZoUdGUAxreYIIaLO4yLqw==
+-----END CERTIFICATE-----
+"#;
+    let cert = Certificate::from_pem(cert_pem).unwrap();
+    let at = |s: &str| chrono::DateTime::parse_from_rfc3339(s).unwrap().to_utc();
+    assert!(cert.check_validity_at(at("2023-07-23T08:28:36Z")).is_ok());
+    assert!(cert.check_validity_at(at("2030-01-01T00:00:00Z")).is_ok());
+    assert!(cert.check_validity_at(at("2033-07-21T08:28:36Z")).is_ok());
+    let early = cert.check_validity_at(at("2023-07-23T08:28:35Z")).unwrap_err();
+    assert!(early.msg.contains("not valid before"), "{}", early.msg);
+    let late = cert.check_validity_at(at("2033-07-21T08:28:37Z")).unwrap_err();
+    assert!(late.msg.contains("expired at 2033-07-21"), "{}", late.msg);
+    assert!(late.msg.contains("sros2CA"), "{}", late.msg);
   }
 }

@@ -178,6 +178,15 @@ impl Authentication for AuthenticationBuiltin {
         )
       })?;
 
+    // An expired (or not yet valid) certificate of ours or of the CA would be
+    // refused by every peer that checks it: refuse it here, with the reason.
+    let now = chrono::Utc::now();
+    for cert in [&identity_ca, &identity_certificate] {
+      cert
+        .check_validity_at(now)
+        .map_err(|e| create_security_error_and_log!("{}", e.msg))?;
+    }
+
     // TODO: Check (somehow) that my identity has not been revoked.
 
     // Compute the new adjusted GUID. The start is computed from the hash of the
@@ -534,6 +543,7 @@ impl Authentication for AuthenticationBuiltin {
 
     // Verify that 1's identity cert checks out against CA.
     cert1.verify_signed_by_certificate(&local_info.identity_ca)?;
+    cert1.check_validity_at(chrono::Utc::now())?;
 
     // Verify that the remote GUID is as specified by the spec
     let remote_pdata =
@@ -724,6 +734,7 @@ impl Authentication for AuthenticationBuiltin {
 
         // Verify that 2's identity cert checks out against CA.
         cert2.verify_signed_by_certificate(&local_info.identity_ca)?;
+        cert2.check_validity_at(chrono::Utc::now())?;
 
         // Verify that the remote GUID is as specified by the spec.
         // Note that spec does say that this check needs to be done here. But it seems

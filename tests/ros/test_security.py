@@ -1,0 +1,198 @@
+"""SROS2: the nodes under ROS_SECURITY_* (nodes/src/ros/security.rs), with keystores made by
+launch-scripts/keystore. A node refuses to start under Enforce without its enclave's files,
+with an expired certificate, a certificate of another CA or a permissions document whose
+signature fails, naming the reason; an unsecured participant (rclpy: the Fast DDS of the wheels
+has no security) neither reads a secured sim_arm's joint states nor gets a command executed."""
+
+import os
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from conftest import ROOT, NodeProcess
+from peer import Peer, exe
+from sensor_msgs.msg import JointState
+from wrt_msgs.msg import TrajectoryCommand
+
+KEYSTORE = str(ROOT / "launch-scripts" / "keystore")
+ARM = "/wrt/sim_arm"
+SIM_ARM_ARGS = ["--ros-args", "--params-file", "config/sim_arm.yaml", "-p", "sample_seed:=-1",
+                "-p", "joint_state_rate_hz:=50.0"]
+UP = "sim_arm /sim_arm up:"
+
+
+def openssl(*args):
+    r = subprocess.run(["openssl", *map(str, args)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r
+
+
+@pytest.fixture
+def keystore(tmp_path, dds_domain):
+    """A fresh keystore for the test's domain."""
+    ks = tmp_path / "keystore"
+    r = subprocess.run([KEYSTORE, "--domain", str(dds_domain), ks], capture_output=True,
+                       text=True, timeout=300, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    return ks
+
+
+def secured_env(domain, keystore, strategy="Enforce", **extra):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_SECURITY_ENABLE="true",
+               ROS_SECURITY_STRATEGY=strategy, ROS_SECURITY_KEYSTORE=str(keystore),
+               RUST_BACKTRACE="0")
+    env.pop("ROS_SECURITY_ENCLAVE_OVERRIDE", None)
+    env.update(extra)
+    return env
+
+
+def sim_arm(env, enclave=ARM, timeout=60):
+    """Runs sim_arm to its end (a refused start); returns the completed process."""
+    args = [*SIM_ARM_ARGS, "--enclave", enclave] if enclave else SIM_ARM_ARGS
+    return subprocess.run(exe("WRT_SIM_ARM", "sim_arm") + args, cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def refused(r, *needles):
+    assert r.returncode != 0, r.stderr
+    assert UP not in r.stderr
+    for n in needles:
+        assert n in r.stderr, r.stderr
+
+
+def test_enforce_refuses_to_start_without_the_enclaves_files(dds_domain, keystore, tmp_path):
+    enclave = keystore / "enclaves/wrt/sim_arm"
+    for name in ["cert.pem", "key.pem", "permissions.p7s", "governance.p7s",
+                 "identity_ca.cert.pem", "permissions_ca.cert.pem"]:
+        saved = tmp_path / name
+        shutil.move(enclave / name, saved)
+        r = sim_arm(secured_env(dds_domain, keystore))
+        refused(r, f"{enclave / name} is missing", "ROS_SECURITY_STRATEGY=Enforce")
+        shutil.move(saved, enclave / name)
+    refused(sim_arm(secured_env(dds_domain, keystore), enclave="/wrt/nobody"),
+            f"{keystore / 'enclaves/wrt/nobody'} is missing")
+    refused(sim_arm(secured_env(dds_domain, "")), "ROS_SECURITY_KEYSTORE is not set")
+    # the override wins over --enclave
+    refused(sim_arm(secured_env(dds_domain, keystore, ROS_SECURITY_ENCLAVE_OVERRIDE="/wrt/x")),
+            "enclave /wrt/x", f"{keystore / 'enclaves/wrt/x'} is missing")
+
+
+def test_permissive_without_files_starts_unsecured_and_warns(dds_domain, keystore):
+    p = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", "/wrt/nobody"],
+                    secured_env(dds_domain, keystore, strategy="Permissive"))
+    try:
+        p.wait_ready(UP, 60)
+        assert "running UNSECURED" in p.log() and "enclaves/wrt/nobody is missing" in p.log()
+    finally:
+        assert p.stop() == 0
+
+
+def expired_copy(keystore, enclave_dir, tmp_path):
+    """A certificate for the enclave's own key and subject, signed by the keystore's CA, valid
+    only in 2020."""
+    d = tmp_path / "ca"
+    d.mkdir()
+    (d / "index.txt").write_text("")
+    (d / "serial").write_text("1000\n")
+    (d / "ca.cnf").write_text(
+        "[ca]\ndefault_ca = c\n[c]\n"
+        f"database = {d}/index.txt\nnew_certs_dir = {d}\nserial = {d}/serial\n"
+        "default_md = sha256\npolicy = p\nemail_in_dn = no\n[p]\ncommonName = supplied\n")
+    (d / "req.cnf").write_text("[req]\nprompt = no\ndistinguished_name = dn\n[dn]\n"
+                               "CN = /wrt/sim_arm\n")
+    openssl("req", "-new", "-config", d / "req.cnf", "-key", enclave_dir / "key.pem",
+            "-out", d / "req.csr")
+    openssl("ca", "-batch", "-config", d / "ca.cnf", "-cert", keystore / "public/ca.cert.pem",
+            "-keyfile", keystore / "private/ca.key.pem", "-in", d / "req.csr",
+            "-startdate", "20200101000000Z", "-enddate", "20201231000000Z", "-notext",
+            "-out", enclave_dir / "cert.pem")
+
+
+def test_an_expired_certificate_is_refused_at_start(dds_domain, keystore, tmp_path):
+    enclave = keystore / "enclaves/wrt/sim_arm"
+    expired_copy(keystore, enclave, tmp_path)
+    # still the CA's, for the same subject
+    openssl("verify", "-no_check_time", "-CAfile", keystore / "public/ca.cert.pem",
+            enclave / "cert.pem")
+    refused(sim_arm(secured_env(dds_domain, keystore)), "DDS Security refused",
+            "Certificate of CN=/wrt/sim_arm expired at 2020-12-31")
+
+
+def test_a_permissions_document_with_a_bad_signature_is_refused_at_start(dds_domain, keystore):
+    p7s = keystore / "enclaves/wrt/sim_arm/permissions.p7s"
+    text = p7s.read_text()
+    assert "<topic>rt/wam/pose</topic>" in text
+    p7s.write_text(text.replace("<topic>rt/wam/pose</topic>", "<topic>rt/*</topic>", 1))
+    refused(sim_arm(secured_env(dds_domain, keystore)), "DDS Security refused",
+            "Validating local permissions failed",
+            "Contents hash in signature does not match actual content")
+
+
+def test_a_certificate_of_another_ca_is_refused_at_start(dds_domain, keystore, tmp_path):
+    enclave = keystore / "enclaves/wrt/sim_arm"
+    openssl("req", "-x509", "-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:P-256", "-nodes",
+            "-keyout", tmp_path / "other.key.pem", "-out", tmp_path / "other.cert.pem",
+            "-days", "30", "-subj", "/CN=otherCA")
+    openssl("req", "-new", "-key", enclave / "key.pem", "-subj", "/CN=x", "-out", tmp_path / "r.csr")
+    openssl("x509", "-req", "-in", tmp_path / "r.csr", "-CA", tmp_path / "other.cert.pem",
+            "-CAkey", tmp_path / "other.key.pem", "-days", "30", "-out", enclave / "cert.pem")
+    refused(sim_arm(secured_env(dds_domain, keystore)), "DDS Security refused",
+            "does not verify against identity CA")
+
+
+class Intruder(Peer):
+    """An unsecured rclpy participant: listens to the joint states, commands the arm."""
+
+    def __init__(self, domain):
+        super().__init__(domain, "intruder", rosout=False)
+        self.joints = []
+        self.node.create_subscription(JointState, "/wam/joint_states", self.joints.append, 10)
+        self.command = self.node.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
+
+    def attack(self, seconds):
+        """Publishes a command every 0.2 s for `seconds`, spinning between."""
+        m = TrajectoryCommand()
+        m.command_id = 4242
+        m.wrt_name = "intruder"
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.command.publish(m)
+            t = time.monotonic() + 0.2
+            while time.monotonic() < t:
+                self.ex.spin_once(timeout_sec=0.05)
+
+
+def test_an_unsecured_intruder_reads_nothing_and_commands_nothing(dds_domain, keystore):
+    intruder = Intruder(dds_domain)
+    arm = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", ARM],
+                      secured_env(dds_domain, keystore))
+    try:
+        arm.wait_ready(UP, 60)
+        intruder.attack(8.0)
+        assert intruder.joints == []
+        assert intruder.node.count_publishers("/wam/joint_states") == 0
+        after_up = arm.lines[[i for i, l in enumerate(arm.lines) if UP in l][0] + 1:]
+        assert after_up == [], arm.log()
+        assert arm.stop() == 0
+        # sim_arm published all along, to nobody but itself
+        assert "messages published on each of /wam/joint_states" in arm.log()
+        # The control: the same intruder against an unsecured sim_arm reads and commands it.
+        plain = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + SIM_ARM_ARGS,
+                            dict(os.environ, ROS_DOMAIN_ID=str(dds_domain)))
+        try:
+            plain.wait_ready(UP, 60)
+            def answered():
+                return plain.lines[[i for i, l in enumerate(plain.lines) if UP in l][0] + 1:]
+            deadline = time.monotonic() + 30
+            while not (intruder.joints and answered()) and time.monotonic() < deadline:
+                intruder.attack(0.5)
+            assert intruder.joints, plain.log()
+            # sim_arm took the command up (and refused it: it has no trajectory)
+            assert answered(), plain.log()
+        finally:
+            plain.stop()
+    finally:
+        arm.stop()
+        intruder.close()
