@@ -11,9 +11,11 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 from conftest import ROOT, NodeProcess
 from peer import Peer, exe
 from sensor_msgs.msg import JointState
+from test_episode import EPISODE_DEADLINE, OBJECT, SEED, coarse_params  # noqa: F401 (a fixture)
 from wrt_msgs.msg import TrajectoryCommand
 
 KEYSTORE = str(ROOT / "launch-scripts" / "keystore")
@@ -196,3 +198,74 @@ def test_an_unsecured_intruder_reads_nothing_and_commands_nothing(dds_domain, ke
     finally:
         arm.stop()
         intruder.close()
+
+
+def after_up(proc):
+    """What a started sim_arm logged after its start-up line."""
+    i = [i for i, line in enumerate(proc.lines) if UP in line]
+    return proc.lines[i[0] + 1:] if i else []
+
+
+def test_permissions_are_enforced_the_estimator_cannot_command_the_arm(dds_domain, keystore):
+    """A Rust publisher of TrajectoryCommands in the estimator's enclave (its grant subscribes
+    to /wrt/trajectory_command, does not publish it) is refused the topic, and the secured arm
+    takes up nothing; the same publisher in the selector's enclave is heard (secured Rust nodes
+    do talk)."""
+    cmd = exe("WRT_COMMAND_PUBLISHER", "command_publisher", kind="example")
+    arm = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", ARM],
+                      secured_env(dds_domain, keystore))
+    try:
+        arm.wait_ready(UP, 60)
+        r = subprocess.run(cmd + ["10", "--ros-args", "-e", "/wrt/belief_estimator"], cwd=ROOT,
+                           env=secured_env(dds_domain, keystore), capture_output=True, text=True,
+                           timeout=60)
+        assert r.returncode != 0, r.stderr
+        assert "Not allowed to create a DataWriter to topic rt/wrt/trajectory_command" in r.stderr, r.stderr
+        assert "publishing" not in r.stderr
+        time.sleep(2.0)
+        assert after_up(arm) == [], arm.log()
+        # the control: in the selector's enclave (and under its name) the commands arrive
+        ok = subprocess.run(cmd + ["50", "--ros-args", "-r", "__node:=wrt_selector",
+                                   "-e", "/wrt/wrt_selector"], cwd=ROOT,
+                            env=secured_env(dds_domain, keystore), capture_output=True,
+                            text=True, timeout=60)
+        assert ok.returncode == 0, ok.stderr
+        deadline = time.monotonic() + 10
+        while not after_up(arm) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert any("900" in line or "command" in line for line in after_up(arm)), arm.log()
+    finally:
+        assert arm.stop() == 0
+
+
+def test_a_secured_episode_succeeds_and_is_recorded_in_the_recorders_enclave(
+    dds_domain, coarse_params, tmp_path
+):
+    """launch-scripts/episode --secure: the four nodes in their enclaves, Enforce. The watcher of
+    the unsecured episode test cannot be used (rclpy is unsecured): the outcome is the
+    selector's, and the bag shows what the recorder, in its own enclave, received."""
+    record, ks = tmp_path / "run", tmp_path / "ks"
+    proc = subprocess.run(
+        [str(ROOT / "launch-scripts/episode"), "--object", OBJECT, "--seed", str(SEED),
+         "--level", "1", "--params-file", str(coarse_params), "--record", str(record),
+         "--keystore", str(ks), "--debug"],
+        cwd=ROOT, env=dict(os.environ, ROS_DOMAIN_ID=str(dds_domain)), capture_output=True,
+        text=True, timeout=EPISODE_DEADLINE,
+    )
+    assert proc.returncode == 0, f"{proc.stdout}\n{proc.stderr}"
+    assert proc.stdout.strip().splitlines()[-2:] == ["outcome: success", f"recorded: {record}/bag"]
+    assert f"secured: SROS2 keystore {ks}" in proc.stderr
+    for node in ["sim_arm", "belief_estimator", "wrt_selector", "bag_recorder"]:
+        assert (ks / f"enclaves/wrt/{node}/permissions.p7s").is_file()
+        log = (record / f"logs/{node}.err").read_text()
+        assert "UNSECURED" not in log and "SROS2" not in log, log
+    meta = yaml.safe_load((record / "bag/metadata.yaml").read_text())
+    topics = {
+        t["topic_metadata"]["name"]: t["message_count"]
+        for t in meta["rosbag2_bagfile_information"]["topics_with_message_count"]
+    }
+    attempts = proc.stdout.count("attempt ")
+    assert attempts >= 1, proc.stdout
+    assert topics.get("/wrt/trajectory_command") == attempts, topics
+    assert topics.get("/wrt/contact_observation", 0) >= attempts, topics
+    assert topics.get("/wrt/belief", 0) >= 1 and topics.get("/wam/joint_states", 0) > 0, topics

@@ -354,7 +354,7 @@ impl MessageReceiver {
                  message decoding."
               )
             }
-            Err(e) => return error!("{e:?}"),
+            Err(e) => return error!("RTPS message decoding failed: {e:?}"),
           }
         } else {
           if security_plugins.rtps_not_protected(&self.dest_guid_prefix) {
@@ -718,7 +718,7 @@ impl MessageReceiver {
               source_guid,
               &reader.guid(),
             )
-            .map_err(|e| error!("{e:?}")),
+            .map_err(|e| error!("Payload decoding failed (writer {source_guid:?}): {e:?}")),
           None => Ok(encoded_payload),
         },
       )
@@ -793,7 +793,7 @@ impl MessageReceiver {
             source_guid,
             &reader.guid(),
           )
-          .map_err(|e| error!("{e:?}"))
+          .map_err(|e| error!("Payload decoding failed (writer {source_guid:?}): {e:?}"))
       }
       None => Ok(encoded_payload),
     }

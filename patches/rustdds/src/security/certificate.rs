@@ -132,7 +132,10 @@ impl Certificate {
   /// 9.3.2.3 (begin_handshake_request / reply) require a valid certificate: an
   /// expired or not yet valid one must not authenticate anybody.
   pub fn check_validity_at(&self, now: chrono::DateTime<chrono::Utc>) -> SecurityResult<()> {
-    let (not_before, not_after) = (self.cert.validity_not_before(), self.cert.validity_not_after());
+    let (not_before, not_after) = (
+      self.cert.validity_not_before(),
+      self.cert.validity_not_after(),
+    );
     if now < not_before {
       Err(security_error(&format!(
         "Certificate of {} is not valid before {not_before} (now {now})",
@@ -253,9 +256,13 @@ iHhbVPRB9Uxts9CwglxYgZoUdGUAxreYIIaLO4yLqw==
     assert!(cert.check_validity_at(at("2023-07-23T08:28:36Z")).is_ok());
     assert!(cert.check_validity_at(at("2030-01-01T00:00:00Z")).is_ok());
     assert!(cert.check_validity_at(at("2033-07-21T08:28:36Z")).is_ok());
-    let early = cert.check_validity_at(at("2023-07-23T08:28:35Z")).unwrap_err();
+    let early = cert
+      .check_validity_at(at("2023-07-23T08:28:35Z"))
+      .unwrap_err();
     assert!(early.msg.contains("not valid before"), "{}", early.msg);
-    let late = cert.check_validity_at(at("2033-07-21T08:28:37Z")).unwrap_err();
+    let late = cert
+      .check_validity_at(at("2033-07-21T08:28:37Z"))
+      .unwrap_err();
     assert!(late.msg.contains("expired at 2033-07-21"), "{}", late.msg);
     assert!(late.msg.contains("sros2CA"), "{}", late.msg);
   }

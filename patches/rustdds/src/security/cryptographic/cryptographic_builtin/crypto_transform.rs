@@ -785,8 +785,6 @@ impl CryptoTransform for CryptographicBuiltin {
       return Err(security_error("Encoded payload smaller than minimum size"));
     }
     let (header_bytes, content_and_footer_bytes) = encoded_buffer.split_at(head_len);
-    let (content_bytes, footer_bytes) =
-      content_and_footer_bytes.split_at(content_and_footer_bytes.len() - foot_len);
 
     // Deserialize crypto header and footer
 
@@ -803,7 +801,40 @@ impl CryptoTransform for CryptographicBuiltin {
       builtin_crypto_header_extra: BuiltinCryptoHeaderExtra(initialization_vector),
     } = crypto_header.try_into()?;
 
-    let BuiltinCryptoFooter { common_mac, .. } = BuiltinCryptoFooter::try_from(footer_bytes)?;
+    // The buffer is the DATA submessage's serializedPayload, which the sender
+    // padded with 0..=3 zero bytes to the submessage's 4-byte alignment (RTPS
+    // 9.4.1), so the footer is not necessarily at the very end. When the content
+    // is encrypted, its CryptoContent length says where it ends and the footer
+    // begins; when it is only signed, the padding is the trailing zeros that leave
+    // a MAC that validates (tried below, longest content first).
+    let content_lengths: Vec<usize> = match transformation_kind {
+      BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES128_GCM
+      | BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES256_GCM => {
+        let ciphertext_len = CryptoContent::read_from_buffer(content_and_footer_bytes)?
+          .data
+          .len();
+        vec![4 + ciphertext_len]
+      }
+      _ => {
+        let whole = content_and_footer_bytes.len() - foot_len;
+        (0..=3usize)
+          .take_while(|pad| {
+            *pad <= whole
+              && content_and_footer_bytes[content_and_footer_bytes.len() - pad..]
+                .iter()
+                .all(|b| *b == 0)
+          })
+          .map(|pad| whole - pad)
+          .collect()
+      }
+    };
+    let split = |content_len: usize| -> SecurityResult<(&[u8], BuiltinMAC)> {
+      let footer_bytes = content_and_footer_bytes
+        .get(content_len..content_len + foot_len)
+        .ok_or_else(|| security_error("Encoded payload shorter than its content and footer"))?;
+      let BuiltinCryptoFooter { common_mac, .. } = BuiltinCryptoFooter::try_from(footer_bytes)?;
+      Ok((&content_and_footer_bytes[..content_len], common_mac))
+    };
 
     // Get the payload decode key material
     let decode_key_material = self.session_decode_crypto_materials(
@@ -835,12 +866,21 @@ impl CryptoTransform for CryptographicBuiltin {
       }
       BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES128_GMAC
       | BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES256_GMAC => {
-        validate_mac(decode_key, initialization_vector, content_bytes, common_mac)
-          // if validate_mac succeeds, then map result to content bytes
-          .map(|()| Vec::from(content_bytes))
+        let mut result = Err(security_error("Encoded payload has no room for its footer"));
+        for content_len in content_lengths {
+          let (content_bytes, common_mac) = split(content_len)?;
+          result = validate_mac(decode_key, initialization_vector, content_bytes, common_mac)
+            // if validate_mac succeeds, then map result to content bytes
+            .map(|()| Vec::from(content_bytes));
+          if result.is_ok() {
+            break;
+          }
+        }
+        result
       }
       BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES128_GCM
       | BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES256_GCM => {
+        let (content_bytes, common_mac) = split(content_lengths[0])?;
         let ciphertext = CryptoContent::read_from_buffer(content_bytes)?.data;
         decrypt(decode_key, initialization_vector, &ciphertext, common_mac)
       }
