@@ -13,16 +13,18 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT, NodeProcess
-from peer import Peer, exe
+from peer import LATCHED, Peer, exe
 from sensor_msgs.msg import JointState
 from test_episode import EPISODE_DEADLINE, OBJECT, SEED, coarse_params  # noqa: F401 (a fixture)
-from wrt_msgs.msg import TrajectoryCommand
+from wrt_msgs.msg import Belief, TrajectoryCommand
 
 KEYSTORE = str(ROOT / "launch-scripts" / "keystore")
 ARM = "/wrt/sim_arm"
 SIM_ARM_ARGS = ["--ros-args", "--params-file", "config/sim_arm.yaml", "-p", "sample_seed:=-1",
                 "-p", "joint_state_rate_hz:=50.0"]
 UP = "sim_arm /sim_arm up:"
+ESTIMATOR_ARGS = ["--ros-args", "--params-file", "config/belief_estimator.yaml"]
+PRIOR = "new prior from /wrt/initial_estimate"
 
 
 def openssl(*args):
@@ -151,6 +153,8 @@ class Intruder(Peer):
         super().__init__(domain, "intruder", rosout=False)
         self.joints = []
         self.node.create_subscription(JointState, "/wam/joint_states", self.joints.append, 10)
+        self.beliefs = []
+        self.node.create_subscription(Belief, "/wrt/belief", self.beliefs.append, LATCHED)
         self.command = self.node.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", 10)
 
     def attack(self, seconds):
@@ -170,11 +174,18 @@ def test_an_unsecured_intruder_reads_nothing_and_commands_nothing(dds_domain, ke
     intruder = Intruder(dds_domain)
     arm = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", ARM],
                       secured_env(dds_domain, keystore))
+    est = NodeProcess(exe("WRT_BELIEF_ESTIMATOR", "belief_estimator")
+                      + [*ESTIMATOR_ARGS, "-e", "/wrt/belief_estimator"],
+                      secured_env(dds_domain, keystore))
     try:
         arm.wait_ready(UP, 60)
+        # the secured estimator hears the secured arm and publishes its belief
+        est.wait_ready(PRIOR, 60)
         intruder.attack(8.0)
-        assert intruder.joints == []
+        assert intruder.joints == [] and intruder.beliefs == []
         assert intruder.node.count_publishers("/wam/joint_states") == 0
+        assert intruder.node.count_publishers("/wrt/belief") == 0
+        assert est.stop() == 0
         after_up = arm.lines[[i for i, l in enumerate(arm.lines) if UP in l][0] + 1:]
         assert after_up == [], arm.log()
         assert arm.stop() == 0
@@ -183,20 +194,26 @@ def test_an_unsecured_intruder_reads_nothing_and_commands_nothing(dds_domain, ke
         # The control: the same intruder against an unsecured sim_arm reads and commands it.
         plain = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + SIM_ARM_ARGS,
                             dict(os.environ, ROS_DOMAIN_ID=str(dds_domain)))
+        plain_est = NodeProcess(exe("WRT_BELIEF_ESTIMATOR", "belief_estimator") + ESTIMATOR_ARGS,
+                                dict(os.environ, ROS_DOMAIN_ID=str(dds_domain)))
         try:
             plain.wait_ready(UP, 60)
+            plain_est.wait_ready(PRIOR, 60)
             def answered():
                 return plain.lines[[i for i, l in enumerate(plain.lines) if UP in l][0] + 1:]
             deadline = time.monotonic() + 30
-            while not (intruder.joints and answered()) and time.monotonic() < deadline:
+            while not (intruder.joints and intruder.beliefs and answered()) \
+                    and time.monotonic() < deadline:
                 intruder.attack(0.5)
-            assert intruder.joints, plain.log()
+            assert intruder.joints and intruder.beliefs, plain.log()
             # sim_arm took the command up (and refused it: it has no trajectory)
             assert answered(), plain.log()
         finally:
             plain.stop()
+            plain_est.stop()
     finally:
         arm.stop()
+        est.stop()
         intruder.close()
 
 
@@ -234,6 +251,32 @@ def test_permissions_are_enforced_the_estimator_cannot_command_the_arm(dds_domai
         while not after_up(arm) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert any("900" in line or "command" in line for line in after_up(arm)), arm.log()
+    finally:
+        assert arm.stop() == 0
+
+
+def test_a_node_of_another_keystores_ca_is_not_admitted(dds_domain, keystore, tmp_path):
+    """A publisher whose enclave (the selector's, valid in itself) comes from another keystore,
+    i.e. another CA, starts secured but is not admitted: the arm takes up none of its commands.
+    (The same publisher with the arm's keystore is heard: the permissions test's control.)"""
+    other = tmp_path / "other-keystore"
+    r = subprocess.run([KEYSTORE, "--domain", str(dds_domain), other], capture_output=True,
+                       text=True, timeout=300, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert (other / "public/ca.cert.pem").read_bytes() != (keystore / "public/ca.cert.pem").read_bytes()
+    arm = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", ARM],
+                      secured_env(dds_domain, keystore))
+    try:
+        arm.wait_ready(UP, 60)
+        cmd = exe("WRT_COMMAND_PUBLISHER", "command_publisher", kind="example")
+        pub = subprocess.run(cmd + ["30", "--ros-args", "-r", "__node:=wrt_selector",
+                                    "-e", "/wrt/wrt_selector"], cwd=ROOT,
+                             env=secured_env(dds_domain, other), capture_output=True, text=True,
+                             timeout=60)
+        assert pub.returncode == 0, pub.stderr
+        assert "publishing 30 commands" in pub.stderr
+        time.sleep(2.0)
+        assert after_up(arm) == [], arm.log()
     finally:
         assert arm.stop() == 0
 
