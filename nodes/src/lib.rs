@@ -42,6 +42,7 @@ pub mod diagnostics;
 pub mod endpoints;
 pub mod error;
 pub mod estimator;
+pub mod keystore;
 pub mod parameters;
 pub mod replay;
 pub mod ros;
