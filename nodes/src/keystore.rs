@@ -14,7 +14,7 @@
 
 use crate::endpoints::{EVERY_NODE, NodeEndpoints, TABLE, node_set_topics};
 use crate::ros::names::Names;
-use crate::ros::qos::{Endpoint, Kind};
+use crate::ros::qos::{Endpoint, EndpointQos, Kind};
 use crate::{Error, Result};
 
 /// The namespace of the node set's enclaves: the node `sim_arm` runs in the enclave
@@ -31,13 +31,30 @@ pub fn enclave(node: &str) -> String {
 
 /// The enclaves of the node set, one per node of [`TABLE`], in its order.
 pub fn enclaves() -> Vec<String> {
-    nodes().map(|n| enclave(n.node)).collect()
+    nodes().into_iter().map(enclave).collect()
 }
 
-fn nodes() -> impl Iterator<Item = &'static NodeEndpoints> {
-    TABLE
+/// The nodes of the set, each once, in [`TABLE`]'s order (a node's rows may come in several
+/// groups of the table).
+fn nodes() -> Vec<&'static str> {
+    let mut out: Vec<&'static str> = Vec::new();
+    for n in TABLE
         .iter()
         .filter(|n| n.node != crate::endpoints::EVERY_NODE_NAME)
+    {
+        if !out.contains(&n.node) {
+            out.push(n.node);
+        }
+    }
+    out
+}
+
+/// Every endpoint of node `node`, from all its groups of [`TABLE`].
+fn endpoints_of(node: &str) -> impl Iterator<Item = &'static Endpoint> {
+    TABLE
+        .iter()
+        .filter(move |n: &&NodeEndpoints| n.node == node)
+        .flat_map(|n| n.endpoints)
 }
 
 /// What one enclave may publish and subscribe to: DDS topic names, sorted, each once.
@@ -101,22 +118,24 @@ impl Grant {
 /// [`ErrorKind::Name`](crate::ErrorKind::Name) when `node` is not a node of the set, naming it
 /// and the nodes there are.
 pub fn grant(node: &str) -> Result<Grant> {
-    let Some(entry) = nodes().find(|n| n.node == node) else {
-        let known: Vec<_> = nodes().map(|n| n.node).collect();
+    let known = nodes();
+    if !known.contains(&node) {
         return Err(Error::name(
             node,
             format!("is not a node of the set ({})", known.join(", ")),
         ));
-    };
+    }
     let names = Names::new("/", node, &[])?;
     let mut g = Grant::default();
-    if node == crate::bag::NODE_NAME {
-        for topic in node_set_topics() {
-            g.subscribe.push(format!("rt{topic}"));
-        }
-    } else {
-        for e in entry.endpoints {
-            g.add(e, &names)?;
+    for e in endpoints_of(node) {
+        match e.qos {
+            // The recorder's readers, one per recorded topic: those it records by default.
+            EndpointQos::AsOffered { .. } => {
+                for topic in node_set_topics() {
+                    g.subscribe.push(format!("rt{topic}"));
+                }
+            }
+            EndpointQos::Fixed(_) => g.add(e, &names)?,
         }
     }
     for e in &EVERY_NODE {
@@ -133,7 +152,7 @@ pub fn grant(node: &str) -> Result<Grant> {
 /// [`ErrorKind::Name`](crate::ErrorKind::Name) naming `enclave` and the set's enclaves.
 pub fn node_of_enclave(enclave: &str) -> Result<&'static str> {
     nodes()
-        .map(|n| n.node)
+        .into_iter()
         .find(|n| self::enclave(n) == enclave)
         .ok_or_else(|| {
             Error::name(
@@ -315,11 +334,29 @@ mod tests {
     }
 
     #[test]
-    fn the_recorder_reads_what_it_records_and_writes_nothing_of_the_set() {
+    fn the_recorder_reads_what_it_records_and_writes_only_its_diagnostics() {
         let g = grant(crate::bag::NODE_NAME).unwrap();
+        let own = crate::topics::DIAGNOSTICS;
         for t in node_set_topics() {
             assert!(g.subscribe.contains(&format!("rt{t}")), "{t}");
-            assert!(!g.publish.contains(&format!("rt{t}")), "{t}");
+            assert_eq!(g.publish.contains(&format!("rt{t}")), t == own, "{t}");
+        }
+    }
+
+    /// Regression: each node's /diagnostics row is a group of its own in the endpoint table;
+    /// the enclaves listed each node once per group, and the grants missed the publisher.
+    #[test]
+    fn every_node_may_publish_its_diagnostics_and_has_one_enclave() {
+        let e = enclaves();
+        let unique: std::collections::BTreeSet<_> = e.iter().collect();
+        assert_eq!(unique.len(), e.len(), "{e:?}");
+        for node in nodes() {
+            let g = grant(node).unwrap();
+            assert!(
+                g.publish
+                    .contains(&format!("rt{}", crate::topics::DIAGNOSTICS)),
+                "{node}"
+            );
         }
     }
 
