@@ -108,9 +108,18 @@ def test_a_goal_runs_the_episode_with_feedback_per_decision_and_a_result(graph):
     publish_estimate(graph, pub)
     graph.spin_until(lambda: graph.beliefs, "the prior belief")
 
+    # This node having the belief says nothing of the selector having it: until it has, the
+    # goal is rejected for that reason (and starts nothing), so send it again.
     feedback = []
-    handle = graph.send(client, ExecuteGrasp.Goal(controller="robust-ig"), feedback.append)
-    assert handle.accepted
+    deadline = time.monotonic() + DEADLINE
+    while True:
+        warned = len(graph.warnings("wrt_selector"))
+        handle = graph.send(client, ExecuteGrasp.Goal(controller="robust-ig"), feedback.append)
+        if handle.accepted:
+            break
+        graph.spin_until(lambda: len(graph.warnings("wrt_selector")) > warned, "the reason")
+        assert "no belief" in graph.warnings("wrt_selector")[-1], graph.warnings("wrt_selector")
+        assert time.monotonic() < deadline, "the selector never had the belief"
     graph.spin_until(lambda: graph.commands, "the first command")
     busy = graph.send(client, ExecuteGrasp.Goal())
     assert not busy.accepted, "an episode runs"

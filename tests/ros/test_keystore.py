@@ -199,7 +199,8 @@ def test_grants_are_the_endpoint_tables(tmp_path):
     published = {f"rt{n}" for (node, n, k) in rows
                  if k == "publisher" and node not in ("every node", "bag_recorder")}
     assert published <= set(rec["subscribe"])
-    assert not published & set(rec["publish"])
+    # of the set's topics it writes only its own /diagnostics
+    assert published & set(rec["publish"]) == {"rt/diagnostics"}
 
 
 def test_stale_documents_and_foreign_certificates_are_made_again(tmp_path):
