@@ -24,30 +24,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import yaml
 from mcap.reader import make_reader
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import NodeProcess  # noqa: E402
-from test_episode import CACHE, OBJECT, coarse  # noqa: E402
-
-
-def params(d):
-    grid = {"x": (0.01, 0.02), "y": (0.01, 0.02), "theta": (0.05, 0.1)}
-    tables = d / "tables.toml"
-    tables.write_text(coarse((ROOT / "config/tables.toml").read_text(), "relative", grid))
-    experiment = d / "experiment.toml"
-    experiment.write_text(coarse((ROOT / "config/experiment.toml").read_text(), "grid", grid))
-    files = {"tables": str(tables), "experiment": str(experiment)}
-    models = dict(files, tables_cache=str(CACHE))
-    path = d / "coarse.yaml"
-    path.write_text(yaml.safe_dump({
-        "/**/sim_arm": {"ros__parameters": dict(files)},
-        "/**/belief_estimator": {"ros__parameters": dict(models)},
-        "/**/wrt_selector": {"ros__parameters": dict(models)},
-    }))
-    return path
+from test_episode import OBJECT, write_coarse_params  # noqa: E402
 
 
 def latencies(bag):
@@ -116,7 +98,7 @@ def main():
     if not os.environ.get("WRT_NETNS"):
         sys.exit("run inside launch-scripts/isolate: the discovery part starts nodes directly")
     work = Path(tempfile.mkdtemp(prefix="wrt-bench-security-"))
-    p = params(work)
+    p = write_coarse_params(work)
     results = {"unsecured": [], "secured": []}
     walls = {"unsecured": [], "secured": []}
     for k in range(a.episodes):

@@ -61,10 +61,8 @@ def coarse(text, section, axes):
     return text
 
 
-@pytest.fixture(scope="module")
-def coarse_params(tmp_path_factory):
-    """A params file for the three nodes: the shipped files with coarse grids."""
-    d = tmp_path_factory.mktemp("coarse")
+def write_coarse_params(d):
+    """A params file in folder `d` for the three nodes: the shipped files with coarse grids."""
     grid = {"x": (0.01, 0.02), "y": (0.01, 0.02), "theta": (0.05, 0.1)}
     tables = d / "tables.toml"
     tables.write_text(coarse((ROOT / "config/tables.toml").read_text(), "relative", grid))
@@ -80,6 +78,12 @@ def coarse_params(tmp_path_factory):
     path = d / "coarse.yaml"
     path.write_text(yaml.safe_dump(params))
     return path
+
+
+@pytest.fixture(scope="module")
+def coarse_params(tmp_path_factory):
+    """`write_coarse_params` in a folder of the module."""
+    return write_coarse_params(tmp_path_factory.mktemp("coarse"))
 
 
 class Watcher:
