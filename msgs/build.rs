@@ -131,11 +131,11 @@ fn run() -> Result<(), String> {
             gen_service(&mut out, pkg, srv, &entries)?;
         }
         for (pkg, action) in actions.iter().filter(|(p, _)| p == package) {
-            gen_action(&mut out, pkg, action);
+            gen_action(&mut out, pkg, action, &entries)?;
         }
         writeln!(out, "}}").unwrap();
     }
-    gen_registry(&mut out, &entries, &services);
+    gen_registry(&mut out, &entries, &services, &actions);
 
     let dest =
         PathBuf::from(std::env::var("OUT_DIR").map_err(|e| e.to_string())?).join("generated.rs");
@@ -481,7 +481,20 @@ fn gen_service(
     Ok(())
 }
 
-fn gen_action(out: &mut String, package: &str, action: &str) {
+fn gen_action(
+    out: &mut String,
+    package: &str,
+    action: &str,
+    entries: &BTreeMap<String, Entry>,
+) -> Result<(), String> {
+    let type_name = format!("{package}/action/{action}");
+    let part = |p: &str| &entries[&format!("{type_name}_{p}")].spec;
+    let parts = type_hash::TypeDescription::of_action(
+        part("Goal"),
+        part("Result"),
+        part("Feedback"),
+        resolve(entries, &type_name),
+    )?;
     writeln!(
         out,
         "/// `{package}/action/{action}`: pairs [`{action}Goal`], [`{action}Result`] and [`{action}Feedback`]."
@@ -500,13 +513,30 @@ fn gen_action(out: &mut String, package: &str, action: &str) {
         "    const TYPE_NAME: &'static str = \"{package}/action/{action}\";"
     )
     .unwrap();
+    writeln!(
+        out,
+        "    const TYPE_HASHES: crate::ActionTypeHashes = crate::ActionTypeHashes {{"
+    )
+    .unwrap();
+    for (field, d) in [
+        ("send_goal_request", &parts.send_goal_request),
+        ("send_goal_response", &parts.send_goal_response),
+        ("get_result_request", &parts.get_result_request),
+        ("get_result_response", &parts.get_result_response),
+        ("feedback_message", &parts.feedback_message),
+    ] {
+        writeln!(out, "        {field}: {:?},", d.rihs01()).unwrap();
+    }
+    writeln!(out, "    }};").unwrap();
     writeln!(out, "}}").unwrap();
+    Ok(())
 }
 
 fn gen_registry(
     out: &mut String,
     entries: &BTreeMap<String, Entry>,
     services: &[(String, String)],
+    actions: &[(String, String)],
 ) {
     let paths: Vec<String> = entries
         .values()
@@ -565,6 +595,20 @@ fn gen_registry(
     for (pkg, srv) in &services {
         let p = format!("crate::{}::{srv}", module_name(pkg));
         writeln!(out, "    ServiceEntry {{ type_name: <{p} as RosService>::TYPE_NAME, type_hash: <{p} as RosService>::TYPE_HASH }},").unwrap();
+    }
+    writeln!(out, "];").unwrap();
+
+    writeln!(
+        out,
+        "/// Every action type of this crate, in type-name order, for lookups by name."
+    )
+    .unwrap();
+    writeln!(out, "pub static ACTIONS: &[ActionEntry] = &[").unwrap();
+    let mut actions = actions.to_vec();
+    actions.sort();
+    for (pkg, action) in &actions {
+        let p = format!("crate::{}::{action}", module_name(pkg));
+        writeln!(out, "    ActionEntry {{ type_name: <{p} as RosAction>::TYPE_NAME, type_hashes: <{p} as RosAction>::TYPE_HASHES }},").unwrap();
     }
     writeln!(out, "];").unwrap();
 }

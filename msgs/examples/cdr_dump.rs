@@ -95,6 +95,11 @@ fn main() -> ExitCode {
             for e in wrt_msgs::SERVICES {
                 println!("{}\t{}", e.type_name, e.type_hash);
             }
+            for e in wrt_msgs::ACTIONS {
+                for (suffix, hash) in e.type_hashes.parts() {
+                    println!("{}{suffix}\t{hash}", e.type_name);
+                }
+            }
             ExitCode::SUCCESS
         }
         [cmd, ty, h] if cmd == "decode" => match decode(ty, h) {

@@ -84,7 +84,9 @@ pub trait RosService {
     /// The full name: `std_srvs/srv/Trigger`.
     const TYPE_NAME: &'static str;
     /// The RIHS01 hash of the service type (request, response and event together, see
-    /// [`type_hash::TypeDescription::of_service`]): what the service's DDS endpoints advertise.
+    /// [`type_hash::TypeDescription::of_service`]): what `ros2 service` tools and the type
+    /// description service name it by. Its DDS request and reply topics advertise the hashes
+    /// of [`RosService::Request`] and [`RosService::Response`] instead, as rmw does.
     const TYPE_HASH: &'static str;
 }
 
@@ -103,6 +105,44 @@ pub trait RosAction {
     const NAME: &'static str;
     /// The full name: `wrt_msgs/action/ExecuteGrasp`.
     const TYPE_NAME: &'static str;
+    /// The RIHS01 hashes of the types rosidl derives from the action, which its DDS
+    /// endpoints advertise (see [`type_hash::TypeDescription::of_action`]).
+    const TYPE_HASHES: ActionTypeHashes;
+}
+
+/// The RIHS01 hashes of the five message types rosidl derives from an action `Name`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ActionTypeHashes {
+    /// `Name_SendGoal_Request`.
+    pub send_goal_request: &'static str,
+    /// `Name_SendGoal_Response`.
+    pub send_goal_response: &'static str,
+    /// `Name_GetResult_Request`.
+    pub get_result_request: &'static str,
+    /// `Name_GetResult_Response`.
+    pub get_result_response: &'static str,
+    /// `Name_FeedbackMessage`.
+    pub feedback_message: &'static str,
+}
+
+impl ActionTypeHashes {
+    /// Each hash with the suffix of its type's name, `_SendGoal_Request` first.
+    ///
+    /// # Example
+    /// ```
+    /// use wrt_msgs::RosAction;
+    /// let parts = wrt_msgs::msg::ExecuteGrasp::TYPE_HASHES.parts();
+    /// assert_eq!(parts[4].0, "_FeedbackMessage");
+    /// ```
+    pub fn parts(&self) -> [(&'static str, &'static str); 5] {
+        [
+            ("_SendGoal_Request", self.send_goal_request),
+            ("_SendGoal_Response", self.send_goal_response),
+            ("_GetResult_Request", self.get_result_request),
+            ("_GetResult_Response", self.get_result_response),
+            ("_FeedbackMessage", self.feedback_message),
+        ]
+    }
 }
 
 /// One row of [`TYPES`]: a type's name, definition and schema, for lookups at run time.
@@ -125,6 +165,15 @@ pub struct ServiceEntry {
     pub type_name: &'static str,
     /// As [`RosService::TYPE_HASH`].
     pub type_hash: &'static str,
+}
+
+/// One row of [`ACTIONS`]: an action type's name and the hashes of its derived types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ActionEntry {
+    /// As [`RosAction::TYPE_NAME`].
+    pub type_name: &'static str,
+    /// As [`RosAction::TYPE_HASHES`].
+    pub type_hashes: ActionTypeHashes,
 }
 
 /// The RIHS01 hash of the message, service half or service named `type_name`
@@ -166,19 +215,31 @@ pub fn type_entry(type_name: &str) -> Option<&'static TypeEntry> {
 /// The `ros2_client` name of a message type, for `create_topic`.
 #[cfg(feature = "ros2")]
 pub fn message_type_name<T: RosType>() -> ros2_client::MessageTypeName {
-    ros2_client::MessageTypeName::new(T::PACKAGE, T::NAME)
+    ros2_client::MessageTypeName::new(T::PACKAGE, T::NAME).with_type_hash(T::TYPE_HASH)
 }
 
-/// The `ros2_client` name of a service type, for `create_server` / `create_client`.
+/// The `ros2_client` name of a service type, with its halves' hashes (what its request and
+/// reply topics advertise), for `create_server` / `create_client`.
 #[cfg(feature = "ros2")]
 pub fn service_type_name<S: RosService>() -> ros2_client::ServiceTypeName {
     ros2_client::ServiceTypeName::new(S::PACKAGE, S::NAME)
+        .with_type_hashes(S::Request::TYPE_HASH, S::Response::TYPE_HASH)
 }
 
-/// The `ros2_client` name of an action type, for `create_action_server` / `create_action_client`.
+/// The `ros2_client` name of an action type, with its derived types' hashes, for
+/// `create_action_server` / `create_action_client`.
 #[cfg(feature = "ros2")]
 pub fn action_type_name<A: RosAction>() -> ros2_client::ActionTypeName {
-    ros2_client::ActionTypeName::new(A::PACKAGE, A::NAME)
+    let h = A::TYPE_HASHES;
+    ros2_client::ActionTypeName::new(A::PACKAGE, A::NAME).with_type_hashes(
+        ros2_client::ActionTypeHashes {
+            send_goal_request: h.send_goal_request.to_owned(),
+            send_goal_response: h.send_goal_response.to_owned(),
+            get_result_request: h.get_result_request.to_owned(),
+            get_result_response: h.get_result_response.to_owned(),
+            feedback_message: h.feedback_message.to_owned(),
+        },
+    )
 }
 
 include!(concat!(env!("OUT_DIR"), "/generated.rs"));

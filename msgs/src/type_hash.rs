@@ -38,6 +38,28 @@ pub const RIHS01_PREFIX: &str = "RIHS01_";
 /// The type every service event message nests (`info`), with the event's time and client.
 pub const SERVICE_EVENT_INFO: &str = "service_msgs/msg/ServiceEventInfo";
 
+/// The goal id of an action's derived types.
+pub const UUID: &str = "unique_identifier_msgs/msg/UUID";
+
+/// The stamp of an action's `SendGoal` response.
+pub const TIME: &str = "builtin_interfaces/msg/Time";
+
+/// The descriptions of the five message types rosidl derives from an action
+/// `pkg/action/Name` (rosidl_parser's `Action`), which its DDS endpoints advertise.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ActionParts {
+    /// `Name_SendGoal_Request`: `UUID goal_id`, `Name_Goal goal`.
+    pub send_goal_request: TypeDescription,
+    /// `Name_SendGoal_Response`: `bool accepted`, `builtin_interfaces/Time stamp`.
+    pub send_goal_response: TypeDescription,
+    /// `Name_GetResult_Request`: `UUID goal_id`.
+    pub get_result_request: TypeDescription,
+    /// `Name_GetResult_Response`: `int8 status`, `Name_Result result`.
+    pub get_result_response: TypeDescription,
+    /// `Name_FeedbackMessage`: `UUID goal_id`, `Name_Feedback feedback`.
+    pub feedback_message: TypeDescription,
+}
+
 /// `type_description_interfaces/msg/FieldType`: a field's type as the description carries it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FieldTypeDescription {
@@ -216,8 +238,8 @@ impl TypeDescription {
     /// and `response` (`pkg/srv/Name_Response`), as rosidl builds it: the service type
     /// `pkg/srv/Name` with fields `request_message`, `response_message` and `event_message`,
     /// the latter `pkg/srv/Name_Event` (`info`, a [`SERVICE_EVENT_INFO`], then the request and
-    /// the response each as a sequence of at most one). This is the hash a service's DDS
-    /// endpoints carry.
+    /// the response each as a sequence of at most one). This hash names the service type; its
+    /// DDS request and reply topics carry the hashes of the halves, as rmw makes them.
     ///
     /// # Errors
     /// As [`TypeDescription::of_msg`]; `resolve` is also asked for [`SERVICE_EVENT_INFO`].
@@ -251,6 +273,66 @@ impl TypeDescription {
             ],
         );
         Self::complete(root, vec![req, resp, event], resolve)
+    }
+
+    /// The derived types of the action whose parts are `goal` (`pkg/action/Name_Goal`),
+    /// `result` and `feedback`, as rosidl builds them (see [`ActionParts`]).
+    ///
+    /// # Errors
+    /// As [`TypeDescription::of_msg`]; `resolve` is also asked for [`UUID`] and [`TIME`].
+    pub fn of_action<E>(
+        goal: &MsgSpec,
+        result: &MsgSpec,
+        feedback: &MsgSpec,
+        mut resolve: impl FnMut(&str) -> Result<MsgSpec, E>,
+    ) -> Result<ActionParts, E> {
+        let [goal, result, feedback] =
+            [goal, result, feedback].map(IndividualTypeDescription::of_msg);
+        let action = goal
+            .type_name
+            .strip_suffix("_Goal")
+            .unwrap_or(&goal.type_name)
+            .to_owned();
+        let part = |suffix: &str, fields: Vec<FieldDescription>| IndividualTypeDescription {
+            type_name: format!("{action}{suffix}"),
+            fields,
+        };
+        let send_goal_request = part(
+            "_SendGoal_Request",
+            vec![
+                nested_field("goal_id", UUID),
+                nested_field("goal", &goal.type_name),
+            ],
+        );
+        let send_goal_response = part(
+            "_SendGoal_Response",
+            vec![
+                primitive_field("accepted", Primitive::Bool),
+                nested_field("stamp", TIME),
+            ],
+        );
+        let get_result_request = part("_GetResult_Request", vec![nested_field("goal_id", UUID)]);
+        let get_result_response = part(
+            "_GetResult_Response",
+            vec![
+                primitive_field("status", Primitive::Int8),
+                nested_field("result", &result.type_name),
+            ],
+        );
+        let feedback_message = part(
+            "_FeedbackMessage",
+            vec![
+                nested_field("goal_id", UUID),
+                nested_field("feedback", &feedback.type_name),
+            ],
+        );
+        Ok(ActionParts {
+            send_goal_request: Self::complete(send_goal_request, vec![goal], &mut resolve)?,
+            send_goal_response: Self::complete(send_goal_response, Vec::new(), &mut resolve)?,
+            get_result_request: Self::complete(get_result_request, Vec::new(), &mut resolve)?,
+            get_result_response: Self::complete(get_result_response, vec![result], &mut resolve)?,
+            feedback_message: Self::complete(feedback_message, vec![feedback], &mut resolve)?,
+        })
     }
 
     /// `root` with every type it reaches: from `known`, else from `resolve`.
@@ -308,6 +390,32 @@ impl TypeDescription {
             write!(s, "{b:02x}").expect("writing to a String cannot fail");
         }
         s
+    }
+}
+
+/// A field holding one value of the nested type `type_name`.
+fn nested_field(name: &str, type_name: &str) -> FieldDescription {
+    FieldDescription {
+        name: name.to_owned(),
+        ty: FieldTypeDescription {
+            type_id: 1,
+            capacity: 0,
+            string_capacity: 0,
+            nested_type_name: type_name.to_owned(),
+        },
+    }
+}
+
+/// A field holding one `p`.
+fn primitive_field(name: &str, p: Primitive) -> FieldDescription {
+    FieldDescription {
+        name: name.to_owned(),
+        ty: FieldTypeDescription {
+            type_id: field_type_id(&BaseType::Primitive(p), Array::Single),
+            capacity: 0,
+            string_capacity: 0,
+            nested_type_name: String::new(),
+        },
     }
 }
 

@@ -4,7 +4,8 @@ Two references, both independent of the Rust code: rosidl's own, i.e. the `type_
 `.json` type descriptions rosidl_generator_type_description installs beside every interface of
 the Kilted wheels (and of wrt_msgs, built into the venv by prepare-python-peer), and rosbags'
 `hash_rihs01` (its Kilted type store for the standard types, the `.msg` texts for wrt_msgs).
-These need no DDS; the last test checks, over DDS, the hashes a Rust node's endpoints advertise.
+These need no DDS; the last test checks, over DDS, the hashes every endpoint of the Rust nodes
+advertises: their topics, services and action, and ros2-client's own endpoints.
 """
 
 import json
@@ -33,11 +34,23 @@ def rust():
     return dict(line.split("\t") for line in out.stdout.splitlines())
 
 
+# The types rosidl derives from an action, besides its goal, result and feedback.
+ACTION_DERIVED = (
+    "SendGoal_Request",
+    "SendGoal_Response",
+    "GetResult_Request",
+    "GetResult_Response",
+    "FeedbackMessage",
+)
+
+
 def rosidl_hash(type_name):
-    """The hash rosidl computed for `pkg/msg/Type`, `pkg/srv/Type_Request`, `pkg/srv/Type` or
-    `pkg/action/Type_Goal` (an action's parts are in the action's own description)."""
+    """The hash rosidl computed for `pkg/msg/Type`, `pkg/srv/Type_Request`, `pkg/srv/Type`,
+    `pkg/action/Type_Goal` or `pkg/action/Type_SendGoal_Request` (an action's parts and derived
+    types are in the action's own description)."""
     pkg, kind, name = type_name.split("/")
-    part = {"srv": r"_(Request|Response)$", "action": r"_(Goal|Result|Feedback)$"}.get(kind)
+    action_parts = "|".join(ACTION_DERIVED + ("Goal", "Result", "Feedback"))
+    part = {"srv": r"_(Request|Response)$", "action": rf"_({action_parts})$"}.get(kind)
     base = re.sub(part, "", name) if part else name
     path = Path(sys.prefix) / "share" / pkg / kind / f"{base}.json"
     hashes = json.loads(path.read_text())["type_hashes"]
@@ -67,6 +80,11 @@ def interface_texts():
 
 
 TEXTS, SERVICES = interface_texts()
+DERIVED = [
+    f"wrt_msgs/action/{f.stem}_{d}"
+    for f in sorted((MSGS / "action").glob("*.action"))
+    for d in ACTION_DERIVED
+]
 
 
 def uses_char(type_name, store):
@@ -101,13 +119,13 @@ def parse(text, type_name):
 
 
 def test_every_type_and_service_has_a_hash(rust):
-    assert set(rust) == set(TEXTS) | set(SERVICES)
+    assert set(rust) == set(TEXTS) | set(SERVICES) | set(DERIVED)
     assert "std_srvs/srv/Trigger" in SERVICES
     for t, h in rust.items():
         assert re.fullmatch(r"RIHS01_[0-9a-f]{64}", h), (t, h)
 
 
-@pytest.mark.parametrize("type_name", sorted(TEXTS) + SERVICES)
+@pytest.mark.parametrize("type_name", sorted(TEXTS) + SERVICES + DERIVED)
 def test_hash_equals_rosidls(rust, type_name):
     assert rust[type_name] == rosidl_hash(type_name)
 
@@ -134,44 +152,105 @@ def test_the_char_exception_is_service_event_info_alone():
     assert [t for t in TEXTS if uses_char(t, store)] == ["service_msgs/msg/ServiceEventInfo"]
 
 
-def test_rust_endpoints_advertise_their_type_hash(dds_domain):
-    """sim_arm's publishers and subscription (docs/qos.md's rows) show rclpy, through the
-    `typehash=` USER_DATA of their discovery data, the hash rclpy's own endpoints of the type
-    carry: rosbags' value. (Its services and ros2-client's own endpoints, /rosout and the
-    parameter services, do not yet: see docs/nodes.md, Type hashes.)"""
-    # The "every node" rows (/rosout) are ros2-client's own endpoints, made without a hash.
-    rows = [
-        r
-        for r in node_rows("sim_arm")
-        if r["node"] == "sim_arm" and r["kind"] in ("publisher", "subscription")
+def dds_endpoints(row):
+    """The DDS endpoints of a row of docs/qos.md: (`publisher` or `subscription`, DDS topic,
+    ROS type), as rmw maps topics, services and actions onto DDS."""
+    name, ty, kind = row["name"], row["type"], row["kind"]
+    pub, sub = "publisher", "subscription"
+    if kind in (pub, sub):
+        return [(kind, f"rt{name}", ty)]
+    if kind in ("server", "client"):
+        requester, replier = (sub, pub) if kind == "server" else (pub, sub)
+        return [
+            (requester, f"rq{name}Request", f"{ty}_Request"),
+            (replier, f"rr{name}Reply", f"{ty}_Response"),
+        ]
+    assert kind == "action server", row
+    out = []
+    for service, service_type in (
+        ("send_goal", f"{ty}_SendGoal"),
+        ("get_result", f"{ty}_GetResult"),
+        ("cancel_goal", "action_msgs/srv/CancelGoal"),
+    ):
+        out += dds_endpoints(
+            {"name": f"{name}/_action/{service}", "type": service_type, "kind": "server"}
+        )
+    return out + [
+        (pub, f"rt{name}/_action/feedback", f"{ty}_FeedbackMessage"),
+        (pub, f"rt{name}/_action/status", "action_msgs/msg/GoalStatusArray"),
     ]
-    assert {r["kind"] for r in rows} == {"publisher", "subscription"}, rows
-    store = get_typestore(Stores.ROS2_KILTED)
-    store.register({t: parse(TEXTS[t], t) for t in TEXTS if t.startswith("wrt_msgs/")})
-    env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
-    cmd = exe("WRT_SIM_ARM", "sim_arm") + ["--ros-args", "--params-file", "config/sim_arm.yaml"]
-    proc = NodeProcess(cmd, env)
-    peer = None
-    try:
-        proc.wait_ready(" up: ", 20.0)
-        peer = Peer(dds_domain, "type_hash_peer", rosout=False)
 
-        def seen(row):
-            info = (
+
+def ros_type(dds_type):
+    """`pkg/kind/Name` of a DDS type name `pkg::kind::dds_::Name_`."""
+    pkg, kind, dds, name = dds_type.split("::")
+    assert dds == "dds_" and name.endswith("_"), dds_type
+    return f"{pkg}/{kind}/{name[:-1]}"
+
+
+NODES = {
+    "sim_arm": ("WRT_SIM_ARM", "config/sim_arm.yaml"),
+    "belief_estimator": ("WRT_BELIEF_ESTIMATOR", "config/belief_estimator.yaml"),
+    "wrt_selector": ("WRT_SELECTOR", "config/wrt_selector.yaml"),
+}
+
+
+def test_every_endpoint_advertises_its_type_hash(dds_domain):
+    """Every DDS endpoint of three Rust nodes (each row of docs/qos.md: topics, the services'
+    request and reply topics, the action's five, and ros2-client's own: `/rosout`, the parameter
+    services and events, `/clock`), shows rclpy, through the `typehash=` USER_DATA of its
+    discovery data, the hash rosidl gives its type, as rmw's endpoints do: the request and reply
+    topics of a service the hashes of its `_Request` and `_Response`, an action's those of its
+    derived types. Then the whole graph, `ros_discovery_info` and rclpy's own endpoints too: no
+    endpoint shows `INVALID` or a hash that is not its type's."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(dds_domain))
+    procs, peer = {}, None
+    try:
+        for node, (var, params) in NODES.items():
+            procs[node] = NodeProcess(
+                exe(var, node) + ["--ros-args", "--params-file", params], env
+            )
+        for proc in procs.values():
+            proc.wait_ready(" up: ", 20.0)
+        peer = Peer(dds_domain, "type_hash_peer", rosout=False)
+        want = {
+            (node, kind, topic, ty)
+            for node in NODES
+            for row in node_rows(node)
+            for kind, topic, ty in dds_endpoints(row)
+        }
+        assert {k for _, k, _, _ in want} == {"publisher", "subscription"}
+        assert any("/_action/" in t for _, _, t, _ in want), "no action in the table"
+
+        def info(kind, topic):
+            f = (
                 peer.node.get_publishers_info_by_topic
-                if row["kind"] == "publisher"
+                if kind == "publisher"
                 else peer.node.get_subscriptions_info_by_topic
-            )(row["name"])
-            return {str(i.topic_type_hash) for i in info if i.node_name == "sim_arm"}
+            )
+            return f(topic, no_mangle=True)
+
+        def seen(node, kind, topic):
+            return [i for i in info(kind, topic) if i.node_name == node]
 
         def missing():
-            return [r["name"] for r in rows if not seen(r)]
+            return sorted(w[:3] for w in want if not seen(*w[:3]))
 
-        peer.spin_until(lambda: not missing(), lambda: f"sim_arm's endpoints {missing()}")
-        for r in rows:
-            assert seen(r) == {store.hash_rihs01(r["type"])}, r
+        peer.spin_until(lambda: not missing(), lambda: f"endpoints not seen: {missing()}")
+        for node, kind, topic, ty in sorted(want):
+            (i,) = seen(node, kind, topic)
+            assert ros_type(i.topic_type) == ty, (node, topic, i.topic_type)
+            assert str(i.topic_type_hash) == rosidl_hash(ty), (node, kind, topic)
+
+        everything = peer.node.get_topic_names_and_types(no_demangle=True)
+        assert "ros_discovery_info" in {t for t, _ in everything}
+        for topic, _ in everything:
+            for kind in ("publisher", "subscription"):
+                for i in info(kind, topic):
+                    want_hash = rosidl_hash(ros_type(i.topic_type))
+                    assert str(i.topic_type_hash) == want_hash, (i.node_name, kind, topic)
     finally:
         if peer is not None:
             peer.close()
-        code = proc.stop()
-    assert code == 0, proc.log()
+        codes = {n: p.stop() for n, p in procs.items()}
+    assert all(c == 0 for c in codes.values()), {n: procs[n].log() for n in procs}

@@ -19,7 +19,6 @@ use super::{
 };
 use crate::diagnostics::{Diagnostics, RECORDER_TASK, Recording, recorder_status};
 use crate::ros::log::Logger;
-use crate::ros::node::type_hash_user_data;
 use crate::ros::params::{ParamKind, ParamRange, ParamSpec, ParamTable};
 use crate::ros::shutdown::Signals;
 use crate::ros::{NodeSetup, RosNode, args, participant};
@@ -397,7 +396,7 @@ pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()>
             let mut qos = dds::reader_qos(&offered, READER_DEPTH);
             // Known once the writer took the topic: the same definitions give its schema.
             if let Ok(hash) = reader_defs.type_hash(&type_name) {
-                qos = qos.with_user_data(type_hash_user_data(&hash));
+                qos = qos.with_user_data(ros2_client::type_hash::user_data(&hash));
             }
             let reader = match dds::raw_reader(&dp, &subscriber, topic, &type_name, &qos) {
                 Ok(r) => r,

@@ -6,7 +6,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use ros2_client::action::{ActionServer, ActionServerQosPolicies};
-use ros2_client::dds::rustdds::{DomainParticipant, QosPolicies, TopicKind, policy::UserData};
 use ros2_client::{Client, Publisher, Server, ServiceMapping, Subscription};
 use ros2_client::{
     Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
@@ -117,7 +116,6 @@ impl NodeSetup {
         let log = Logger::new(node.logging_handle(), self.log_level);
         Ok(RosNode {
             node,
-            participant: ctx.domain_participant(),
             names: self.names,
             table: self.table,
             log,
@@ -126,27 +124,10 @@ impl NodeSetup {
     }
 }
 
-/// An endpoint's USER_DATA as ROS 2's DDS layers write it (rmw_dds_common,
-/// `encode_type_hash_for_user_data_qos`): `typehash=RIHS01_<hex>;`. rclpy and `ros2 topic info
-/// --verbose` read the endpoint's type hash from it (REP 2011); without it they show `INVALID`.
-///
-/// # Example
-/// ```
-/// let u = wrt_nodes::ros::node::type_hash_user_data("RIHS01_00");
-/// assert_eq!(u.value, b"typehash=RIHS01_00;");
-/// ```
-pub fn type_hash_user_data(type_hash: &str) -> UserData {
-    UserData {
-        value: format!("typehash={type_hash};").into_bytes(),
-    }
-}
-
 /// A running node: the ros2-client node (spinning), its names, parameters and logger.
 pub struct RosNode {
     /// The ros2-client node.
     pub node: Node,
-    /// The DDS participant the node is on (its topics are made on it, see [`RosNode::publisher`]).
-    participant: DomainParticipant,
     /// Its names and remaps.
     pub names: Names,
     /// Its parameter declarations.
@@ -166,29 +147,16 @@ impl std::fmt::Debug for RosNode {
 }
 
 impl RosNode {
-    /// The DDS topic of `M` at `name` (resolved and remapped) with `qos` and, as USER_DATA,
-    /// `M`'s type hash in rmw's form ([`type_hash_user_data`]).
-    ///
-    /// ros2-client's `Node::create_topic` takes its own `QosProfile`, which has no USER_DATA,
-    /// so the topic is made here on the participant, with the same DDS name, type name and QoS
-    /// ros2-client would give it. A reader or writer made on it takes the topic's QoS
-    /// under its own (rustdds merges them), so the hash reaches its SEDP data.
+    /// The DDS topic of `M` at `name` (resolved and remapped) with `qos`, advertising `M`'s
+    /// type hash (ros2-client puts it into the endpoints' USER_DATA, as rmw does).
     fn topic<M: RosType>(
         &mut self,
         name: &str,
         qos: &QosProfile,
     ) -> Result<ros2_client::dds::rustdds::Topic> {
         let (full, parsed) = self.ros_name(name)?;
-        let node_name = NodeName::new(self.names.namespace(), self.names.node())
-            .map_err(|e| Error::name(self.names.fully_qualified(), format!("{e:?}")))?;
-        let dds_qos = QosPolicies::from(qos).with_user_data(type_hash_user_data(M::TYPE_HASH));
-        self.participant
-            .create_topic(
-                parsed.to_dds_name("rt", &node_name, ""),
-                message_type_name::<M>().dds_msg_type(),
-                &dds_qos,
-                TopicKind::NoKey,
-            )
+        self.node
+            .create_topic(&parsed, message_type_name::<M>(), qos)
             .map_err(|e| Error::ros(format!("topic {full}"), e))
     }
 

@@ -25,6 +25,7 @@ use crate::{
   node::{Node, NodeCreateError},
   pubsub::{Publisher, Subscription},
   qos::QosProfile,
+  type_hash,
 };
 
 /// Basic BestEffort QoS for subscribers (same as
@@ -226,7 +227,7 @@ impl Context {
     qos: &QosProfile,
   ) -> CreateResult<Topic> {
     info!("Creating topic, DDS name: {topic_dds_name}");
-    let dds_qos: QosPolicies = qos.into();
+    let dds_qos = type_hash::with_type_hash(qos.into(), type_name.type_hash());
     let topic = self.domain_participant().create_topic(
       topic_dds_name,
       type_name.dds_msg_type(),
@@ -357,21 +358,27 @@ impl ContextInner {
     let ros_discovery_topic = domain_participant.create_topic(
       builtin_topics::ros_discovery::TOPIC_NAME.to_string(),
       builtin_topics::ros_discovery::TYPE_NAME.to_string(),
-      &builtin_topics::ros_discovery::QOS_PUB,
+      &type_hash::with_type_hash(
+        builtin_topics::ros_discovery::QOS_PUB.clone(),
+        type_hash::PARTICIPANT_ENTITIES_INFO,
+      ),
       TopicKind::NoKey,
     )?;
 
     let ros_parameter_events_topic = domain_participant.create_topic(
       builtin_topics::parameter_events::TOPIC_NAME.to_string(),
       builtin_topics::parameter_events::TYPE_NAME.to_string(),
-      &builtin_topics::parameter_events::QOS,
+      &type_hash::with_type_hash(
+        builtin_topics::parameter_events::QOS.clone(),
+        type_hash::PARAMETER_EVENT,
+      ),
       TopicKind::NoKey,
     )?;
 
     let ros_rosout_topic = domain_participant.create_topic(
       builtin_topics::rosout::TOPIC_NAME.to_string(),
       builtin_topics::rosout::TYPE_NAME.to_string(),
-      &builtin_topics::rosout::QOS,
+      &type_hash::with_type_hash(builtin_topics::rosout::QOS.clone(), type_hash::LOG),
       TopicKind::NoKey,
     )?;
 

@@ -158,6 +158,7 @@ pub mod rosout;
 pub mod service;
 
 pub mod steady_time;
+pub mod type_hash;
 mod wide_string;
 
 #[doc(hidden)]
@@ -256,7 +257,7 @@ pub use distributions::{COMPILED_ROS_DISTRO, RosDistro};
 #[doc(inline)]
 pub use message::Message;
 #[doc(inline)]
-pub use names::{ActionTypeName, MessageTypeName, Name, NodeName, ServiceTypeName};
+pub use names::{ActionTypeHashes, ActionTypeName, MessageTypeName, Name, NodeName, ServiceTypeName};
 #[doc(inline)]
 pub use gid::Gid;
 #[doc(inline)]

@@ -299,6 +299,7 @@ pub struct MessageTypeName {
   // recommended to be UTF-8
   ros2_package_name: String, // or should this be "namespace"?
   ros2_type_name: String,
+  type_hash: Option<String>,
 }
 
 impl MessageTypeName {
@@ -308,6 +309,35 @@ impl MessageTypeName {
       prefix: "msg".to_string(),
       ros2_package_name: package_name.to_owned(),
       ros2_type_name: type_name.to_owned(),
+      type_hash: None,
+    }
+  }
+
+  /// The same name, with the type's RIHS01 hash (`RIHS01_` and 64 hex digits, REP 2011):
+  /// every DDS endpoint made for this name advertises it, as rmw does (see
+  /// [`type_hash`](crate::type_hash)).
+  ///
+  /// # Example
+  /// ```
+  /// use ros2_client::MessageTypeName;
+  /// let t = MessageTypeName::new("std_msgs", "Empty").with_type_hash("RIHS01_20b6");
+  /// assert_eq!(t.type_hash(), Some("RIHS01_20b6"));
+  /// ```
+  pub fn with_type_hash(mut self, type_hash: &str) -> Self {
+    self.type_hash = Some(type_hash.to_owned());
+    self
+  }
+
+  /// The type's RIHS01 hash, if the name carries one ([`Self::with_type_hash`]).
+  pub fn type_hash(&self) -> Option<&str> {
+    self.type_hash.as_deref()
+  }
+
+  /// `self` with `type_hash`, if there is one.
+  pub(crate) fn with_optional_hash(self, type_hash: Option<&str>) -> Self {
+    match type_hash {
+      Some(h) => self.with_type_hash(h),
+      None => self,
     }
   }
 
@@ -316,6 +346,7 @@ impl MessageTypeName {
       prefix,
       ros2_package_name: package_name.to_owned(),
       ros2_type_name: type_name.to_owned(),
+      type_hash: None,
     }
   }
 
@@ -344,6 +375,7 @@ fn slash_to_colons(s: String) -> String {
 pub struct ServiceTypeName {
   prefix: String,
   msg: MessageTypeName,
+  type_hashes: Option<(String, String)>,
 }
 
 impl ServiceTypeName {
@@ -351,6 +383,7 @@ impl ServiceTypeName {
     ServiceTypeName {
       prefix: "srv".to_string(),
       msg: MessageTypeName::new(package_name, type_name),
+      type_hashes: None,
     }
   }
 
@@ -358,7 +391,34 @@ impl ServiceTypeName {
     ServiceTypeName {
       prefix,
       msg: MessageTypeName::new(package_name, type_name),
+      type_hashes: None,
     }
+  }
+
+  /// The same name, with the RIHS01 hashes of the service's `_Request` and `_Response`
+  /// types: the request topic advertises the first, the reply topic the second, as rmw
+  /// does (see [`type_hash`](crate::type_hash)).
+  pub fn with_type_hashes(mut self, request: &str, response: &str) -> Self {
+    self.type_hashes = Some((request.to_owned(), response.to_owned()));
+    self
+  }
+
+  /// `self` with `type_hashes`, if there are any.
+  pub(crate) fn with_optional_hashes(self, type_hashes: Option<(&str, &str)>) -> Self {
+    match type_hashes {
+      Some((request, response)) => self.with_type_hashes(request, response),
+      None => self,
+    }
+  }
+
+  /// The `_Request` type's RIHS01 hash, if the name carries one.
+  pub fn request_type_hash(&self) -> Option<&str> {
+    self.type_hashes.as_ref().map(|h| h.0.as_str())
+  }
+
+  /// The `_Response` type's RIHS01 hash, if the name carries one.
+  pub fn response_type_hash(&self) -> Option<&str> {
+    self.type_hashes.as_ref().map(|h| h.1.as_str())
   }
 
   pub fn package_name(&self) -> &str {
@@ -406,19 +466,53 @@ impl ServiceTypeName {
 
 /// Similar to [`MessageTypeName`], but names an Action type.
 #[derive(Clone, Debug)]
-pub struct ActionTypeName(MessageTypeName);
+pub struct ActionTypeName {
+  name: MessageTypeName,
+  type_hashes: Option<ActionTypeHashes>,
+}
+
+/// The RIHS01 hashes of the types rosidl derives from an action `pkg/action/Name`, which its
+/// DDS endpoints advertise (see [`type_hash`](crate::type_hash)).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ActionTypeHashes {
+  /// `Name_SendGoal_Request` (the `send_goal` request topic).
+  pub send_goal_request: String,
+  /// `Name_SendGoal_Response` (the `send_goal` reply topic).
+  pub send_goal_response: String,
+  /// `Name_GetResult_Request` (the `get_result` request topic).
+  pub get_result_request: String,
+  /// `Name_GetResult_Response` (the `get_result` reply topic).
+  pub get_result_response: String,
+  /// `Name_FeedbackMessage` (the `feedback` topic).
+  pub feedback_message: String,
+}
 
 impl ActionTypeName {
   pub fn new(package_name: &str, type_name: &str) -> Self {
-    ActionTypeName(MessageTypeName::new(package_name, type_name))
+    ActionTypeName {
+      name: MessageTypeName::new(package_name, type_name),
+      type_hashes: None,
+    }
+  }
+
+  /// The same name, with the hashes of the action's derived types. The `cancel_goal` and
+  /// `status` endpoints are of `action_msgs` types, whose hashes ros2-client knows.
+  pub fn with_type_hashes(mut self, type_hashes: ActionTypeHashes) -> Self {
+    self.type_hashes = Some(type_hashes);
+    self
+  }
+
+  /// The hashes of the action's derived types, if the name carries them.
+  pub fn type_hashes(&self) -> Option<&ActionTypeHashes> {
+    self.type_hashes.as_ref()
   }
 
   pub fn package_name(&self) -> &str {
-    self.0.package_name()
+    self.name.package_name()
   }
 
   pub fn type_name(&self) -> &str {
-    self.0.type_name()
+    self.name.type_name()
   }
 
   pub(crate) fn dds_action_topic(&self, topic: &str) -> MessageTypeName {
@@ -437,6 +531,41 @@ impl ActionTypeName {
       &(self.type_name().to_owned() + srv),
       "action".to_owned(),
     )
+  }
+
+  /// The type of the `feedback` topic, `Name_FeedbackMessage`.
+  pub(crate) fn feedback_message_type(&self) -> MessageTypeName {
+    let hash = self
+      .type_hashes
+      .as_ref()
+      .map(|h| h.feedback_message.as_str());
+    self
+      .dds_action_topic("_FeedbackMessage")
+      .with_optional_hash(hash)
+  }
+
+  /// The type of the `send_goal` service, `Name_SendGoal`.
+  pub(crate) fn send_goal_service_type(&self) -> ServiceTypeName {
+    let hashes = self
+      .type_hashes
+      .as_ref()
+      .map(|h| (h.send_goal_request.as_str(), h.send_goal_response.as_str()));
+    self
+      .dds_action_service("_SendGoal")
+      .with_optional_hashes(hashes)
+  }
+
+  /// The type of the `get_result` service, `Name_GetResult`.
+  pub(crate) fn get_result_service_type(&self) -> ServiceTypeName {
+    let hashes = self.type_hashes.as_ref().map(|h| {
+      (
+        h.get_result_request.as_str(),
+        h.get_result_response.as_str(),
+      )
+    });
+    self
+      .dds_action_service("_GetResult")
+      .with_optional_hashes(hashes)
   }
 }
 

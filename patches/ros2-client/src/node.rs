@@ -35,6 +35,7 @@ use crate::{
   rosgraph_msgs,
   rosout::{NodeLoggingHandle, RosoutRaw},
   service::{Client, Server, ServiceMapping},
+  type_hash,
 };
 
 // ----------------------------------------------------------------------------------------------------
@@ -133,7 +134,7 @@ pub struct Spinner {
   status_event_senders: Arc<Mutex<Vec<async_channel::Sender<NodeEvent>>>>,
 
   sim_time: Arc<Mutex<ROSTime>>,
-  clock_topic: Topic,
+  clock_reader: Subscription<rosgraph_msgs::Clock>,
 
   parameter_servers: Option<ParameterServers>,
   parameter_events_writer: Arc<Publisher<raw::ParameterEvent>>,
@@ -165,10 +166,7 @@ impl Spinner {
     let ros_discovery_stream = ros_discovery_reader.async_stream();
     pin_mut!(ros_discovery_stream);
 
-    let ros_clock_reader = self
-      .ros_context
-      .create_subscription::<rosgraph_msgs::Clock>(&self.clock_topic, None)?;
-    let ros_clock_stream = ros_clock_reader.async_stream();
+    let ros_clock_stream = self.clock_reader.async_stream();
     pin_mut!(ros_clock_stream);
 
     // These are Option< impl Stream<_>>
@@ -661,42 +659,48 @@ impl Node {
       let get_parameters_server = self.create_server(
         service_mapping,
         &Name::new(&node_name, "get_parameters").unwrap(),
-        &ServiceTypeName::new("rcl_interfaces", "GetParameters"),
+        &ServiceTypeName::new("rcl_interfaces", "GetParameters")
+          .with_optional_hashes(type_hash::GET_PARAMETERS),
         service_qos.clone(),
         service_qos.clone(),
       )?;
       let get_parameter_types_server = self.create_server(
         service_mapping,
         &Name::new(&node_name, "get_parameter_types").unwrap(),
-        &ServiceTypeName::new("rcl_interfaces", "GetParameterTypes"),
+        &ServiceTypeName::new("rcl_interfaces", "GetParameterTypes")
+          .with_optional_hashes(type_hash::GET_PARAMETER_TYPES),
         service_qos.clone(),
         service_qos.clone(),
       )?;
       let set_parameters_server = self.create_server(
         service_mapping,
         &Name::new(&node_name, "set_parameters").unwrap(),
-        &ServiceTypeName::new("rcl_interfaces", "SetParameters"),
+        &ServiceTypeName::new("rcl_interfaces", "SetParameters")
+          .with_optional_hashes(type_hash::SET_PARAMETERS),
         service_qos.clone(),
         service_qos.clone(),
       )?;
       let set_parameters_atomically_server = self.create_server(
         service_mapping,
         &Name::new(&node_name, "set_parameters_atomically").unwrap(),
-        &ServiceTypeName::new("rcl_interfaces", "SetParametersAtomically"),
+        &ServiceTypeName::new("rcl_interfaces", "SetParametersAtomically")
+          .with_optional_hashes(type_hash::SET_PARAMETERS_ATOMICALLY),
         service_qos.clone(),
         service_qos.clone(),
       )?;
       let list_parameters_server = self.create_server(
         service_mapping,
         &Name::new(&node_name, "list_parameters").unwrap(),
-        &ServiceTypeName::new("rcl_interfaces", "ListParameters"),
+        &ServiceTypeName::new("rcl_interfaces", "ListParameters")
+          .with_optional_hashes(type_hash::LIST_PARAMETERS),
         service_qos.clone(),
         service_qos.clone(),
       )?;
       let describe_parameters_server = self.create_server(
         service_mapping,
         &Name::new(&node_name, "describe_parameters").unwrap(),
-        &ServiceTypeName::new("rcl_interfaces", "DescribeParameters"),
+        &ServiceTypeName::new("rcl_interfaces", "DescribeParameters")
+          .with_optional_hashes(type_hash::DESCRIBE_PARAMETERS),
         service_qos.clone(),
         service_qos.clone(),
       )?;
@@ -716,9 +720,14 @@ impl Node {
     let clock_topic = self.create_topic(
       &Name::new("/", "clock").unwrap(),
       // What simulators publish and rcl subscribes to.
-      MessageTypeName::new("rosgraph_msgs", "Clock"),
+      MessageTypeName::new("rosgraph_msgs", "Clock").with_optional_hash(type_hash::CLOCK),
       &DEFAULT_SUBSCRIPTION_QOS,
     )?;
+
+    // Made by the node, not by the spinner's context: so the reader is the node's in
+    // `ros_discovery_info`, and graph listings show `/clock` among the node's subscriptions,
+    // as they do for an rcl node.
+    let clock_reader = self.create_subscription::<rosgraph_msgs::Clock>(&clock_topic, None)?;
 
     self.suppress_node_info_updates(false);
 
@@ -730,7 +739,7 @@ impl Node {
       external_nodes: Arc::clone(&self.external_nodes),
       status_event_senders: Arc::clone(&self.status_event_senders),
       sim_time: Arc::clone(&self.sim_time),
-      clock_topic,
+      clock_reader,
       parameter_servers,
       parameter_events_writer: Arc::clone(&self.parameter_events_writer),
       parameters: Arc::clone(&self.parameters),
@@ -1235,8 +1244,12 @@ impl Node {
     // Where are the suffixes documented?
     // And why "Reply" and not "Response" ?
 
-    let request_dds_qos: QosPolicies = (&request_qos).into();
-    let response_dds_qos: QosPolicies = (&response_qos).into();
+    let request_dds_qos =
+      type_hash::with_type_hash((&request_qos).into(), service_type_name.request_type_hash());
+    let response_dds_qos = type_hash::with_type_hash(
+      (&response_qos).into(),
+      service_type_name.response_type_hash(),
+    );
 
     let rq_topic = self.ros_context.domain_participant().create_topic(
       service_name.to_dds_name("rq", &self.node_name, "Request"),
@@ -1290,8 +1303,12 @@ impl Node {
     // Self::check_name_and_add_prefix("rr/", &(service_name.to_owned() +
     // "Reply"))?;
 
-    let request_dds_qos: QosPolicies = (&request_qos).into();
-    let response_dds_qos: QosPolicies = (&response_qos).into();
+    let request_dds_qos =
+      type_hash::with_type_hash((&request_qos).into(), service_type_name.request_type_hash());
+    let response_dds_qos = type_hash::with_type_hash(
+      (&response_qos).into(),
+      service_type_name.response_type_hash(),
+    );
 
     let rq_topic = self.ros_context.domain_participant().create_topic(
       //rq_name,
@@ -1336,7 +1353,7 @@ impl Node {
     let services_base_name = action_name.push("_action");
 
     //let goal_service_name = action_name.to_owned() + "/_action/send_goal";
-    let goal_service_type = action_type_name.dds_action_service("_SendGoal");
+    let goal_service_type = action_type_name.send_goal_service_type();
     let my_goal_client = self.create_client::<SendGoalRequest<G>, SendGoalResponse>(
       service_mapping,
       //&goal_service_name,
@@ -1348,7 +1365,8 @@ impl Node {
 
     //let cancel_service_name = action_name.to_owned() +
     // "/_action/cancel_goal";
-    let cancel_goal_type = ServiceTypeName::new("action_msgs", "CancelGoal");
+    let cancel_goal_type = ServiceTypeName::new("action_msgs", "CancelGoal")
+      .with_optional_hashes(type_hash::CANCEL_GOAL);
     let my_cancel_client = self
       .create_client::<action_msgs::CancelGoalRequest, action_msgs::CancelGoalResponse>(
         service_mapping,
@@ -1360,7 +1378,7 @@ impl Node {
       )?;
 
     //let result_service_name = action_name.to_owned() + "/_action/get_result";
-    let result_service_type = action_type_name.dds_action_service("_GetResult");
+    let result_service_type = action_type_name.get_result_service_type();
     let my_result_client = self.create_client::<GetResultRequest, GetResultResponse<R>>(
       service_mapping,
       //&result_service_name,
@@ -1372,7 +1390,7 @@ impl Node {
 
     let action_topic_namespace = action_name.push("_action");
 
-    let feedback_topic_type = action_type_name.dds_action_topic("_FeedbackMessage");
+    let feedback_topic_type = action_type_name.feedback_message_type();
     let feedback_topic = self.create_topic(
       &action_topic_namespace.push("feedback"),
       feedback_topic_type,
@@ -1384,7 +1402,8 @@ impl Node {
     //let status_topic_type = ;
     let status_topic = self.create_topic(
       &action_topic_namespace.push("status"),
-      MessageTypeName::new("action_msgs", "GoalStatusArray"),
+      MessageTypeName::new("action_msgs", "GoalStatusArray")
+        .with_optional_hash(type_hash::GOAL_STATUS_ARRAY),
       &action_qos.status_subscription,
     )?;
     let my_status_subscription =
@@ -1415,7 +1434,7 @@ impl Node {
     let services_base_name = action_name.push("_action");
 
     //let goal_service_name = action_name.to_owned() + "/_action/send_goal";
-    let goal_service_type = action_type_name.dds_action_service("_SendGoal");
+    let goal_service_type = action_type_name.send_goal_service_type();
     let my_goal_server = self.create_server::<SendGoalRequest<G>, SendGoalResponse>(
       service_mapping,
       //&goal_service_name,
@@ -1427,7 +1446,8 @@ impl Node {
 
     //let cancel_service_name = action_name.to_owned() +
     // "/_action/cancel_goal";
-    let cancel_service_type = ServiceTypeName::new("action_msgs", "CancelGoal");
+    let cancel_service_type = ServiceTypeName::new("action_msgs", "CancelGoal")
+      .with_optional_hashes(type_hash::CANCEL_GOAL);
     let my_cancel_server = self
       .create_server::<action_msgs::CancelGoalRequest, action_msgs::CancelGoalResponse>(
         service_mapping,
@@ -1439,7 +1459,7 @@ impl Node {
       )?;
 
     //let result_service_name = action_name.to_owned() + "/_action/get_result";
-    let result_service_type = action_type_name.dds_action_service("_GetResult");
+    let result_service_type = action_type_name.get_result_service_type();
     let my_result_server = self.create_server::<GetResultRequest, GetResultResponse<R>>(
       service_mapping,
       //&result_service_name,
@@ -1451,7 +1471,7 @@ impl Node {
 
     let action_topic_namespace = action_name.push("_action");
 
-    let feedback_topic_type = action_type_name.dds_action_topic("_FeedbackMessage");
+    let feedback_topic_type = action_type_name.feedback_message_type();
     let feedback_topic = self.create_topic(
       &action_topic_namespace.push("feedback"),
       feedback_topic_type,
@@ -1460,7 +1480,8 @@ impl Node {
     let my_feedback_publisher =
       self.create_publisher(&feedback_topic, Some(action_qos.feedback_publisher))?;
 
-    let status_topic_type = MessageTypeName::new("action_msgs", "GoalStatusArray");
+    let status_topic_type = MessageTypeName::new("action_msgs", "GoalStatusArray")
+      .with_optional_hash(type_hash::GOAL_STATUS_ARRAY);
     let status_topic = self.create_topic(
       &action_topic_namespace.push("status"),
       status_topic_type,
