@@ -5,6 +5,7 @@ signature fails, naming the reason; an unsecured participant (rclpy: the Fast DD
 has no security) neither reads a secured sim_arm's joint states nor gets a command executed."""
 
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -251,6 +252,79 @@ def test_permissions_are_enforced_the_estimator_cannot_command_the_arm(dds_domai
         while not after_up(arm) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert any("900" in line or "command" in line for line in after_up(arm)), arm.log()
+    finally:
+        assert arm.stop() == 0
+
+
+def granted(keystore, enclave, action):
+    """The topics that `enclave`'s permissions document lists under `action` (publish,
+    subscribe)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(keystore / f"enclaves{enclave}/permissions.xml").getroot()
+    return {t.text for a in root.iter(action) for t in a.iter("topic")}
+
+
+NODE_LINE = re.compile(r"^\[(DEBUG|INFO|WARN|ERROR)\] \[sim_arm\]: ")
+
+
+def node_lines_after_up(proc):
+    """What a started sim_arm itself logged after its start-up line (not RustDDS's records)."""
+    return [line for line in after_up(proc) if NODE_LINE.match(line)]
+
+
+def test_the_arm_refuses_a_remote_writer_its_permissions_do_not_grant(dds_domain, keystore):
+    """The receiver's check (DDS Security's check_remote_datawriter): a participant that skips
+    its own local checks (`command_publisher --skip-local-checks`, RustDDS's builtin access
+    control that allows every local DataWriter) creates a /wrt/trajectory_command writer in the
+    estimator's enclave and publishes. It is authenticated, and its real signed permissions
+    (which do not grant that topic) reach the arm at authentication: the arm refuses the remote
+    writer, names it and its participant in RustDDS's log, never matches it and takes up none of
+    its commands. The same publisher in the selector's enclave is heard (the control: skipping
+    the local checks does not keep a publisher from being heard)."""
+    topic = "rt/wrt/trajectory_command"
+    assert topic not in granted(keystore, "/wrt/belief_estimator", "publish")
+    assert topic in granted(keystore, "/wrt/belief_estimator", "subscribe")
+    assert topic in granted(keystore, "/wrt/wrt_selector", "publish")
+    cmd = exe("WRT_COMMAND_PUBLISHER", "command_publisher", kind="example")
+    arm = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", ARM],
+                      secured_env(dds_domain, keystore, RUST_LOG="rustdds=warn"))
+    try:
+        arm.wait_ready(UP, 60)
+        rogue = subprocess.run(cmd + ["30", "--skip-local-checks", "--ros-args",
+                                      "-e", "/wrt/belief_estimator"], cwd=ROOT,
+                               env=secured_env(dds_domain, keystore), capture_output=True,
+                               text=True, timeout=60)
+        # its own access control let it create the writer and publish
+        assert rogue.returncode == 0, rogue.stderr
+        assert "publishing 30 commands on /wrt/trajectory_command" in rogue.stderr, rogue.stderr
+        prefix = re.search(r"participant ([0-9a-f]{24}), local checks skipped", rogue.stderr)
+        assert prefix, rogue.stderr
+        refusal = re.compile(
+            rf"WARN +rustdds::discovery::secure_discovery\] Access control refuses remote "
+            rf"DataWriter GUID \{{{prefix[1]} .*\}} of authenticated participant {prefix[1]}: "
+            rf"its permissions do not allow publishing topic {topic}\. Not matching it\.")
+        deadline = time.monotonic() + 10
+        while not any(refusal.search(line) for line in arm.lines) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert any(refusal.search(line) for line in arm.lines), arm.log()
+        # authenticated (it was refused a writer, not the domain), and nothing of it taken up
+        assert not any(prefix[1] in line and "not allowed to join" in line for line in arm.lines)
+        assert node_lines_after_up(arm) == [], arm.log()
+        # the control: the same publisher, its local checks skipped, in the selector's enclave
+        ok = subprocess.run(cmd + ["30", "--skip-local-checks", "--ros-args",
+                                   "-r", "__node:=wrt_selector", "-e", "/wrt/wrt_selector"],
+                            cwd=ROOT, env=secured_env(dds_domain, keystore),
+                            capture_output=True, text=True, timeout=60)
+        assert ok.returncode == 0, ok.stderr
+        assert "local checks skipped" in ok.stderr, ok.stderr
+        deadline = time.monotonic() + 10
+        while not node_lines_after_up(arm) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        taken = node_lines_after_up(arm)
+        assert taken and all("refused /wrt/trajectory_command (command 90" in line
+                             for line in taken), arm.log()
+        assert sum("Access control refuses remote DataWriter" in line for line in arm.lines) == 1
     finally:
         assert arm.stop() == 0
 

@@ -183,8 +183,12 @@ mod messages;
 mod network;
 mod rtps;
 
+/// DDS Security: the plugin interfaces ([`security::Authentication`],
+/// [`security::AccessControl`], [`security::Cryptographic`]) and the builtin
+/// plugins, for [`DomainParticipantBuilder::security`], which takes custom
+/// plugins (a plugin that wraps a builtin one, for instance).
 #[cfg(feature = "security")]
-mod security;
+pub mod security;
 #[cfg(feature = "security")]
 pub use security::config::DomainParticipantSecurityConfigFiles;
 

@@ -512,9 +512,11 @@ impl SecureDiscovery {
 
                     NormalDiscoveryPermission::Allow
                   } else {
-                    security_info!(
-                      "Access control check did not pass for authenticated participant {:?} to \
-                       read topic {topic_name}. Rejecting.",
+                    security_warn!(
+                      "Access control refuses remote DataReader {:?} of authenticated participant \
+                       {:?}: its permissions do not allow subscribing to topic {topic_name}. Not \
+                       matching it.",
+                      reader_data.reader_proxy.remote_reader_guid,
                       participant_guidp
                     );
                     NormalDiscoveryPermission::Deny
@@ -677,9 +679,11 @@ impl SecureDiscovery {
                     );
                     NormalDiscoveryPermission::Allow
                   } else {
-                    security_info!(
-                      "Access control check did not pass for authenticated participant {:?} to \
-                       publish to topic {topic_name}. Rejecting.",
+                    security_warn!(
+                      "Access control refuses remote DataWriter {:?} of authenticated participant \
+                       {:?}: its permissions do not allow publishing topic {topic_name}. Not \
+                       matching it.",
+                      writer_data.writer_proxy.remote_writer_guid,
                       participant_guidp
                     );
                     NormalDiscoveryPermission::Deny
@@ -782,10 +786,11 @@ impl SecureDiscovery {
               );
               NormalDiscoveryPermission::Allow
             } else {
-              security_info!(
-                "Access control check did not pass for participant {:?} to create topic {}.",
-                participant_guidp,
-                disc_topic.topic_data.name
+              security_warn!(
+                "Access control refuses remote Topic {} of participant {:?}: its permissions \
+                 allow neither publishing nor subscribing to it.",
+                disc_topic.topic_data.name,
+                participant_guidp
               );
               NormalDiscoveryPermission::Deny
             }
@@ -1047,9 +1052,11 @@ impl SecureDiscovery {
 
                 NormalDiscoveryPermission::Allow
               } else {
-                security_info!(
-                  "Access control check did not pass for authenticated participant {:?} to read \
-                   topic {topic_name}. Rejecting.",
+                security_warn!(
+                  "Access control refuses remote DataReader {:?} of authenticated participant \
+                   {:?}: its permissions do not allow subscribing to topic {topic_name}. Not \
+                   matching it.",
+                  sub_data.discovered_reader_data.reader_proxy.remote_reader_guid,
                   participant_guidp
                 );
                 NormalDiscoveryPermission::Deny
@@ -1160,9 +1167,11 @@ impl SecureDiscovery {
                 );
                 NormalDiscoveryPermission::Allow
               } else {
-                security_info!(
-                  "Access control check did not pass for authenticated participant {:?} to \
-                   publish to topic {topic_name}. Rejecting.",
+                security_warn!(
+                  "Access control refuses remote DataWriter {:?} of authenticated participant \
+                   {:?}: its permissions do not allow publishing topic {topic_name}. Not \
+                   matching it.",
+                  pub_data.discovered_writer_data.writer_proxy.remote_writer_guid,
                   participant_guidp
                 );
                 NormalDiscoveryPermission::Deny
@@ -2049,7 +2058,7 @@ impl SecureDiscovery {
         debug!("Validated permissions for remote participant {remote_guid_prefix:?}");
       }
       Err(e) => {
-        security_info!(
+        security_warn!(
           "Validating permissions for remote failed: {}. Rejecting the remote. Guid prefix: {:?}",
           e,
           remote_guid_prefix
@@ -2080,7 +2089,7 @@ impl SecureDiscovery {
             );
           } else {
             // Not allowed
-            security_info!(
+            security_warn!(
               "Remote participant {:?} is not allowed to join the domain. Rejecting the remote.",
               remote_guid_prefix
             );
