@@ -1056,7 +1056,10 @@ impl SecureDiscovery {
                   "Access control refuses remote DataReader {:?} of authenticated participant \
                    {:?}: its permissions do not allow subscribing to topic {topic_name}. Not \
                    matching it.",
-                  sub_data.discovered_reader_data.reader_proxy.remote_reader_guid,
+                  sub_data
+                    .discovered_reader_data
+                    .reader_proxy
+                    .remote_reader_guid,
                   participant_guidp
                 );
                 NormalDiscoveryPermission::Deny
@@ -1171,7 +1174,10 @@ impl SecureDiscovery {
                   "Access control refuses remote DataWriter {:?} of authenticated participant \
                    {:?}: its permissions do not allow publishing topic {topic_name}. Not \
                    matching it.",
-                  pub_data.discovered_writer_data.writer_proxy.remote_writer_guid,
+                  pub_data
+                    .discovered_writer_data
+                    .writer_proxy
+                    .remote_writer_guid,
                   participant_guidp
                 );
                 NormalDiscoveryPermission::Deny
