@@ -160,6 +160,72 @@ pub fn refused(topic: &str, what: &str, why: impl std::fmt::Display) -> String {
     }
 }
 
+/// Most publishers a [`SampleGaps`] follows at once; past that it starts over (a gap that
+/// spans the restart goes uncounted), so a peer creating writers without end cannot grow it.
+pub const MAX_TRACKED_PUBLISHERS: usize = 1000;
+
+/// The samples a reliable subscription dropped before the node took them, counted from the gaps
+/// in each publisher's sequence numbers.
+///
+/// A reliable, volatile subscription holds `queue_depth` samples (RustDDS keeps max(64, depth)
+/// per topic) that the node has not taken yet; when the node falls further behind, KEEP_LAST
+/// drops the oldest, and DDS says nothing of it. A publisher numbers its samples 1, 2, 3, ...
+/// and a reliable reader hands them over in that order, so a jump in the numbers of one
+/// publisher is exactly what was dropped (or what the publisher itself no longer had to repair).
+///
+/// # Example
+/// ```
+/// let mut gaps = wrt_nodes::wire::SampleGaps::default();
+/// assert_eq!(gaps.taken("rclpy", 7), 0); // the first one seen: the subscription matched late
+/// assert_eq!(gaps.taken("rclpy", 8), 0);
+/// assert_eq!(gaps.taken("rclpy", 12), 3); // 9, 10 and 11 never arrived
+/// assert_eq!(gaps.taken("another", 1), 0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct SampleGaps<K> {
+    last: std::collections::BTreeMap<K, i64>,
+}
+
+impl<K> Default for SampleGaps<K> {
+    fn default() -> Self {
+        SampleGaps {
+            last: std::collections::BTreeMap::new(),
+        }
+    }
+}
+
+impl<K: Ord> SampleGaps<K> {
+    /// Notes that the node took sample `sequence_number` of publisher `from`; returns how many
+    /// samples of that publisher between the last one taken and this one it never got (0 for the
+    /// first one seen from a publisher, and for a repeated or older number).
+    pub fn taken(&mut self, from: K, sequence_number: i64) -> u64 {
+        if self.last.len() >= MAX_TRACKED_PUBLISHERS && !self.last.contains_key(&from) {
+            self.last.clear();
+        }
+        match self.last.get_mut(&from) {
+            None => {
+                self.last.insert(from, sequence_number);
+                0
+            }
+            Some(last) if sequence_number > *last => {
+                let lost = sequence_number - *last - 1;
+                *last = sequence_number;
+                u64::try_from(lost).unwrap_or(0)
+            }
+            Some(_) => 0,
+        }
+    }
+}
+
+/// The warning for `lost` messages on `topic` that the node never got, because more than its
+/// `queue_depth` (`depth`) waited while it was busy; `then` says what that means for the node.
+pub fn lost(topic: &str, lost: u64, depth: usize, then: &str) -> String {
+    format!(
+        "lost {lost} message(s) on {topic} before this one: more than queue_depth ({depth}) \
+         waited while the node was busy and the oldest were dropped; {then}"
+    )
+}
+
 /// The refusal of the message about `command {id}` on `topic`, saying what became of it
 /// (`then`: `ignored`, `belief unchanged`).
 pub fn command_rejecter(
@@ -435,6 +501,52 @@ mod tests {
             forces: vec![1.0],
             ..ContactObservation::default()
         }
+    }
+
+    /// The bug behind bench_load's "rclpy missed /wrt/belief answers" under load: the estimator
+    /// fell more than queue_depth contacts behind, KEEP_LAST dropped the oldest, and nothing
+    /// said so. The numbers of one publisher show exactly which were dropped.
+    #[test]
+    fn contacts_dropped_beyond_the_queue_depth_are_counted() {
+        let mut gaps = SampleGaps::default();
+        // bench_load's pattern: taken 1, then 28 (2..27 dropped), then 92, 93.
+        assert_eq!(gaps.taken(1u8, 1), 0);
+        assert_eq!(gaps.taken(1, 28), 26);
+        assert_eq!(gaps.taken(1, 92), 63);
+        assert_eq!(gaps.taken(1, 93), 0);
+        // Each publisher has its own numbers; a late first sample is no loss.
+        assert_eq!(gaps.taken(2, 500), 0);
+        assert_eq!(gaps.taken(2, 502), 1);
+        assert_eq!(gaps.taken(1, 94), 0);
+        // A repeated or older number loses nothing and does not move the mark back.
+        assert_eq!(gaps.taken(1, 94), 0);
+        assert_eq!(gaps.taken(1, 10), 0);
+        assert_eq!(gaps.taken(1, 96), 1);
+        let w = lost(
+            "/wrt/contact_observation",
+            26,
+            100,
+            "their observations are not in the belief",
+        );
+        assert!(
+            w.contains("lost 26 message(s) on /wrt/contact_observation")
+                && w.contains("queue_depth (100)"),
+            "{w}"
+        );
+    }
+
+    #[test]
+    fn sample_gaps_follow_a_bounded_number_of_publishers() {
+        let mut gaps = SampleGaps::default();
+        for p in 0..MAX_TRACKED_PUBLISHERS {
+            assert_eq!(gaps.taken(p, 1), 0);
+        }
+        assert_eq!(gaps.last.len(), MAX_TRACKED_PUBLISHERS);
+        // One more starts over: bounded, and the next gap of a new start is counted again.
+        assert_eq!(gaps.taken(MAX_TRACKED_PUBLISHERS, 1), 0);
+        assert_eq!(gaps.last.len(), 1);
+        assert_eq!(gaps.taken(0, 5), 0);
+        assert_eq!(gaps.taken(0, 7), 1);
     }
 
     #[test]

@@ -15,13 +15,22 @@ launch-scripts/isolate with the test venv:
 - The belief_estimator (the probe backend, config/belief_estimator.yaml) gets a prior, then from
   rclpy a ContactObservation every 1/CONTACT_HZ s, its TrajectoryCommand one period before (the
   readings of tests/ros/bench_estimator_latency.py, alternating), each answered by a /wrt/belief
-  naming it (`command_id`). Keeping up means every contact is answered and the latency of the last
-  quarter of the window is that of the first: a growing queue would show as a growing latency.
+  naming it (`command_id`). Keeping up means every contact is answered, none waited (below), and
+  the latency of the last quarter of the window is that of the first: a growing queue would show
+  as a growing latency.
+- Never more than the estimator's `queue_depth` (config/belief_estimator.yaml) contacts are
+  unanswered: a reliable, volatile subscription holds that many, and KEEP_LAST drops the oldest
+  of any more while the node is busy (a debug estimator on a loaded machine spends seconds on
+  the wide prior's first updates: "rclpy missed /wrt/belief answers"). A contact due while the
+  queue is full waits (`held_back`): a failure, except with --smoke, where only that the bench
+  runs is checked, not how fast. A loss the estimator reports (its `lost N message(s)` warning)
+  fails in both modes.
 - CPU per node: user + system time from /proc/PID/stat over the load window, as a share of one
   core.
 
-Prints one JSON object on stdout; exits 1 if a state message was not recorded or a contact not
-answered. `--smoke` (for CI: it checks that the bench runs, not how fast) is `--seconds 3`.
+Prints one JSON object on stdout; exits 1 if a state message was not recorded, a contact not
+answered or reported lost, or (without --smoke) a contact held back. `--smoke` (for CI: it
+checks that the bench runs, not how fast) is `--seconds 3`.
 """
 
 import argparse
@@ -33,6 +42,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -49,6 +60,15 @@ STATE_TOPICS = ["/wam/joint_states", "/bhand/joint_states", "/wam/pose", "/tf"]
 # The belief_estimator's frame on /tf (nodes/src/tf.rs), not one of sim_arm's state messages.
 ESTIMATE_FRAME = "wrt/object_estimate"
 TICK = os.sysconf("SC_CLK_TCK")
+ESTIMATOR_PARAMS = "config/belief_estimator.yaml"
+# The estimator's warning for messages its subscription dropped (nodes/src/wire.rs `lost`).
+LOST = re.compile(r"lost (\d+) message\(s\) on (\S+)")
+
+
+def queue_depth(params_file):
+    """The belief_estimator's `queue_depth` in `params_file` (ROS 2 params-file layout)."""
+    params = yaml.safe_load((ROOT / params_file).read_text())
+    return int(next(iter(params.values()))["ros__parameters"]["queue_depth"])
 
 
 def cpu_seconds(pid):
@@ -88,6 +108,7 @@ def main():
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     bins = Path(a.bin_dir)
+    depth = queue_depth(ESTIMATOR_PARAMS)
 
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "load"
@@ -95,7 +116,7 @@ def main():
             [str(bins / "bag_recorder"), "--output", str(bag), "--topics", ",".join(STATE_TOPICS)], env
         )
         est = NodeProcess(
-            [str(bins / "belief_estimator"), "--ros-args", "--params-file", "config/belief_estimator.yaml"], env
+            [str(bins / "belief_estimator"), "--ros-args", "--params-file", ESTIMATOR_PARAMS], env
         )
         procs = [rec, est]
         try:
@@ -153,6 +174,7 @@ def main():
                 ex.spin_once(timeout_sec=0.01)
 
         sent, commanded = {}, set()
+        held_back, held_seconds = 0, 0.0
         try:
             spin_until(
                 lambda: all(p.get_subscription_count() > 0 for p in (estimate_pub, command_pub, contact_pub))
@@ -181,6 +203,16 @@ def main():
                     ex.spin_once(timeout_sec=max(0.0, next_at - now))
                     continue
                 i = next_id
+                if len(sent) - sum(1 for j in sent if j in answered) >= depth:
+                    # The estimator's queue is full: one more would drop the oldest unread.
+                    held_back += 1
+                    held_from = time.monotonic()
+                    spin_until(lambda: len(sent) - sum(1 for j in sent if j in answered) < depth,
+                               "room in the estimator's queue", a.timeout)
+                    held_seconds += time.monotonic() - held_from
+                    # The schedule starts again from here, rather than catching up in a burst.
+                    next_at = time.monotonic()
+                    continue
                 # Each command one period before its contact (the arm runs in between): the node
                 # reads the two topics in any order, and refuses a contact for a command it has
                 # not received.
@@ -240,6 +272,10 @@ def main():
         expected = published - mark[0] + 1
         recorded = {t: sum(1 for x in v if x >= mark[1]) for t, v in stamps.items()}
 
+    lost_reported = {}
+    for line in est.lines:
+        for n, topic in LOST.findall(line):
+            lost_reported[topic] = lost_reported.get(topic, 0) + int(n)
     latencies = [answered[i] - sent[i] for i in sorted(sent)]
     js = sorted(stamps["/wam/joint_states"])
     rate = round((len(js) - 1) / ((js[-1] - js[0]) / 1e9), 1) if len(js) > 1 else 0.0
@@ -258,11 +294,15 @@ def main():
         "contact_to_belief": summary(latencies),
         "first_quarter": summary(latencies[:quarter]),
         "last_quarter": summary(latencies[-quarter:]),
+        "queue_depth": depth,
+        "held_back": {"contacts": held_back, "seconds": round(held_seconds, 3)},
+        "estimator_lost": lost_reported,
         "cpu_percent_of_one_core": cpu,
         "smoke": a.smoke,
     }
     print(json.dumps(result))
-    sys.exit(0 if lost == 0 and result["answered"] == len(sent) else 1)
+    ok = lost == 0 and result["answered"] == len(sent) and not lost_reported and (a.smoke or held_back == 0)
+    sys.exit(0 if ok else 1)
 
 
 if __name__ == "__main__":

@@ -228,6 +228,14 @@ impl Health {
         *self.refused.entry(topic.to_owned()).or_default() += 1;
     }
 
+    /// Counts `n` messages on `topic` that the node never got to use (dropped from a
+    /// subscription's queue before the node took them: [`crate::wire::SampleGaps`]) with the
+    /// refused ones: the node did not act on them either.
+    pub fn lost(&mut self, topic: &str, n: u64) {
+        let count = self.refused.entry(topic.to_owned()).or_default();
+        *count = count.saturating_add(n);
+    }
+
     /// Every message refused so far.
     pub fn refused_total(&self) -> u64 {
         self.refused.values().sum()

@@ -1,7 +1,7 @@
 //! The `belief_estimator` node's parameters and its run loop.
 
 use futures::StreamExt;
-use ros2_client::ParameterValue;
+use ros2_client::{Gid, MessageInfo, ParameterValue};
 use wrt::policy::WrtModels;
 use wrt_msgs::RosType;
 use wrt_msgs::geometry_msgs::PoseWithCovarianceStamped;
@@ -21,7 +21,7 @@ use crate::topics::{
     BELIEF, BELIEF_MARKERS, CONTACT_OBSERVATION, INITIAL_ESTIMATE, POSE_ESTIMATE, TF,
     TRAJECTORY_COMMAND,
 };
-use crate::wire::DEFAULT_QUEUE_DEPTH;
+use crate::wire::{DEFAULT_QUEUE_DEPTH, SampleGaps};
 use crate::{Error, Result};
 
 /// The node's default name (`-r __node:=...` changes it).
@@ -240,6 +240,22 @@ async fn run_with<M: WrtModels + ContactReader>(
     let mut contacts = std::pin::pin!(contact_sub.async_stream());
     let mut diagnostics = Diagnostics::new(&mut node, ESTIMATOR_TASK)?;
     let mut health = Health::default();
+    // KEEP_LAST drops the oldest queued commands and contacts, silently, once more than `depth`
+    // wait while the node is busy (bench_load, debug build on a loaded machine): the gaps in
+    // each publisher's numbers say how many, and the node says so.
+    let (mut command_gaps, mut contact_gaps) = (SampleGaps::default(), SampleGaps::default());
+    let dropped = |node: &RosNode,
+                   health: &mut Health,
+                   gaps: &mut SampleGaps<Gid>,
+                   info: &MessageInfo,
+                   topic: &str,
+                   then: &str| {
+        let lost = gaps.taken(info.publisher_gid(), info.sequence_number());
+        if lost > 0 {
+            health.lost(topic, lost);
+            node.log.warn(&crate::wire::lost(topic, lost, depth, then));
+        }
+    };
     node.log.info(&format!(
         "belief estimator {} up: {} WRTs, {} grid cells; waiting for {INITIAL_ESTIMATE}",
         node.names.fully_qualified(),
@@ -275,13 +291,16 @@ async fn run_with<M: WrtModels + ContactReader>(
             },
             Some(m) = commands.next() => {
                 match m {
-                    Ok((msg, _)) => if let Err(r) = est.on_command(&msg) { health.refused(TRAJECTORY_COMMAND); node.log.warn(&r.0) },
+                    Ok((msg, info)) => {
+                        dropped(&node, &mut health, &mut command_gaps, &info, TRAJECTORY_COMMAND, "their contacts will be refused as answers to unknown commands");
+                        if let Err(r) = est.on_command(&msg) { health.refused(TRAJECTORY_COMMAND); node.log.warn(&r.0) }
+                    }
                     Err(e) => { health.refused(TRAJECTORY_COMMAND); node.log.warn(&format!("{TRAJECTORY_COMMAND}: unreadable message: {e:?}")) }
                 }
                 false
             },
             Some(m) = contacts.next() => match m {
-                Ok((msg, _)) => { let received = std::time::Instant::now(); match est.on_contact(&msg) {
+                Ok((msg, info)) => { let received = std::time::Instant::now(); dropped(&node, &mut health, &mut contact_gaps, &info, CONTACT_OBSERVATION, "their observations are not in the belief and their commands get no answer"); match est.on_contact(&msg) {
                     Ok(ContactOutcome::Updated(r)) => {
                         contact_at = Some(received);
                         let b = est.belief().expect("an update needs a belief");
