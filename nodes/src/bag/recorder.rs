@@ -280,12 +280,43 @@ fn now_ns() -> u64 {
         .unwrap_or(0)
 }
 
-async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>, log: Arc<Logger>) {
-    let stream = reader.as_async_stream();
-    futures::pin_mut!(stream);
-    while let Some(r) = stream.next().await {
-        match r {
-            Ok(dcc) => {
+async fn read_topic(
+    reader: RawReader,
+    topic: TopicId,
+    tx: mpsc::Sender<Cmd>,
+    log: Arc<Logger>,
+    mut stop: tokio::sync::watch::Receiver<bool>,
+) {
+    {
+        let stream = reader.as_async_stream();
+        futures::pin_mut!(stream);
+        loop {
+            let r = tokio::select! {
+                biased;
+                _ = stop.wait_for(|stop| *stop) => break,
+                r = stream.next() => match r {
+                    Some(r) => r,
+                    None => return,
+                },
+            };
+            match r {
+                Ok(dcc) => {
+                    if tx
+                        .send(Cmd::Write(topic, now_ns(), dcc.into_value().0))
+                        .is_err()
+                    {
+                        return;
+                    }
+                }
+                Err(e) => log.warn(&format!("read: {e:?}")),
+            }
+        }
+    }
+    // Stopped: what DDS has received and this task not yet taken (it lags under load) goes into
+    // the bag too, not away with the process.
+    loop {
+        match reader.try_take_one() {
+            Ok(Some(dcc)) => {
                 if tx
                     .send(Cmd::Write(topic, now_ns(), dcc.into_value().0))
                     .is_err()
@@ -293,6 +324,7 @@ async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>, lo
                     return;
                 }
             }
+            Ok(None) => return,
             Err(e) => log.warn(&format!("read: {e:?}")),
         }
     }
@@ -349,6 +381,7 @@ pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()>
     let mut signals = Signals::install()?;
     let mut done: BTreeSet<String> = BTreeSet::new();
     let mut tasks = Vec::new();
+    let (stop, stopped) = tokio::sync::watch::channel(false);
     let mut poll = tokio::time::interval(DISCOVERY_PERIOD);
     loop {
         tokio::select! {
@@ -414,14 +447,17 @@ pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()>
                 id,
                 tx.clone(),
                 log.clone(),
+                stopped.clone(),
             )));
         }
         if thread.is_finished() {
             return Err(writer_stopped());
         }
     }
-    for t in &tasks {
-        t.abort();
+    // Each reader hands over what it holds before the bag is finished.
+    stop.send_replace(true);
+    for t in tasks {
+        let _ = t.await;
     }
     let (reply, answer) = tokio::sync::oneshot::channel();
     tx.send(Cmd::Stop(reply)).ok();

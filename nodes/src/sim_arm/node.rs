@@ -29,9 +29,11 @@ use crate::topics::{
 use crate::wire::DEFAULT_QUEUE_DEPTH;
 use crate::{Error, Result};
 
-/// How long the node waits between its last message and its exit on SIGINT or SIGTERM, so that
-/// DDS repairs what reliable readers missed of the last samples.
-pub const SHUTDOWN_DRAIN: std::time::Duration = std::time::Duration::from_millis(200);
+/// The most the node waits on SIGINT or SIGTERM, before it exits, for every matched reliable
+/// reader to acknowledge its last messages (DDS repairs what they missed meanwhile). It exits as
+/// soon as they have, at once in the usual case; the bound is for a reader that never answers
+/// (one that died and whose lease has not expired yet).
+pub const SHUTDOWN_DRAIN: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// Every this many state messages, sim_arm keeps the stamp of one for its shutdown summary.
 const CHECKPOINT_EVERY: u64 = 1000;
@@ -374,7 +376,25 @@ pub async fn run(mut node: RosNode, arm: SimArm) -> Result<()> {
                 ));
                 // Reliable readers may still be asking for the last samples; the DDS threads
                 // answer them while this task waits, instead of the process taking them along.
-                tokio::time::sleep(SHUTDOWN_DRAIN).await;
+                // A fixed sleep (0.2 s) was too short for a recorder starved of CPU: it lost
+                // the last joint states (tests/ros/bench_load.py on a loaded machine).
+                let acked = async {
+                    futures::join!(
+                        estimate_pub.wait_for_all_acked(),
+                        wam_pub.wait_for_all_acked(),
+                        bhand_pub.wait_for_all_acked(),
+                        pose_pub.wait_for_all_acked(),
+                        contact_pub.wait_for_all_acked(),
+                        description_pub.wait_for_all_acked(),
+                        tf_pub.wait_for_all_acked(),
+                        tf_static_pub.wait_for_all_acked(),
+                    )
+                };
+                if tokio::time::timeout(SHUTDOWN_DRAIN, acked).await.is_err() {
+                    node.log.warn(&format!(
+                        "not every reader acknowledged the last messages within {SHUTDOWN_DRAIN:?}: exiting anyway"
+                    ));
+                }
                 break;
             }
             Some(m) = commands.next() => match m {

@@ -73,6 +73,21 @@ impl<M: Serialize> Publisher<M> {
       .await
       .map_err(Into::into)
   }
+
+  /// Waits until every matched reliable subscription has acknowledged every
+  /// message published so far (rclcpp's `Publisher::wait_for_all_acked`, DDS
+  /// `wait_for_acknowledgments`); at once for a best-effort publisher. Resolves
+  /// to `Ok(true)` then. It may wait forever for a subscription that never
+  /// acknowledges, so the caller bounds it with its own runtime's timeout
+  /// (ros2-client has no timer of its own). For a process about to exit: its
+  /// last messages are repaired while it waits, instead of leaving with it.
+  pub async fn wait_for_all_acked(&self) -> WriteResult<bool, ()> {
+    self
+      .datawriter
+      .async_wait_for_acknowledgments()
+      .await
+      .map_err(Into::into)
+  }
 }
 // ----------------------------------------------------
 // ----------------------------------------------------
