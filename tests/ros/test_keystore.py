@@ -1,5 +1,6 @@
 """launch-scripts/keystore: an SROS2-layout keystore for the node set, its documents signed, its
-grants those of the endpoint tables (docs/qos.md), made idempotently. No DDS is opened."""
+grants those of the endpoint tables (docs/qos.md), made idempotently; over a keystore made by
+sros2 itself (tests/ros/sros2_keystore.py), what sros2 made is kept. No DDS is opened."""
 
 import os
 import subprocess
@@ -9,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT
+from sros2_keystore import ros2_security
 
 KEYSTORE = str(ROOT / "launch-scripts" / "keystore")
 ENCLAVES = ["/wrt/sim_arm", "/wrt/belief_estimator", "/wrt/wrt_selector", "/wrt/bag_recorder"]
@@ -267,6 +269,49 @@ def test_an_existing_keystore_with_two_cas_is_kept(tmp_path):
     assert signed_content(arm / "permissions.p7s", perm) is not None
     assert signed_content(arm / "permissions.p7s", ident) is None
     assert signed_content(tmp_path / "enclaves/governance.p7s", perm) is not None
+
+
+def test_governance_is_sros2s_byte_for_byte_so_an_sros2_keystore_keeps_its_own(tmp_path):
+    """The bug: the script's governance.xml said what sros2's says but not in its bytes (an XML
+    declaration, other indentation), so over a keystore made by `ros2 security create_keystore`
+    it replaced sros2's governance and signed it again."""
+    ours, theirs = tmp_path / "ours", tmp_path / "sros2"
+    assert keystore("--domain", "17", ours).returncode == 0
+    ros2_security("create_keystore", theirs, domain=17)
+    assert (ours / "enclaves/governance.xml").read_bytes() == \
+        (theirs / "enclaves/governance.xml").read_bytes()
+
+
+def test_an_sros2_keystore_is_kept_and_gets_the_node_sets_enclaves(tmp_path):
+    """`ros2 security create_keystore` and `create_enclave` for /talker (not of the set) and
+    /wrt/sim_arm (of the set, with sros2's grant of everything): the script keeps every file
+    sros2 made, except /wrt/sim_arm's permissions, narrowed to the tables' grant (its key and
+    certificate are kept); it adds the other three enclaves, signed by sros2's CA."""
+    ros2_security("create_keystore", tmp_path, domain=0)
+    for e in ["/talker", "/wrt/sim_arm"]:
+        ros2_security("create_enclave", tmp_path, e, domain=0)
+    arm = tmp_path / "enclaves/wrt/sim_arm"
+    assert "<topic>rt/*</topic>" in (arm / "permissions.xml").read_text()
+    before = snapshot(tmp_path)
+    r = keystore(tmp_path)
+    assert r.returncode == 0, r.stderr
+    narrowed = [f"enclaves/wrt/sim_arm/{f}" for f in ["permissions.xml", "permissions.p7s"]]
+    added = [f"enclaves{e}/{f}" for e in ENCLAVES if e != "/wrt/sim_arm" for f in ENCLAVE_FILES]
+    assert made(r.stdout) == sorted(narrowed + added), r.stdout
+    after = snapshot(tmp_path)
+    assert {k: after.get(k) for k in before if k not in narrowed} == \
+        {k: v for k, v in before.items() if k not in narrowed}
+    assert "<topic>rt/*</topic>" not in (arm / "permissions.xml").read_text()
+    ca = tmp_path / "public/ca.cert.pem"
+    for e in ENCLAVES:
+        d = tmp_path / ("enclaves" + e)
+        assert openssl("verify", "-CAfile", ca, d / "cert.pem").returncode == 0, e
+        assert signed_content(d / "permissions.p7s", ca) == (d / "permissions.xml").read_text()
+        assert grant((d / "permissions.xml").read_text())["not_after"] == \
+            cert_date(d / "cert.pem", "-enddate")
+    again = keystore(tmp_path)
+    assert again.returncode == 0 and made(again.stdout) == [], again.stdout
+    assert snapshot(tmp_path) == after
 
 
 @pytest.mark.parametrize("args, message", [
