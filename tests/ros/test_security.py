@@ -1,10 +1,12 @@
 """SROS2: the nodes under ROS_SECURITY_* (nodes/src/ros/security.rs), with keystores made by
-launch-scripts/keystore. A node refuses to start under Enforce without its enclave's files,
+launch-scripts/keystore and by sros2 itself (`ros2 security create_keystore` / `create_enclave`,
+tests/ros/sros2_keystore.py). A node refuses to start under Enforce without its enclave's files,
 with an expired certificate, a certificate of another CA or a permissions document whose
 signature fails, naming the reason; an unsecured participant (rclpy: the Fast DDS of the wheels
 has no security) neither reads a secured sim_arm's joint states nor gets a command executed."""
 
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -14,8 +16,10 @@ import pytest
 import yaml
 from conftest import ROOT, NodeProcess
 from peer import LATCHED, Peer, exe
+from sros2_keystore import ros2_security
 from sensor_msgs.msg import JointState
 from test_episode import EPISODE_DEADLINE, OBJECT, SEED, coarse_params  # noqa: F401 (a fixture)
+from test_keystore import ENCLAVES
 from wrt_msgs.msg import Belief, TrajectoryCommand
 
 KEYSTORE = str(ROOT / "launch-scripts" / "keystore")
@@ -312,3 +316,60 @@ def test_a_secured_episode_succeeds_and_is_recorded_in_the_recorders_enclave(
     assert topics.get("/wrt/trajectory_command") == attempts, topics
     assert topics.get("/wrt/contact_observation", 0) >= attempts, topics
     assert topics.get("/wrt/belief", 0) >= 1 and topics.get("/wam/joint_states", 0) > 0, topics
+
+
+@pytest.mark.parametrize("maker", ["sros2", "sros2, completed by launch-scripts/keystore"])
+def test_a_secured_episode_succeeds_in_a_keystore_made_by_sros2(
+    dds_domain, coarse_params, tmp_path, maker
+):
+    """A keystore made by sros2 0.13.0's own code, as `ros2 security create_keystore DIR` and
+    `create_enclave DIR /wrt/<node>` for each node make it (every enclave granted every topic),
+    used as it is (episode --keep-keystore); or one where sros2 made only an enclave /talker,
+    completed with the node set's enclaves by launch-scripts/keystore, which leaves what sros2
+    made as it was. The three nodes run Enforce in their enclaves and the episode succeeds; an
+    unsecured rclpy participant spinning (and commanding) through it sees none of it."""
+    ks = tmp_path / "ks"
+    ros2_security("create_keystore", ks, domain=dds_domain)
+    enclaves = ENCLAVES if maker == "sros2" else ["/talker"]
+    for e in enclaves:
+        ros2_security("create_enclave", ks, e, domain=dds_domain)
+    keep = ["--keep-keystore"] if maker == "sros2" else []
+    sros2_made = {p: p.read_bytes() for p in ks.rglob("*") if p.is_file()}
+    intruder = Intruder(dds_domain)
+    try:
+        episode = subprocess.Popen(
+            [str(ROOT / "launch-scripts/episode"), "--object", OBJECT, "--seed", str(SEED),
+             "--level", "1", "--params-file", str(coarse_params), "--keystore", str(ks), *keep,
+             "--debug"],
+            cwd=ROOT, env=dict(os.environ, ROS_DOMAIN_ID=str(dds_domain)),
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )
+        try:
+            deadline = time.monotonic() + EPISODE_DEADLINE
+            while episode.poll() is None:
+                assert time.monotonic() < deadline, "the episode did not end"
+                intruder.attack(0.2)
+        finally:
+            if episode.poll() is None:
+                episode.terminate()
+            out, err = episode.communicate()
+        assert intruder.joints == [] and intruder.beliefs == []
+        assert intruder.node.count_publishers("/wam/joint_states") == 0
+    finally:
+        intruder.close()
+    assert episode.returncode == 0, f"{out}\n{err}"
+    assert out.strip().splitlines()[-1] == "outcome: success", out
+    assert f"secured: SROS2 keystore {ks}" in err
+    logs = Path(re.search(r"logs in (\S+)", err).group(1))
+    for node in ["sim_arm", "belief_estimator", "wrt_selector"]:
+        log = (logs / f"{node}.err").read_text()
+        assert "UNSECURED" not in log and "SROS2" not in log, log
+    shutil.rmtree(logs)
+    if maker == "sros2":
+        assert "kept as it is (--keep-keystore)" in err
+        assert {p: p.read_bytes() for p in ks.rglob("*") if p.is_file()} == sros2_made
+    else:
+        # sros2's CA, governance and enclave kept, byte for byte; the set's enclaves added
+        assert {p: p.read_bytes() for p in sros2_made} == sros2_made
+        for e in ENCLAVES:
+            assert (ks / f"enclaves{e}/permissions.p7s").is_file()
