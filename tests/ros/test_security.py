@@ -373,3 +373,16 @@ def test_a_secured_episode_succeeds_in_a_keystore_made_by_sros2(
         assert {p: p.read_bytes() for p in sros2_made} == sros2_made
         for e in ENCLAVES:
             assert (ks / f"enclaves{e}/permissions.p7s").is_file()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--keep-keystore"], "--keep-keystore needs --keystore DIR"),
+    (["--keystore", "no-such-dir", "--keep-keystore"],
+     "--keep-keystore: the keystore 'no-such-dir' is not a folder"),
+])
+def test_episode_keep_keystore_usage_errors_are_named(tmp_path, args, message):
+    r = subprocess.run([str(ROOT / "launch-scripts/episode"), *args], capture_output=True,
+                       text=True, timeout=60, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr, r.stderr
+    assert not (tmp_path / "no-such-dir").exists()
