@@ -6,15 +6,13 @@
 //! keys, certificates and S/MIME signatures with openssl, in the layout of
 //! `ros2 security create_keystore` / `create_enclave` (sros2).
 //!
-//! The DDS names follow ROS 2's mapping (rmw, ros2-client's `Name::to_dds_name`, sros2's
-//! `permissions.xsl`): a topic `/x` is `rt/x`; a service `/s` is `rq/sRequest` and `rr/sReply`;
-//! an action `/a` is the services `a/_action/{send_goal,cancel_goal,get_result}` and the topics
-//! `a/_action/{feedback,status}`. Every participant also reads and writes `ros_discovery_info`
-//! (the node list of `rmw_dds_common`, no prefix), as sros2 grants for rmw_fastrtps.
+//! The DDS names follow ROS 2's mapping ([`crate::graph::dds_topics`]). Every participant also
+//! reads and writes `ros_discovery_info` (the node list of `rmw_dds_common`, no prefix), as
+//! sros2 grants for rmw_fastrtps.
 
 use crate::endpoints::{EVERY_NODE, NodeEndpoints, TABLE, node_set_topics};
 use crate::ros::names::Names;
-use crate::ros::qos::{Endpoint, EndpointQos, Kind};
+use crate::ros::qos::{Endpoint, EndpointQos};
 use crate::{Error, Result};
 
 /// The namespace of the node set's enclaves: the node `sim_arm` runs in the enclave
@@ -29,24 +27,21 @@ pub fn enclave(node: &str) -> String {
     format!("{ENCLAVE_NAMESPACE}/{node}")
 }
 
-/// The enclaves of the node set, one per node of [`TABLE`], in its order.
+/// The test and bench tools that join a secured graph under an enclave of their own (not a
+/// node of the set): `graph_watcher` (nodes/examples/graph_watcher.rs), which only watches
+/// discovery, so its grant is what ros2-client makes for every node.
+pub const TOOLS: [&str; 1] = ["graph_watcher"];
+
+/// The enclaves of the keystore: one per node of [`TABLE`], in its order, then one per
+/// [`TOOLS`].
 pub fn enclaves() -> Vec<String> {
-    nodes().into_iter().map(enclave).collect()
+    nodes().into_iter().chain(TOOLS).map(enclave).collect()
 }
 
 /// The nodes of the set, each once, in [`TABLE`]'s order (a node's rows may come in several
 /// groups of the table).
 fn nodes() -> Vec<&'static str> {
-    let mut out: Vec<&'static str> = Vec::new();
-    for n in TABLE
-        .iter()
-        .filter(|n| n.node != crate::endpoints::EVERY_NODE_NAME)
-    {
-        if !out.contains(&n.node) {
-            out.push(n.node);
-        }
-    }
-    out
+    crate::graph::set_nodes()
 }
 
 /// Every endpoint of node `node`, from all its groups of [`TABLE`].
@@ -68,33 +63,7 @@ pub struct Grant {
 
 impl Grant {
     fn add(&mut self, e: &Endpoint, names: &Names) -> Result<()> {
-        let fqn = names.expand(e.name)?;
-        let (publish, subscribe): (Vec<String>, Vec<String>) = match e.kind {
-            Kind::Publisher => (vec![format!("rt{fqn}")], vec![]),
-            Kind::Subscription => (vec![], vec![format!("rt{fqn}")]),
-            Kind::Server => (
-                vec![format!("rr{fqn}Reply")],
-                vec![format!("rq{fqn}Request")],
-            ),
-            Kind::Client => (
-                vec![format!("rq{fqn}Request")],
-                vec![format!("rr{fqn}Reply")],
-            ),
-            Kind::ActionServer => {
-                let services = ["cancel_goal", "get_result", "send_goal"];
-                let mut publish: Vec<String> = services
-                    .iter()
-                    .map(|s| format!("rr{fqn}/_action/{s}Reply"))
-                    .collect();
-                publish.push(format!("rt{fqn}/_action/feedback"));
-                publish.push(format!("rt{fqn}/_action/status"));
-                let subscribe = services
-                    .iter()
-                    .map(|s| format!("rq{fqn}/_action/{s}Request"))
-                    .collect();
-                (publish, subscribe)
-            }
-        };
+        let (publish, subscribe) = crate::graph::dds_topics(e, names)?;
         self.publish.extend(publish);
         self.subscribe.extend(subscribe);
         Ok(())
@@ -112,17 +81,18 @@ impl Grant {
 /// The grant of the node `node` of the set, in namespace `/` under its default name: its own
 /// endpoints, those ros2-client makes for every node ([`EVERY_NODE`]) and
 /// [`ROS_DISCOVERY_INFO`]. The bag recorder reads the topics it records by default
-/// ([`node_set_topics`]); recording others needs a wider permissions document.
+/// ([`node_set_topics`]); recording others needs a wider permissions document. A tool of
+/// [`TOOLS`] has no rows of its own: its grant is [`EVERY_NODE`] and [`ROS_DISCOVERY_INFO`].
 ///
 /// # Errors
-/// [`ErrorKind::Name`](crate::ErrorKind::Name) when `node` is not a node of the set, naming it
-/// and the nodes there are.
+/// [`ErrorKind::Name`](crate::ErrorKind::Name) when `node` is neither a node of the set nor a
+/// tool, naming it and those there are.
 pub fn grant(node: &str) -> Result<Grant> {
-    let known = nodes();
+    let known: Vec<&str> = nodes().into_iter().chain(TOOLS).collect();
     if !known.contains(&node) {
         return Err(Error::name(
             node,
-            format!("is not a node of the set ({})", known.join(", ")),
+            format!("is not a node of the set or a tool ({})", known.join(", ")),
         ));
     }
     let names = Names::new("/", node, &[])?;
@@ -146,13 +116,14 @@ pub fn grant(node: &str) -> Result<Grant> {
     Ok(g.finish())
 }
 
-/// The node of the set whose enclave is `enclave` (`/wrt/<node>`).
+/// The node of the set (or the tool) whose enclave is `enclave` (`/wrt/<node>`).
 ///
 /// # Errors
 /// [`ErrorKind::Name`](crate::ErrorKind::Name) naming `enclave` and the set's enclaves.
 pub fn node_of_enclave(enclave: &str) -> Result<&'static str> {
     nodes()
         .into_iter()
+        .chain(TOOLS)
         .find(|n| self::enclave(n) == enclave)
         .ok_or_else(|| {
             Error::name(
@@ -261,9 +232,15 @@ mod tests {
                 "/wrt/sim_arm",
                 "/wrt/belief_estimator",
                 "/wrt/wrt_selector",
-                "/wrt/bag_recorder"
+                "/wrt/bag_recorder",
+                "/wrt/graph_watcher"
             ]
         );
+        // the watcher only watches: what every node has, nothing of the set's topics
+        let w = grant("graph_watcher").unwrap();
+        assert!(w.subscribe.contains(&ROS_DISCOVERY_INFO.to_owned()));
+        assert!(w.publish.contains(&"rt/rosout".to_owned()));
+        assert!(!w.subscribe.iter().any(|t| t.starts_with("rt/wrt/")), "{w:?}");
         for e in enclaves() {
             assert_eq!(enclave(node_of_enclave(&e).unwrap()), e);
         }

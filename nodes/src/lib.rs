@@ -25,6 +25,8 @@
 //!   who subscribes.
 //! - [`endpoints`]: every node's topics and services with their QoS, the table `docs/qos.md`
 //!   shows.
+//! - [`graph`]: the graph a complete node set shows, from those tables, and what a participant
+//!   still misses of it (the `graph_watcher` tool, the selector's check before an episode).
 //! - [`parameters`]: every node's parameters as `describe_parameters` answers them, the table
 //!   `docs/parameters.md` shows.
 //! - [`replay`]: a recorded bag fed through the estimator again, each recorded belief checked
@@ -41,6 +43,7 @@ pub mod convert;
 pub mod diagnostics;
 pub mod endpoints;
 pub mod error;
+pub mod graph;
 pub mod estimator;
 pub mod keystore;
 pub mod parameters;

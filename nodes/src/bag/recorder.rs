@@ -308,7 +308,7 @@ async fn read_topic(reader: RawReader, topic: TopicId, tx: mpsc::Sender<Cmd>, lo
 /// (a write error) or the bag cannot be finished.
 pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()> {
     let mut diagnostics = Diagnostics::new(&mut node, RECORDER_TASK)?;
-    let RosNode { node, log, .. } = node;
+    let RosNode { mut node, log, .. } = node;
     let log = Arc::new(log);
     let mut defs = Definitions::new();
     for d in &cfg.definitions {
@@ -407,6 +407,8 @@ pub async fn record(cfg: Config, ctx: &Context, mut node: RosNode) -> Result<()>
                     continue;
                 }
             };
+            // Listed under this node in the ROS graph, as a typed subscription would be.
+            node.announce_reader(reader.guid());
             note(&|r| r.subscribed(topic));
             log.info(&format!("recording {topic} ({type_name})"));
             tasks.push(tokio::spawn(read_topic(

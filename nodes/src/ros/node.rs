@@ -192,6 +192,18 @@ impl RosNode {
             .map_err(|e| Error::ros(format!("topic {full}"), e))
     }
 
+    /// What of `want` this node's participant does not see yet ([`crate::graph::missing`] over
+    /// the nodes other participants announced and the endpoints SEDP reported); empty when the
+    /// graph is complete.
+    pub fn missing(&self, want: &[crate::graph::Expected]) -> Vec<String> {
+        crate::graph::missing(
+            want,
+            &self.node.discovered_nodes(),
+            &self.participant.discovered_readers(),
+            &self.participant.discovered_writers(),
+        )
+    }
+
     /// `name` resolved under the node's namespace and remaps, as text and as ros2-client's name.
     fn ros_name(&self, name: &str) -> Result<(String, Name)> {
         let full = self.names.resolve(name)?;

@@ -84,6 +84,17 @@ impl NodeEntitiesInfo {
     self.name.fully_qualified_name()
   }
 
+  /// The GIDs of the node's DataReaders (subscriptions, and the request and reply readers of
+  /// its services and clients), as the node announced them.
+  pub fn reader_gids(&self) -> &[Gid] {
+    &self.reader_gid_seq
+  }
+
+  /// The GIDs of the node's DataWriters, as the node announced them.
+  pub fn writer_gids(&self) -> &[Gid] {
+    &self.writer_gid_seq
+  }
+
   pub fn add_writer(&mut self, gid: Gid) {
     if !self.writer_gid_seq.contains(&gid) {
       self.writer_gid_seq.push(gid);

@@ -775,6 +775,15 @@ impl Node {
     }
   }
 
+  /// Announces `reader`, a DataReader made directly on this node's DomainParticipant (one
+  /// that the typed `create_subscription` cannot make, such as a reader of raw CDR whose type
+  /// is known only at run time), as this node's in `ros_discovery_info`, as
+  /// `create_subscription` does for its own: rcl's graph (`ros2 node info`,
+  /// `get_subscriber_names_and_types_by_node`) then lists it under this node.
+  pub fn announce_reader(&mut self, reader: GUID) {
+    self.add_reader(reader.into());
+  }
+
   fn add_reader(&mut self, reader: Gid) {
     self.readers.insert(reader);
     if !self.suppress_node_info_updates {
@@ -852,6 +861,22 @@ impl Node {
   }
 
   // ///////////////////////////////////////////////////
+
+  /// The nodes of the other participants, as their latest `ros_discovery_info` samples
+  /// announced them (names, and the GIDs of their readers and writers): the node half of rcl's
+  /// graph cache. Joined with [`rustdds::DomainParticipant::discovered_readers`] and
+  /// `discovered_writers`, it says which topics each node has, as `ros2 node info` does.
+  /// Filled by the spinner: empty without one.
+  pub fn discovered_nodes(&self) -> Vec<NodeEntitiesInfo> {
+    self
+      .external_nodes
+      .lock()
+      .unwrap()
+      .values()
+      .flatten()
+      .cloned()
+      .collect()
+  }
 
   /// Get an async Receiver for discovery events.
   ///
