@@ -2,14 +2,18 @@
 launch-scripts/keystore. A node refuses to start under Enforce without its enclave's files,
 with an expired certificate, a certificate of another CA or a permissions document whose
 signature fails, naming the reason; an unsecured participant (rclpy: the Fast DDS of the wheels
-has no security) neither reads a secured sim_arm's joint states nor gets a command executed."""
+has no security) neither reads a secured sim_arm's joint states nor gets a command executed.
+Secured discovery completes to the full graph (as the Rust graph_watcher sees it), and a node
+that is not admitted leaves a partial graph that the selector and the watcher name."""
 
+import json
 import os
 import shutil
 import subprocess
 import time
 from pathlib import Path
 
+import discovery_stress as stress
 import pytest
 import yaml
 from conftest import ROOT, NodeProcess
@@ -312,3 +316,73 @@ def test_a_secured_episode_succeeds_and_is_recorded_in_the_recorders_enclave(
     assert topics.get("/wrt/trajectory_command") == attempts, topics
     assert topics.get("/wrt/contact_observation", 0) >= attempts, topics
     assert topics.get("/wrt/belief", 0) >= 1 and topics.get("/wam/joint_states", 0) > 0, topics
+
+
+# The full graph under security: rclpy cannot watch it (no security in the wheels), so the Rust
+# `graph_watcher` does, in its own enclave; the order and the graph are discovery_stress.py's.
+GRAPH_ORDER = ["graph_watcher", *stress.SECURED_NODES]
+# A bound, not a tuning: a healthy secured start of the four debug nodes took up to about 25 s
+# under a load of 10 on two cores (docs/security.md).
+GRAPH_DEADLINE = 90.0
+INCOMPLETE = "the graph an episode needs is incomplete after match_timeout"
+COMPLETE = "the graph an episode needs is complete"
+
+
+def logs_of(folder):
+    return "\n".join(f"--- {f.name}\n{f.read_text()[-3000:]}" for f in sorted(folder.glob("*.log")))
+
+
+def test_secured_discovery_completes_to_the_full_graph(dds_domain, keystore, tmp_path):
+    """The four nodes and the watcher, all secured and started together, the watcher first (the
+    order of issue 12's race): the watcher sees every node with each of its topics and
+    services, announced by that node; the selector, if its match_timeout passed first, says
+    later that the graph is complete."""
+    rec = stress.one_graph_run(GRAPH_ORDER, [0.0] * len(GRAPH_ORDER), GRAPH_DEADLINE, "debug",
+                               tmp_path, keystore=keystore, domain=dds_domain)
+    assert rec["ok"], f"{rec}\n{logs_of(tmp_path)}"
+    selector = (tmp_path / "wrt_selector.log").read_text()
+    assert "SROS2" not in selector and "UNSECURED" not in selector, selector
+    if INCOMPLETE in selector:
+        assert selector.index(COMPLETE) > selector.index(INCOMPLETE), selector
+
+
+def test_a_node_not_admitted_is_named_by_the_selector_and_the_watcher(dds_domain, keystore,
+                                                                       tmp_path):
+    """sim_arm with a valid enclave of another keystore (another CA) starts secured but is not
+    admitted. The graph is partial, and not silently: within its match_timeout the selector
+    warns naming the missing node, and never says the graph is complete; the watcher (of this
+    keystore) names it too."""
+    other = tmp_path / "other-keystore"
+    r = subprocess.run([KEYSTORE, "--domain", str(dds_domain), other], capture_output=True,
+                       text=True, timeout=300, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    env = secured_env(dds_domain, keystore)
+    arm = NodeProcess(exe("WRT_SIM_ARM", "sim_arm") + [*SIM_ARM_ARGS, "-e", ARM],
+                      secured_env(dds_domain, other))
+    est = NodeProcess(exe("WRT_BELIEF_ESTIMATOR", "belief_estimator")
+                      + [*ESTIMATOR_ARGS, "-p", "model:=probe", "-e", "/wrt/belief_estimator"],
+                      env)
+    sel = NodeProcess(exe("WRT_SELECTOR", "wrt_selector")
+                      + ["--ros-args", "--params-file", "config/wrt_selector.yaml",
+                         "-p", "match_timeout:=5.0", "-e", "/wrt/wrt_selector"], env)
+    try:
+        arm.wait_ready(UP, 60)
+        sel.wait_ready("wrt_selector /wrt_selector up", 60)
+        up = time.monotonic()
+        sel.wait_ready(INCOMPLETE, 30)
+        # the warning comes at match_timeout (5 s) after start, not at some later moment
+        assert time.monotonic() - up < 5.0 + 5.0, sel.log()
+        warning = next(line for line in sel.lines if INCOMPLETE in line)
+        assert "[WARN]" in warning and "missing node sim_arm" in warning, warning
+        watcher = subprocess.run(
+            [stress.executable("graph_watcher", "debug"), "20", "sim_arm", "belief_estimator",
+             "wrt_selector", "--ros-args", "-e", "/wrt/graph_watcher"],
+            cwd=ROOT, env=env, capture_output=True, text=True, timeout=60)
+        assert watcher.returncode == 1, watcher.stdout + watcher.stderr
+        report = json.loads(watcher.stdout.strip().splitlines()[-1])
+        assert report["full_graph"] is False and "node sim_arm" in report["missing"], report
+        assert COMPLETE not in sel.log(1000), sel.log()
+        assert arm.proc.poll() is None and sel.proc.poll() is None
+    finally:
+        for p in (sel, est, arm):
+            p.stop()

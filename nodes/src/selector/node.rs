@@ -446,6 +446,11 @@ async fn run_with<M: WrtModels + CommandWriter>(
         }
     ));
     let mut deadline = None;
+    let needed = crate::graph::expected(&EPISODE_NODES)?;
+    let match_timeout = Duration::from_secs_f64(start_params.f64("match_timeout")?);
+    let up_at = tokio::time::Instant::now();
+    let mut graph_check = Some(up_at + match_timeout);
+    let mut graph_warned = false;
     // Reported from a task of its own: a report must not wake this loop, whose select! would
     // drop and remake the action server's futures at every period.
     let shared = Arc::new(std::sync::Mutex::new(Shared::default()));
@@ -473,7 +478,34 @@ async fn run_with<M: WrtModels + CommandWriter>(
                 None => std::future::pending().await,
             }
         };
+        let graph_timer = async {
+            match graph_check {
+                Some(at) => tokio::time::sleep_until(at).await,
+                None => std::future::pending().await,
+            }
+        };
         let actions: Vec<Action> = tokio::select! {
+            () = graph_timer => {
+                let lacking = node.missing(&needed);
+                let after = up_at.elapsed().as_secs_f64();
+                if lacking.is_empty() {
+                    if graph_warned {
+                        node.log.info(&format!("the graph an episode needs is complete, {after:.1} s after start"));
+                    }
+                    graph_check = None;
+                } else {
+                    if !graph_warned {
+                        node.log.warn(&format!(
+                            "the graph an episode needs is incomplete after match_timeout = {} s: missing {}",
+                            match_timeout.as_secs_f64(),
+                            lacking.join("; ")
+                        ));
+                        graph_warned = true;
+                    }
+                    graph_check = Some(tokio::time::Instant::now() + GRAPH_RECHECK);
+                }
+                vec![]
+            }
             stop = signals.recv() => {
                 node.log.info(&format!("{stop:?}: shutting down"));
                 let actions = sel.abort(&format!("{stop:?} received"), stamp_now());
@@ -500,7 +532,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                     event_at = std::time::Instant::now();
                     let (reply, actions) = match sel.start(stamp_now()) {
                         Ok(a) => (TriggerResponse { success: true, message: "episode started".into() }, a),
-                        Err(r) => (TriggerResponse { success: false, message: r.0 }, vec![]),
+                        Err(r) => (TriggerResponse { success: false, message: with_lacking(r.0, &node.missing(&needed)) }, vec![]),
                     };
                     let within = reply_match_timeout(&node)?;
                     if tokio::time::timeout(within, node.node.wait_for_requester(&server, id)).await.is_err() {
@@ -539,7 +571,7 @@ async fn run_with<M: WrtModels + CommandWriter>(
                             }
                         },
                         Err(why) => {
-                            node.log.warn(&format!("{action}: goal {id} rejected: {}", why.0));
+                            node.log.warn(&format!("{action}: goal {id} rejected: {}", with_lacking(why.0, &node.missing(&needed))));
                             if let Err(e) = action_server.reject_goal(handle).await {
                                 node.log.error(&format!("{action}: rejecting goal failed: {e:?}"));
                             }
@@ -626,7 +658,8 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         })
                         .await;
                         let found = command_pub.get_subscription_count(&node.node);
-                        if let Err(aborted) = sel.on_match(found, want, within, stamp_now()) {
+                        let lacking = if found >= want { vec![] } else { node.missing(&needed) };
+                        if let Err(aborted) = sel.on_match(found, want, within, &lacking, stamp_now()) {
                             node.log.error(&aborted.why);
                             queue.extend(aborted.actions);
                             continue;
@@ -653,6 +686,26 @@ async fn run_with<M: WrtModels + CommandWriter>(
             );
             return Ok(Finished::Episode(s));
         }
+    }
+}
+
+/// The nodes an episode needs, each with every endpoint of its table (`crate::graph`): the arm
+/// and the estimator. The bag recorder is not needed (an episode runs unrecorded).
+pub const EPISODE_NODES: [&str; 2] = [
+    crate::sim_arm::node::NODE_NAME,
+    crate::estimator::node::NODE_NAME,
+];
+
+/// How often the graph is looked at again once it was found incomplete, until it is complete.
+const GRAPH_RECHECK: Duration = Duration::from_secs(1);
+
+/// `why` a start was refused, and what the graph an episode needs lacks, if anything: a start
+/// refused for want of a belief says whether the node that would send it is missing.
+fn with_lacking(why: String, lacking: &[String]) -> String {
+    if lacking.is_empty() {
+        why
+    } else {
+        format!("{why} (the graph lacks: {})", lacking.join("; "))
     }
 }
 

@@ -85,26 +85,31 @@ impl<M: WrtModels + CommandWriter> Selector<'_, M> {
         !self.session.matched
     }
 
-    /// The outcome of that wait: `found` of `want` subscribers matched within `within`. Too
+    /// The outcome of that wait: `found` of `want` subscribers matched within `within`, with
+    /// `lacking` what the graph an episode needs still misses ([`crate::graph::missing`]). Too
     /// few aborts the episode: the command is not to be sent, and the next one waits again.
     ///
     /// # Errors
-    /// [`Aborted`] naming the counts and `match_timeout`.
+    /// [`Aborted`] naming the counts, `match_timeout` and what the graph lacks.
     pub fn on_match(
         &mut self,
         found: usize,
         want: usize,
         within: Duration,
+        lacking: &[String],
         stamp: Time,
     ) -> std::result::Result<(), Aborted> {
         if found >= want {
             self.session.matched = true;
             return Ok(());
         }
-        let why = format!(
+        let mut why = format!(
             "{found} of {want} subscribers of {TRAJECTORY_COMMAND} matched within match_timeout = {} s",
             within.as_secs_f64()
         );
+        if !lacking.is_empty() {
+            why.push_str(&format!("; the graph lacks: {}", lacking.join("; ")));
+        }
         let actions = self.abort(&why, stamp);
         Err(Aborted { why, actions })
     }

@@ -603,8 +603,15 @@ fn autostart_starts_the_first_episode_only() {
     assert_eq!(commands(&sel.start(Time::default()).unwrap()).len(), 1);
 }
 
+/// Whether a final status among `actions` has a detail naming `what`.
+fn st_detail_names(actions: &[Action], what: &str) -> bool {
+    statuses(actions)
+        .iter()
+        .any(|s| s.done && s.detail.contains(what))
+}
+
 /// Every command waits for the subscribers until one wait succeeds; a failed wait aborts the
-/// episode naming the counts and the timeout.
+/// episode naming the counts, the timeout and what the graph lacks.
 #[test]
 fn the_first_command_waits_for_its_subscribers_and_a_failed_wait_aborts() {
     let (models, grid, prune) = backend();
@@ -612,11 +619,16 @@ fn the_first_command_waits_for_its_subscribers_and_a_failed_wait_aborts() {
     let (mut sel, c) = started(&models, &mut est, false, 3);
     assert!(sel.must_wait_for_match());
     let within = Duration::from_millis(1500);
-    let aborted = sel.on_match(1, 2, within, Time::default()).unwrap_err();
+    let lacking = ["node sim_arm".to_owned()];
+    let aborted = sel
+        .on_match(1, 2, within, &lacking, Time::default())
+        .unwrap_err();
     assert_eq!(
         aborted.why,
-        "1 of 2 subscribers of /wrt/trajectory_command matched within match_timeout = 1.5 s"
+        "1 of 2 subscribers of /wrt/trajectory_command matched within match_timeout = 1.5 s; \
+         the graph lacks: node sim_arm"
     );
+    assert!(st_detail_names(&aborted.actions, "node sim_arm"));
     let st = statuses(&aborted.actions);
     assert_eq!(st.len(), 1);
     assert!(
@@ -629,7 +641,7 @@ fn the_first_command_waits_for_its_subscribers_and_a_failed_wait_aborts() {
     assert!(sel.must_wait_for_match(), "the next command waits again");
 
     sel.start(Time::default()).unwrap();
-    sel.on_match(2, 2, within, Time::default()).unwrap();
+    sel.on_match(2, 2, within, &[], Time::default()).unwrap();
     assert!(sel.running());
     assert!(!sel.must_wait_for_match(), "matched once: no more waits");
 }

@@ -62,7 +62,8 @@ pub enum AuthenticationStatus {
   Rejected, // Could not authenticate & should not communicate to
 }
 
-// How many times an authentication message is resent if we don't get an answer
+// How many times an authentication message is resent if we don't get an answer (it is
+// kept after that, to recognise a late answer)
 const STORED_AUTH_MESSAGE_MAX_RESEND_COUNT: u8 = 10;
 
 struct StoredAuthenticationMessage {
@@ -1510,9 +1511,10 @@ impl SecureDiscovery {
     // First resend authentication messages
     for (guid_prefix, stored_message) in self.stored_authentication_messages.iter_mut() {
       // Resend the message unless it's a final message (which needs to be requested
-      // from us)
-      if self.handshake_states.get(guid_prefix)
-        != Some(&DiscHandshakeState::CompletedWithFinalMessageSent)
+      // from us), or its resends are used up
+      if stored_message.remaining_resend_counter > 0
+        && self.handshake_states.get(guid_prefix)
+          != Some(&DiscHandshakeState::CompletedWithFinalMessageSent)
       {
         match auth_msg_writer.write(stored_message.message.clone(), None) {
           Ok(()) => {
@@ -1532,10 +1534,9 @@ impl SecureDiscovery {
         }
       }
     }
-    // Remove authentication messages with no more resends
-    self
-      .stored_authentication_messages
-      .retain(|_guid_prefix, message| message.remaining_resend_counter > 0);
+    // A message whose resends are used up is kept all the same: the handshake can go on
+    // only with it (an answer is checked against it, and it answers a resent request or
+    // reply), and a busy remote may answer one of the resends seconds after the last.
 
     // Then try to send those key exchange messages that we haven't been able to
     // send yet
