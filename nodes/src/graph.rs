@@ -10,9 +10,9 @@
 
 use std::collections::HashMap;
 
-use ros2_client::entities_info::NodeEntitiesInfo;
 use ros2_client::dds::rustdds::GUID;
 use ros2_client::dds::rustdds::discovery::{DiscoveredReaderData, DiscoveredWriterData};
+use ros2_client::entities_info::NodeEntitiesInfo;
 
 use crate::endpoints::{EVERY_NODE_NAME, TABLE, node_set_topics};
 use crate::ros::names::Names;
@@ -245,7 +245,10 @@ mod tests {
             belief.dds_type.as_deref(),
             Some("wrt_msgs::msg::dds_::Belief_")
         );
-        assert_eq!(belief.what, "publisher of /wrt/belief (wrt_msgs/msg/Belief)");
+        assert_eq!(
+            belief.what,
+            "publisher of /wrt/belief (wrt_msgs/msg/Belief)"
+        );
         // the recorder reads what the set publishes, with the publishers' types
         assert!(want.iter().any(|e| e.node == "bag_recorder"
             && !e.writer

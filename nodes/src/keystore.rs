@@ -240,7 +240,10 @@ mod tests {
         let w = grant("graph_watcher").unwrap();
         assert!(w.subscribe.contains(&ROS_DISCOVERY_INFO.to_owned()));
         assert!(w.publish.contains(&"rt/rosout".to_owned()));
-        assert!(!w.subscribe.iter().any(|t| t.starts_with("rt/wrt/")), "{w:?}");
+        assert!(
+            !w.subscribe.iter().any(|t| t.starts_with("rt/wrt/")),
+            "{w:?}"
+        );
         for e in enclaves() {
             assert_eq!(enclave(node_of_enclave(&e).unwrap()), e);
         }

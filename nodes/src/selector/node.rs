@@ -166,7 +166,7 @@ pub fn params_table() -> ParamTable {
             kind: ParamKind::Double,
             default: V::Double(15.0),
             range: ParamRange::Double { from: 0.0, to: 3600.0 },
-            description: "most seconds to wait for those subscribers before aborting the episode, and for a caller's reply reader before a service or action reply (s)",
+            description: "most seconds to wait for those subscribers before aborting the episode, for a caller's reply reader before a service or action reply, and from start until a warning names what the graph an episode needs (sim_arm and belief_estimator, every endpoint) still lacks (s)",
             read_only: false,
         },
         ParamSpec {
@@ -658,8 +658,14 @@ async fn run_with<M: WrtModels + CommandWriter>(
                         })
                         .await;
                         let found = command_pub.get_subscription_count(&node.node);
-                        let lacking = if found >= want { vec![] } else { node.missing(&needed) };
-                        if let Err(aborted) = sel.on_match(found, want, within, &lacking, stamp_now()) {
+                        let lacking = if found >= want {
+                            vec![]
+                        } else {
+                            node.missing(&needed)
+                        };
+                        if let Err(aborted) =
+                            sel.on_match(found, want, within, &lacking, stamp_now())
+                        {
                             node.log.error(&aborted.why);
                             queue.extend(aborted.actions);
                             continue;

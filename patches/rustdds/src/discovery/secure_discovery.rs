@@ -62,13 +62,17 @@ pub enum AuthenticationStatus {
   Rejected, // Could not authenticate & should not communicate to
 }
 
-// How many times an authentication message is resent if we don't get an answer (it is
-// kept after that, to recognise a late answer)
+// How many times an authentication message is resent at every resend period if we don't get
+// an answer
 const STORED_AUTH_MESSAGE_MAX_RESEND_COUNT: u8 = 10;
+// After those, it is resent at every this many periods until the handshake goes on: a busy or
+// late remote can still answer, and a vanished one costs one message per this many periods
+const STORED_AUTH_MESSAGE_SLOW_RESEND_PERIODS: u32 = 8;
 
 struct StoredAuthenticationMessage {
   message: ParticipantStatelessMessage,
   remaining_resend_counter: u8,
+  periods_since_last_fast_resend: u32,
 }
 
 impl StoredAuthenticationMessage {
@@ -76,7 +80,19 @@ impl StoredAuthenticationMessage {
     Self {
       message,
       remaining_resend_counter: STORED_AUTH_MESSAGE_MAX_RESEND_COUNT,
+      periods_since_last_fast_resend: 0,
     }
+  }
+
+  // Whether to resend at this resend period
+  fn resend_now(&mut self) -> bool {
+    if self.remaining_resend_counter > 0 {
+      return true;
+    }
+    self.periods_since_last_fast_resend += 1;
+    self
+      .periods_since_last_fast_resend
+      .is_multiple_of(STORED_AUTH_MESSAGE_SLOW_RESEND_PERIODS)
   }
 }
 
@@ -1511,14 +1527,15 @@ impl SecureDiscovery {
     // First resend authentication messages
     for (guid_prefix, stored_message) in self.stored_authentication_messages.iter_mut() {
       // Resend the message unless it's a final message (which needs to be requested
-      // from us), or its resends are used up
-      if stored_message.remaining_resend_counter > 0
-        && self.handshake_states.get(guid_prefix)
-          != Some(&DiscHandshakeState::CompletedWithFinalMessageSent)
+      // from us); after the fast resends, at the slow pace
+      if self.handshake_states.get(guid_prefix)
+        != Some(&DiscHandshakeState::CompletedWithFinalMessageSent)
+        && stored_message.resend_now()
       {
         match auth_msg_writer.write(stored_message.message.clone(), None) {
           Ok(()) => {
-            stored_message.remaining_resend_counter -= 1;
+            stored_message.remaining_resend_counter =
+              stored_message.remaining_resend_counter.saturating_sub(1);
             debug!(
               "Resent an unanswered authentication message to remote participant {:?}. Resending \
                at most {} more times.",
@@ -1534,9 +1551,9 @@ impl SecureDiscovery {
         }
       }
     }
-    // A message whose resends are used up is kept all the same: the handshake can go on
-    // only with it (an answer is checked against it, and it answers a resent request or
-    // reply), and a busy remote may answer one of the resends seconds after the last.
+    // A message is kept until its handshake goes on (the answer removes or replaces it): the
+    // handshake can go on only with it (an answer is checked against it), and a busy remote
+    // may answer seconds after the fast resends, or learn of us only then.
 
     // Then try to send those key exchange messages that we haven't been able to
     // send yet
