@@ -164,12 +164,14 @@ def secured_env(env, keystore):
 
 
 def one_graph_run(order, delays, deadline, profile, logs, keystore=None, domain=None,
-                  commands=None):
+                  commands=None, then=None):
     """One --security start inside the current (isolated) namespace: the nodes and the Rust
     watcher in `order`, each after its delay, secured over `keystore` when given, on `domain`
     (default: ROS_DOMAIN_ID). `commands` may replace a node's command line (a test starts one
-    with another keystore). Returns its record: ok, seconds from the last start to the
-    watcher's report, what the watcher still missed."""
+    with another keystore). `then`, if given, is waited for (up to `deadline` s, every 0.1 s)
+    once the watcher has reported and before the nodes stop: a test's condition on the nodes'
+    logs. Returns its record: ok, seconds from the last start to the watcher's report, what the
+    watcher still missed, and whether `then` held."""
     import threading
 
     if not os.environ.get("WRT_NETNS"):
@@ -220,6 +222,11 @@ def one_graph_run(order, delays, deadline, profile, logs, keystore=None, domain=
             time.sleep(0.01)
         line = report.get("line", {})
         ok = not missing and line.get("full_graph") is True
+        then_held = None
+        if then is not None:
+            end = time.monotonic() + deadline
+            while not (then_held := then()) and time.monotonic() < end:
+                time.sleep(0.1)
         if not missing and not ok:
             missing = line.get("missing", ["the watcher reported nothing"])
         return {
@@ -231,6 +238,7 @@ def one_graph_run(order, delays, deadline, profile, logs, keystore=None, domain=
             "delays": [round(d, 3) for d in delays],
             "started": {k: round(v, 3) for k, v in started.items()},
             "missing": missing,
+            "then": then_held,
         }
     finally:
         for p in procs.values():

@@ -321,8 +321,8 @@ def test_a_secured_episode_succeeds_and_is_recorded_in_the_recorders_enclave(
 # The full graph under security: rclpy cannot watch it (no security in the wheels), so the Rust
 # `graph_watcher` does, in its own enclave; the order and the graph are discovery_stress.py's.
 GRAPH_ORDER = ["graph_watcher", *stress.SECURED_NODES]
-# A bound, not a tuning: a healthy secured start of the four debug nodes took up to about 25 s
-# under a load of 10 on two cores (docs/security.md).
+# A bound, not a tuning: secured starts of the four debug nodes took 9 to 35 s to the full graph
+# on two cores at a load of 10 to 25, and some more than 60 s (docs/security.md).
 GRAPH_DEADLINE = 90.0
 INCOMPLETE = "the graph an episode needs is incomplete after match_timeout"
 COMPLETE = "the graph an episode needs is complete"
@@ -337,13 +337,22 @@ def test_secured_discovery_completes_to_the_full_graph(dds_domain, keystore, tmp
     order of issue 12's race): the watcher sees every node with each of its topics and
     services, announced by that node; the selector, if its match_timeout passed first, says
     later that the graph is complete."""
+    def selector():
+        return (tmp_path / "wrt_selector.log").read_text()
+
+    def selector_says_complete_if_it_warned():
+        # its own view lags the watcher's by up to its one-second recheck and its own discovery
+        return INCOMPLETE not in selector() or COMPLETE in selector()
+
     rec = stress.one_graph_run(GRAPH_ORDER, [0.0] * len(GRAPH_ORDER), GRAPH_DEADLINE, "debug",
-                               tmp_path, keystore=keystore, domain=dds_domain)
+                               tmp_path, keystore=keystore, domain=dds_domain,
+                               then=selector_says_complete_if_it_warned)
     assert rec["ok"], f"{rec}\n{logs_of(tmp_path)}"
-    selector = (tmp_path / "wrt_selector.log").read_text()
-    assert "SROS2" not in selector and "UNSECURED" not in selector, selector
-    if INCOMPLETE in selector:
-        assert selector.index(COMPLETE) > selector.index(INCOMPLETE), selector
+    log = selector()
+    assert "SROS2" not in log and "UNSECURED" not in log, log
+    assert rec["then"], log
+    if INCOMPLETE in log:
+        assert log.index(COMPLETE) > log.index(INCOMPLETE), log
 
 
 def test_a_node_not_admitted_is_named_by_the_selector_and_the_watcher(dds_domain, keystore,
