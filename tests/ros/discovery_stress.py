@@ -360,6 +360,9 @@ def summary_of(runs):
             "p99_s": round(percentile(done, 99), 3),
             "max_s": round(max(done), 3),
         }
+    if done and out["failed"]:
+        out["note"] = (f"p50, p99 and max of the completed runs only: {out['failed']} did not "
+                       "complete within the deadline")
     return out
 
 

@@ -11,7 +11,8 @@ import pytest
 from conftest import ROOT
 
 KEYSTORE = str(ROOT / "launch-scripts" / "keystore")
-ENCLAVES = ["/wrt/sim_arm", "/wrt/belief_estimator", "/wrt/wrt_selector", "/wrt/bag_recorder"]
+ENCLAVES = ["/wrt/sim_arm", "/wrt/belief_estimator", "/wrt/wrt_selector", "/wrt/bag_recorder",
+            "/wrt/graph_watcher"]
 # `ros2 security create_keystore` / `create_enclave` file names (sros2 keystore/_keystore.py,
 # _enclave.py).
 KEYSTORE_FILES = [
@@ -201,6 +202,12 @@ def test_grants_are_the_endpoint_tables(tmp_path):
     assert published <= set(rec["subscribe"])
     # of the set's topics it writes only its own /diagnostics
     assert published & set(rec["publish"]) == {"rt/diagnostics"}
+    # the graph_watcher tool only watches: what every node has, and none of the set's topics
+    watcher = grant((tmp_path / "enclaves/wrt/graph_watcher/permissions.xml").read_text())
+    every = {f"rt{n}" for (node, n, k) in rows if node == "every node" and k == "publisher"}
+    assert every <= set(watcher["publish"]), watcher
+    assert "ros_discovery_info" in watcher["subscribe"]
+    assert not published & set(watcher["publish"] + watcher["subscribe"]), watcher
 
 
 def test_stale_documents_and_foreign_certificates_are_made_again(tmp_path):
