@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use ros2_client::action::{ActionServer, ActionServerQosPolicies};
+use ros2_client::dds::rustdds::DomainParticipant;
 use ros2_client::{Client, Publisher, Server, ServiceMapping, Subscription};
 use ros2_client::{
     Context, Message, Name, Node, NodeName, NodeOptions, ParameterValue, QosProfile,
@@ -116,6 +117,7 @@ impl NodeSetup {
         let log = Logger::new(node.logging_handle(), self.log_level);
         Ok(RosNode {
             node,
+            participant: ctx.domain_participant(),
             names: self.names,
             table: self.table,
             log,
@@ -128,6 +130,8 @@ impl NodeSetup {
 pub struct RosNode {
     /// The ros2-client node.
     pub node: Node,
+    /// The DDS participant the node is on (what SEDP reported, for [`RosNode::missing`]).
+    participant: DomainParticipant,
     /// Its names and remaps.
     pub names: Names,
     /// Its parameter declarations.
