@@ -4,6 +4,7 @@ with an expired certificate, a certificate of another CA or a permissions docume
 signature fails, naming the reason; an unsecured participant (rclpy: the Fast DDS of the wheels
 has no security) neither reads a secured sim_arm's joint states nor gets a command executed."""
 
+import json
 import os
 import re
 import shutil
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from bench_security import coarse_scenario, write_stream
 from conftest import ROOT, NodeProcess
 from peer import LATCHED, Peer, exe
 from sensor_msgs.msg import JointState
@@ -254,6 +256,60 @@ def test_permissions_are_enforced_the_estimator_cannot_command_the_arm(dds_domai
         assert any("900" in line or "command" in line for line in after_up(arm)), arm.log()
     finally:
         assert arm.stop() == 0
+
+
+def test_a_secured_estimator_answers_every_contact_of_a_stream(dds_domain, keystore, tmp_path):
+    """`command_publisher --stream` (the contact source in sim_arm's enclave, the commands and
+    the /wrt/belief reader in the selector's) against a secured estimator, as
+    tests/ros/bench_security.py times it: every contact is answered by the belief of its
+    command, and each latency is measured."""
+    stream = tmp_path / "stream.json"
+    write_stream(stream, 6, 3)
+    est = NodeProcess(exe("WRT_BELIEF_ESTIMATOR", "belief_estimator")
+                      + [*ESTIMATOR_ARGS, "-p", f"probe_scenario:={coarse_scenario(tmp_path)}",
+                         "-e", "/wrt/belief_estimator"], secured_env(dds_domain, keystore))
+    try:
+        est.wait_ready(" up: ", 60)
+        r = subprocess.run(exe("WRT_COMMAND_PUBLISHER", "command_publisher", kind="example")
+                           + ["--stream", str(stream), "--hz", "50", "--ros-args", "-e", ARM],
+                           cwd=ROOT, env=secured_env(dds_domain, keystore), capture_output=True,
+                           text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        ms = json.loads(r.stdout)["contact_to_belief_ms"]
+        assert len(ms) == 6 and all(0 < x < 30e3 for x in ms), ms
+        log = est.log(last=100)
+        for i in range(1, 7):
+            assert f"belief updated from command {i}:" in log, log
+        assert log.count(PRIOR) == 2, log
+    finally:
+        assert est.stop() == 0
+
+
+@pytest.mark.parametrize("case", ["missing", "hz", "hz-alone", "count", "hex", "empty"])
+def test_command_publisher_stream_refuses_bad_input(case, tmp_path):
+    """`command_publisher --stream` names what is wrong with its arguments or its file, before
+    it opens DDS."""
+    good = tmp_path / "stream.json"
+    write_stream(good, 2, 2)
+    bad_hex = tmp_path / "bad.json"
+    bad_hex.write_text(json.dumps({"estimate": "0g", "batches": []}))
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"estimate": json.loads(good.read_text())["estimate"],
+                                 "batches": [{"pairs": []}]}))
+    args, needle = {
+        "missing": (["--stream", str(tmp_path / "none.json")], f"--stream {tmp_path / 'none.json'}"),
+        "hz": (["--stream", str(good), "--hz", "0"], "--hz 0: must be a positive rate"),
+        "hz-alone": (["--hz", "10"], "--hz is for --stream"),
+        "count": (["--stream", str(good), "5"], "--stream takes neither COUNT"),
+        "hex": (["--stream", str(bad_hex)], "estimate: not hex at 0"),
+        "empty": (["--stream", str(empty)], "no (command, contact) pair"),
+    }[case]
+    r = subprocess.run(exe("WRT_COMMAND_PUBLISHER", "command_publisher", kind="example") + args,
+                       cwd=ROOT, env=dict(os.environ, RUST_BACKTRACE="0"), capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode != 0, r.stderr
+    assert needle in r.stderr, r.stderr
+    assert "contacts timed" not in r.stderr
 
 
 def granted(keystore, enclave, action):
