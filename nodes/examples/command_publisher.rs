@@ -170,11 +170,21 @@ impl Stream {
         let v: serde_json::Value = serde_json::from_str(&text).with_context(what)?;
         let estimate = from_cdr(cdr(&v, "estimate")?.as_slice()).context("estimate")?;
         let mut batches = Vec::new();
-        for (i, b) in v["batches"].as_array().context("no array \"batches\"")?.iter().enumerate() {
+        for (i, b) in v["batches"]
+            .as_array()
+            .context("no array \"batches\"")?
+            .iter()
+            .enumerate()
+        {
             let mut pairs = Vec::new();
-            for p in b["pairs"].as_array().with_context(|| format!("batch {i}: no \"pairs\""))? {
-                let command = from_cdr(&cdr(p, "command")?).with_context(|| format!("batch {i}"))?;
-                let contact = from_cdr(&cdr(p, "contact")?).with_context(|| format!("batch {i}"))?;
+            for p in b["pairs"]
+                .as_array()
+                .with_context(|| format!("batch {i}: no \"pairs\""))?
+            {
+                let command =
+                    from_cdr(&cdr(p, "command")?).with_context(|| format!("batch {i}"))?;
+                let contact =
+                    from_cdr(&cdr(p, "contact")?).with_context(|| format!("batch {i}"))?;
                 pairs.push((command, contact));
             }
             batches.push(pairs);
