@@ -53,8 +53,8 @@ from test_episode import coarse  # noqa: E402
 MODES = ["unsecured", "secured"]
 # The demo scenario's grid made coarse (11 x 11 x 11 cells): a belief of the full grid (35301
 # cells, about 420 kB) is sent in DATA_FRAGs, and RustDDS's DDS Security drops every fragmented
-# sample (each fragment's payload is encoded alone, 24 bytes longer than the fragment size that
-# the receiver checks it against), so secured it never arrives. Under the datagram budget, one
+# sample (each DATA_FRAG's payload is encoded alone, so it is longer than its fragments' total,
+# which the receiver checks it against; docs/security.md), so secured it never arrives. Under the datagram budget, one
 # DATA carries it in both modes.
 COARSE_GRID = {"x": (0.02, 0.10), "y": (0.02, 0.10), "theta": (0.10472, 0.5236)}
 
@@ -117,7 +117,7 @@ def contact_latency(a, work, envs):
                 if r.returncode != 0:
                     sys.exit(f"bench_security: {mode} round {k}: command_publisher --stream exited "
                              f"{r.returncode}:\n{r.stderr}\nestimator log:\n{node.log()}")
-            except RuntimeError as err:
+            except (RuntimeError, subprocess.TimeoutExpired) as err:
                 sys.exit(f"bench_security: {mode} round {k}: {err}")
             finally:
                 node.stop()
