@@ -186,8 +186,11 @@ def one_graph_run(order, delays, deadline, profile, logs, keystore=None, domain=
     def read_watcher(out):
         for line in out:
             if line.startswith("{") and "t" not in report:
-                report["t"] = time.monotonic()
+                t = time.monotonic()
                 report["line"] = json.loads(line)
+                # "t" last: the waiting loop takes it as the whole report being there (set
+                # first, it once let the loop read no line: "the watcher reported nothing").
+                report["t"] = t
 
     try:
         for who, delay in zip(order, delays):

@@ -269,7 +269,14 @@ impl DataFrag {
       _ => {}
     }
 
+    // Without security the payload is the fragments themselves, so it can be checked here.
+    // With security it may be the fragments encoded by the writer's crypto plugin (RustDDS
+    // encodes each DATA_FRAG's payload), longer than what it carries by the transformation's
+    // header and footer: the receiver checks it after decoding
+    // (`MessageReceiver::decode_and_handle_datafrag`), as it does in both builds.
+    #[cfg(not(feature = "security"))]
     let max_payload_bytes = (count_u32 as usize) * (fragment_size as usize);
+    #[cfg(not(feature = "security"))]
     if datafrag.serialized_payload.len() > max_payload_bytes {
       return Err(io::Error::new(
         io::ErrorKind::InvalidData,
