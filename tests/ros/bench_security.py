@@ -51,11 +51,9 @@ from rclpy.serialization import serialize_message  # noqa: E402
 from test_episode import coarse  # noqa: E402
 
 MODES = ["unsecured", "secured"]
-# The demo scenario's grid made coarse (11 x 11 x 11 cells): a belief of the full grid (35301
-# cells, about 420 kB) is sent in DATA_FRAGs, and RustDDS's DDS Security drops every fragmented
-# sample (each DATA_FRAG's payload is encoded alone, so it is longer than its fragments' total,
-# which the receiver checks it against; docs/security.md), so secured it never arrives. Under the datagram budget, one
-# DATA carries it in both modes.
+# The demo scenario's grid made coarse (11 x 11 x 11 cells), for --grid coarse: a belief under
+# the datagram budget, one DATA in both modes (the full grid's, about 420 kB, goes in DATA_FRAGs,
+# which secured RustDDS refused until patches/rustdds's ninth change; docs/security.md).
 COARSE_GRID = {"x": (0.02, 0.10), "y": (0.02, 0.10), "theta": (0.10472, 0.5236)}
 
 
@@ -101,7 +99,7 @@ def contact_latency(a, work, envs):
     pub = os.environ["WRT_COMMAND_PUBLISHER"]
     stream = work / "stream.json"
     write_stream(stream, a.warmup + a.contacts, a.batch)
-    scenario = coarse_scenario(work)
+    scenario = coarse_scenario(work) if a.grid == "coarse" else ROOT / "config/demo.toml"
     out = {m: [] for m in MODES}
     for k in range(a.rounds):
         for mode in MODES:
@@ -170,6 +168,8 @@ def main():
     ap.add_argument("--starts", type=int, default=5, help="discovery: starts per mode")
     ap.add_argument("--profile", choices=["debug", "release"], default="debug",
                     help="cargo's target folder for binaries not given in the environment")
+    ap.add_argument("--grid", choices=["full", "coarse"], default="full",
+                    help="the demo scenario's grid as shipped, or COARSE_GRID")
     ap.add_argument("--smoke", action="store_true",
                     help="--rounds 1 --contacts 4 --batch 2 --warmup 0 --starts 1")
     a = ap.parse_args()
