@@ -163,6 +163,20 @@ def secured_env(env, keystore):
     return env
 
 
+def stop_all(procs):
+    """SIGINT to each process still running, then a wait for each (a kill after 20 s)."""
+    procs = list(procs)
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
 def one_graph_run(order, delays, deadline, profile, logs, keystore=None, domain=None,
                   commands=None, then=None):
     """One --security start inside the current (isolated) namespace: the nodes and the Rust
@@ -244,15 +258,7 @@ def one_graph_run(order, delays, deadline, profile, logs, keystore=None, domain=
             "then": then_held,
         }
     finally:
-        for p in procs.values():
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        for p in procs.values():
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+        stop_all(procs.values())
 
 
 def one_run(order, delays, deadline, profile, logs, domain=None):
@@ -329,15 +335,7 @@ def one_run(order, delays, deadline, profile, logs, domain=None):
             rec["endpoints"] = endpoints_seen(watcher)
         return rec
     finally:
-        for p in procs.values():
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        for p in procs.values():
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+        stop_all(procs.values())
         if capture is not None:
             capture.send_signal(signal.SIGINT)
             capture.wait(timeout=10)
