@@ -285,9 +285,24 @@ fn doc_lines(out: &mut String, indent: &str, doc: &str) {
         if line.is_empty() {
             writeln!(out, "{indent}///").unwrap();
         } else {
-            writeln!(out, "{indent}/// {line}").unwrap();
+            writeln!(out, "{indent}/// {}", linked_urls(line)).unwrap();
         }
     }
+}
+
+/// `line` with each bare `http://` or `https://` URL in angle brackets: a `.msg` comment's URL
+/// becomes a rustdoc link rather than a `bare_urls` warning (unique_identifier_msgs/UUID has two).
+fn linked_urls(line: &str) -> String {
+    line.split(' ')
+        .map(|word| {
+            if word.starts_with("http://") || word.starts_with("https://") {
+                format!("<{word}>")
+            } else {
+                word.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The nested types of `root`, depth first, each once.
