@@ -69,23 +69,13 @@ mod tests {
     use super::*;
     use crate::diagnostics::REFUSED_KEY;
     use std::time::Duration;
-    use wrt::probe::demo::Scenario;
     use wrt::probe::models::ProbeModels;
     use wrt_msgs::msg::TrajectoryCommand;
 
     fn estimator() -> (Estimator<ProbeModels>, String) {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
-        let sc: Scenario = wrt::config::load_toml(std::path::Path::new(path)).unwrap();
-        let backend = Backend::probe(&sc).unwrap();
+        let backend = Backend::probe(&Backend::demo_scenario()).unwrap();
         let tables = tables_loaded(&backend);
-        let Backend::Probe {
-            models,
-            grid,
-            prune_below,
-        } = backend
-        else {
-            unreachable!("a probe scenario gives the probe backend")
-        };
+        let (models, grid, prune_below) = backend.into_probe();
         (Estimator::new(models, grid, prune_below, 10), tables)
     }
 

@@ -90,7 +90,6 @@ mod tests {
     use crate::estimator::Backend;
     use crate::selector::{Action, params_table};
     use std::time::Duration;
-    use wrt::probe::demo::Scenario;
     use wrt_msgs::builtin_interfaces::Time;
     use wrt_msgs::msg::Belief as BeliefMsg;
 
@@ -100,8 +99,7 @@ mod tests {
 
     #[test]
     fn idle_running_then_an_aborted_episode_is_an_error() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
-        let mut sc: Scenario = wrt::config::load_toml(std::path::Path::new(path)).unwrap();
+        let mut sc = Backend::demo_scenario();
         // A coarse grid keeps the debug-build test quick.
         sc.grid.x.resolution = 0.01;
         sc.grid.y.resolution = 0.01;
@@ -109,14 +107,7 @@ mod tests {
         sc.grid.theta.half_extent = 0.5;
         let backend = Backend::probe(&sc).unwrap();
         let tables = super::super::tables_loaded(&backend);
-        let Backend::Probe {
-            models,
-            grid,
-            prune_below,
-        } = backend
-        else {
-            unreachable!("a probe scenario gives the probe backend")
-        };
+        let (models, grid, prune_below) = backend.into_probe();
         let p = params_table().resolve([]).unwrap();
         let settings = crate::selector::node::settings(&p).unwrap();
         let mut sel = Selector::new(&models, grid.clone(), prune_below, settings, 100);

@@ -119,6 +119,28 @@ pub enum Backend {
     },
 }
 
+#[cfg(test)]
+impl Backend {
+    /// The demo scenario as shipped (`config/demo.toml`), for tests of the probe backend.
+    pub(crate) fn demo_scenario() -> Scenario {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
+        wrt::config::load_toml(Path::new(path)).unwrap()
+    }
+
+    /// The probe backend's parts: its models, grid and pruning threshold (a test's setup).
+    pub(crate) fn into_probe(self) -> (ProbeModels, Arc<Grid>, f64) {
+        let Backend::Probe {
+            models,
+            grid,
+            prune_below,
+        } = self
+        else {
+            unreachable!("a probe scenario gives the probe backend")
+        };
+        (models, grid, prune_below)
+    }
+}
+
 impl std::fmt::Debug for ArmReader {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ArmReader")

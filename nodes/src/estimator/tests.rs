@@ -7,20 +7,12 @@ use wrt_msgs::geometry_msgs::Pose2D;
 use wrt_msgs::visualization_msgs::Marker;
 
 fn scenario() -> Scenario {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
-    wrt::config::load_toml(std::path::Path::new(path)).unwrap()
+    Backend::demo_scenario()
 }
 
 fn estimator() -> (Estimator<ProbeModels>, Scenario) {
     let s = scenario();
-    let Backend::Probe {
-        models,
-        grid,
-        prune_below,
-    } = Backend::probe(&s).unwrap()
-    else {
-        unreachable!("a probe scenario gives the probe backend")
-    };
+    let (models, grid, prune_below) = Backend::probe(&s).unwrap().into_probe();
     (Estimator::new(models, grid, prune_below, 4), s)
 }
 

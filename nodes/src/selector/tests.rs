@@ -9,8 +9,7 @@ use wrt::world::Pose2;
 
 /// The demo scenario on a coarser grid (1 cm, 0.1 rad), so the debug-build tests stay quick.
 fn scenario() -> Scenario {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/demo.toml");
-    let mut s: Scenario = wrt::config::load_toml(std::path::Path::new(path)).unwrap();
+    let mut s = Backend::demo_scenario();
     s.grid.x.resolution = 0.01;
     s.grid.y.resolution = 0.01;
     s.grid.theta.resolution = 0.1;
@@ -19,15 +18,7 @@ fn scenario() -> Scenario {
 }
 
 fn backend() -> (ProbeModels, Arc<Grid>, f64) {
-    let Backend::Probe {
-        models,
-        grid,
-        prune_below,
-    } = Backend::probe(&scenario()).unwrap()
-    else {
-        unreachable!("a probe scenario gives the probe backend")
-    };
-    (models, grid, prune_below)
+    Backend::probe(&scenario()).unwrap().into_probe()
 }
 
 fn settings(information: bool, max_attempts: usize) -> SelectorSettings {
