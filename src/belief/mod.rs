@@ -212,21 +212,83 @@ impl Belief {
         failure: &(impl FailureFn + ?Sized),
         likelihood: &(impl Likelihood + ?Sized),
     ) -> Result<(Belief, UpdateReport)> {
-        let (cells, mut mass, knocked) =
-            transition.predict(&self.grid, &self.cells, &self.mass, self.failed, failure)?;
-        let mut total = 0.0;
-        for (m, &c) in mass.iter_mut().zip(&cells) {
-            let l = likelihood.likelihood(c);
-            if !(l.is_finite() && l >= 0.0) {
-                return Err(Error::non_finite(format!("likelihood at cell {c}"), l));
-            }
-            *m *= l;
-            total += *m;
+        let posterior = self.posterior(transition, failure, likelihood)?;
+        let mut next = Belief {
+            grid: self.grid.clone(),
+            cells: posterior.cells.unwrap_or_else(|| self.cells.clone()),
+            mass: posterior.mass,
+            failed: posterior.failed,
+            prune_below: self.prune_below,
+        };
+        let report = next.normalise(posterior.evidence);
+        Ok((next, report))
+    }
+
+    /// [`Belief::updated`] in place: on error the belief is left exactly as it was.
+    ///
+    /// # Errors
+    /// As [`Belief::updated`].
+    ///
+    /// # Performance
+    /// As [`Belief::updated`], without copying the cells.
+    pub fn update(
+        &mut self,
+        transition: &Transition,
+        failure: &(impl FailureFn + ?Sized),
+        likelihood: &(impl Likelihood + ?Sized),
+    ) -> Result<UpdateReport> {
+        let posterior = self.posterior(transition, failure, likelihood)?;
+        if let Some(cells) = posterior.cells {
+            self.cells = cells;
         }
+        self.mass = posterior.mass;
+        self.failed = posterior.failed;
+        Ok(self.normalise(posterior.evidence))
+    }
+
+    /// The unnormalised posterior of [`Belief::updated`], checked; `self` is not touched. Its
+    /// cells are `None` when they are `self`'s (no diffusion).
+    fn posterior(
+        &self,
+        transition: &Transition,
+        failure: &(impl FailureFn + ?Sized),
+        likelihood: &(impl Likelihood + ?Sized),
+    ) -> Result<Posterior> {
         let lf = likelihood.failed_likelihood();
         if !(lf.is_finite() && lf >= 0.0) {
             return Err(Error::non_finite("likelihood of the failed state", lf));
         }
+        let weigh = |c: CellIndex| {
+            let l = likelihood.likelihood(c);
+            if l.is_finite() && l >= 0.0 {
+                Ok(l)
+            } else {
+                Err(bad_likelihood(c, l))
+            }
+        };
+        let mut total = 0.0;
+        let (cells, mass, knocked) = if transition.diffusion.is_none() {
+            // The prediction and the weighing in one pass, writing into a buffer of its final
+            // size: a growing `Vec` would make the loop call out, and its sums would then live
+            // in memory instead of registers (about 3x slower on a 100 000-cell belief).
+            let mut knocked = self.failed;
+            let mut mass = vec![0.0; self.mass.len()];
+            for ((&c, &m), out) in self.cells.iter().zip(&self.mass).zip(&mut mass) {
+                let p = transition::checked_p_fail(failure, c)?;
+                knocked += p * m;
+                *out = (1.0 - p) * m * weigh(c)?;
+                total += *out;
+            }
+            (None, mass, knocked)
+        } else {
+            let (cells, mut mass, knocked) =
+                transition.predict(&self.grid, &self.cells, &self.mass, self.failed, failure)?;
+            for (m, &c) in mass.iter_mut().zip(&cells) {
+                *m *= weigh(c)?;
+                total += *m;
+            }
+            (Some(cells), mass, knocked)
+        };
         let failed = knocked * lf;
         total += failed;
         if total <= 0.0 {
@@ -235,36 +297,22 @@ impl Belief {
         if !total.is_finite() {
             return Err(Error::non_finite("evidence Pr(o | b, a)", total));
         }
-        let mut next = Belief {
-            grid: self.grid.clone(),
+        Ok(Posterior {
             cells,
             mass,
             failed,
-            prune_below: self.prune_below,
-        };
-        next.scale(1.0 / total);
-        let pruned_mass = next.prune();
-        let report = UpdateReport {
             evidence: total,
-            pruned_mass,
-            support: next.cells.len(),
-        };
-        Ok((next, report))
+        })
     }
 
-    /// [`Belief::updated`] in place: on error the belief is left exactly as it was.
-    ///
-    /// # Errors
-    /// As [`Belief::updated`].
-    pub fn update(
-        &mut self,
-        transition: &Transition,
-        failure: &(impl FailureFn + ?Sized),
-        likelihood: &(impl Likelihood + ?Sized),
-    ) -> Result<UpdateReport> {
-        let (next, report) = self.updated(transition, failure, likelihood)?;
-        *self = next;
-        Ok(report)
+    /// Divides the masses by `evidence`, their total, then prunes as [`Belief::prune`] does.
+    fn normalise(&mut self, evidence: f64) -> UpdateReport {
+        let pruned_mass = self.scale_and_prune(1.0 / evidence);
+        UpdateReport {
+            evidence,
+            pruned_mass,
+            support: self.cells.len(),
+        }
     }
 
     fn scale(&mut self, k: f64) {
@@ -275,19 +323,45 @@ impl Belief {
     /// Drops zero cells and cells below the threshold (keeping the most likely one), then
     /// renormalises. Returns the mass dropped.
     fn prune(&mut self) -> f64 {
-        let keep = self.most_likely_index();
+        self.scale_and_prune(1.0)
+    }
+
+    /// Multiplies every mass by `k`, then drops zero cells and cells below the threshold
+    /// (keeping the most likely one) and renormalises; returns the mass dropped. One pass: the
+    /// most likely cell needs no pass of its own, since it can fall below the threshold only
+    /// when every cell does.
+    fn scale_and_prune(&mut self, k: f64) -> f64 {
+        self.failed *= k;
         let threshold = self.prune_below;
         let mut pruned = 0.0;
         let mut w = 0;
+        // The first of the largest positive masses, as `most_likely_index` finds it.
+        let mut best: Option<(usize, f64)> = None;
         for r in 0..self.cells.len() {
-            let m = self.mass[r];
-            if m > 0.0 && (m >= threshold || Some(r) == keep) {
+            let m = self.mass[r] * k;
+            if m > 0.0 && best.is_none_or(|(_, b)| m > b) {
+                best = Some((r, m));
+            }
+            if m > 0.0 && m >= threshold {
                 self.cells[w] = self.cells[r];
                 self.mass[w] = m;
                 w += 1;
             } else {
                 pruned += m;
             }
+        }
+        if let (0, Some((keep, m))) = (w, best) {
+            // Every cell fell below the threshold and none was written over: the most likely
+            // one stays, and the dropped mass is summed again without it, in the same order.
+            pruned = 0.0;
+            for (r, &other) in self.mass.iter().enumerate() {
+                if r != keep {
+                    pruned += other * k;
+                }
+            }
+            self.cells[0] = self.cells[keep];
+            self.mass[0] = m;
+            w = 1;
         }
         self.cells.truncate(w);
         self.mass.truncate(w);
@@ -296,6 +370,19 @@ impl Belief {
         }
         pruned
     }
+}
+
+#[cold]
+fn bad_likelihood(cell: CellIndex, l: f64) -> Error {
+    Error::non_finite(format!("likelihood at cell {cell}"), l)
+}
+
+/// What [`Belief::posterior`] computes.
+struct Posterior {
+    cells: Option<Vec<CellIndex>>,
+    mass: Vec<f64>,
+    failed: f64,
+    evidence: f64,
 }
 
 fn check_prune_threshold(t: f64) -> Result<()> {

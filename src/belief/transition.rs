@@ -101,13 +101,7 @@ impl Transition {
         let mut knocked = failed;
         let mut kept = Vec::with_capacity(mass.len());
         for (&c, &m) in cells.iter().zip(mass) {
-            let p = failure.p_fail(c);
-            if !(0.0..=1.0).contains(&p) {
-                return Err(Error::non_finite(
-                    format!("failure probability of cell {c} (must be in [0, 1])"),
-                    p,
-                ));
-            }
+            let p = checked_p_fail(failure, c)?;
             knocked += p * m;
             kept.push((1.0 - p) * m);
         }
@@ -119,6 +113,24 @@ impl Transition {
             }
         }
     }
+}
+
+/// `failure.p_fail(cell)`, or the error naming a value outside [0, 1].
+pub(super) fn checked_p_fail(failure: &(impl FailureFn + ?Sized), cell: CellIndex) -> Result<f64> {
+    let p = failure.p_fail(cell);
+    if (0.0..=1.0).contains(&p) {
+        Ok(p)
+    } else {
+        Err(bad_p_fail(cell, p))
+    }
+}
+
+#[cold]
+fn bad_p_fail(cell: CellIndex, p: f64) -> Error {
+    Error::non_finite(
+        format!("failure probability of cell {cell} (must be in [0, 1])"),
+        p,
+    )
 }
 
 fn diffuse(

@@ -5,6 +5,10 @@
 //! a 41 x 41 x 61 grid (100 041 cells: 5 mm in x and y over +-10 cm, 1 degree in theta over +-30
 //! degrees), beliefs on all of it or on a seeded random part of it.
 
+mod baseline;
+
+pub use baseline::{GaussianPass, exp_lanes};
+
 use crate::belief::{
     AxisConfig, Belief, CellIndex, GaussianLikelihood, Grid, GridConfig, NeverFails, Observation,
     ObservationFn, SensorModel, TabulatedObservationFn, Transition,
@@ -64,6 +68,32 @@ impl Workload {
             &NeverFails,
         )
         .expect("workload shapes agree")
+    }
+
+    /// The [`GaussianPass`] baseline of this workload's update: one prediction per cell (the
+    /// nominal reading, or one far beyond the cutoff where the nominal observation has none) and
+    /// the same masses.
+    pub fn gaussian_pass(&self) -> GaussianPass {
+        let observed = self.observed.values().first().copied().unwrap_or(0.0);
+        let far = observed + 1e3 * self.sensor.sigma[0];
+        GaussianPass {
+            predicted: self
+                .belief
+                .cells()
+                .iter()
+                .map(|&c| {
+                    self.omega
+                        .nominal(c)
+                        .values()
+                        .first()
+                        .copied()
+                        .unwrap_or(far)
+                })
+                .collect(),
+            mass: self.belief.masses().to_vec(),
+            observed,
+            sigma: self.sensor.sigma[0],
+        }
     }
 
     /// Number of distinct nominal observations among the belief's cells.
@@ -196,6 +226,13 @@ pub struct Report {
     pub grid_cells: usize,
     /// One update (likelihood construction included) on the dense belief.
     pub update_dense: Timing,
+    /// The baseline of the dense update with the standard library's `exp`
+    /// ([`GaussianPass::scalar`]).
+    pub gaussian_pass_scalar: Timing,
+    /// The baseline with a vectorised `exp` ([`GaussianPass::vectorised`]).
+    pub gaussian_pass_vectorised: Timing,
+    /// Median dense update over median vectorised baseline, both measured in this run.
+    pub update_dense_over_vectorised: f64,
     /// One update on a belief with 10 % of the cells.
     pub update_sparse_10pct: Timing,
     /// Fast information gain on a 50 000-cell belief.
@@ -219,11 +256,19 @@ pub fn run(budget: Duration) -> Report {
     let sparse = workload(n / 10, 2);
     let fifty = workload(50_000, 3);
     let two = workload(2_000, 4);
+    let pass = dense.gaussian_pass();
+    let mut out = vec![0.0; n];
+    let update_dense = time(budget, 10, || dense.update());
+    let scalar = time(budget, 10, || pass.scalar(&mut out));
+    let vectorised = time(budget, 10, || pass.vectorised(&mut out));
     let fast_2k = time(budget, 10, || two.info_gain());
     let naive_2k = time(budget, 3, || two.info_gain_naive());
     Report {
         grid_cells: n,
-        update_dense: time(budget, 10, || dense.update()),
+        update_dense,
+        gaussian_pass_scalar: scalar,
+        gaussian_pass_vectorised: vectorised,
+        update_dense_over_vectorised: update_dense.median_ns / vectorised.median_ns,
         update_sparse_10pct: time(budget, 10, || sparse.update()),
         info_gain_50k: time(budget, 10, || fifty.info_gain()),
         info_gain_50k_classes: fifty.observation_classes(),

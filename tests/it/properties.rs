@@ -176,7 +176,95 @@ fn fail_prob(seed: u32) -> impl Fn(CellIndex) -> f64 {
     }
 }
 
+/// The belief update as the paper writes it, one step per pass (predict, weigh, normalise, find
+/// the most likely cell, prune, renormalise): the reference the library's one-pass update must
+/// equal bit for bit. Cells, masses, failed mass, pruned mass and evidence; `None` when the
+/// observation is impossible.
+#[allow(clippy::type_complexity)]
+fn update_pass_by_pass(
+    b: &Belief,
+    p_fail: &impl Fn(CellIndex) -> f64,
+    l: &impl wrt::belief::Likelihood,
+) -> Option<(Vec<CellIndex>, Vec<f64>, f64, f64, f64)> {
+    let mut knocked = b.failed();
+    let mut mass: Vec<f64> = Vec::new();
+    for (&c, &m) in b.cells().iter().zip(b.masses()) {
+        let p = p_fail(c);
+        knocked += p * m;
+        mass.push((1.0 - p) * m);
+    }
+    let mut total = 0.0;
+    for (m, &c) in mass.iter_mut().zip(b.cells()) {
+        *m *= l.likelihood(c);
+        total += *m;
+    }
+    let mut failed = knocked * l.failed_likelihood();
+    total += failed;
+    if total <= 0.0 {
+        return None;
+    }
+    let k = 1.0 / total;
+    mass.iter_mut().for_each(|m| *m *= k);
+    failed *= k;
+    let mut keep: Option<usize> = None;
+    for (i, &m) in mass.iter().enumerate() {
+        if m > 0.0 && keep.is_none_or(|b| m > mass[b]) {
+            keep = Some(i);
+        }
+    }
+    let (mut cells, mut kept, mut pruned) = (Vec::new(), Vec::new(), 0.0);
+    for (i, (&c, &m)) in b.cells().iter().zip(&mass).enumerate() {
+        if m > 0.0 && (m >= b.prune_below() || Some(i) == keep) {
+            cells.push(c);
+            kept.push(m);
+        } else {
+            pruned += m;
+        }
+    }
+    if pruned > 0.0 {
+        let k = 1.0 / (1.0 - pruned);
+        kept.iter_mut().for_each(|m| *m *= k);
+        failed *= k;
+    }
+    Some((cells, kept, failed, pruned, total))
+}
+
 proptest! {
+    #[test]
+    fn the_one_pass_update_is_the_pass_by_pass_update_bit_for_bit(
+        mass in prop::collection::vec(prop_oneof![Just(0.0), Just(0.25), 1e-6..1.0f64], CELLS)
+            .prop_filter("some mass", |m| m.iter().any(|&x| x > 0.0)),
+        failed in prop_oneof![Just(0.0), 0.0..0.2f64],
+        prune_below in prop_oneof![Just(0.0), 0.0..0.05f64, 0.3..0.99f64],
+        o in any_knocking(), s in any_sensor(), observed in 0usize..CELLS, in_place in any::<bool>()) {
+        // Thresholds up to 0.99 make every cell fall below at times (the most likely one is
+        // kept); masses of 0.25 make ties for the most likely cell.
+        let b = Belief::from_masses(grid(), (0..CELLS as CellIndex).collect(), mass, failed, prune_below).unwrap();
+        let obs = o.observations()[o.nominal_index(observed as CellIndex)].clone();
+        let l = GaussianLikelihood::new(&o, &s, &obs).unwrap();
+        let f = o.p_fail();
+        let want = update_pass_by_pass(&b, &f, &l);
+        let got = if in_place {
+            let mut next = b.clone();
+            next.update(&Transition::IDENTITY, &f, &l).map(|r| (next, r))
+        } else {
+            b.updated(&Transition::IDENTITY, &f, &l)
+        };
+        match (got, want) {
+            (Ok((next, report)), Some((cells, kept, failed, pruned, evidence))) => {
+                let bits = |v: &[f64]| v.iter().map(|m| m.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(next.cells(), &cells[..]);
+                prop_assert_eq!(bits(next.masses()), bits(&kept));
+                prop_assert_eq!(next.failed().to_bits(), failed.to_bits());
+                prop_assert_eq!(report.pruned_mass.to_bits(), pruned.to_bits());
+                prop_assert_eq!(report.evidence.to_bits(), evidence.to_bits());
+                prop_assert_eq!(report.support, cells.len());
+            }
+            (Err(e), None) => prop_assert_eq!(e.kind(), wrt::ErrorKind::ImpossibleObservation),
+            (got, want) => prop_assert!(false, "update {:?}, reference {:?}", got.map(|g| g.1), want),
+        }
+    }
+
     #[test]
     fn posterior_sums_to_one(b in any_belief(), o in any_omega(), s in any_sensor(),
                              observed in 0usize..CELLS, seed in any::<u32>()) {

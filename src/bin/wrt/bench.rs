@@ -67,6 +67,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     println!("grid: {} cells (medians per call)", r.grid_cells);
     println!("update, dense            {}", ms(&r.update_dense));
+    println!("baseline, scalar exp     {}", ms(&r.gaussian_pass_scalar));
+    println!(
+        "baseline, vector exp     {}",
+        ms(&r.gaussian_pass_vectorised)
+    );
+    println!(
+        "update / vector baseline: {:.2}x",
+        r.update_dense_over_vectorised
+    );
     println!("update, 10% support      {}", ms(&r.update_sparse_10pct));
     println!(
         "IG, 50k cells ({} obs)  {}",
