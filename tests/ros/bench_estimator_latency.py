@@ -29,7 +29,9 @@ widest prior:
 After each batch, the same number of echo round trips:
 a ContactObservation published on /bench/ping, echoed by a second rclpy node in its own process
 on /bench/pong, timed to the callback of the echo. Prints one JSON object on stdout (p50, p99,
-mean and count of both in ms, their ratios) and a readable summary on stderr; exits 1 if an
+mean and count of both in ms, their ratios; the same for the first contact of each batch and
+the rest; the answering beliefs' cell counts; the five slowest answers with their beliefs' cells)
+and a readable summary on stderr; exits 1 if an
 answer did not come within --timeout. `--smoke` (a few observations, for CI: it checks that the
 bench runs, not how fast) is `--count 4 --batch 2 --warmup 2`.
 
@@ -147,8 +149,8 @@ class Bench:
         n = self.node = rclpy.create_node("bench_latency", context=self.ctx)
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(n)
-        self.beliefs, self.pongs = [], []
-        n.create_subscription(Belief, "/wrt/belief", lambda _: self.beliefs.append(time.perf_counter()), LATCHED)
+        self.beliefs, self.pongs, self.belief_cells = [], [], []
+        n.create_subscription(Belief, "/wrt/belief", self.on_belief, LATCHED)
         n.create_subscription(
             ContactObservation, "/bench/pong", lambda _: self.pongs.append(time.perf_counter()), ECHO
         )
@@ -156,6 +158,10 @@ class Bench:
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", RELIABLE)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", RELIABLE)
         self.ping_pub = n.create_publisher(ContactObservation, "/bench/ping", ECHO)
+
+    def on_belief(self, msg):
+        self.beliefs.append(time.perf_counter())
+        self.belief_cells.append(len(msg.cell_indices))
 
     def spin_until(self, pred, what, procs):
         deadline = time.monotonic() + self.timeout
@@ -250,6 +256,8 @@ def main():
     procs = [est.proc, echo]
     b = Bench(domain, a.timeout)
     estimator_s, echo_s = [], []
+    # The first contact of a batch updates the prior; its belief is the largest of the batch.
+    first_s, rest_s, answer_cells = [], [], []
     try:
         inputs = [b.estimate_pub, b.command_pub, b.contact_pub]
         b.spin_until(
@@ -282,11 +290,13 @@ def main():
             # Every command must be in before its contact (the node reads the two topics in any
             # order), and placed: the arm moves between a command and its contact.
             b.spin_for(0.3)
-            for _, c in pairs:
+            for k, (_, c) in enumerate(pairs):
                 estimator_s.append(
                     b.timed(lambda: b.contact_pub.publish(c), b.beliefs,
                             f"the belief answering {c.command_id}", procs)
                 )
+                (first_s if k == 0 else rest_s).append(estimator_s[-1])
+                answer_cells.append(b.belief_cells[-1])
             for _, c in pairs:
                 echo_s.append(b.timed(lambda: b.ping_pub.publish(c), b.pongs,
                                       f"echo {c.command_id}", procs))
@@ -313,6 +323,13 @@ def main():
         "echo": r,
         "ratio_p50": round(e["p50_ms"] / r["p50_ms"], 2),
         "ratio_p99": round(e["p99_ms"] / r["p99_ms"], 2),
+        "first_of_batch": summary(first_s),
+        "rest_of_batch": summary(rest_s) if rest_s else None,
+        "answer_cells": {"p50": percentile(answer_cells, 0.5), "max": max(answer_cells)},
+        "slowest": [
+            {"ms": round(t * 1e3, 3), "cells": n}
+            for t, n in sorted(zip(estimator_s, answer_cells), reverse=True)[:5]
+        ],
         "count": len(estimator_s),
         "smoke": a.smoke,
         "model": a.model,

@@ -45,6 +45,19 @@ pub const REPAIR_BATCH_MAX_BYTES: usize = 8192;
 // per round would take seconds for a megabyte.
 pub const REPAIR_FRAGS_MAX_BYTES: usize = 65536;
 
+// Pacing of a fragmented sample's first transmission (push mode, user traffic):
+// at most PUSH_PACE_BURST_BYTES of fragments, then a pause of PUSH_PACE_INTERVAL
+// before the next burst. Sent at once, a sample of a megabyte overruns the
+// receive buffer of a reader with the system default (212 992 bytes on Linux,
+// which Fast DDS keeps unless configured); the lost fragments then cost repair
+// rounds a heartbeat and a NACK_FRAG apart, tens to hundreds of milliseconds,
+// where the paced sample takes a few. A burst may end past the budget by one
+// datagram: on loopback (64 KiB datagrams) a burst is two datagrams, which a
+// default buffer holds with room to spare (three only just). The pause is the
+// event loop's timer resolution (a millisecond).
+pub const PUSH_PACE_BURST_BYTES: usize = 96 * 1024;
+pub const PUSH_PACE_INTERVAL: Duration = Duration::from_millis(1);
+
 // Periodic HEARTBEAT period for reliable Writers. The period is adaptive: while
 // some matched reader is behind (has unacknowledged samples), heartbeats are
 // sent at the FAST period to prompt prompt repair (some peers rely on a

@@ -29,9 +29,10 @@ use crate::{
   rtps::{
     constant::{
       DEFAULT_WRITER_MAX_SAMPLES, FALLBACK_MAX_AGGREGATED_DATAGRAM_SIZE, FRAGMENT_SIZE,
-      HEARTBEAT_PERIOD_FAST, HEARTBEAT_PERIOD_SLOW, HEARTBEAT_SUBMESSAGE_SERIALIZED_SIZE,
-      NACK_RESPONSE_DELAY, NACK_SUPPRESSION_DURATION, REPAIR_BATCH_MAX_BYTES, REPAIR_FRAGS_MAX_BYTES,
-      REPAIR_INTERVAL_DEFAULT, REPAIR_INTERVAL_MAX, REPAIR_INTERVAL_MIN,
+      PUSH_PACE_BURST_BYTES, PUSH_PACE_INTERVAL, HEARTBEAT_PERIOD_FAST, HEARTBEAT_PERIOD_SLOW,
+      HEARTBEAT_SUBMESSAGE_SERIALIZED_SIZE, NACK_RESPONSE_DELAY, NACK_SUPPRESSION_DURATION,
+      REPAIR_BATCH_MAX_BYTES, REPAIR_FRAGS_MAX_BYTES, REPAIR_INTERVAL_DEFAULT, REPAIR_INTERVAL_MAX,
+      REPAIR_INTERVAL_MIN,
     },
     outbound::{SocketId, TrafficClass},
     rtps_reader_proxy::RtpsReaderProxy,
@@ -108,14 +109,23 @@ pub(crate) enum SendProgress {
     cursor: SampleCursor,
     blocked: BTreeSet<SocketId>,
   },
+  /// A burst of PUSH_PACE_BURST_BYTES went out; resume at `cursor` after
+  /// PUSH_PACE_INTERVAL.
+  Paced { cursor: SampleCursor },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum TimedEvent {
   Heartbeat,
   CacheCleaning,
-  SendRepairData { to_reader: GUID },
-  SendRepairFrags { to_reader: GUID },
+  SendRepairData {
+    to_reader: GUID,
+  },
+  SendRepairFrags {
+    to_reader: GUID,
+  },
+  /// The pause after a paced burst is over: go on pushing.
+  ResumePush,
 }
 
 // This is used to construct an actual Writer.
@@ -250,6 +260,9 @@ pub(crate) struct Writer {
   /// WouldBlock. Drained by the event loop, which enqueues this writer on those
   /// sockets' round-robin queues and arms write readiness.
   blocked_sockets: BTreeSet<SocketId>,
+  /// A paced push is pausing (a ResumePush is scheduled): new samples wait
+  /// behind the one in flight, as they do behind a blocked socket.
+  push_paused: bool,
 
   /// Contains timer that needs to be set to timeout with duration of
   /// self.heartbeat_period timed_event_handler sends notification when timer
@@ -357,6 +370,7 @@ impl Writer {
       last_sent: SequenceNumber::zero(),
       sample_cursor: SampleCursor::Fresh,
       blocked_sockets: BTreeSet::new(),
+      push_paused: false,
       timed_event_timer,
       like_stateless: i.like_stateless,
       qos_policies: i.qos_policies,
@@ -550,6 +564,10 @@ impl Writer {
           self.send_heartbeat_to(reader_guid);
         }
       } // SendRepairFrags
+      TimedEvent::ResumePush => {
+        self.push_paused = false;
+        self.process_pending();
+      }
     } // match
   } // fn
 
@@ -784,6 +802,10 @@ impl Writer {
     // The doorbell enqueues this writer's id and then wakes. A sample admitted
     // while we are here pushes another id, so the next wake runs us again. The
     // shared buffer's `last_seq` is the source of truth.
+    if self.push_paused {
+      // ResumePush runs us again.
+      return;
+    }
     loop {
       let last_available = self.send_buffer.last_change_sequence_number();
       if self.last_sent >= last_available {
@@ -896,6 +918,12 @@ impl Writer {
             self.sample_cursor = SampleCursor::Fresh;
             self.send_buffer.set_sent_frontier(sequence_number);
             self.mark_change_sent_to_all_readers(sequence_number);
+          }
+          SendProgress::Paced { cursor } => {
+            self.sample_cursor = cursor;
+            self.push_paused = true;
+            self.schedule_timed_event(PUSH_PACE_INTERVAL, TimedEvent::ResumePush);
+            return;
           }
           SendProgress::Blocked { cursor, blocked } => {
             // Reliable writers always back-pressure. Best-effort writers only if
@@ -1017,10 +1045,28 @@ impl Writer {
     let messages_to_send =
       FragmentationIter::new_resume(self, cc, target_reader_opt, send_also_heartbeat, cursor);
     let fragmentation_needed = messages_to_send.fragmentation_needed();
+    // Only the first transmission of user data is paced: repairs answer a
+    // reader that asked for so much, and discovery data is small.
+    let pace_from = match (class, cursor) {
+      (TrafficClass::Bulk, SampleCursor::Frag(n)) => Some(u32::from(n)),
+      (TrafficClass::Bulk, SampleCursor::Fresh) => Some(1),
+      _ => None,
+    };
 
     // Send the messages, either to all readers or just one, stopping at the
     // first message that a socket could not accept.
     for (resume_cursor, msg) in messages_to_send {
+      if let (Some(first), SampleCursor::Frag(n)) = (pace_from, resume_cursor) {
+        let sent = u32::from(n).saturating_sub(first) as usize * FRAGMENT_SIZE;
+        if sent >= PUSH_PACE_BURST_BYTES {
+          return (
+            fragmentation_needed,
+            SendProgress::Paced {
+              cursor: resume_cursor,
+            },
+          );
+        }
+      }
       let blocked = match target_reader_opt {
         None => self.send_message_to_readers(
           DeliveryMode::Multicast,
@@ -2925,7 +2971,7 @@ mod tests {
               let to_reader = match event {
                 TimedEvent::SendRepairData { to_reader }
                 | TimedEvent::SendRepairFrags { to_reader } => Some(to_reader),
-                TimedEvent::Heartbeat | TimedEvent::CacheCleaning => None,
+                TimedEvent::Heartbeat | TimedEvent::CacheCleaning | TimedEvent::ResumePush => None,
               };
               if to_reader == Some(self.reader_guid) {
                 found.push(event);
@@ -3065,14 +3111,19 @@ mod tests {
         .into_iter()
         .find(|e| matches!(e, TimedEvent::SendRepairFrags { .. }))
         .expect("SendRepairFrags was not scheduled");
-      let heartbeats = f.writer.heartbeat_message_counter.load(atomic::Ordering::SeqCst);
+      let heartbeats = f
+        .writer
+        .heartbeat_message_counter
+        .load(atomic::Ordering::SeqCst);
       f.writer.handle_timed_event(event);
       assert!(
         !f.reader_proxy().repair_frags_requested(),
         "fragments left for another round"
       );
       assert_eq!(
-        f.writer.heartbeat_message_counter.load(atomic::Ordering::SeqCst),
+        f.writer
+          .heartbeat_message_counter
+          .load(atomic::Ordering::SeqCst),
         heartbeats + 1,
         "no HEARTBEAT after the last requested fragment"
       );
@@ -3080,6 +3131,59 @@ mod tests {
         .reader_events(StdDuration::from_millis(30))
         .iter()
         .all(|event| !matches!(event, TimedEvent::SendRepairFrags { .. })));
+    }
+
+    // A sample of a megabyte goes out in bursts of PUSH_PACE_BURST_BYTES (up to
+    // one datagram more), a ResumePush apart; a doorbell during a pause sends
+    // nothing; the last burst completes the sample. Sent at once, it overran
+    // the reader's socket buffer (the arm's 790 kB beliefs lost datagrams to
+    // an rclpy reader with the default 212 992 bytes).
+    #[test]
+    fn a_large_sample_is_pushed_in_paced_bursts() {
+      let payload = 1_000_000;
+      let mut f = Fixture::user(1, payload, None);
+      let datagram = f.writer.max_unfragmented_serialized_payload(None);
+      f.writer.process_pending();
+      let (mut bursts, mut from) = (1, 1u32);
+      loop {
+        let next = match f.writer.sample_cursor {
+          SampleCursor::Fresh => break,
+          SampleCursor::Frag(n) => u32::from(n),
+          SampleCursor::Heartbeat => panic!("a burst stopped before the trailing HEARTBEAT"),
+        };
+        let sent = (next - from) as usize * FRAGMENT_SIZE;
+        assert!(
+          (PUSH_PACE_BURST_BYTES..PUSH_PACE_BURST_BYTES + datagram).contains(&sent),
+          "burst {bursts} sent {sent} bytes"
+        );
+        assert!(f.writer.push_paused);
+        f.writer.process_pending();
+        assert_eq!(f.writer.sample_cursor, SampleCursor::Frag(FragmentNumber::new(next)));
+        let give_up = Instant::now() + StdDuration::from_millis(100);
+        let resume = loop {
+          let fired = f.timer.borrow_mut().poll();
+          match fired {
+            Some(DpTimerEvent::Writer {
+              event: TimedEvent::ResumePush,
+              ..
+            }) => break TimedEvent::ResumePush,
+            Some(_) => {}
+            None => {
+              assert!(Instant::now() < give_up, "no ResumePush after burst {bursts}");
+              std::thread::sleep(StdDuration::from_millis(1));
+            }
+          }
+        };
+        f.writer.handle_timed_event(resume);
+        (bursts, from) = (bursts + 1, next);
+      }
+      assert!(!f.writer.push_paused);
+      assert_eq!(f.writer.last_sent, SequenceNumber::new(1));
+      assert!(
+        (payload / (PUSH_PACE_BURST_BYTES + datagram)..=payload.div_ceil(PUSH_PACE_BURST_BYTES))
+          .contains(&bursts),
+        "{bursts} bursts"
+      );
     }
 
     // A repeated ACKNACK count is a copy and changes nothing; a new count does.
