@@ -263,8 +263,11 @@ async fn run_with<M: WrtModels + ContactReader>(
         est_grid_len(&est),
     ));
     loop {
-        // When the contact behind this update arrived, for the update's latency.
+        // When the contact behind this update arrived (for the update's latency), its command
+        // and what the update did (for the log line, written once the belief message holds the
+        // entropy: a second pass over the cells for the log alone cost as much as the message).
         let mut contact_at = None;
+        let mut updated_from = None;
         let changed = tokio::select! {
             // In this order, not at random: a contact answers a command sent before it, and a
             // node that fell behind has both queued; taking the contact first would refuse it
@@ -303,11 +306,7 @@ async fn run_with<M: WrtModels + ContactReader>(
                 Ok((msg, info)) => { let received = std::time::Instant::now(); dropped(&node, &mut health, &mut contact_gaps, &info, CONTACT_OBSERVATION, "their observations are not in the belief and their commands get no answer"); match est.on_contact(&msg) {
                     Ok(ContactOutcome::Updated(r)) => {
                         contact_at = Some(received);
-                        let b = est.belief().expect("an update needs a belief");
-                        node.log.info(&format!(
-                            "belief updated from command {}: {} cells, entropy {:.4} nats, {:.3e} pruned",
-                            msg.command_id, r.support, b.entropy(), r.pruned_mass
-                        ));
+                        updated_from = Some((msg.command_id, r));
                         true
                     }
                     Ok(ContactOutcome::NotRun) => {
@@ -345,7 +344,14 @@ async fn run_with<M: WrtModels + ContactReader>(
             // The belief is what the executive waits for: it goes out before the pose estimate
             // and the markers are even computed.
             if let Some(belief) = est.belief_message(stamp.clone(), &settings.frame_id) {
+                let entropy = belief.entropy;
                 node.publish(&belief_pub, BELIEF, belief).await;
+                if let Some((command_id, r)) = updated_from {
+                    node.log.info(&format!(
+                        "belief updated from command {command_id}: {} cells, entropy {entropy:.4} nats, {:.3e} pruned",
+                        r.support, r.pruned_mass
+                    ));
+                }
             }
             if let Some(at) = contact_at {
                 health.handled();
