@@ -587,43 +587,65 @@ fn gen_registry(
     }
     writeln!(out, "    }};\n}}").unwrap();
 
-    writeln!(
+    let types: Vec<String> = paths.iter().map(|p| p.replace("$crate", "crate")).collect();
+    write_table(
         out,
-        "/// Every type of this crate, in type-name order, for lookups by name (bag schemas)."
-    )
-    .unwrap();
-    writeln!(out, "pub static TYPES: &[TypeEntry] = &[").unwrap();
-    for p in &paths {
-        let p = p.replace("$crate", "crate");
-        writeln!(out, "    TypeEntry {{ type_name: <{p} as RosType>::TYPE_NAME, definition: <{p} as RosType>::DEFINITION, schema: <{p} as RosType>::SCHEMA, type_hash: <{p} as RosType>::TYPE_HASH }},").unwrap();
-    }
-    writeln!(out, "];").unwrap();
+        "Every type of this crate, in type-name order, for lookups by name (bag schemas).",
+        "TYPES: &[TypeEntry]",
+        &types,
+        |p| {
+            format!(
+                "TypeEntry {{ type_name: <{p} as RosType>::TYPE_NAME, definition: <{p} as RosType>::DEFINITION, schema: <{p} as RosType>::SCHEMA, type_hash: <{p} as RosType>::TYPE_HASH }}"
+            )
+        },
+    );
+    write_table(
+        out,
+        "Every service type of this crate, in type-name order, for lookups by name.",
+        "SERVICES: &[ServiceEntry]",
+        &sorted_paths(services),
+        |p| {
+            format!(
+                "ServiceEntry {{ type_name: <{p} as RosService>::TYPE_NAME, type_hash: <{p} as RosService>::TYPE_HASH }}"
+            )
+        },
+    );
+    write_table(
+        out,
+        "Every action type of this crate, in type-name order, for lookups by name.",
+        "ACTIONS: &[ActionEntry]",
+        &sorted_paths(actions),
+        |p| {
+            format!(
+                "ActionEntry {{ type_name: <{p} as RosAction>::TYPE_NAME, type_hashes: <{p} as RosAction>::TYPE_HASHES }}"
+            )
+        },
+    );
+}
 
-    writeln!(
-        out,
-        "/// Every service type of this crate, in type-name order, for lookups by name."
-    )
-    .unwrap();
-    writeln!(out, "pub static SERVICES: &[ServiceEntry] = &[").unwrap();
-    let mut services = services.to_vec();
-    services.sort();
-    for (pkg, srv) in &services {
-        let p = format!("crate::{}::{srv}", module_name(pkg));
-        writeln!(out, "    ServiceEntry {{ type_name: <{p} as RosService>::TYPE_NAME, type_hash: <{p} as RosService>::TYPE_HASH }},").unwrap();
-    }
-    writeln!(out, "];").unwrap();
+/// The Rust paths of `(package, type)` pairs, in the pairs' order once sorted.
+fn sorted_paths(items: &[(String, String)]) -> Vec<String> {
+    let mut items = items.to_vec();
+    items.sort();
+    items
+        .iter()
+        .map(|(pkg, name)| format!("crate::{}::{name}", module_name(pkg)))
+        .collect()
+}
 
-    writeln!(
-        out,
-        "/// Every action type of this crate, in type-name order, for lookups by name."
-    )
-    .unwrap();
-    writeln!(out, "pub static ACTIONS: &[ActionEntry] = &[").unwrap();
-    let mut actions = actions.to_vec();
-    actions.sort();
-    for (pkg, action) in &actions {
-        let p = format!("crate::{}::{action}", module_name(pkg));
-        writeln!(out, "    ActionEntry {{ type_name: <{p} as RosAction>::TYPE_NAME, type_hashes: <{p} as RosAction>::TYPE_HASHES }},").unwrap();
+/// A `pub static` table documented `doc`, declared `decl`, with the entry `entry(path)` of each
+/// of `paths` in their order.
+fn write_table(
+    out: &mut String,
+    doc: &str,
+    decl: &str,
+    paths: &[String],
+    entry: impl Fn(&str) -> String,
+) {
+    writeln!(out, "/// {doc}").unwrap();
+    writeln!(out, "pub static {decl} = &[").unwrap();
+    for p in paths {
+        writeln!(out, "    {},", entry(p)).unwrap();
     }
     writeln!(out, "];").unwrap();
 }

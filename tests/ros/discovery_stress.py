@@ -367,10 +367,29 @@ def summary_of(runs):
     return out
 
 
+def order_error(a, names):
+    """Why --order is not `names` in some order, or None."""
+    if a.order and sorted(a.order.split(",")) != sorted(names):
+        return f"--order must name each of {', '.join(names)} once"
+    return None
+
+
+def start_plan(rng, names, a):
+    """The order to start `names` in (random, or --order's) and a random delay before each.
+
+    The shuffle is drawn even under --order, so that a seed gives the same delays either way."""
+    order = list(names)
+    rng.shuffle(order)
+    if a.order:
+        order = a.order.split(",")
+    return order, [rng.uniform(0.0, a.max_delay) for _ in order]
+
+
 def security(a):
     """--security: pairs of starts, unsecured and secured, in one random order each."""
-    if a.order and sorted(a.order.split(",")) != sorted(("graph_watcher",) + SECURED_NODES):
-        sys.exit(f"--order must name each of graph_watcher, {', '.join(SECURED_NODES)} once")
+    names = ("graph_watcher",) + SECURED_NODES
+    if bad := order_error(a, names):
+        sys.exit(bad)
     rng = random.Random(a.seed)
     work = Path(tempfile.mkdtemp(prefix="wrt-discovery-security-"))
     keystore = work / "keystore"
@@ -378,11 +397,7 @@ def security(a):
                     keystore], cwd=ROOT, check=True, capture_output=True)
     runs = []
     for i in range(a.runs):
-        order = list(("graph_watcher",) + SECURED_NODES)
-        rng.shuffle(order)
-        if a.order:
-            order = a.order.split(",")
-        delays = [rng.uniform(0.0, a.max_delay) for _ in order]
+        order, delays = start_plan(rng, names, a)
         modes = MODES if i % 2 == 0 else MODES[::-1]
         for mode in modes:
             logs = work / f"{i}-{mode}"
@@ -448,17 +463,14 @@ def main():
 
     if a.runs < 1:
         ap.error("--runs must be at least 1")
-    if a.order and sorted(a.order.split(",")) != sorted(("watcher",) + NODES):
-        ap.error(f"--order must name each of watcher, {', '.join(NODES)} once")
+    names = ("watcher",) + NODES
+    if bad := order_error(a, names):
+        ap.error(bad)
     rng = random.Random(a.seed)
     python = sys.executable
     runs = []
     for i in range(a.runs):
-        order = list(("watcher",) + NODES)
-        rng.shuffle(order)
-        if a.order:
-            order = a.order.split(",")
-        delays = [rng.uniform(0.0, a.max_delay) for _ in order]
+        order, delays = start_plan(rng, names, a)
         logs = tempfile.mkdtemp(prefix=f"wrt-discovery-{i}-")
         plan = json.dumps({"order": order, "delays": delays, "logs": logs})
         domain = i % 101 + 1
