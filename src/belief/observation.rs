@@ -234,6 +234,33 @@ impl PreparedSensorModel {
             let z = (a - b) * k;
             d2 += z * z;
         }
+        self.log_likelihood_of_distance(d2, touched, nominal_touched)
+    }
+
+    /// [`PreparedSensorModel::log_likelihood_parts`] for readings of `D` values: the same
+    /// operations in the same order, so the same bits, with the loop unrolled when `D` is the
+    /// model's width.
+    #[inline(always)]
+    pub fn log_likelihood_fixed<const D: usize>(
+        &self,
+        values: &[f64; D],
+        touched: u32,
+        nominal_values: &[f64; D],
+        nominal_touched: u32,
+    ) -> f64 {
+        let Ok(inv_sigma) = <&[f64; D]>::try_from(&self.inv_sigma[..]) else {
+            return self.log_likelihood_parts(values, touched, nominal_values, nominal_touched);
+        };
+        let mut d2 = 0.0;
+        for d in 0..D {
+            let z = (values[d] - nominal_values[d]) * inv_sigma[d];
+            d2 += z * z;
+        }
+        self.log_likelihood_of_distance(d2, touched, nominal_touched)
+    }
+
+    #[inline(always)]
+    fn log_likelihood_of_distance(&self, d2: f64, touched: u32, nominal_touched: u32) -> f64 {
         if d2 > self.cutoff2 {
             return f64::NEG_INFINITY;
         }

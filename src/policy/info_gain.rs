@@ -76,7 +76,7 @@ use rayon::prelude::*;
 /// finite cutoff, only the pairs of classes whose readings lie in buckets within the cutoff of
 /// each other are visited, `O(n + K m)` for `m` such neighbours, plus, per pair, the
 /// shares of the mixtures that hold the class. The per-class posterior entropies are computed in
-/// parallel (rayon) and summed in a fixed order.
+/// parallel (rayon) and summed in a fixed order. [`info_gain_work`] counts this work.
 pub fn info_gain(
     b: &Belief,
     omega: &(impl ObservationFn + ?Sized),
@@ -84,6 +84,57 @@ pub fn info_gain(
     transition: &Transition,
     failure: &(impl FailureFn + ?Sized),
 ) -> Result<f64> {
+    info_gain_counted::<false>(b, omega, sensor, transition, failure).map(|r| r.0)
+}
+
+/// The work [`info_gain`] does on one trajectory and belief: what its cost grows with.
+///
+/// The counts are exact for the computation (every pair of an observation and a class within
+/// the sensor's cutoff, every mixture share it adds, every mixture term with its logarithm), so
+/// they tell how far any exact method that visits each non-zero term once can go on a machine:
+/// the terms are the formula's, not the implementation's.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct InfoGainWork {
+    /// Distinct nominal observations among the predicted cells and the observing states.
+    pub classes: usize,
+    /// Classes some state reads (the posteriors whose entropy is computed).
+    pub observing: usize,
+    /// Groups of cells with the same mixture of classes.
+    pub mixtures: usize,
+    /// Shares of all mixtures.
+    pub shares: usize,
+    /// Pairs of an observation and a class whose likelihood is tested (the buckets' candidates).
+    pub tested: u64,
+    /// Pairs of an observation and a class within the cutoff: one `exp` each.
+    pub pairs: u64,
+    /// Multiply-adds of mixture shares, summed over the observations.
+    pub share_adds: u64,
+    /// Pairs of an observation and a mixture it reaches: one `ln` each.
+    pub mixture_terms: u64,
+}
+
+/// [`info_gain`] with the work it did ([`InfoGainWork`]); the same number, bit for bit.
+///
+/// # Errors
+/// As [`info_gain`].
+pub fn info_gain_work(
+    b: &Belief,
+    omega: &(impl ObservationFn + ?Sized),
+    sensor: &SensorModel,
+    transition: &Transition,
+    failure: &(impl FailureFn + ?Sized),
+) -> Result<(f64, InfoGainWork)> {
+    info_gain_counted::<true>(b, omega, sensor, transition, failure)
+}
+
+/// [`info_gain`], counting its work when `COUNT` (the counters compile away otherwise).
+fn info_gain_counted<const COUNT: bool>(
+    b: &Belief,
+    omega: &(impl ObservationFn + ?Sized),
+    sensor: &SensorModel,
+    transition: &Transition,
+    failure: &(impl FailureFn + ?Sized),
+) -> Result<(f64, InfoGainWork)> {
     let (cells, mass, knocked) =
         transition.predict(b.grid(), b.cells(), b.masses(), b.failed(), failure)?;
     let observations = omega.observations();
@@ -122,6 +173,8 @@ pub fn info_gain(
                     p.0 = classes.slot(&mut slot, p.0);
                     p.1 *= norm;
                 }
+                // A share of no weight adds nothing to any likelihood.
+                parts.retain(|p| p.1 > 0.0);
                 mixed.add(&parts, unpredicted * norm, m);
                 None
             }
@@ -202,39 +255,52 @@ pub fn info_gain(
         em.push(classes.mlnm[c]);
         share_range.push(start[c]..start[c + 1]);
     }
-    // `scratch`: the likelihood so far at each mixed class with the stamp of the observation it
-    // is for (an observation's index + 1), the classes written, in a fixed order, and the
-    // classes near the observation.
-    type Scratch = (Vec<(f64, u32)>, Vec<u32>, Vec<u32>);
     let posterior_entropy = |scratch: &mut Scratch, k: usize| -> f64 {
-        let stamp = k as u32 + 1;
         let observed = &observations[classes.index[k]];
         // Mixtures with points the model cannot predict read every observation with at least
         // their uninformative part, whether or not a class near the observation touches them:
         // that part of every such mixture is summed once, and the mixtures the observation
         // reaches trade it for their whole likelihood below.
         let (mut z, mut s) = (lf * knocked + unpredicted_z, failed_term + unpredicted_s);
-        let (at_cell, written, candidates) = scratch;
+        let Scratch {
+            at_cell,
+            written,
+            candidates,
+            work,
+        } = scratch;
+        // A slice, not the vector: a push to `written` could otherwise move what the loop
+        // below reads, and the loop would reload the vectors' pointers at every share.
+        let at_cell = at_cell.as_mut_slice();
         readings.for_each_within(observed, candidates, |j, ll| {
+            if COUNT {
+                work.pairs += 1;
+                work.share_adds += share_range[j].len() as u64;
+            }
             let l = ll.exp();
             if bm[j] > 0.0 {
                 z += l * bm[j];
                 s += l * (bm[j] * ll + em[j]);
             }
+            if l == 0.0 {
+                return;
+            }
             let r = share_range[j].clone();
             for (&cell, &w) in share_cell[r.clone()].iter().zip(&share_weight[r]) {
                 let at = &mut at_cell[cell as usize];
-                if at.1 != stamp {
-                    *at = (0.0, stamp);
+                if *at == 0.0 {
                     written.push(cell);
                 }
-                at.0 += w * l;
+                *at += w * l;
             }
         });
+        if COUNT {
+            work.mixture_terms += written.len() as u64;
+            work.tested += readings.candidates(observed, candidates) as u64;
+        }
         for &cell in written.iter() {
             let c = cell as usize;
             let base = mixed.unpredicted[c] * lf;
-            let l = at_cell[c].0 + base;
+            let l = std::mem::take(&mut at_cell[c]) + base;
             if l > 0.0 {
                 z += l * mixed.mass[c];
                 s += l * (mixed.mass[c] * l.ln() + mixed.mlnm[c]);
@@ -252,20 +318,69 @@ pub fn info_gain(
         .collect();
     // Each class's posterior entropy is independent of the others; summing them in a fixed order
     // afterwards keeps the result identical whatever the thread count.
-    let entropies: Vec<f64> = observing
+    let entropies: Vec<(f64, InfoGainWork)> = observing
         .par_iter()
         .with_min_len(64)
         .map_init(
-            || (vec![(0.0, 0); mixed.mass.len()], Vec::new(), Vec::new()),
-            |scratch, &k| posterior_entropy(scratch, k),
+            || Scratch {
+                at_cell: vec![0.0; mixed.mass.len()],
+                ..Scratch::default()
+            },
+            |scratch, &k| {
+                let before = scratch.work;
+                let hk = posterior_entropy(scratch, k);
+                (hk, scratch.work.minus(&before))
+            },
         )
         .collect();
     let expected: f64 = observing
         .iter()
         .zip(&entropies)
-        .map(|(&k, hk)| classes.weight[k] * hk)
+        .map(|(&k, hk)| classes.weight[k] * hk.0)
         .sum();
-    Ok(conditioned_gain(h, expected, b))
+    let mut work = InfoGainWork {
+        classes: n_classes,
+        observing: observing.len(),
+        mixtures: mixed.mass.len(),
+        shares: mixed.entries.len(),
+        ..InfoGainWork::default()
+    };
+    if COUNT {
+        for (_, w) in &entropies {
+            work.tested += w.tested;
+            work.pairs += w.pairs;
+            work.share_adds += w.share_adds;
+            work.mixture_terms += w.mixture_terms;
+        }
+    }
+    Ok((conditioned_gain(h, expected, b), work))
+}
+
+/// What one thread of [`info_gain`] keeps between observations.
+#[derive(Default)]
+struct Scratch {
+    /// The likelihood so far at each mixture: zero where the observation has not reached it
+    /// (every share and every likelihood within the cutoff is positive).
+    at_cell: Vec<f64>,
+    /// The mixtures the observation reached, in the order it reached them.
+    written: Vec<u32>,
+    /// The classes near the observation ([`Readings::for_each_within`]'s scratch).
+    candidates: Vec<u32>,
+    /// What [`info_gain_work`] counts, for the observations this thread took.
+    work: InfoGainWork,
+}
+
+impl InfoGainWork {
+    /// The per-observation counts of `self` beyond those of `earlier`.
+    fn minus(&self, earlier: &InfoGainWork) -> InfoGainWork {
+        InfoGainWork {
+            tested: self.tested - earlier.tested,
+            pairs: self.pairs - earlier.pairs,
+            share_adds: self.share_adds - earlier.share_adds,
+            mixture_terms: self.mixture_terms - earlier.mixture_terms,
+            ..InfoGainWork::default()
+        }
+    }
 }
 
 /// `H(b) - expected / (1 - b(failed))`: the paper sums over pose cells only, which is an

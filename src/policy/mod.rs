@@ -37,7 +37,7 @@ pub use guarded_script::{
     GuardedScript, MAX_MOVE, ScriptConfig, ScriptEnd, ScriptRun, ScriptStep, ScriptStepConfig,
     ScriptWorld, run_guarded_script,
 };
-pub use info_gain::{info_gain, info_gain_naive};
+pub use info_gain::{InfoGainWork, info_gain, info_gain_naive, info_gain_work};
 pub use kept::KeptPlacements;
 pub use lookahead::{Lookahead, LookaheadParams, MAX_DEPTH, lookahead};
 pub use observe::{observe, observe_placed, posterior_placed};

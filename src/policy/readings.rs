@@ -61,7 +61,7 @@ impl Readings {
         } else {
             sensor.cutoff * (1.0 + 1e-9) + 1e-9
         };
-        let near = Near::new(&values, dims, &sensor.sigma, reach);
+        let near = Near::new(&values, &touched, dims, &sensor.sigma, reach);
         Readings {
             keys,
             values,
@@ -84,19 +84,107 @@ impl Readings {
         mut each: impl FnMut(usize, f64),
     ) {
         let dims = self.dims;
+        let (lo, hi) = self.window(observed);
+        // The arm's readings have six values, the probe's one: with the width known at compile
+        // time the distance loop is unrolled, the same operations in the same order.
+        match (dims, observed.values().len() == dims) {
+            (1, true) => self.visit::<1>(observed, lo..hi, &mut each),
+            (6, true) => self.visit::<6>(observed, lo..hi, &mut each),
+            _ => {
+                for j in self.near.candidates(observed.values(), lo..hi, scratch) {
+                    let ll = self.prepared.log_likelihood_parts(
+                        observed.values(),
+                        observed.touched(),
+                        &self.values[j * dims..(j + 1) * dims],
+                        self.touched[j],
+                    );
+                    if ll != f64::NEG_INFINITY {
+                        each(j, ll);
+                    }
+                }
+            }
+        }
+    }
+
+    /// How many readings [`Readings::for_each_within`] tests for `observed` (its candidates).
+    pub(super) fn candidates(&self, observed: &Observation, scratch: &mut Vec<u32>) -> usize {
+        let (lo, hi) = self.window(observed);
+        self.near
+            .candidates(observed.values(), lo..hi, scratch)
+            .count()
+    }
+
+    /// The readings whose first value lies within the cutoff of `observed`'s, as a range in
+    /// reading order.
+    fn window(&self, observed: &Observation) -> (usize, usize) {
         let kk = match (observed.values().first(), self.first_sigma) {
             (Some(v), Some(s)) => v / s,
             _ => 0.0,
         };
         let lo = self.keys.partition_point(|&v| v < kk - self.reach);
         let hi = self.keys.partition_point(|&v| v <= kk + self.reach);
-        for j in self.near.candidates(observed.values(), lo..hi, scratch) {
-            let ll = self.prepared.log_likelihood_parts(
-                observed.values(),
+        (lo, hi)
+    }
+
+    /// [`Readings::for_each_within`]'s loop for readings of `D` values (the caller checked the
+    /// observation's width), over the same candidates in the same order as
+    /// [`Near::candidates`], each bucket's readings read from its own contiguous copy: an
+    /// observation's candidates lie scattered over the readings, and are read in order there.
+    #[inline(always)]
+    fn visit<const D: usize>(
+        &self,
+        observed: &Observation,
+        window: std::ops::Range<usize>,
+        each: &mut impl FnMut(usize, f64),
+    ) {
+        let Ok(values) = <&[f64; D]>::try_from(observed.values()) else {
+            return;
+        };
+        if self.near.dims.is_empty() {
+            let (from, to) = (window.start, window.end);
+            self.scan(
+                values,
                 observed.touched(),
-                &self.values[j * dims..(j + 1) * dims],
-                self.touched[j],
+                window,
+                &self.values[from * D..to * D],
+                &self.touched[from..to],
+                each,
             );
+            return;
+        }
+        for b in self.near.neighbours(observed.values()) {
+            // A bucket's members are in reading order, so those in the window are a run.
+            let m = &b.members;
+            let from = m.partition_point(|&j| (j as usize) < window.start);
+            let to = m.partition_point(|&j| (j as usize) < window.end);
+            self.scan(
+                values,
+                observed.touched(),
+                m[from..to].iter().map(|&j| j as usize),
+                &b.values[from * D..to * D],
+                &b.touched[from..to],
+                each,
+            );
+        }
+    }
+
+    /// Calls `each(j, ln P(observed | reading j))` for the readings `members` whose values are
+    /// `readings` (`D` each) and flags `marks`, side by side, where the likelihood is not zero.
+    #[inline(always)]
+    fn scan<const D: usize>(
+        &self,
+        values: &[f64; D],
+        touched: u32,
+        members: impl Iterator<Item = usize>,
+        readings: &[f64],
+        marks: &[u32],
+        each: &mut impl FnMut(usize, f64),
+    ) {
+        let (chunks, _) = readings.as_chunks::<D>();
+        for ((j, reading), &mark) in members.zip(chunks).zip(marks) {
+            let ll = self
+                .prepared
+                .log_likelihood_fixed(values, touched, reading, mark);
             if ll != f64::NEG_INFINITY {
                 each(j, ll);
             }
@@ -117,12 +205,22 @@ const NEAR_DIMS: usize = 3;
 struct Near {
     dims: Vec<(usize, f64)>,
     reach: f64,
-    buckets: std::collections::HashMap<[i64; NEAR_DIMS], Vec<u32>>,
+    buckets: std::collections::HashMap<[i64; NEAR_DIMS], Bucket>,
+}
+
+/// The classes of one bucket of [`Near`], in class order, with copies of their readings
+/// (`dims` values each) and touch flags side by side.
+#[derive(Default)]
+struct Bucket {
+    members: Vec<u32>,
+    values: Vec<f64>,
+    touched: Vec<u32>,
 }
 
 impl Near {
-    /// Buckets the classes whose readings are `values` (`dims` per class, flat).
-    fn new(values: &[f64], dims: usize, sigma: &[f64], reach: f64) -> Near {
+    /// Buckets the classes whose readings are `values` (`dims` per class, flat) and whose touch
+    /// flags are `touched`.
+    fn new(values: &[f64], touched: &[u32], dims: usize, sigma: &[f64], reach: f64) -> Near {
         let n = values.len().checked_div(dims).unwrap_or(0);
         let mut spread: Vec<(usize, f64)> = (1..dims)
             .map(|d| {
@@ -149,8 +247,11 @@ impl Near {
             return near;
         }
         for j in 0..n {
-            let b = near.bucket(&values[j * dims..(j + 1) * dims]);
-            near.buckets.entry(b).or_default().push(j as u32);
+            let reading = &values[j * dims..(j + 1) * dims];
+            let b = near.buckets.entry(near.bucket(reading)).or_default();
+            b.members.push(j as u32);
+            b.values.extend_from_slice(reading);
+            b.touched.push(touched[j]);
         }
         near
     }
@@ -176,20 +277,35 @@ impl Near {
         if self.dims.is_empty() {
             return Candidates::Window(window);
         }
+        for b in self.neighbours(observed) {
+            out.extend(
+                b.members
+                    .iter()
+                    .filter(|&&j| window.contains(&(j as usize))),
+            );
+        }
+        Candidates::Listed(out.iter())
+    }
+
+    /// The buckets that hold `observed`'s bucket or lie beside it, in a fixed order (none when
+    /// no reading is bucketed).
+    fn neighbours(&self, observed: &[f64]) -> impl Iterator<Item = &Bucket> {
         let centre = self.bucket(observed);
-        let neighbours = 3usize.pow(self.dims.len() as u32);
-        for i in 0..neighbours {
+        let used = self.dims.len();
+        let count = if used == 0 {
+            0
+        } else {
+            3usize.pow(used as u32)
+        };
+        (0..count).filter_map(move |i| {
             let mut b = centre;
             let mut rest = i;
-            for slot in b.iter_mut().take(self.dims.len()) {
+            for slot in b.iter_mut().take(used) {
                 *slot += (rest % 3) as i64 - 1;
                 rest /= 3;
             }
-            if let Some(js) = self.buckets.get(&b) {
-                out.extend(js.iter().filter(|&&j| window.contains(&(j as usize))));
-            }
-        }
-        Candidates::Listed(out.iter())
+            self.buckets.get(&b)
+        })
     }
 }
 

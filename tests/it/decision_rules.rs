@@ -4,9 +4,9 @@
 use crate::support::*;
 use wrt::belief::{Delta, NeverFails, Transition};
 use wrt::policy::{
-    Candidate, Choice, FailuresOf, InformationTerm, Outcome, ResultFn, Role, Score,
+    Candidate, Choice, FailuresOf, InfoGainWork, InformationTerm, Outcome, ResultFn, Role, Score,
     SelectionParams, TabulatedResultFn, belief_preimage, failure_probability, goal_probability,
-    info_gain, info_gain_naive, select, select_with,
+    info_gain, info_gain_naive, info_gain_work, select, select_with,
 };
 
 const LN2: f64 = std::f64::consts::LN_2;
@@ -54,6 +54,32 @@ fn noise_free_info_gain_is_the_entropy_of_the_partition() {
     let (fast, naive) = ig(&b, &omega(&[0.0, 1.0, 1.0], &[0, 1, 1], 3), &exact());
     assert!((fast - LN2).abs() < 1e-15, "{fast}");
     assert!((fast - naive).abs() < 1e-15);
+}
+
+/// The counted form is the same computation: the same number, bit for bit, and the counts of
+/// the formula's terms, by hand. Readings 0, 1 and 10 with sigma 1 and a cutoff of 4: 0 and 1
+/// reach each other and themselves, 10 only itself; no cell mixes classes.
+#[test]
+fn info_gain_work_counts_the_terms_and_changes_nothing() {
+    let b = belief(&[0.2, 0.3, 0.5]);
+    let o = omega(&[0.0, 1.0, 10.0], &[0, 0, 0], 3);
+    let s = sensor(1.0, 0.0, 4.0);
+    let plain = info_gain(&b, &o, &s, &Transition::IDENTITY, &NeverFails).unwrap();
+    let (counted, work) = info_gain_work(&b, &o, &s, &Transition::IDENTITY, &NeverFails).unwrap();
+    assert_eq!(plain.to_bits(), counted.to_bits());
+    assert_eq!(
+        work,
+        InfoGainWork {
+            classes: 3,
+            observing: 3,
+            mixtures: 0,
+            shares: 0,
+            tested: 5,
+            pairs: 5,
+            share_adds: 0,
+            mixture_terms: 0,
+        }
+    );
 }
 
 #[test]
