@@ -94,6 +94,26 @@ pub struct Lookahead {
     pub value: f64,
 }
 
+/// The work of one search ([`lookahead_work`]): what its time grows with.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LookaheadWork {
+    /// Trajectories placed on a belief (each groups that belief's cells).
+    pub placements: u64,
+    /// Belief updates, one per expanded branch.
+    pub updates: u64,
+    /// Cells of the beliefs updated, summed over the updates (an update's cost grows with its
+    /// belief's cells).
+    pub updated_cells: u64,
+}
+
+impl LookaheadWork {
+    fn add(&mut self, other: &LookaheadWork) {
+        self.placements += other.placements;
+        self.updates += other.updates;
+        self.updated_cells += other.updated_cells;
+    }
+}
+
 /// The rule's constants along one search.
 struct Search<'m, M: WrtModels> {
     models: &'m M,
@@ -111,6 +131,8 @@ struct Search<'m, M: WrtModels> {
     /// With `repeats_known`, the (trajectory, placement) pairs run in the episode, then along
     /// the branch being searched.
     ran: Vec<(usize, Pose2)>,
+    /// What this search did so far.
+    work: LookaheadWork,
 }
 
 /// The first action of the best plan of `params.depth` executions from belief `b`, every
@@ -129,6 +151,21 @@ pub fn lookahead<M: WrtModels>(
     params: LookaheadParams,
     ran: &[(usize, Pose2)],
 ) -> Result<Option<Lookahead>> {
+    lookahead_work(models, b, delta, failure_penalty, params, ran).map(|r| r.0)
+}
+
+/// [`lookahead`] with the work the search did ([`LookaheadWork`]); the same choice.
+///
+/// # Errors
+/// As [`lookahead`].
+pub fn lookahead_work<M: WrtModels>(
+    models: &M,
+    b: &Belief,
+    delta: Delta,
+    failure_penalty: f64,
+    params: LookaheadParams,
+    ran: &[(usize, Pose2)],
+) -> Result<(Option<Lookahead>, LookaheadWork)> {
     params.validate("lookahead")?;
     if !(failure_penalty.is_finite() && failure_penalty >= 0.0) {
         return Err(Error::invalid_config(
@@ -150,8 +187,10 @@ pub fn lookahead<M: WrtModels>(
         } else {
             Vec::new()
         },
+        work: LookaheadWork::default(),
     };
-    search.best(b, params.depth)
+    let best = search.best(b, params.depth)?;
+    Ok((best, search.work))
 }
 
 impl<'m, M: WrtModels> Search<'m, M> {
@@ -163,6 +202,7 @@ impl<'m, M: WrtModels> Search<'m, M> {
         }
         let placed = self.models.placed(wrt, e);
         placed.prepare(b.cells());
+        self.work.placements += 1;
         self.placed.push((wrt, *e, Arc::new(placed)));
         self.placed.len() - 1
     }
@@ -270,11 +310,19 @@ impl<'m, M: WrtModels> Search<'m, M> {
                         placed: Vec::new(),
                         feasible: feasible.clone(),
                         ran: ran.clone(),
+                        work: LookaheadWork::default(),
                         ..*self
                     };
-                    sub.branch(b, p, goal, observation, depth, wrt, e)
+                    let v = sub.branch(b, p, goal, observation, depth, wrt, e)?;
+                    Ok((v, sub.work))
                 })
-                .collect::<Result<_>>()?
+                .collect::<Result<Vec<_>>>()?
+                .into_iter()
+                .map(|(v, work)| {
+                    self.work.add(&work);
+                    v
+                })
+                .collect()
         } else {
             let mut values = Vec::with_capacity(expanded.len());
             for (observation, _) in &expanded {
@@ -304,6 +352,8 @@ impl<'m, M: WrtModels> Search<'m, M> {
         wrt: usize,
         e: &Pose2,
     ) -> Result<Option<f64>> {
+        self.work.updates += 1;
+        self.work.updated_cells += b.cells().len() as u64;
         let next = match posterior_placed(self.models, p, observation, b) {
             Ok((next, _)) => next,
             Err(err) if err.kind() == ErrorKind::ImpossibleObservation => return Ok(None),

@@ -39,7 +39,9 @@ pub use guarded_script::{
 };
 pub use info_gain::{InfoGainWork, info_gain, info_gain_naive, info_gain_work};
 pub use kept::KeptPlacements;
-pub use lookahead::{Lookahead, LookaheadParams, MAX_DEPTH, lookahead};
+pub use lookahead::{
+    Lookahead, LookaheadParams, LookaheadWork, MAX_DEPTH, lookahead, lookahead_work,
+};
 pub use observe::{observe, observe_placed, posterior_placed};
 pub use preimage::{belief_preimage, failure_probability, goal_probability, uncovered_probability};
 pub use records::{Decision, Ending, Episode, Planned};

@@ -12,8 +12,8 @@ use wrt::policy::{
     Conclusion, ControllerParams, Ending, Executed, Next, Robust, TrueWorld, WrtModels, run_robust,
 };
 use wrt::policy::{
-    LookaheadParams, Mode, Outcome, ResultFn, Role, SelectionParams, TabulatedResultFn, lookahead,
-    run_robust_from,
+    LookaheadParams, LookaheadWork, Mode, Outcome, ResultFn, Role, SelectionParams,
+    TabulatedResultFn, lookahead, lookahead_work, run_robust_from,
 };
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::{ProbeModels, ProbeSetup};
@@ -353,6 +353,36 @@ fn the_lookahead_search_values_a_telling_probe_above_a_blind_grasp() {
     let dear = search(&sure, 2, 0.1);
     assert_eq!(dear.wrt, GOAL);
     assert!((dear.value - 0.85).abs() < 1e-12, "{dear:?}");
+}
+
+/// `lookahead_work` is the same search, counted: on the toy at depth 1 it places both
+/// trajectories at `w*` and updates the 3-cell prior once per branch (the grasp's one reading,
+/// the probe's three); each leaf places the goal at its posterior's `w*`, the grasp's branch
+/// reusing the root's placement and the probe's three, searched in parallel each with its own
+/// placements, once each: 2 + 3 placements. It chooses as `lookahead` does.
+#[test]
+fn lookahead_work_counts_the_search_and_changes_nothing() {
+    let models = Toy::new();
+    let prior = models.belief(&[0.5, 0.3, 0.2]);
+    let delta = Delta::new(0.1).unwrap();
+    let la = LookaheadParams {
+        depth: 1,
+        execution_cost: 0.01,
+        branch_below: 0.0,
+    };
+    let (choice, work) = lookahead_work(&models, &prior, delta, 1.0, la, &[]).unwrap();
+    assert_eq!(
+        choice,
+        lookahead(&models, &prior, delta, 1.0, la, &[]).unwrap()
+    );
+    assert_eq!(
+        work,
+        LookaheadWork {
+            placements: 5,
+            updates: 4,
+            updated_cells: 12,
+        }
+    );
 }
 
 #[test]
