@@ -11,7 +11,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
-use wrt::belief::{Belief, GaussianPrior, ObservationFn};
+use wrt::belief::ObservationFn;
 use wrt::experiment::{ArmFiles, Setup};
 use wrt::policy::{
     FailuresOf, InfoGainWork, Mode, Robust, WrtModels, failure_probability, goal_info_gain,
@@ -25,16 +25,7 @@ fn bench(c: &mut Criterion) {
             .prepare(&wrt::model::cache::default_dir(), &|_, _| {})
             .unwrap();
         let (setup, params) = (&prepared.setup, &prepared.params);
-        let widest = params.levels.last().unwrap();
-        let prior = Belief::gaussian(
-            setup.grid().clone(),
-            &GaussianPrior {
-                mean: setup.estimate(),
-                std: [widest.std_xy, widest.std_xy, widest.std_theta],
-            },
-            setup.prune_below(),
-        )
-        .unwrap();
+        let prior = wrt::experiment::prior(&setup, params.levels.last().unwrap()).unwrap();
         let models = setup.models();
         let e = prior.most_likely_pose().unwrap();
         let mut g = c.benchmark_group(format!("decision/{object}"));

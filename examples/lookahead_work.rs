@@ -8,7 +8,7 @@
 #![warn(missing_docs)]
 
 use std::time::Instant;
-use wrt::belief::{Belief, GaussianPrior, ObservationFn};
+use wrt::belief::ObservationFn;
 use wrt::experiment::{ArmFiles, Setup};
 use wrt::policy::{WrtModels, lookahead_work, observe_placed};
 
@@ -22,14 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .lookahead
         .ok_or("the experiment configuration has no [lookahead] table")?;
     let widest = params.levels.last().ok_or("no uncertainty levels")?;
-    let prior = Belief::gaussian(
-        setup.grid().clone(),
-        &GaussianPrior {
-            mean: setup.estimate(),
-            std: [widest.std_xy, widest.std_xy, widest.std_theta],
-        },
-        setup.prune_below(),
-    )?;
+    let prior = wrt::experiment::prior(&setup, widest)?;
     let models = setup.models();
     let sel = &params.controller.selection;
     let start = Instant::now();

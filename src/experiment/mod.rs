@@ -380,8 +380,11 @@ fn mode(params: &ExperimentParams, controller: ControllerKind) -> Result<Mode> {
 }
 
 /// The prior every controller of a trial at `level` starts from: the Gaussian around the
-/// estimate.
-fn prior(setup: &impl Setup, level: &Level) -> Result<Belief> {
+/// estimate, on the setup's grid, pruned as its updates are.
+///
+/// # Errors
+/// [`Belief::gaussian`]'s, for a level whose standard deviations are not positive and finite.
+pub fn prior(setup: &impl Setup, level: &Level) -> Result<Belief> {
     Belief::gaussian(
         setup.grid().clone(),
         &GaussianPrior {
