@@ -90,9 +90,9 @@ pub fn info_gain(
 /// The work [`info_gain`] does on one trajectory and belief: what its cost grows with.
 ///
 /// The counts are exact for the computation (every pair of an observation and a class within
-/// the sensor's cutoff, every mixture share it adds, every mixture term with its logarithm), so
-/// they tell how far any exact method that visits each non-zero term once can go on a machine:
-/// the terms are the formula's, not the implementation's.
+/// the sensor's cutoff, every mixture share it adds, every mixture term with its logarithm).
+/// All but `tested` are the formula's own terms, not the implementation's, so they bound what
+/// any exact method that visits each non-zero term once must do.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct InfoGainWork {
     /// Distinct nominal observations among the predicted cells and the observing states.
@@ -281,6 +281,8 @@ fn info_gain_counted<const COUNT: bool>(
                 z += l * bm[j];
                 s += l * (bm[j] * ll + em[j]);
             }
+            // An underflowed likelihood adds nothing, and would leave a mixture it reached
+            // looking unreached.
             if l == 0.0 {
                 return;
             }
