@@ -29,8 +29,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (choice, work) = lookahead_work(models, &prior, sel.delta, sel.failure_penalty, la, &[])?;
     let seconds = start.elapsed().as_secs_f64();
 
-    // One update of the prior (the first feasible trajectory at w*, its first nominal reading),
-    // the fastest of five: an update's cost grows with its belief's cells.
+    // One update of the prior (the first feasible trajectory at w*, reading what the most likely
+    // cell predicts), the fastest of five: an update's cost grows with its belief's cells.
     let e = prior.most_likely_pose().ok_or("an empty prior")?;
     let wrt = (0..models.roles().len())
         .find(|&i| models.feasible(i, &e))

@@ -331,7 +331,12 @@ fn info_gain_counted<const COUNT: bool>(
             |scratch, &k| {
                 let before = scratch.work;
                 let hk = posterior_entropy(scratch, k);
-                (hk, scratch.work.minus(&before))
+                let work = if COUNT {
+                    scratch.work.minus(&before)
+                } else {
+                    InfoGainWork::default()
+                };
+                (hk, work)
             },
         )
         .collect();
