@@ -34,7 +34,7 @@ fn state(out: &mut String, label: &str, est: &Estimator<wrt::probe::models::Prob
     let c = &p.pose.covariance;
     write!(
         out,
-        r#""{label}": {{"entropy": {:?}, "support": {}, "most_likely": [{:?}, {:?}, {:?}], "most_likely_probability": {:?}, "goal_probability": {:?}, "mean": [{:?}, {:?}, {:?}], "variance": [{:?}, {:?}, {:?}], "markers": {}}}"#,
+        r#""{label}": {{"entropy": {:?}, "support": {}, "most_likely": [{:?}, {:?}, {:?}], "most_likely_probability": {:?}, "goal_probability": {:?}, "mean": [{:?}, {:?}, {:?}], "variance": [{:?}, {:?}, {:?}], "markers": {}, "spheres": {}}}"#,
         b.entropy,
         b.cell_indices.len(),
         b.most_likely_pose.x,
@@ -48,7 +48,8 @@ fn state(out: &mut String, label: &str, est: &Estimator<wrt::probe::models::Prob
         c[0],
         c[7],
         c[35],
-        o.markers.markers.len()
+        o.markers.markers.len(),
+        o.markers.markers.iter().map(|m| m.points.len()).sum::<usize>()
     )
     .unwrap();
 }

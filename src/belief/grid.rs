@@ -5,6 +5,7 @@ use crate::world::pose::wrap_angle;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
+use strength_reduce::StrengthReducedU32;
 
 /// The index of one cell of a [`Grid`], `(ix * ny + iy) * ntheta + itheta`.
 pub type CellIndex = u32;
@@ -243,6 +244,14 @@ impl Grid {
         ((rest / yn) as usize, (rest % yn) as usize, it as usize)
     }
 
+    /// [`Grid::coords`] for a pass over many cells.
+    pub(crate) fn decoder(&self) -> CellDecoder {
+        CellDecoder {
+            theta: StrengthReducedU32::new(self.theta.n as u32),
+            y: StrengthReducedU32::new(self.y.n as u32),
+        }
+    }
+
     /// The pose at a cell's centre.
     pub fn center(&self, cell: CellIndex) -> Pose2 {
         let (ix, iy, it) = self.coords(cell);
@@ -268,6 +277,24 @@ impl Grid {
     }
 }
 
+/// [`Grid::coords`] with the divisions by the axis lengths made multiplications, for the passes
+/// that decode every cell of a belief (the same coordinates: the division is exact either way).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellDecoder {
+    theta: StrengthReducedU32,
+    y: StrengthReducedU32,
+}
+
+impl CellDecoder {
+    /// `(ix, iy, itheta)` of `cell`.
+    #[inline]
+    pub(crate) fn coords(&self, cell: CellIndex) -> (usize, usize, usize) {
+        let (rest, it) = StrengthReducedU32::div_rem(cell, self.theta);
+        let (ix, iy) = StrengthReducedU32::div_rem(rest, self.y);
+        (ix as usize, iy as usize, it as usize)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -287,6 +314,18 @@ mod tests {
                 resolution: 0.1,
                 half_extent: theta_half,
             },
+        }
+    }
+
+    #[test]
+    fn decoder_gives_the_coords_of_every_cell() {
+        // Axis lengths of one (a single theta) and a full turn (63 headings) among them.
+        for (half, theta_half) in [(0.05, 0.0), (0.2, 0.3), (0.01, std::f64::consts::PI)] {
+            let g = Grid::new(&cfg(0.01, half, theta_half)).unwrap();
+            let d = g.decoder();
+            for cell in 0..g.len() as CellIndex {
+                assert_eq!(d.coords(cell), g.coords(cell), "cell {cell}");
+            }
         }
     }
 

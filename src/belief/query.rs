@@ -4,7 +4,7 @@ use super::{Belief, CellIndex};
 use crate::world::Pose2;
 use crate::world::pose::wrap_angle;
 use crate::{Error, Result};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Matrix3;
 
 /// The marginal distribution of each axis, over its cells (excluding the `failed` state, so each
 /// sums to `1 - b(failed)`).
@@ -81,17 +81,13 @@ impl Belief {
     /// [`ErrorKind::InvalidConfig`](crate::ErrorKind::InvalidConfig) when no mass is left on any
     /// pose cell (all of it is on `failed`).
     pub fn moments(&self) -> Result<PoseMoments> {
-        let total: f64 = self.mass.iter().sum();
-        if total.is_nan() || total <= 0.0 {
-            return Err(Error::invalid_config(
-                "belief",
-                "has no mass on any pose cell: its moments are undefined",
-            ));
-        }
         // `grid.center(cell)` per cell, with what depends on one axis (the centres, and the
-        // heading's sine, cosine and offset from the mean) computed once per axis cell: the same
-        // numbers, without a division, three wraps and a sine and cosine per cell.
+        // heading's sine, cosine and offset from the mean) computed once per axis cell, and the
+        // cells decoded by multiplication: the same numbers, without a division, three wraps and
+        // a sine and cosine per cell. The total rides the first pass and the covariance's upper
+        // triangle the second, each sum in cell order, so every entry is the per-cell sum's.
         let g = &self.grid;
+        let decoder = g.decoder();
         let centres = |a: &super::Axis| (0..a.n).map(|i| a.center(i)).collect::<Vec<_>>();
         let (xs, ys) = (centres(&g.x), centres(&g.y));
         let thetas: Vec<f64> = centres(&g.theta)
@@ -99,21 +95,35 @@ impl Belief {
             .map(|t| Pose2::new(0.0, 0.0, t).theta)
             .collect();
         let trig: Vec<(f64, f64)> = thetas.iter().map(|t| (t.sin(), t.cos())).collect();
-        let (mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0);
+        let (mut total, mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let (ix, iy, it) = g.coords(cell);
+            let (ix, iy, it) = decoder.coords(cell);
+            total += p;
             mx += p * xs[ix];
             my += p * ys[iy];
             s += p * trig[it].0;
             c += p * trig[it].1;
         }
+        if total.is_nan() || total <= 0.0 {
+            return Err(Error::invalid_config(
+                "belief",
+                "has no mass on any pose cell: its moments are undefined",
+            ));
+        }
         let mean = Pose2::new(mx / total, my / total, s.atan2(c));
         let turns: Vec<f64> = thetas.iter().map(|t| wrap_angle(t - mean.theta)).collect();
-        let mut cov = Matrix3::zeros();
+        let mut upper = [0.0; 6];
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let (ix, iy, it) = g.coords(cell);
-            let d = Vector3::new(xs[ix] - mean.x, ys[iy] - mean.y, turns[it]);
-            cov += d * d.transpose() * p;
+            let (ix, iy, it) = decoder.coords(cell);
+            let d = [xs[ix] - mean.x, ys[iy] - mean.y, turns[it]];
+            for (sum, (r, k)) in upper.iter_mut().zip(UPPER) {
+                *sum += d[r] * d[k] * p;
+            }
+        }
+        let mut cov = Matrix3::zeros();
+        for (&sum, (r, k)) in upper.iter().zip(UPPER) {
+            cov[(r, k)] = sum;
+            cov[(k, r)] = sum;
         }
         Ok(PoseMoments {
             mean,
@@ -183,6 +193,9 @@ impl From<Delta> for f64 {
         d.0
     }
 }
+
+/// The (row, column) of each entry of a symmetric 3 x 3 matrix's upper triangle.
+const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
 
 /// `-sum p ln p` over the given probabilities, in nats (zeros contribute nothing).
 pub(crate) fn entropy_of(p: impl IntoIterator<Item = f64>) -> f64 {

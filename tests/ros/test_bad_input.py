@@ -15,7 +15,14 @@ the node refuses them after decoding, by its max_array_length and max_string_len
 import pytest
 from peer import expectation
 from test_belief_estimator import Peer as EstimatorPeer
-from test_belief_estimator import assert_state, command_msg, contact_msg, estimate_msg, send_step
+from test_belief_estimator import (
+    assert_state,
+    command_msg,
+    contact_msg,
+    estimate_msg,
+    outputs_caught_up,
+    send_step,
+)
 from test_sim_arm import ARGS as ARM_ARGS
 from test_sim_arm import Peer as ArmPeer
 from test_sim_arm import command_msg as arm_command_msg
@@ -50,7 +57,7 @@ def test_estimator_refuses_bad_input_and_keeps_its_belief(dds_domain, expected):
         pr = expected["prior"]
         peer.wait_matched()
         peer.estimate_pub.publish(estimate_msg(pr["x"], pr["y"], pr["yaw"], pr["std"]))
-        peer.spin_until(lambda: peer.beliefs and peer.poses, "the prior's belief")
+        peer.spin_until(lambda: outputs_caught_up(peer), "the prior's belief")
         send_step(peer, 7, expected["command_7"], joint, sensor, expected["after_7"])
         assert_state(peer, expected["after_7"])
         seen = len(peer.beliefs)

@@ -18,7 +18,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from peer import LATCHED, exe, expectation, finished
 from peer import Peer as PeerBase
-from visualization_msgs.msg import MarkerArray
+from visualization_msgs.msg import Marker, MarkerArray
 from wrt_msgs.msg import Belief, ContactObservation, TrajectoryCommand
 
 NODE = "belief_estimator"
@@ -127,9 +127,28 @@ def contact_msg(command_id, distance, joint, sensor):
     return m
 
 
+def stamp(header):
+    return (header.stamp.sec, header.stamp.nanosec)
+
+
+def outputs_caught_up(peer):
+    """Whether the latest pose estimate and markers describe the latest belief: the node
+    publishes all three with one stamp, the belief first, so the other two can still be on
+    their way when the belief has arrived."""
+    return (
+        peer.beliefs
+        and peer.poses
+        and peer.markers
+        and stamp(peer.poses[-1].header)
+        == stamp(peer.markers[-1].markers[0].header)
+        == stamp(peer.beliefs[-1].header)
+    )
+
+
 def assert_state(peer, want):
-    """The last belief and pose estimate are exactly the library's numbers."""
+    """The last belief, pose estimate and markers are exactly the library's numbers."""
     b, p = peer.beliefs[-1], peer.poses[-1]
+    assert outputs_caught_up(peer), "the pose estimate or markers are of an older belief"
     assert b.entropy == want["entropy"]
     assert len(b.cell_indices) == want["support"] == len(b.probabilities)
     assert [b.most_likely_pose.x, b.most_likely_pose.y, b.most_likely_pose.theta] == want[
@@ -146,7 +165,11 @@ def assert_state(peer, want):
     c = p.pose.covariance
     assert [c[0], c[7], c[35]] == want["variance"]
     assert p.header.frame_id == b.header.frame_id == "wam/base_link"
-    assert len(peer.markers[-1].markers) == want["markers"]
+    markers = peer.markers[-1].markers
+    assert len(markers) == want["markers"]
+    assert markers[0].action == Marker.DELETEALL
+    assert all(m.type == Marker.SPHERE_LIST for m in markers[1:])
+    assert sum(len(m.points) for m in markers) == want["spheres"]
 
 
 def send_step(peer, command_id, step, joint, sensor, want, command_sent=False):
@@ -168,8 +191,7 @@ def send_step(peer, command_id, step, joint, sensor, want, command_sent=False):
             peer.spin_until(
                 lambda: peer.beliefs
                 and peer.beliefs[-1].entropy == want["entropy"]
-                and peer.poses
-                and peer.poses[-1].pose.covariance[0] == want["variance"][0],
+                and outputs_caught_up(peer),
                 f"the update of command {command_id}",
                 timeout=3.0,
             )
@@ -185,7 +207,7 @@ def test_belief_follows_the_library_and_survives_bad_input(peer_factory, expecte
     pr = expected["prior"]
     peer.wait_matched()
     peer.estimate_pub.publish(estimate_msg(pr["x"], pr["y"], pr["yaw"], pr["std"]))
-    peer.spin_until(lambda: peer.beliefs and peer.poses and peer.markers, "the prior's belief")
+    peer.spin_until(lambda: outputs_caught_up(peer), "the prior's belief")
     assert_state(peer, expected["after_prior"])
 
     send_step(peer, 7, expected["command_7"], joint, sensor, expected["after_7"])

@@ -1,5 +1,7 @@
 //! Conversions between the estimator's state and ROS messages.
 
+use std::cmp::Reverse;
+
 use nalgebra::Matrix3;
 use wrt::belief::{Belief, GaussianPrior, ObservationFn};
 use wrt::policy::WrtModels;
@@ -7,7 +9,7 @@ use wrt::policy::{Role, goal_probability};
 use wrt::world::Pose2;
 use wrt_msgs::builtin_interfaces::Time;
 use wrt_msgs::geometry_msgs::{
-    Point, Pose, Pose2D, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion, Vector3,
+    Point, Pose, Pose2D, PoseWithCovariance, PoseWithCovarianceStamped, Vector3,
 };
 use wrt_msgs::msg::Belief as BeliefMsg;
 use wrt_msgs::std_msgs::{ColorRGBA, Header};
@@ -97,7 +99,8 @@ pub struct OutputSettings {
     /// Most marker spheres (the most probable cells).
     pub max_markers: usize,
     /// Diameter of the sphere of the most probable cell (m); a cell's sphere has the volume of
-    /// that one times its probability ratio.
+    /// that one times its probability ratio, its diameter rounded up to a
+    /// [`MARKER_SIZE_STEPS`]th of this.
     pub marker_diameter: f64,
     /// Height per radian of theta at which a cell's sphere is drawn, so a 3-D view shows the
     /// theta axis (m/rad; 0 draws every sphere on the table).
@@ -116,11 +119,12 @@ pub struct Outputs {
 }
 
 impl<M: WrtModels + ContactReader> Estimator<M> {
-    /// `P_b(G)` of the first goal WRT placed at the most likely pose (0 without a goal WRT or
-    /// when all mass is on the knocked state): what the executive's goal test reads.
-    pub fn goal_probability(&self, b: &Belief) -> f64 {
+    /// `P_b(G)` of the first goal WRT placed at `most_likely`, the centre of `b`'s most likely
+    /// cell (0 without a goal WRT or when all mass is on the knocked state, `None`): what the
+    /// executive's goal test reads.
+    pub fn goal_probability(&self, b: &Belief, most_likely: Option<Pose2>) -> f64 {
         let goal = self.models.roles().iter().position(|r| *r == Role::Goal);
-        match (goal, b.most_likely_pose()) {
+        match (goal, most_likely) {
             (Some(g), Some(e)) => {
                 let placed = self.models.placed(g, &e);
                 // Groups every cell at once, in parallel, where the models integrate over cells.
@@ -148,18 +152,16 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
     pub fn belief_message(&self, stamp: Time, frame_id: &str) -> Option<BeliefMsg> {
         let b = self.belief.as_ref()?;
         let g = b.grid();
-        let (ml_pose, ml_p) = match b.most_likely() {
-            Some(c) => (pose2d(&g.center(c)), b.prob(c)),
-            None => (Pose2D::default(), 0.0),
-        };
+        let ml = b.most_likely();
+        let ml_centre = ml.map(|c| g.center(c));
         Some(BeliefMsg {
             header: header(stamp, frame_id),
             command_id: self.last_command,
             grid: grid_msg(g),
-            most_likely_pose: ml_pose,
-            most_likely_probability: ml_p,
+            most_likely_pose: ml_centre.as_ref().map_or_else(Pose2D::default, pose2d),
+            most_likely_probability: ml.map_or(0.0, |c| b.prob(c)),
             entropy: b.entropy(),
-            goal_probability: self.goal_probability(b),
+            goal_probability: self.goal_probability(b, ml_centre),
             failed_probability: b.failed(),
             cell_indices: b.cells().to_vec(),
             probabilities: b.masses().to_vec(),
@@ -202,59 +204,109 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
 }
 
 /// The indices of the `k` most probable cells of `mass`, most probable first (ties to the lower
-/// index): a partial selection, then a sort of those `k` only, so a belief of many cells costs
-/// `O(n + k log k)`, not a sort of every cell.
+/// index): the `k`-th largest mass by partial selection on the masses' own order keys, the cells
+/// above it and as many of those equal to it as fit (by index), then a sort of those `k` only, so
+/// a belief of many cells costs `O(n + k log k)`, not a sort of every cell.
 fn most_probable(mass: &[f64], k: usize) -> Vec<usize> {
-    let by_mass = |&i: &usize, &j: &usize| mass[j].total_cmp(&mass[i]).then(i.cmp(&j));
-    let mut order: Vec<usize> = (0..mass.len()).collect();
-    if k < order.len() {
-        if k > 0 {
-            order.select_nth_unstable_by(k - 1, by_mass);
-        }
-        order.truncate(k);
-    }
-    order.sort_unstable_by(by_mass);
-    order
+    // `f64::total_cmp`'s order as an integer, so that the selection and the sort compare keys in
+    // registers instead of calling a comparator that indexes the masses.
+    let key = |m: f64| {
+        let b = m.to_bits() as i64;
+        b ^ ((((b >> 63) as u64) >> 1) as i64)
+    };
+    let k = k.min(mass.len());
+    let mut chosen: Vec<(Reverse<i64>, usize)> = if k == mass.len() {
+        mass.iter()
+            .enumerate()
+            .map(|(i, &m)| (Reverse(key(m)), i))
+            .collect()
+    } else if k == 0 {
+        Vec::new()
+    } else {
+        let mut keys: Vec<i64> = mass.iter().map(|&m| key(m)).collect();
+        let n = keys.len();
+        let kth = *keys.select_nth_unstable(n - k).1;
+        let mut chosen: Vec<(Reverse<i64>, usize)> = Vec::with_capacity(k);
+        chosen.extend(
+            mass.iter()
+                .enumerate()
+                .filter(|&(_, &m)| key(m) > kth)
+                .map(|(i, &m)| (Reverse(key(m)), i)),
+        );
+        let ties = k - chosen.len();
+        chosen.extend(
+            mass.iter()
+                .enumerate()
+                .filter(|&(_, &m)| key(m) == kth)
+                .take(ties)
+                .map(|(i, _)| (Reverse(kth), i)),
+        );
+        chosen
+    };
+    chosen.sort_unstable();
+    chosen.into_iter().map(|(_, i)| i).collect()
 }
 
-/// A DELETEALL marker (so spheres of cells that lost their mass vanish) then one sphere per cell,
-/// most probable first, at most `max_markers`.
+/// Sizes a sphere can take: its diameter is rounded up to the next of this many equal steps of
+/// `marker_diameter`, so that the spheres of one size go out as one list.
+pub const MARKER_SIZE_STEPS: usize = 10;
+
+/// A DELETEALL marker (so spheres of cells that lost their mass vanish), then the `max_markers`
+/// most probable cells as `SPHERE_LIST`s, one per sphere size, the largest first, each list's
+/// spheres most probable first with a colour each. A cell's sphere has the volume of the most
+/// probable cell's times its probability ratio, its diameter rounded up to the next of
+/// [`MARKER_SIZE_STEPS`] steps. A list is one object to RViz and a point and a colour per sphere
+/// on the wire, where a marker per sphere was a header, two strings and some thirty fields (500
+/// of them took 113 µs to encode, a third of the probe's update; the lists take 9 µs).
 fn markers(b: &Belief, header: &Header, s: &OutputSettings) -> MarkerArray {
     let mass = b.masses();
     let order = most_probable(mass, s.max_markers);
     let top = order.first().map_or(1.0, |&i| mass[i]);
+    let steps = MARKER_SIZE_STEPS as f64;
     let mut out = vec![Marker {
         header: header.clone(),
         ns: "belief".into(),
         action: Marker::DELETEALL,
         ..Marker::default()
     }];
-    for (id, &i) in order.iter().enumerate() {
-        let p = b.grid().center(b.cells()[i]);
+    // The cells come most probable first, so each one's size step is at most the one before's.
+    let mut step = MARKER_SIZE_STEPS;
+    for &i in &order {
         let ratio = mass[i] / top;
-        let d = s.marker_diameter * ratio.cbrt();
-        out.push(Marker {
-            header: header.clone(),
-            ns: "belief".into(),
-            id: id as i32,
-            r#type: Marker::SPHERE,
-            action: Marker::ADD,
-            pose: Pose {
-                position: Point {
-                    x: p.x,
-                    y: p.y,
-                    z: p.theta * s.marker_theta_height,
+        // Diameter `step / steps` of the largest holds a volume ratio up to its cube.
+        while step > 1 && ratio <= ((step - 1) as f64 / steps).powi(3) {
+            step -= 1;
+        }
+        if out.len() == 1 || out[out.len() - 1].id != step as i32 {
+            let d = s.marker_diameter * step as f64 / steps;
+            out.push(Marker {
+                header: header.clone(),
+                ns: "belief".into(),
+                id: step as i32,
+                r#type: Marker::SPHERE_LIST,
+                action: Marker::ADD,
+                scale: Vector3 { x: d, y: d, z: d },
+                color: ColorRGBA {
+                    r: 1.0,
+                    g: 1.0,
+                    b: 1.0,
+                    a: 1.0,
                 },
-                orientation: Quaternion::default(),
-            },
-            scale: Vector3 { x: d, y: d, z: d },
-            color: ColorRGBA {
-                r: 1.0,
-                g: (1.0 - ratio) as f32,
-                b: 0.0,
-                a: (0.3 + 0.7 * ratio) as f32,
-            },
-            ..Marker::default()
+                ..Marker::default()
+            });
+        }
+        let list = out.last_mut().expect("a list was pushed above");
+        let p = b.grid().center(b.cells()[i]);
+        list.points.push(Point {
+            x: p.x,
+            y: p.y,
+            z: p.theta * s.marker_theta_height,
+        });
+        list.colors.push(ColorRGBA {
+            r: 1.0,
+            g: (1.0 - ratio) as f32,
+            b: 0.0,
+            a: (0.3 + 0.7 * ratio) as f32,
         });
     }
     MarkerArray { markers: out }

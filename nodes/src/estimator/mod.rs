@@ -33,7 +33,7 @@ pub use arm_reader::ArmReader;
 pub use backend::{
     Backend, ContactReader, KEPT_PLACEMENTS, MODELS, PROBE_TIP_SENSOR, PROBE_TRAVEL_JOINT,
 };
-pub use messages::{OutputSettings, Outputs, prior_from_estimate};
+pub use messages::{MARKER_SIZE_STEPS, OutputSettings, Outputs, prior_from_estimate};
 pub use node::{max_pending_commands, output_settings, params_table, run};
 
 use std::collections::BTreeMap;

@@ -108,7 +108,7 @@ pub fn params_table() -> ParamTable {
             kind: ParamKind::Integer,
             default: V::Integer(500),
             range: ParamRange::Integer { from: 0, to: 100_000 },
-            description: "most marker spheres, one per cell, the most probable first",
+            description: "most marker spheres, one per cell, the most probable first, in one SPHERE_LIST per size",
             read_only: false,
         },
         ParamSpec {
@@ -116,7 +116,7 @@ pub fn params_table() -> ParamTable {
             kind: ParamKind::Double,
             default: V::Double(0.01),
             range: ParamRange::Double { from: 0.0, to: 1.0 },
-            description: "diameter of the sphere of the most probable cell (m)",
+            description: "diameter of the sphere of the most probable cell (m); the others' are rounded up to tenths of it",
             read_only: false,
         },
         ParamSpec {

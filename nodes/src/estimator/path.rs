@@ -2,7 +2,7 @@
 //! (`cargo bench -p wrt_nodes --bench estimator_arm`) and `wrt bench --json` (through the
 //! `wrt_node_bench` program), so that both time the same thing: decode the contact's CDR bytes,
 //! build the tables' observation, update through the core's `policy::observe`, the node's whole
-//! handler, the outputs (`/wrt/belief` first) and encoding `/wrt/belief`.
+//! handler, the outputs (`/wrt/belief` first) and encoding them.
 //!
 //! - **probe**: the demo scenario (`config/demo.toml`, a 35 301-cell grid), its prior (which
 //!   `tests/ros/bench_estimator_latency.py` uses too) and the `push_x_middle` reading after 0.24 m.
@@ -149,6 +149,15 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
             .belief_message(Default::default(), &settings.frame_id)
             .expect("a belief");
         let encode_belief = time(budget, 10, || to_cdr(&msg).expect("encodable"));
+        let (pose, markers) = est
+            .pose_and_markers(Default::default(), &settings)
+            .expect("a belief");
+        let encode_pose_and_markers = time(budget, 10, || {
+            (
+                pose.as_ref().map(|p| to_cdr(p).expect("encodable")),
+                to_cdr(&markers).expect("encodable"),
+            )
+        });
         PathTimings {
             prior_cells: self.prior.cells().len(),
             posterior_cells: msg.cell_indices.len(),
@@ -159,6 +168,7 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
             belief_message,
             pose_and_markers,
             encode_belief,
+            encode_pose_and_markers,
         }
     }
 }
@@ -185,17 +195,20 @@ pub struct PathTimings {
     pub pose_and_markers: Timing,
     /// `/wrt/belief` to CDR bytes.
     pub encode_belief: Timing,
+    /// `/wrt/pose_estimate` and `/wrt/belief_markers` to CDR bytes.
+    pub encode_pose_and_markers: Timing,
 }
 
 impl PathTimings {
     /// The node's work beyond the core's update over the update itself (medians): the
-    /// handler's own part, the outputs and the codec.
+    /// handler's own part, the outputs and the codec of every message.
     pub fn overhead_over_update(&self) -> f64 {
         let extra = (self.on_contact.median_ns - self.observe_core.median_ns).max(0.0)
             + self.decode.median_ns
             + self.belief_message.median_ns
             + self.pose_and_markers.median_ns
-            + self.encode_belief.median_ns;
+            + self.encode_belief.median_ns
+            + self.encode_pose_and_markers.median_ns;
         extra / self.observe_core.median_ns
     }
 }

@@ -4,7 +4,7 @@ use wrt::policy::FailuresOf;
 use wrt::probe::demo::Scenario;
 use wrt::probe::models::ProbeModels;
 use wrt_msgs::geometry_msgs::Pose2D;
-use wrt_msgs::visualization_msgs::Marker;
+use wrt_msgs::visualization_msgs::{Marker, MarkerArray};
 
 fn scenario() -> Scenario {
     Backend::demo_scenario()
@@ -305,24 +305,56 @@ fn outputs_describe_the_belief() {
     assert_eq!(pose.pose.covariance[35], mom.covariance[(2, 2)]);
     let q = pose.pose.pose.orientation;
     assert!(((2.0 * q.w * q.z).atan2(1.0 - 2.0 * q.z * q.z) - mom.mean.theta).abs() < 1e-12);
-    let mk = &out.markers.markers;
-    assert_eq!(mk.len(), 6, "DELETEALL then max_markers spheres");
-    assert_eq!(mk[0].action, Marker::DELETEALL);
-    assert!(mk[1..].iter().all(|k| k.r#type == Marker::SPHERE));
-    assert_eq!(
-        mk[1].scale.x, 0.02,
-        "the most likely cell has the full diameter"
-    );
-    assert!(mk.windows(2).skip(1).all(|w| w[0].scale.x >= w[1].scale.x));
-    let top = b.grid().center(ml);
-    assert_eq!(
-        (mk[1].pose.position.x, mk[1].pose.position.y),
-        (top.x, top.y)
-    );
+    assert_markers_show(&b, &out.markers, 5);
     let all = est
         .outputs(Default::default(), &settings(usize::MAX))
         .unwrap();
-    assert_eq!(all.markers.markers.len(), b.cells().len() + 1);
+    assert_markers_show(&b, &all.markers, usize::MAX);
+}
+
+/// `markers` is a DELETEALL, then the `k` most probable cells of `b` (ties to the lower index)
+/// in that order, in lists of one sphere size each, largest first, each sphere's diameter its
+/// volume ratio's cube root rounded up to a tenth of the most probable cell's.
+fn assert_markers_show(b: &Belief, markers: &MarkerArray, k: usize) {
+    let mk = &markers.markers;
+    assert_eq!(mk[0].action, Marker::DELETEALL);
+    let lists = &mk[1..];
+    assert!(lists.iter().all(|m| m.r#type == Marker::SPHERE_LIST
+        && m.action == Marker::ADD
+        && !m.points.is_empty()
+        && m.points.len() == m.colors.len()));
+    assert!(
+        lists
+            .windows(2)
+            .all(|w| w[0].id > w[1].id && w[0].scale.x > w[1].scale.x)
+    );
+    let mut by_mass: Vec<usize> = (0..b.cells().len()).collect();
+    by_mass.sort_by(|&i, &j| b.masses()[j].total_cmp(&b.masses()[i]).then(i.cmp(&j)));
+    by_mass.truncate(k);
+    let top = b.masses()[by_mass[0]];
+    let spheres: Vec<(&Marker, &wrt_msgs::geometry_msgs::Point)> = lists
+        .iter()
+        .flat_map(|m| m.points.iter().map(move |p| (m, p)))
+        .collect();
+    assert_eq!(spheres.len(), by_mass.len());
+    assert_eq!(
+        lists[0].scale.x, 0.02,
+        "the most likely cell has the full diameter"
+    );
+    for ((list, p), &i) in spheres.iter().zip(&by_mass) {
+        let centre = b.grid().center(b.cells()[i]);
+        assert_eq!((p.x, p.y, p.z), (centre.x, centre.y, centre.theta * 0.1));
+        let step = list.id as f64 / MARKER_SIZE_STEPS as f64;
+        assert_eq!(
+            list.scale.x,
+            0.02 * list.id as f64 / MARKER_SIZE_STEPS as f64
+        );
+        let d = (b.masses()[i] / top).cbrt();
+        assert!(
+            d <= step + 1e-12 && (list.id == 1 || d > step - 0.1 - 1e-12),
+            "cell {i}: diameter ratio {d} drawn at {step}"
+        );
+    }
 }
 
 #[test]
