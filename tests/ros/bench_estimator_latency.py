@@ -26,14 +26,23 @@ widest prior:
     launch-scripts/isolate -- .venv/bin/python tests/ros/bench_estimator_latency.py \
         --model arm --contacts /tmp/arm_contacts.json
 
-After each batch, the same number of echo round trips:
-a ContactObservation published on /bench/ping, echoed by a second rclpy node in its own process
-on /bench/pong, timed to the callback of the echo. Prints one JSON object on stdout (p50, p99,
-mean and count of both in ms, their ratios; the same for the first contact of each batch and
-the rest; the answering beliefs' cell counts; the five slowest answers with their beliefs' cells)
-and a readable summary on stderr; exits 1 if an
-answer did not come within --timeout. `--smoke` (a few observations, for CI: it checks that the
-bench runs, not how fast) is `--count 4 --batch 2 --warmup 2`.
+After each batch, the same number of echo round trips: a ContactObservation published on
+/bench/ping, echoed by a second rclpy node in its own process on /bench/pong, timed to the
+callback of the echo; then one Belief with as many cells as the batch's first answer, sent by a
+third rclpy process over UDP only (as the estimator's beliefs travel) and timed one way by its
+wall-clock stamp: the transport's own cost of a belief that large (`belief_sized_transport`).
+
+Prints one JSON object on stdout: p50, p99, mean and count of the answers and the echoes in ms,
+their ratios; the same for the first contact of each batch and the rest; the node's own share of
+each answer, from taking the contact to handing the belief to DDS, as its log line for the update
+gives it (`node_share`), and the rest, DDS both ways and rclpy (`beyond_node_share`, also for the
+first of each batch alone); issue 15's target (`target`: the probe's p99 within the echo's + 2 ms,
+the arm's within the node's share + 2 ms); each answer split at its belief's header stamp, which
+the node takes once the update is done (`contact_to_stamp`, `stamp_to_callback`); the answering
+beliefs' cell counts; the five slowest answers with their cells and those splits. A readable
+summary goes to stderr; exits 1 if an answer did not come within --timeout. `--smoke` (a few
+observations, for CI: it checks that the bench runs, not how fast) is `--count 4 --batch 2
+--warmup 2`.
 
 The initial estimate is published reliable and transient local, as the estimator subscribes to
 it (docs/qos.md): a volatile publisher is refused for DURABILITY and nothing arrives. The rclpy
@@ -41,9 +50,11 @@ participant starts only once the estimator has logged that it is up.
 """
 
 import argparse
+import array
 import json
 import math
 import os
+import re
 import signal
 import statistics
 import subprocess
@@ -73,6 +84,14 @@ RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Volatile, a first ping could vanish and the bench wait out its timeout (seen once in CI).
 ECHO = QoSProfile(
     depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+# One belief-sized sample at a time (the bench waits for each before asking for the next),
+# transient local for the reason the echo's topics are.
+SIZED = QoSProfile(
+    depth=1,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,
@@ -122,13 +141,30 @@ def contact_msg(command_id, distance):
     return m
 
 
-def pong(domain):
-    """The echo node: publishes back every /bench/ping on /bench/pong until SIGINT/SIGTERM."""
+def belief_source(domain):
+    """The transport's own cost of a belief, for comparison: on every /bench/belief_request
+    (its command_id a cell count) publishes a Belief of that many cells stamped with the wall
+    clock on /bench/belief_sized, until SIGINT/SIGTERM. Run with FASTDDS_BUILTIN_TRANSPORTS=UDPv4,
+    so that it reaches the bench over UDP as the estimator's beliefs do (RustDDS has no shared
+    memory transport), not through Fast DDS's shared memory."""
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
-    node = rclpy.create_node("bench_pong", context=ctx)
-    pub = node.create_publisher(ContactObservation, "/bench/pong", ECHO)
-    node.create_subscription(ContactObservation, "/bench/ping", pub.publish, ECHO)
+    node = rclpy.create_node("bench_belief_source", context=ctx)
+    pub = node.create_publisher(Belief, "/bench/belief_sized", SIZED)
+
+    def send(request):
+        n = request.command_id
+        m = Belief()
+        m.cell_indices = array.array("I", range(n))
+        m.probabilities = array.array("d", [1.0 / max(n, 1)] * n)
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(time.time_ns(), 10**9)
+        pub.publish(m)
+
+    node.create_subscription(ContactObservation, "/bench/belief_request", send, ECHO)
+    spin_until_stopped(ctx, node)
+
+
+def spin_until_stopped(ctx, node):
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     stop = []
@@ -141,6 +177,23 @@ def pong(domain):
     rclpy.shutdown(context=ctx)
 
 
+def pong(domain):
+    """The echo node: publishes back every /bench/ping on /bench/pong until SIGINT/SIGTERM."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    node = rclpy.create_node("bench_pong", context=ctx)
+    pub = node.create_publisher(ContactObservation, "/bench/pong", ECHO)
+    node.create_subscription(ContactObservation, "/bench/ping", pub.publish, ECHO)
+    spin_until_stopped(ctx, node)
+
+
+def sized(b, cells, procs):
+    """One belief of `cells` cells from the belief source, its one-way time kept."""
+    seen = len(b.sized_ms)
+    b.request_pub.publish(contact_msg(cells, 0.0))
+    b.spin_until(lambda: len(b.sized_ms) > seen, f"a belief of {cells} cells", procs)
+
+
 class Bench:
     def __init__(self, domain, timeout):
         self.timeout = timeout
@@ -150,6 +203,8 @@ class Bench:
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(n)
         self.beliefs, self.pongs, self.belief_cells = [], [], []
+        # Wall clock (the node's stamps are on it) of each belief's header stamp and callback.
+        self.belief_stamp_ns, self.belief_arrival_ns = [], []
         n.create_subscription(Belief, "/wrt/belief", self.on_belief, LATCHED)
         n.create_subscription(
             ContactObservation, "/bench/pong", lambda _: self.pongs.append(time.perf_counter()), ECHO
@@ -158,10 +213,19 @@ class Bench:
         self.command_pub = n.create_publisher(TrajectoryCommand, "/wrt/trajectory_command", RELIABLE)
         self.contact_pub = n.create_publisher(ContactObservation, "/wrt/contact_observation", RELIABLE)
         self.ping_pub = n.create_publisher(ContactObservation, "/bench/ping", ECHO)
+        self.sized_ms = []
+        self.request_pub = n.create_publisher(ContactObservation, "/bench/belief_request", ECHO)
+        n.create_subscription(Belief, "/bench/belief_sized", self.on_sized, SIZED)
 
     def on_belief(self, msg):
         self.beliefs.append(time.perf_counter())
+        self.belief_arrival_ns.append(time.time_ns())
+        self.belief_stamp_ns.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
         self.belief_cells.append(len(msg.cell_indices))
+
+    def on_sized(self, msg):
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        self.sized_ms.append((time.time_ns() - stamp) * 1e-6)
 
     def spin_until(self, pred, what, procs):
         deadline = time.monotonic() + self.timeout
@@ -190,6 +254,9 @@ class Bench:
         self.ex.shutdown()
         self.node.destroy_node()
         rclpy.shutdown(context=self.ctx)
+
+
+NODE_SHARE = re.compile(r"belief updated from command \d+: .* published ([0-9.]+) ms after its contact")
 
 
 def percentile(xs, q):
@@ -221,6 +288,7 @@ def main():
     ap.add_argument("--ready-timeout", type=float, default=600.0,
                     help="seconds for the estimator to come up (the arm's tables load, or build when missing)")
     ap.add_argument("--pong", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--belief-source", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.smoke:
         a.count, a.batch, a.warmup = 4, 2, 2
@@ -229,6 +297,9 @@ def main():
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
     if a.pong:
         pong(domain)
+        return
+    if a.belief_source:
+        belief_source(domain)
         return
     estimator = a.estimator or str(ROOT / "target/release/belief_estimator")
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
@@ -253,24 +324,37 @@ def main():
         est.stop()
         sys.exit(f"bench_estimator_latency: {e}")
     echo = subprocess.Popen([sys.executable, __file__, "--pong"], env=env)
-    procs = [est.proc, echo]
+    source = subprocess.Popen(
+        [sys.executable, __file__, "--belief-source"],
+        env=dict(env, FASTDDS_BUILTIN_TRANSPORTS="UDPv4"),
+    )
+    procs = [est.proc, echo, source]
     b = Bench(domain, a.timeout)
     estimator_s, echo_s = [], []
     # The first contact of a batch updates the prior; its belief is the largest of the batch.
     first_s, rest_s, answer_cells = [], [], []
+    # Each answer split at its belief's stamp, which the node takes once the update is done:
+    # the contact's delivery and the update before it, the belief's outputs, encoding,
+    # transport and rclpy's decoding after it.
+    to_stamp_s, from_stamp_s = [], []
+    batch_index = []
     try:
         inputs = [b.estimate_pub, b.command_pub, b.contact_pub]
         b.spin_until(
             lambda: all(p.get_subscription_count() > 0 for p in inputs)
             and b.node.count_publishers("/wrt/belief") > 0
             and b.ping_pub.get_subscription_count() > 0
-            and b.node.count_publishers("/bench/pong") > 0,
-            "the estimator's and the echo node's endpoints",
+            and b.node.count_publishers("/bench/pong") > 0
+            and b.request_pub.get_subscription_count() > 0
+            and b.node.count_publishers("/bench/belief_sized") > 0,
+            "the estimator's, the echo node's and the belief source's endpoints",
             procs,
         )
         # The first echoes pay for discovery's last handshakes; not timed.
         for _ in range(a.warmup):
             b.timed(lambda: b.ping_pub.publish(contact_msg(0, 0.0)), b.pongs, "a warm-up echo", procs)
+        sized(b, 1000, procs)
+        b.sized_ms.clear()
         next_id, batch = 1, 0
         while len(estimator_s) < a.count:
             n = min(a.batch, a.count - len(estimator_s))
@@ -291,15 +375,22 @@ def main():
             # order), and placed: the arm moves between a command and its contact.
             b.spin_for(0.3)
             for k, (_, c) in enumerate(pairs):
+                sent_ns = time.time_ns()
                 estimator_s.append(
                     b.timed(lambda: b.contact_pub.publish(c), b.beliefs,
                             f"the belief answering {c.command_id}", procs)
                 )
                 (first_s if k == 0 else rest_s).append(estimator_s[-1])
+                batch_index.append(k)
                 answer_cells.append(b.belief_cells[-1])
+                to_stamp_s.append((b.belief_stamp_ns[-1] - sent_ns) * 1e-9)
+                from_stamp_s.append((b.belief_arrival_ns[-1] - b.belief_stamp_ns[-1]) * 1e-9)
             for _, c in pairs:
                 echo_s.append(b.timed(lambda: b.ping_pub.publish(c), b.pongs,
                                       f"echo {c.command_id}", procs))
+            # The transport's own cost of the batch's largest belief: as many cells, rclpy to
+            # rclpy over UDP.
+            sized(b, answer_cells[-len(pairs)], procs)
     except (TimeoutError, RuntimeError) as e:
         print(
             f"bench_estimator_latency: {e}; {len(estimator_s)} observations timed\n"
@@ -309,15 +400,30 @@ def main():
         sys.exit(1)
     finally:
         b.close()
-        if echo.poll() is None:
-            echo.send_signal(signal.SIGINT)
+        for p in (echo, source):
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
         est.stop()
-        try:
-            echo.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            echo.kill()
+        for p in (echo, source):
+            try:
+                p.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                p.kill()
 
+    # The node's own share of each answer, from its log in the same run: from taking the
+    # contact to the belief handed to DDS (the update, the belief message, its encoding).
+    shares = [float(m.group(1)) * 1e-3 for m in map(NODE_SHARE.search, est.lines) if m]
+    if len(shares) != len(estimator_s):
+        sys.exit(
+            f"bench_estimator_latency: {len(shares)} updates logged for {len(estimator_s)} answers"
+        )
+    beyond_s = [t - n for t, n in zip(estimator_s, shares)]
+    first_beyond_s = [t for t, k in zip(beyond_s, batch_index) if k == 0]
     e, r = summary(estimator_s), summary(echo_s)
+    node = summary(shares)
+    # Issue 15's targets: the probe's p99 within the echo's + 2 ms; the arm's within its own
+    # update and outputs (the node's share) + 2 ms.
+    bound = (node if a.model == "arm" else r)["p99_ms"] + 2.0
     result = {
         "estimator": e,
         "echo": r,
@@ -326,9 +432,28 @@ def main():
         "first_of_batch": summary(first_s),
         "rest_of_batch": summary(rest_s) if rest_s else None,
         "answer_cells": {"p50": percentile(answer_cells, 0.5), "max": max(answer_cells)},
+        "node_share": node,
+        "beyond_node_share": summary(beyond_s),
+        "beyond_node_share_first_of_batch": summary(first_beyond_s),
+        "belief_sized_transport": summary([ms * 1e-3 for ms in b.sized_ms]),
+        "target": {
+            "p99_within_ms": round(bound, 3),
+            "of": "node_share p99 + 2 ms" if a.model == "arm" else "echo p99 + 2 ms",
+            "met": e["p99_ms"] <= bound,
+        },
+        "contact_to_stamp": summary(to_stamp_s),
+        "stamp_to_callback": summary(from_stamp_s),
         "slowest": [
-            {"ms": round(t * 1e3, 3), "cells": n}
-            for t, n in sorted(zip(estimator_s, answer_cells), reverse=True)[:5]
+            {
+                "ms": round(t * 1e3, 3),
+                "cells": n,
+                "node_share_ms": round(share * 1e3, 3),
+                "contact_to_stamp_ms": round(before * 1e3, 3),
+                "stamp_to_callback_ms": round(after * 1e3, 3),
+            }
+            for t, n, share, before, after in sorted(
+                zip(estimator_s, answer_cells, shares, to_stamp_s, from_stamp_s), reverse=True
+            )[:5]
         ],
         "count": len(estimator_s),
         "smoke": a.smoke,
@@ -339,6 +464,14 @@ def main():
     print(f"contact -> belief  p50 {e['p50_ms']:.3f} ms  p99 {e['p99_ms']:.3f} ms  (n={e['n']})", file=err)
     print(f"echo round trip    p50 {r['p50_ms']:.3f} ms  p99 {r['p99_ms']:.3f} ms  (n={r['n']})", file=err)
     print(f"ratio              p50 {result['ratio_p50']:.2f}x  p99 {result['ratio_p99']:.2f}x", file=err)
+    print(f"node's own share   p50 {node['p50_ms']:.3f} ms  p99 {node['p99_ms']:.3f} ms", file=err)
+    f, z = result["beyond_node_share_first_of_batch"], result["belief_sized_transport"]
+    print(f"beyond the node    p50 {f['p50_ms']:.3f} ms  p99 {f['p99_ms']:.3f} ms "
+          f"(first of each batch; rclpy to rclpy, as many cells, over UDP: "
+          f"p50 {z['p50_ms']:.3f} ms  p99 {z['p99_ms']:.3f} ms)", file=err)
+    t = result["target"]
+    print(f"target             p99 within {t['p99_within_ms']:.3f} ms ({t['of']}): "
+          f"{'met' if t['met'] else 'not met'}", file=err)
     print(json.dumps(result))
 
 

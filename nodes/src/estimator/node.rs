@@ -346,16 +346,19 @@ async fn run_with<M: WrtModels + ContactReader>(
             if let Some(belief) = est.belief_message(stamp.clone(), &settings.frame_id) {
                 let entropy = belief.entropy;
                 node.publish(&belief_pub, BELIEF, belief).await;
-                if let Some((command_id, r)) = updated_from {
+                // The node's own share of a contact's latency (a latency bench takes it from
+                // this line): from taking the contact to the belief handed to DDS.
+                let latency = contact_at.map(|at| at.elapsed());
+                if let (Some((command_id, r)), Some(latency)) = (updated_from, latency) {
                     node.log.info(&format!(
-                        "belief updated from command {command_id}: {} cells, entropy {entropy:.4} nats, {:.3e} pruned",
-                        r.support, r.pruned_mass
+                        "belief updated from command {command_id}: {} cells, entropy {entropy:.4} nats, {:.3e} pruned, published {:.3} ms after its contact",
+                        r.support,
+                        r.pruned_mass,
+                        latency.as_secs_f64() * 1e3
                     ));
+                    health.handled();
+                    health.set_latency(latency);
                 }
-            }
-            if let Some(at) = contact_at {
-                health.handled();
-                health.set_latency(at.elapsed());
             }
             if let Some((pose, markers)) = est.pose_and_markers(stamp.clone(), &settings) {
                 if let Some(p) = pose {
