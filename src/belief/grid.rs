@@ -293,6 +293,43 @@ impl CellDecoder {
         let (ix, iy) = StrengthReducedU32::div_rem(rest, self.y);
         (ix as usize, iy as usize, it as usize)
     }
+
+    /// A walk over cells in increasing order, as a belief keeps them.
+    pub(crate) fn walk(self) -> CellWalk {
+        CellWalk {
+            decoder: self,
+            row_start: 1,
+            row_end: 0,
+            x: 0,
+            y: 0,
+        }
+    }
+}
+
+/// [`CellDecoder::coords`] for cells in increasing order: consecutive cells mostly share their
+/// (x, y) row of headings, so only a cell in another row is divided (any order gives the right
+/// coordinates; increasing order makes it cheap).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellWalk {
+    decoder: CellDecoder,
+    row_start: CellIndex,
+    row_end: CellIndex,
+    x: usize,
+    y: usize,
+}
+
+impl CellWalk {
+    /// `(ix, iy, itheta)` of `cell`.
+    #[inline]
+    pub(crate) fn coords(&mut self, cell: CellIndex) -> (usize, usize, usize) {
+        if !(self.row_start..self.row_end).contains(&cell) {
+            let (x, y, it) = self.decoder.coords(cell);
+            self.row_start = cell - it as CellIndex;
+            self.row_end = self.row_start + self.decoder.theta.get();
+            (self.x, self.y) = (x, y);
+        }
+        (self.x, self.y, (cell - self.row_start) as usize)
+    }
 }
 
 #[cfg(test)]
@@ -323,8 +360,20 @@ mod tests {
         for (half, theta_half) in [(0.05, 0.0), (0.2, 0.3), (0.01, std::f64::consts::PI)] {
             let g = Grid::new(&cfg(0.01, half, theta_half)).unwrap();
             let d = g.decoder();
+            let mut walk = d.walk();
             for cell in 0..g.len() as CellIndex {
                 assert_eq!(d.coords(cell), g.coords(cell), "cell {cell}");
+                assert_eq!(walk.coords(cell), g.coords(cell), "walked to cell {cell}");
+            }
+            // Skipping cells, and in no order at all.
+            let mut walk = d.walk();
+            let n = g.len() as CellIndex;
+            for cell in (0..n)
+                .step_by(5)
+                .chain((0..n).rev().step_by(3))
+                .chain([0, n - 1, 0])
+            {
+                assert_eq!(walk.coords(cell), g.coords(cell), "cell {cell}");
             }
         }
     }

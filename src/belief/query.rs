@@ -83,7 +83,7 @@ impl Belief {
     pub fn moments(&self) -> Result<PoseMoments> {
         // `grid.center(cell)` per cell, with what depends on one axis (the centres, and the
         // heading's sine, cosine and offset from the mean) computed once per axis cell, and the
-        // cells decoded by multiplication: the same numbers, without a division, three wraps and
+        // cells decoded row by row of headings (`CellWalk`): the same numbers, without a division, three wraps and
         // a sine and cosine per cell. The total rides the first pass and the covariance's upper
         // triangle the second, each sum in cell order, so every entry is the per-cell sum's.
         let g = &self.grid;
@@ -96,8 +96,9 @@ impl Belief {
             .collect();
         let trig: Vec<(f64, f64)> = thetas.iter().map(|t| (t.sin(), t.cos())).collect();
         let (mut total, mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut walk = decoder.walk();
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let (ix, iy, it) = decoder.coords(cell);
+            let (ix, iy, it) = walk.coords(cell);
             total += p;
             mx += p * xs[ix];
             my += p * ys[iy];
@@ -113,8 +114,9 @@ impl Belief {
         let mean = Pose2::new(mx / total, my / total, s.atan2(c));
         let turns: Vec<f64> = thetas.iter().map(|t| wrap_angle(t - mean.theta)).collect();
         let mut upper = [0.0; 6];
+        let mut walk = decoder.walk();
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let (ix, iy, it) = decoder.coords(cell);
+            let (ix, iy, it) = walk.coords(cell);
             let d = [xs[ix] - mean.x, ys[iy] - mean.y, turns[it]];
             for (sum, (r, k)) in upper.iter_mut().zip(UPPER) {
                 *sum += d[r] * d[k] * p;
