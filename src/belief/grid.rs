@@ -5,7 +5,6 @@ use crate::world::pose::wrap_angle;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
-use strength_reduce::StrengthReducedU32;
 
 /// The index of one cell of a [`Grid`], `(ix * ny + iy) * ntheta + itheta`.
 pub type CellIndex = u32;
@@ -244,11 +243,14 @@ impl Grid {
         ((rest / yn) as usize, (rest % yn) as usize, it as usize)
     }
 
-    /// [`Grid::coords`] for a pass over many cells.
-    pub(crate) fn decoder(&self) -> CellDecoder {
-        CellDecoder {
-            theta: StrengthReducedU32::new(self.theta.n as u32),
-            y: StrengthReducedU32::new(self.y.n as u32),
+    /// A walk over cells in increasing order, as a belief keeps them ([`CellWalk`]).
+    pub(crate) fn walk(&self) -> CellWalk<'_> {
+        CellWalk {
+            grid: self,
+            row_start: 1,
+            row_end: 0,
+            x: 0,
+            y: 0,
         }
     }
 
@@ -277,55 +279,26 @@ impl Grid {
     }
 }
 
-/// [`Grid::coords`] with the divisions by the axis lengths made multiplications, for the passes
-/// that decode every cell of a belief (the same coordinates: the division is exact either way).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct CellDecoder {
-    theta: StrengthReducedU32,
-    y: StrengthReducedU32,
-}
-
-impl CellDecoder {
-    /// `(ix, iy, itheta)` of `cell`.
-    #[inline]
-    pub(crate) fn coords(&self, cell: CellIndex) -> (usize, usize, usize) {
-        let (rest, it) = StrengthReducedU32::div_rem(cell, self.theta);
-        let (ix, iy) = StrengthReducedU32::div_rem(rest, self.y);
-        (ix as usize, iy as usize, it as usize)
-    }
-
-    /// A walk over cells in increasing order, as a belief keeps them.
-    pub(crate) fn walk(self) -> CellWalk {
-        CellWalk {
-            decoder: self,
-            row_start: 1,
-            row_end: 0,
-            x: 0,
-            y: 0,
-        }
-    }
-}
-
-/// [`CellDecoder::coords`] for cells in increasing order: consecutive cells mostly share their
+/// [`Grid::coords`] for cells in increasing order: consecutive cells mostly share their
 /// (x, y) row of headings, so only a cell in another row is divided (any order gives the right
 /// coordinates; increasing order makes it cheap).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct CellWalk {
-    decoder: CellDecoder,
+pub(crate) struct CellWalk<'g> {
+    grid: &'g Grid,
     row_start: CellIndex,
     row_end: CellIndex,
     x: usize,
     y: usize,
 }
 
-impl CellWalk {
+impl CellWalk<'_> {
     /// `(ix, iy, itheta)` of `cell`.
     #[inline]
     pub(crate) fn coords(&mut self, cell: CellIndex) -> (usize, usize, usize) {
         if !(self.row_start..self.row_end).contains(&cell) {
-            let (x, y, it) = self.decoder.coords(cell);
+            let (x, y, it) = self.grid.coords(cell);
             self.row_start = cell - it as CellIndex;
-            self.row_end = self.row_start + self.decoder.theta.get();
+            self.row_end = self.row_start + self.grid.theta.n as CellIndex;
             (self.x, self.y) = (x, y);
         }
         (self.x, self.y, (cell - self.row_start) as usize)
@@ -355,18 +328,16 @@ mod tests {
     }
 
     #[test]
-    fn decoder_gives_the_coords_of_every_cell() {
+    fn a_walk_gives_the_coords_of_every_cell() {
         // Axis lengths of one (a single theta) and a full turn (63 headings) among them.
         for (half, theta_half) in [(0.05, 0.0), (0.2, 0.3), (0.01, std::f64::consts::PI)] {
             let g = Grid::new(&cfg(0.01, half, theta_half)).unwrap();
-            let d = g.decoder();
-            let mut walk = d.walk();
+            let mut walk = g.walk();
             for cell in 0..g.len() as CellIndex {
-                assert_eq!(d.coords(cell), g.coords(cell), "cell {cell}");
                 assert_eq!(walk.coords(cell), g.coords(cell), "walked to cell {cell}");
             }
             // Skipping cells, and in no order at all.
-            let mut walk = d.walk();
+            let mut walk = g.walk();
             let n = g.len() as CellIndex;
             for cell in (0..n)
                 .step_by(5)

@@ -83,11 +83,11 @@ impl Belief {
     pub fn moments(&self) -> Result<PoseMoments> {
         // `grid.center(cell)` per cell, with what depends on one axis (the centres, and the
         // heading's sine, cosine and offset from the mean) computed once per axis cell, and the
-        // cells decoded row by row of headings (`CellWalk`): the same numbers, without a division, three wraps and
-        // a sine and cosine per cell. The total rides the first pass and the covariance's upper
-        // triangle the second, each sum in cell order, so every entry is the per-cell sum's.
+        // cells decoded row by row of headings (`CellWalk`): the same numbers, without two
+        // divisions, three wraps and a sine and cosine per cell. The total rides the first pass
+        // and the covariance's upper triangle the second, each sum in cell order, so every entry
+        // is the per-cell sum's.
         let g = &self.grid;
-        let decoder = g.decoder();
         let centres = |a: &super::Axis| (0..a.n).map(|i| a.center(i)).collect::<Vec<_>>();
         let (xs, ys) = (centres(&g.x), centres(&g.y));
         let thetas: Vec<f64> = centres(&g.theta)
@@ -96,7 +96,7 @@ impl Belief {
             .collect();
         let trig: Vec<(f64, f64)> = thetas.iter().map(|t| (t.sin(), t.cos())).collect();
         let (mut total, mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let mut walk = decoder.walk();
+        let mut walk = g.walk();
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
             let (ix, iy, it) = walk.coords(cell);
             total += p;
@@ -114,7 +114,7 @@ impl Belief {
         let mean = Pose2::new(mx / total, my / total, s.atan2(c));
         let turns: Vec<f64> = thetas.iter().map(|t| wrap_angle(t - mean.theta)).collect();
         let mut upper = [0.0; 6];
-        let mut walk = decoder.walk();
+        let mut walk = g.walk();
         for (&cell, &p) in self.cells.iter().zip(&self.mass) {
             let (ix, iy, it) = walk.coords(cell);
             let d = [xs[ix] - mean.x, ys[iy] - mean.y, turns[it]];

@@ -187,6 +187,11 @@ def pong(domain):
     spin_until_stopped(ctx, node)
 
 
+def stamp_ns(header):
+    """A header's stamp on the wall clock, in nanoseconds."""
+    return header.stamp.sec * 10**9 + header.stamp.nanosec
+
+
 def sized(b, cells, procs):
     """One belief of `cells` cells from the belief source, its one-way time kept."""
     seen = len(b.sized_ms)
@@ -220,12 +225,11 @@ class Bench:
     def on_belief(self, msg):
         self.beliefs.append(time.perf_counter())
         self.belief_arrival_ns.append(time.time_ns())
-        self.belief_stamp_ns.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+        self.belief_stamp_ns.append(stamp_ns(msg.header))
         self.belief_cells.append(len(msg.cell_indices))
 
     def on_sized(self, msg):
-        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-        self.sized_ms.append((time.time_ns() - stamp) * 1e-6)
+        self.sized_ms.append((time.time_ns() - stamp_ns(msg.header)) * 1e-6)
 
     def spin_until(self, pred, what, procs):
         deadline = time.monotonic() + self.timeout
