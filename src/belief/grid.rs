@@ -243,15 +243,29 @@ impl Grid {
         ((rest / yn) as usize, (rest % yn) as usize, it as usize)
     }
 
-    /// A walk over cells in increasing order, as a belief keeps them ([`CellWalk`]).
-    pub(crate) fn walk(&self) -> CellWalk<'_> {
-        CellWalk {
-            grid: self,
-            row_start: 1,
-            row_end: 0,
-            x: 0,
-            y: 0,
+    /// `cells` split into runs that share an (x, y) row of headings, each with its row's
+    /// coordinates ([`CellRow`]): consecutive cells of a belief (kept in increasing order) mostly
+    /// share their row, so a per-cell pass decodes a cell with a subtraction and divides only
+    /// where a row begins. Any order gives the right coordinates; increasing order, the fewest
+    /// runs.
+    pub(crate) fn rows(&self, cells: &[CellIndex]) -> Vec<CellRow> {
+        let tn = self.theta.n as CellIndex;
+        let mut rows: Vec<CellRow> = Vec::new();
+        for (i, &cell) in cells.iter().enumerate() {
+            match rows.last_mut() {
+                Some(r) if (r.start..r.start + tn).contains(&cell) => r.end = i + 1,
+                _ => {
+                    let (x, y, it) = self.coords(cell);
+                    rows.push(CellRow {
+                        end: i + 1,
+                        x,
+                        y,
+                        start: cell - it as CellIndex,
+                    });
+                }
+            }
         }
+        rows
     }
 
     /// The pose at a cell's centre.
@@ -279,30 +293,17 @@ impl Grid {
     }
 }
 
-/// [`Grid::coords`] for cells in increasing order: consecutive cells mostly share their
-/// (x, y) row of headings, so only a cell in another row is divided (any order gives the right
-/// coordinates; increasing order makes it cheap).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct CellWalk<'g> {
-    grid: &'g Grid,
-    row_start: CellIndex,
-    row_end: CellIndex,
-    x: usize,
-    y: usize,
-}
-
-impl CellWalk<'_> {
-    /// `(ix, iy, itheta)` of `cell`.
-    #[inline]
-    pub(crate) fn coords(&mut self, cell: CellIndex) -> (usize, usize, usize) {
-        if !(self.row_start..self.row_end).contains(&cell) {
-            let (x, y, it) = self.grid.coords(cell);
-            self.row_start = cell - it as CellIndex;
-            self.row_end = self.row_start + self.grid.theta.n as CellIndex;
-            (self.x, self.y) = (x, y);
-        }
-        (self.x, self.y, (cell - self.row_start) as usize)
-    }
+/// A run of cells in one (x, y) row of headings ([`Grid::rows`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CellRow {
+    /// One past the run's last position in the cells it was made of (the next run starts here).
+    pub end: usize,
+    /// The row's x coordinate.
+    pub x: usize,
+    /// The row's y coordinate.
+    pub y: usize,
+    /// The row's cell of heading 0: a cell's heading coordinate is `cell - start`.
+    pub start: CellIndex,
 }
 
 #[cfg(test)]
@@ -328,24 +329,36 @@ mod tests {
     }
 
     #[test]
-    fn a_walk_gives_the_coords_of_every_cell() {
+    fn rows_give_the_coords_of_every_cell() {
         // Axis lengths of one (a single theta) and a full turn (63 headings) among them.
         for (half, theta_half) in [(0.05, 0.0), (0.2, 0.3), (0.01, std::f64::consts::PI)] {
             let g = Grid::new(&cfg(0.01, half, theta_half)).unwrap();
-            let mut walk = g.walk();
-            for cell in 0..g.len() as CellIndex {
-                assert_eq!(walk.coords(cell), g.coords(cell), "walked to cell {cell}");
-            }
-            // Skipping cells, and in no order at all.
-            let mut walk = g.walk();
             let n = g.len() as CellIndex;
-            for cell in (0..n)
+            let every: Vec<CellIndex> = (0..n).collect();
+            // Skipping cells, and in no order at all.
+            let scattered: Vec<CellIndex> = (0..n)
                 .step_by(5)
                 .chain((0..n).rev().step_by(3))
                 .chain([0, n - 1, 0])
-            {
-                assert_eq!(walk.coords(cell), g.coords(cell), "cell {cell}");
+                .collect();
+            for cells in [&every[..], &scattered[..], &[]] {
+                let rows = g.rows(cells);
+                let mut from = 0;
+                for r in &rows {
+                    assert!(r.end > from, "an empty run at {from}");
+                    for &cell in &cells[from..r.end] {
+                        let it = (cell - r.start) as usize;
+                        assert_eq!((r.x, r.y, it), g.coords(cell), "cell {cell}");
+                    }
+                    from = r.end;
+                }
+                assert_eq!(from, cells.len(), "every cell is in a run");
             }
+            assert_eq!(
+                g.rows(&every).len(),
+                g.x.n * g.y.n,
+                "a run per row in order"
+            );
         }
     }
 

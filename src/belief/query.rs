@@ -44,10 +44,11 @@ impl Belief {
     }
 
     pub(super) fn most_likely_index(&self) -> Option<usize> {
-        let mut best: Option<usize> = None;
+        // The best mass kept in a register, not read back through its index each cell.
+        let (mut best, mut best_mass) = (None, 0.0);
         for (i, &m) in self.mass.iter().enumerate() {
-            if m > 0.0 && best.is_none_or(|b| m > self.mass[b]) {
-                best = Some(i);
+            if m > best_mass {
+                (best, best_mass) = (Some(i), m);
             }
         }
         best
@@ -83,7 +84,7 @@ impl Belief {
     pub fn moments(&self) -> Result<PoseMoments> {
         // `grid.center(cell)` per cell, with what depends on one axis (the centres, and the
         // heading's sine, cosine and offset from the mean) computed once per axis cell, and the
-        // cells decoded row by row of headings (`CellWalk`): the same numbers, without two
+        // cells decoded a row of headings at a time (`Grid::rows`): the same numbers, without two
         // divisions, three wraps and a sine and cosine per cell. The total rides the first pass
         // and the covariance's upper triangle the second, each sum in cell order, so every entry
         // is the per-cell sum's.
@@ -96,14 +97,20 @@ impl Belief {
             .collect();
         let trig: Vec<(f64, f64)> = thetas.iter().map(|t| (t.sin(), t.cos())).collect();
         let (mut total, mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let mut walk = g.walk();
-        for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let (ix, iy, it) = walk.coords(cell);
-            total += p;
-            mx += p * xs[ix];
-            my += p * ys[iy];
-            s += p * trig[it].0;
-            c += p * trig[it].1;
+        let rows = g.rows(&self.cells);
+        let mut from = 0;
+        for r in &rows {
+            let (x, y) = (xs[r.x], ys[r.y]);
+            let (cells, mass) = (&self.cells[from..r.end], &self.mass[from..r.end]);
+            for (&cell, &p) in cells.iter().zip(mass) {
+                let (sin, cos) = trig[(cell - r.start) as usize];
+                total += p;
+                mx += p * x;
+                my += p * y;
+                s += p * sin;
+                c += p * cos;
+            }
+            from = r.end;
         }
         if total.is_nan() || total <= 0.0 {
             return Err(Error::invalid_config(
@@ -114,13 +121,17 @@ impl Belief {
         let mean = Pose2::new(mx / total, my / total, s.atan2(c));
         let turns: Vec<f64> = thetas.iter().map(|t| wrap_angle(t - mean.theta)).collect();
         let mut upper = [0.0; 6];
-        let mut walk = g.walk();
-        for (&cell, &p) in self.cells.iter().zip(&self.mass) {
-            let (ix, iy, it) = walk.coords(cell);
-            let d = [xs[ix] - mean.x, ys[iy] - mean.y, turns[it]];
-            for (sum, (r, k)) in upper.iter_mut().zip(UPPER) {
-                *sum += d[r] * d[k] * p;
+        let mut from = 0;
+        for r in &rows {
+            let (dx, dy) = (xs[r.x] - mean.x, ys[r.y] - mean.y);
+            let (cells, mass) = (&self.cells[from..r.end], &self.mass[from..r.end]);
+            for (&cell, &p) in cells.iter().zip(mass) {
+                let d = [dx, dy, turns[(cell - r.start) as usize]];
+                for (sum, (r, k)) in upper.iter_mut().zip(UPPER) {
+                    *sum += d[r] * d[k] * p;
+                }
             }
+            from = r.end;
         }
         let mut cov = Matrix3::zeros();
         for (&sum, (r, k)) in upper.iter().zip(UPPER) {

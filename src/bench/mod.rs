@@ -6,6 +6,7 @@
 //! degrees), beliefs on all of it or on a seeded random part of it.
 
 mod baseline;
+pub mod floor;
 
 pub use baseline::{GaussianPass, exp_lanes};
 
@@ -194,16 +195,53 @@ pub struct Timing {
 }
 
 /// Times `f` over at least `min_samples` calls and at least `budget` of wall time.
-pub fn time<T>(budget: Duration, min_samples: usize, mut f: impl FnMut() -> T) -> Timing {
-    std::hint::black_box(f());
+pub fn time<T>(budget: Duration, min_samples: usize, f: impl FnMut() -> T) -> Timing {
     let mut ns = Vec::new();
+    time_into(&mut ns, budget, min_samples, f);
+    timing_of(ns)
+}
+
+/// Adds to `ns` the durations (nanoseconds) of at least `min_samples` calls of `f` over at least
+/// `budget` of wall time, after one untimed call: for callers that alternate several
+/// measurements in rounds, so that a change in the machine's speed during the run reaches them
+/// all alike.
+pub fn time_into<T>(
+    ns: &mut Vec<f64>,
+    budget: Duration,
+    min_samples: usize,
+    mut f: impl FnMut() -> T,
+) {
+    std::hint::black_box(f());
     let start = Instant::now();
-    while ns.len() < min_samples || start.elapsed() < budget {
+    let mut taken = 0;
+    while taken < min_samples || start.elapsed() < budget {
         let t = Instant::now();
         std::hint::black_box(f());
         ns.push(t.elapsed().as_nanos() as f64);
+        taken += 1;
     }
-    timing_of(ns)
+}
+
+/// Adds to `ns` the durations of at least `min_samples` calls of `f` over at least `budget`, each
+/// on a state that `fresh` makes of `on` outside the timed part (an update on a fresh copy of its
+/// prior).
+pub fn time_fresh_into<C: ?Sized, S, T>(
+    ns: &mut Vec<f64>,
+    budget: Duration,
+    min_samples: usize,
+    on: &mut C,
+    mut fresh: impl FnMut(&mut C) -> S,
+    mut f: impl FnMut(&mut C, S) -> T,
+) {
+    let start = Instant::now();
+    let mut taken = 0;
+    while taken < min_samples || start.elapsed() < budget {
+        let state = fresh(on);
+        let t = Instant::now();
+        std::hint::black_box(f(on, state));
+        ns.push(t.elapsed().as_nanos() as f64);
+        taken += 1;
+    }
 }
 
 /// The [`Timing`] of call durations `ns` (nanoseconds, any order, at least one), for callers

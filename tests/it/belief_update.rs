@@ -40,6 +40,19 @@ fn update_matches_bayes_rule_by_hand() {
     assert_eq!(post.most_likely(), Some(2));
 }
 
+/// `most_likely` keeps the best mass as it goes instead of reading it back by index: ties must
+/// still go to the lowest cell, cells without mass never count, and a belief whose mass is all on
+/// `failed` has no most likely cell.
+#[test]
+fn most_likely_ties_go_to_the_lowest_cell_with_mass() {
+    assert_eq!(belief(&[0.0, 0.3, 0.1, 0.3, 0.3]).most_likely(), Some(1));
+    assert_eq!(belief(&[0.25, 0.25, 0.25, 0.25]).most_likely(), Some(0));
+    assert_eq!(belief(&[0.0, 0.0, 1.0]).most_likely(), Some(2));
+    let g = grid_with_cells(3);
+    let knocked = Belief::from_masses(g, vec![0, 1, 2], vec![0.0; 3], 1.0, 0.0).unwrap();
+    assert_eq!(knocked.most_likely(), None);
+}
+
 #[test]
 fn failure_moves_mass_to_the_absorbing_state() {
     let b = belief(&[0.5, 0.3, 0.2]);

@@ -32,6 +32,7 @@ struct Args {
 fn report(t: &path::PathTimings) -> serde_json::Value {
     let mut v = serde_json::to_value(t).expect("timings serialise");
     v["overhead_over_update"] = serde_json::json!(t.overhead_over_update());
+    v["floor_over_update"] = serde_json::json!(t.floor_over_update());
     v
 }
 

@@ -204,47 +204,66 @@ impl<M: WrtModels + ContactReader> Estimator<M> {
 }
 
 /// The indices of the `k` most probable cells of `mass`, most probable first (ties to the lower
-/// index): the `k`-th largest mass by partial selection on the masses' own order keys, the cells
-/// above it and as many of those equal to it as fit (by index), then a sort of those `k` only, so
-/// a belief of many cells costs `O(n + k log k)`, not a sort of every cell.
+/// index), in `O(n + k log k)` rather than a sort of every cell:
+/// - a threshold from a sample of every [`SAMPLE_STRIDE`]th mass, a little below where the
+///   `k`-th should fall;
+/// - the cells at or above it (all of them when fewer than `k` are);
+/// - a partial selection of the `k` best of those, and a sort of those `k` only.
+///
+/// All on the masses' order keys, integers compared in registers.
 fn most_probable(mass: &[f64], k: usize) -> Vec<usize> {
-    // `f64::total_cmp`'s order as an integer, so that the selection and the sort compare keys in
-    // registers instead of calling a comparator that indexes the masses.
+    // `f64::total_cmp`'s order as an integer.
     let key = |m: f64| {
         let b = m.to_bits() as i64;
         b ^ ((((b >> 63) as u64) >> 1) as i64)
     };
     let k = k.min(mass.len());
-    let mut chosen: Vec<(Reverse<i64>, usize)> = if k == mass.len() {
+    if k == 0 {
+        return Vec::new();
+    }
+    let above = |t: i64| -> Vec<(Reverse<i64>, usize)> {
         mass.iter()
             .enumerate()
             .map(|(i, &m)| (Reverse(key(m)), i))
+            .filter(|&(Reverse(km), _)| km >= t)
             .collect()
-    } else if k == 0 {
-        Vec::new()
-    } else {
-        let mut keys: Vec<i64> = mass.iter().map(|&m| key(m)).collect();
-        let n = keys.len();
-        let kth = *keys.select_nth_unstable(n - k).1;
-        let mut chosen: Vec<(Reverse<i64>, usize)> = Vec::with_capacity(k);
-        chosen.extend(
-            mass.iter()
-                .enumerate()
-                .filter(|&(_, &m)| key(m) > kth)
-                .map(|(i, &m)| (Reverse(key(m)), i)),
-        );
-        let ties = k - chosen.len();
-        chosen.extend(
-            mass.iter()
-                .enumerate()
-                .filter(|&(_, &m)| key(m) == kth)
-                .take(ties)
-                .map(|(i, _)| (Reverse(kth), i)),
-        );
-        chosen
     };
+    let mut chosen = match sampled_threshold(mass, k, key) {
+        Some(t) => above(t),
+        None => Vec::new(),
+    };
+    if chosen.len() < k {
+        // No sample, or an unlucky one: every cell is a candidate.
+        chosen = above(i64::MIN);
+    }
+    if chosen.len() > k {
+        chosen.select_nth_unstable(k - 1);
+        chosen.truncate(k);
+    }
     chosen.sort_unstable();
     chosen.into_iter().map(|(_, i)| i).collect()
+}
+
+/// Every this many masses, one goes into [`most_probable`]'s sample.
+const SAMPLE_STRIDE: usize = 8;
+
+/// A key that about `k` plus a margin of the masses reach, from the keys of every
+/// [`SAMPLE_STRIDE`]th mass; `None` when the sample is too small to save anything.
+fn sampled_threshold(mass: &[f64], k: usize, key: impl Fn(f64) -> i64) -> Option<i64> {
+    let mut sample: Vec<i64> = mass
+        .iter()
+        .step_by(SAMPLE_STRIDE)
+        .map(|&m| key(m))
+        .collect();
+    // The sample's count above the k-th has a spread of about its square root: two of those and
+    // a few more put the threshold below the k-th in nearly every belief.
+    let expected = k as f64 / SAMPLE_STRIDE as f64;
+    let rank = (expected + 2.0 * expected.sqrt() + 4.0).ceil() as usize;
+    if rank * 2 > sample.len() {
+        return None;
+    }
+    let n = sample.len();
+    Some(*sample.select_nth_unstable(n - rank).1)
 }
 
 /// Sizes a sphere can take: its diameter is rounded up to the next of this many equal steps of
@@ -339,5 +358,25 @@ mod tests {
             );
         }
         assert!(most_probable(&[], 3).is_empty());
+    }
+
+    /// A sample that holds only the largest masses puts the threshold above the `k`-th: every
+    /// cell must then be a candidate, not only the few above it.
+    #[test]
+    fn most_probable_cells_survive_a_sample_of_only_the_largest() {
+        let mass: Vec<f64> = (0..4000)
+            .map(|i| {
+                if i % super::SAMPLE_STRIDE == 0 {
+                    1.0 + i as f64
+                } else {
+                    0.5 / (1.0 + i as f64)
+                }
+            })
+            .collect();
+        let mut sorted: Vec<usize> = (0..mass.len()).collect();
+        sorted.sort_by(|&i, &j| mass[j].total_cmp(&mass[i]).then(i.cmp(&j)));
+        for k in [1, 100, 499, 500, 501, 1000] {
+            assert_eq!(most_probable(&mass, k), sorted[..k], "k = {k}");
+        }
     }
 }

@@ -17,7 +17,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 use wrt::belief::{Belief, Observation};
-use wrt::bench::{Timing, time, timing_of};
+use wrt::bench::{Timing, floor, time_fresh_into, time_into, timing_of};
 use wrt::experiment::ArmFiles;
 use wrt::policy::{WrtModels, observe};
 use wrt::world::Pose2;
@@ -107,71 +107,117 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
         let _ = self.estimator.on_command(&self.command);
     }
 
-    /// Times every step with `wrt::bench::time` (each at least `budget`), the estimator left
-    /// after the contact.
+    /// Times every step (each at least `budget` in all), the steps taking turns in
+    /// [`ROUNDS`] rounds so that the machine's changes of speed during a run reach the update and
+    /// the overhead alike; the estimator is left after the contact.
     pub fn timings(&mut self, budget: Duration) -> PathTimings {
-        let decode = time(budget, 10, || {
-            from_cdr::<ContactObservation>(&self.contact_cdr).expect("encoded above")
-        });
-        let models = self.estimator.models();
-        let observation = time(budget, 10, || {
-            models
-                .observation(self.wrt, &self.placed_at, &self.contact)
-                .expect("read above")
-        });
-        // Each call on a fresh copy of the prior, the copy made outside the timed part.
-        let mut observe_core = Vec::new();
-        let start = std::time::Instant::now();
-        while observe_core.len() < 3 || start.elapsed() < budget {
-            let mut b = self.prior.clone();
-            let t = std::time::Instant::now();
-            observe(models, self.wrt, &self.placed_at, &self.observation, &mut b)
-                .expect("possible under the prior");
-            observe_core.push(t.elapsed().as_nanos() as f64);
-        }
-        let mut on_contact = Vec::new();
-        let start = std::time::Instant::now();
-        while on_contact.len() < 3 || start.elapsed() < budget {
-            self.reset();
-            let t = std::time::Instant::now();
-            let _ = self.estimator.on_contact(&self.contact);
-            on_contact.push(t.elapsed().as_nanos() as f64);
-        }
+        let share = budget / ROUNDS;
         let settings = default_output_settings();
-        let est = &self.estimator;
-        let belief_message = time(budget, 3, || {
-            est.belief_message(Default::default(), &settings.frame_id)
-        });
-        let pose_and_markers = time(budget, 3, || {
-            est.pose_and_markers(Default::default(), &settings)
-        });
-        let msg = est
-            .belief_message(Default::default(), &settings.frame_id)
-            .expect("a belief");
-        let encode_belief = time(budget, 10, || to_cdr(&msg).expect("encodable"));
-        let (pose, markers) = est
-            .pose_and_markers(Default::default(), &settings)
-            .expect("a belief");
-        let encode_pose_and_markers = time(budget, 10, || {
-            (
-                pose.as_ref().map(|p| to_cdr(p).expect("encodable")),
-                to_cdr(&markers).expect("encodable"),
-            )
-        });
-        PathTimings {
-            prior_cells: self.prior.cells().len(),
-            posterior_cells: msg.cell_indices.len(),
+        let mut ns: [Vec<f64>; 11] = Default::default();
+        let [
             decode,
             observation,
-            observe_core: timing_of(observe_core),
-            on_contact: timing_of(on_contact),
+            observe_core,
+            on_contact,
             belief_message,
             pose_and_markers,
             encode_belief,
             encode_pose_and_markers,
+            floor_logs,
+            floor_in_order_sum,
+            floor_copy,
+        ] = &mut ns;
+        for _ in 0..ROUNDS {
+            time_into(decode, share, 10, || {
+                from_cdr::<ContactObservation>(&self.contact_cdr).expect("encoded above")
+            });
+            let models = self.estimator.models();
+            time_into(observation, share, 10, || {
+                models
+                    .observation(self.wrt, &self.placed_at, &self.contact)
+                    .expect("read above")
+            });
+            // Each call on a fresh copy of the prior, the copy made outside the timed part.
+            time_fresh_into(
+                observe_core,
+                share,
+                3,
+                self,
+                |w| w.prior.clone(),
+                |w, mut b| {
+                    let models = w.estimator.models();
+                    observe(models, w.wrt, &w.placed_at, &w.observation, &mut b)
+                        .expect("possible under the prior")
+                },
+            );
+            time_fresh_into(on_contact, share, 3, self, Self::reset, |w, ()| {
+                let _ = w.estimator.on_contact(&w.contact);
+            });
+            let est = &self.estimator;
+            time_into(belief_message, share, 3, || {
+                est.belief_message(Default::default(), &settings.frame_id)
+            });
+            time_into(pose_and_markers, share, 3, || {
+                est.pose_and_markers(Default::default(), &settings)
+            });
+            let msg = est
+                .belief_message(Default::default(), &settings.frame_id)
+                .expect("a belief");
+            time_into(encode_belief, share, 10, || {
+                to_cdr(&msg).expect("encodable")
+            });
+            let (pose, markers) = est
+                .pose_and_markers(Default::default(), &settings)
+                .expect("a belief");
+            time_into(encode_pose_and_markers, share, 10, || {
+                (
+                    pose.as_ref().map(|p| to_cdr(p).expect("encodable")),
+                    to_cdr(&markers).expect("encodable"),
+                )
+            });
+            let b = est.belief().expect("a belief");
+            time_into(floor_logs, share, 10, || floor::logs(b.masses()));
+            time_into(floor_in_order_sum, share, 10, || {
+                floor::in_order_sum(b.masses())
+            });
+            time_into(floor_copy, share, 10, || {
+                (b.cells().to_vec(), b.masses().to_vec())
+            });
+        }
+        let posterior_cells = self.estimator.belief().map_or(0, |b| b.cells().len());
+        let [
+            decode,
+            observation,
+            observe_core,
+            on_contact,
+            belief_message,
+            pose_and_markers,
+            encode_belief,
+            encode_pose_and_markers,
+            floor_logs,
+            floor_in_order_sum,
+            floor_copy,
+        ] = ns.map(timing_of);
+        PathTimings {
+            prior_cells: self.prior.cells().len(),
+            posterior_cells,
+            decode,
+            observation,
+            observe_core,
+            on_contact,
+            belief_message,
+            pose_and_markers,
+            encode_belief,
+            encode_pose_and_markers,
+            floor_logs,
+            floor_in_order_sum,
+            floor_copy,
         }
     }
 }
+
+/// Rounds in which [`PathWorkload::timings`] alternates its steps.
+pub const ROUNDS: u32 = 8;
 
 /// What [`PathWorkload::timings`] measured.
 #[derive(Debug, Clone, Serialize)]
@@ -197,6 +243,12 @@ pub struct PathTimings {
     pub encode_belief: Timing,
     /// `/wrt/pose_estimate` and `/wrt/belief_markers` to CDR bytes.
     pub encode_pose_and_markers: Timing,
+    /// [`floor::logs`] of the belief after the contact: the entropy's logarithms.
+    pub floor_logs: Timing,
+    /// [`floor::in_order_sum`] of its masses: one sum that keeps its order.
+    pub floor_in_order_sum: Timing,
+    /// A copy of its cells and masses.
+    pub floor_copy: Timing,
 }
 
 impl PathTimings {
@@ -210,6 +262,16 @@ impl PathTimings {
             + self.encode_belief.median_ns
             + self.encode_pose_and_markers.median_ns;
         extra / self.observe_core.median_ns
+    }
+
+    /// The least [`PathTimings::overhead_over_update`] can be with outputs that keep their
+    /// numbers ([`floor`]): the entropy's logarithms, the moments' two sums in order and a copy
+    /// of the cells and masses, over the update (medians).
+    pub fn floor_over_update(&self) -> f64 {
+        (self.floor_logs.median_ns
+            + 2.0 * self.floor_in_order_sum.median_ns
+            + self.floor_copy.median_ns)
+            / self.observe_core.median_ns
     }
 }
 
