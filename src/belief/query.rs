@@ -99,18 +99,18 @@ impl Belief {
         let (mut total, mut mx, mut my, mut s, mut c) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let rows = g.rows(&self.cells);
         let mut from = 0;
-        for r in &rows {
-            let (x, y) = (xs[r.x], ys[r.y]);
-            let (cells, mass) = (&self.cells[from..r.end], &self.mass[from..r.end]);
+        for row in &rows {
+            let (x, y) = (xs[row.x], ys[row.y]);
+            let (cells, mass) = (&self.cells[from..row.end], &self.mass[from..row.end]);
             for (&cell, &p) in cells.iter().zip(mass) {
-                let (sin, cos) = trig[(cell - r.start) as usize];
+                let (sin, cos) = trig[(cell - row.start) as usize];
                 total += p;
                 mx += p * x;
                 my += p * y;
                 s += p * sin;
                 c += p * cos;
             }
-            from = r.end;
+            from = row.end;
         }
         if total.is_nan() || total <= 0.0 {
             return Err(Error::invalid_config(
@@ -122,16 +122,16 @@ impl Belief {
         let turns: Vec<f64> = thetas.iter().map(|t| wrap_angle(t - mean.theta)).collect();
         let mut upper = [0.0; 6];
         let mut from = 0;
-        for r in &rows {
-            let (dx, dy) = (xs[r.x] - mean.x, ys[r.y] - mean.y);
-            let (cells, mass) = (&self.cells[from..r.end], &self.mass[from..r.end]);
+        for row in &rows {
+            let (dx, dy) = (xs[row.x] - mean.x, ys[row.y] - mean.y);
+            let (cells, mass) = (&self.cells[from..row.end], &self.mass[from..row.end]);
             for (&cell, &p) in cells.iter().zip(mass) {
-                let d = [dx, dy, turns[(cell - r.start) as usize]];
+                let d = [dx, dy, turns[(cell - row.start) as usize]];
                 for (sum, (r, k)) in upper.iter_mut().zip(UPPER) {
                     *sum += d[r] * d[k] * p;
                 }
             }
-            from = r.end;
+            from = row.end;
         }
         let mut cov = Matrix3::zeros();
         for (&sum, (r, k)) in upper.iter().zip(UPPER) {

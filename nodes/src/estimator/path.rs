@@ -113,33 +113,20 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
     pub fn timings(&mut self, budget: Duration) -> PathTimings {
         let share = budget / ROUNDS;
         let settings = default_output_settings();
-        let mut ns: [Vec<f64>; 11] = Default::default();
-        let [
-            decode,
-            observation,
-            observe_core,
-            on_contact,
-            belief_message,
-            pose_and_markers,
-            encode_belief,
-            encode_pose_and_markers,
-            floor_logs,
-            floor_in_order_sum,
-            floor_copy,
-        ] = &mut ns;
+        let mut ns = PathSteps::<Vec<f64>>::default();
         for _ in 0..ROUNDS {
-            time_into(decode, share, 10, || {
+            time_into(&mut ns.decode, share, 10, || {
                 from_cdr::<ContactObservation>(&self.contact_cdr).expect("encoded above")
             });
             let models = self.estimator.models();
-            time_into(observation, share, 10, || {
+            time_into(&mut ns.observation, share, 10, || {
                 models
                     .observation(self.wrt, &self.placed_at, &self.contact)
                     .expect("read above")
             });
             // Each call on a fresh copy of the prior, the copy made outside the timed part.
             time_fresh_into(
-                observe_core,
+                &mut ns.observe_core,
                 share,
                 3,
                 self,
@@ -150,68 +137,44 @@ impl<M: WrtModels + ContactReader> PathWorkload<M> {
                         .expect("possible under the prior")
                 },
             );
-            time_fresh_into(on_contact, share, 3, self, Self::reset, |w, ()| {
+            time_fresh_into(&mut ns.on_contact, share, 3, self, Self::reset, |w, ()| {
                 let _ = w.estimator.on_contact(&w.contact);
             });
             let est = &self.estimator;
-            time_into(belief_message, share, 3, || {
+            time_into(&mut ns.belief_message, share, 3, || {
                 est.belief_message(Default::default(), &settings.frame_id)
             });
-            time_into(pose_and_markers, share, 3, || {
+            time_into(&mut ns.pose_and_markers, share, 3, || {
                 est.pose_and_markers(Default::default(), &settings)
             });
             let msg = est
                 .belief_message(Default::default(), &settings.frame_id)
                 .expect("a belief");
-            time_into(encode_belief, share, 10, || {
+            time_into(&mut ns.encode_belief, share, 10, || {
                 to_cdr(&msg).expect("encodable")
             });
             let (pose, markers) = est
                 .pose_and_markers(Default::default(), &settings)
                 .expect("a belief");
-            time_into(encode_pose_and_markers, share, 10, || {
+            time_into(&mut ns.encode_pose_and_markers, share, 10, || {
                 (
                     pose.as_ref().map(|p| to_cdr(p).expect("encodable")),
                     to_cdr(&markers).expect("encodable"),
                 )
             });
             let b = est.belief().expect("a belief");
-            time_into(floor_logs, share, 10, || floor::logs(b.masses()));
-            time_into(floor_in_order_sum, share, 10, || {
+            time_into(&mut ns.floor_logs, share, 10, || floor::logs(b.masses()));
+            time_into(&mut ns.floor_in_order_sum, share, 10, || {
                 floor::in_order_sum(b.masses())
             });
-            time_into(floor_copy, share, 10, || {
+            time_into(&mut ns.floor_copy, share, 10, || {
                 (b.cells().to_vec(), b.masses().to_vec())
             });
         }
-        let posterior_cells = self.estimator.belief().map_or(0, |b| b.cells().len());
-        let [
-            decode,
-            observation,
-            observe_core,
-            on_contact,
-            belief_message,
-            pose_and_markers,
-            encode_belief,
-            encode_pose_and_markers,
-            floor_logs,
-            floor_in_order_sum,
-            floor_copy,
-        ] = ns.map(timing_of);
         PathTimings {
             prior_cells: self.prior.cells().len(),
-            posterior_cells,
-            decode,
-            observation,
-            observe_core,
-            on_contact,
-            belief_message,
-            pose_and_markers,
-            encode_belief,
-            encode_pose_and_markers,
-            floor_logs,
-            floor_in_order_sum,
-            floor_copy,
+            posterior_cells: self.estimator.belief().map_or(0, |b| b.cells().len()),
+            steps: ns.map(timing_of),
         }
     }
 }
@@ -226,52 +189,79 @@ pub struct PathTimings {
     pub prior_cells: usize,
     /// Cells of the belief after the contact.
     pub posterior_cells: usize,
+    /// Each step's timing.
+    #[serde(flatten)]
+    pub steps: PathSteps<Timing>,
+}
+
+/// A value for each step of the estimator's path that [`PathWorkload::timings`] times.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PathSteps<T> {
     /// The contact's CDR bytes to the message.
-    pub decode: Timing,
+    pub decode: T,
     /// The message to the tables' observation.
-    pub observation: Timing,
+    pub observation: T,
     /// The core's update (the placement kept, as the node has it), on a copy of the prior made
     /// outside the timed part.
-    pub observe_core: Timing,
+    pub observe_core: T,
     /// The node's handler: checks, observation, update.
-    pub on_contact: Timing,
+    pub on_contact: T,
     /// `/wrt/belief`, built.
-    pub belief_message: Timing,
+    pub belief_message: T,
     /// `/wrt/pose_estimate` and the markers, built.
-    pub pose_and_markers: Timing,
+    pub pose_and_markers: T,
     /// `/wrt/belief` to CDR bytes.
-    pub encode_belief: Timing,
+    pub encode_belief: T,
     /// `/wrt/pose_estimate` and `/wrt/belief_markers` to CDR bytes.
-    pub encode_pose_and_markers: Timing,
+    pub encode_pose_and_markers: T,
     /// [`floor::logs`] of the belief after the contact: the entropy's logarithms.
-    pub floor_logs: Timing,
+    pub floor_logs: T,
     /// [`floor::in_order_sum`] of its masses: one sum that keeps its order.
-    pub floor_in_order_sum: Timing,
+    pub floor_in_order_sum: T,
     /// A copy of its cells and masses.
-    pub floor_copy: Timing,
+    pub floor_copy: T,
+}
+
+impl<T> PathSteps<T> {
+    /// Each step's value through `f`.
+    pub fn map<U>(self, mut f: impl FnMut(T) -> U) -> PathSteps<U> {
+        PathSteps {
+            decode: f(self.decode),
+            observation: f(self.observation),
+            observe_core: f(self.observe_core),
+            on_contact: f(self.on_contact),
+            belief_message: f(self.belief_message),
+            pose_and_markers: f(self.pose_and_markers),
+            encode_belief: f(self.encode_belief),
+            encode_pose_and_markers: f(self.encode_pose_and_markers),
+            floor_logs: f(self.floor_logs),
+            floor_in_order_sum: f(self.floor_in_order_sum),
+            floor_copy: f(self.floor_copy),
+        }
+    }
 }
 
 impl PathTimings {
     /// The node's work beyond the core's update over the update itself (medians): the
     /// handler's own part, the outputs and the codec of every message.
     pub fn overhead_over_update(&self) -> f64 {
-        let extra = (self.on_contact.median_ns - self.observe_core.median_ns).max(0.0)
-            + self.decode.median_ns
-            + self.belief_message.median_ns
-            + self.pose_and_markers.median_ns
-            + self.encode_belief.median_ns
-            + self.encode_pose_and_markers.median_ns;
-        extra / self.observe_core.median_ns
+        let s = &self.steps;
+        let extra = (s.on_contact.median_ns - s.observe_core.median_ns).max(0.0)
+            + s.decode.median_ns
+            + s.belief_message.median_ns
+            + s.pose_and_markers.median_ns
+            + s.encode_belief.median_ns
+            + s.encode_pose_and_markers.median_ns;
+        extra / s.observe_core.median_ns
     }
 
     /// The least [`PathTimings::overhead_over_update`] can be with outputs that keep their
     /// numbers ([`floor`]): the entropy's logarithms, the moments' two sums in order and a copy
     /// of the cells and masses, over the update (medians).
     pub fn floor_over_update(&self) -> f64 {
-        (self.floor_logs.median_ns
-            + 2.0 * self.floor_in_order_sum.median_ns
-            + self.floor_copy.median_ns)
-            / self.observe_core.median_ns
+        let s = &self.steps;
+        (s.floor_logs.median_ns + 2.0 * s.floor_in_order_sum.median_ns + s.floor_copy.median_ns)
+            / s.observe_core.median_ns
     }
 }
 
