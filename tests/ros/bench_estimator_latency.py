@@ -336,11 +336,12 @@ def main():
     b = Bench(domain, a.timeout)
     estimator_s, echo_s = [], []
     # The first contact of a batch updates the prior; its belief is the largest of the batch.
-    first_s, rest_s, answer_cells = [], [], []
+    answer_cells = []
     # Each answer split at its belief's stamp, which the node takes once the update is done:
     # the contact's delivery and the update before it, the belief's outputs, encoding,
     # transport and rclpy's decoding after it.
     to_stamp_s, from_stamp_s = [], []
+    # Each answer's place in its batch (0: the first, on the prior).
     batch_index = []
     try:
         inputs = [b.estimate_pub, b.command_pub, b.contact_pub]
@@ -384,7 +385,6 @@ def main():
                     b.timed(lambda: b.contact_pub.publish(c), b.beliefs,
                             f"the belief answering {c.command_id}", procs)
                 )
-                (first_s if k == 0 else rest_s).append(estimator_s[-1])
                 batch_index.append(k)
                 answer_cells.append(b.belief_cells[-1])
                 to_stamp_s.append((b.belief_stamp_ns[-1] - sent_ns) * 1e-9)
@@ -422,7 +422,11 @@ def main():
             f"bench_estimator_latency: {len(shares)} updates logged for {len(estimator_s)} answers"
         )
     beyond_s = [t - n for t, n in zip(estimator_s, shares)]
-    first_beyond_s = [t for t, k in zip(beyond_s, batch_index) if k == 0]
+    def of_batch(xs, first):
+        return [x for x, k in zip(xs, batch_index) if (k == 0) == first]
+
+    first_s, rest_s = of_batch(estimator_s, True), of_batch(estimator_s, False)
+    first_beyond_s = of_batch(beyond_s, True)
     e, r = summary(estimator_s), summary(echo_s)
     node = summary(shares)
     # Issue 15's targets: the probe's p99 within the echo's + 2 ms; the arm's within its own

@@ -266,7 +266,7 @@ async fn run_with<M: WrtModels + ContactReader>(
         // When the contact behind this update arrived (for the update's latency), its command
         // and what the update did (for the log line, written once the belief message holds the
         // entropy: a second pass over the cells for the log alone cost as much as the message).
-        let mut contact_at = None;
+        // The command a contact answered, its update's report and when the contact came.
         let mut updated_from = None;
         let changed = tokio::select! {
             // In this order, not at random: a contact answers a command sent before it, and a
@@ -305,8 +305,7 @@ async fn run_with<M: WrtModels + ContactReader>(
             Some(m) = contacts.next() => match m {
                 Ok((msg, info)) => { let received = std::time::Instant::now(); dropped(&node, &mut health, &mut contact_gaps, &info, CONTACT_OBSERVATION, "their observations are not in the belief and their commands get no answer"); match est.on_contact(&msg) {
                     Ok(ContactOutcome::Updated(r)) => {
-                        contact_at = Some(received);
-                        updated_from = Some((msg.command_id, r));
+                        updated_from = Some((msg.command_id, r, received));
                         true
                     }
                     Ok(ContactOutcome::NotRun) => {
@@ -348,8 +347,8 @@ async fn run_with<M: WrtModels + ContactReader>(
                 node.publish(&belief_pub, BELIEF, belief).await;
                 // The node's own share of a contact's latency (a latency bench takes it from
                 // this line): from taking the contact to the belief handed to DDS.
-                let latency = contact_at.map(|at| at.elapsed());
-                if let (Some((command_id, r)), Some(latency)) = (updated_from, latency) {
+                if let Some((command_id, r, received)) = updated_from {
+                    let latency = received.elapsed();
                     node.log.info(&format!(
                         "belief updated from command {command_id}: {} cells, entropy {entropy:.4} nats, {:.3e} pruned, published {:.3} ms after its contact",
                         r.support,
